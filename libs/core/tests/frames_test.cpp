@@ -1,0 +1,41 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/core/frames.hpp"
+
+#include <gtest/gtest.h>
+
+namespace ignav {
+namespace {
+
+TEST(WireName, SpellsFromToTo) {
+  EXPECT_EQ(wire_name(FrameId{"Tracker"}, FrameId{"Probe"}), "ProbeToTracker");
+}
+
+TEST(WireName, ParsesTheFieldsNames) {
+  const auto a = parse_wire_name("StylusTipToReference");
+  ASSERT_TRUE(a);
+  EXPECT_EQ(a->from.name, "StylusTip");
+  EXPECT_EQ(a->to.name, "Reference");
+  const auto b = parse_wire_name("TrackerToolToReference");
+  ASSERT_TRUE(b);
+  EXPECT_EQ(b->from.name, "TrackerTool");
+  const auto c = parse_wire_name("StylusToToolTip");
+  ASSERT_TRUE(c);
+  EXPECT_EQ(c->from.name, "Stylus");
+  EXPECT_EQ(c->to.name, "ToolTip");
+  EXPECT_FALSE(parse_wire_name("Stylus"));
+  EXPECT_FALSE(parse_wire_name("ToReference"));
+  EXPECT_FALSE(parse_wire_name("StylusTo"));
+  EXPECT_FALSE(parse_wire_name("Stylustoreference"));
+}
+
+TEST(WireName, RoundTrips) {
+  for (const auto& [to, from] : {std::pair{"Reference", "Stylus"}, {"Tracker", "ReferenceTool"}, {"RAS", "Image"}}) {
+    const auto parsed = parse_wire_name(wire_name(FrameId{to}, FrameId{from}));
+    ASSERT_TRUE(parsed);
+    EXPECT_EQ(parsed->to.name, to);
+    EXPECT_EQ(parsed->from.name, from);
+  }
+}
+
+}  // namespace
+}  // namespace ignav
