@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # ignav: image-guided navigation toolkit.
 cmake_minimum_required(VERSION 3.24)
-project(ignav VERSION 0.1.0 LANGUAGES CXX)
+project(ignav VERSION 0.1.0 LANGUAGES C CXX)  # C: ITK's HDF5 lookup compiles a C probe
 
 option(IGNAV_BUILD_TESTS "Build the tests" ${PROJECT_IS_TOP_LEVEL})
 option(IGNAV_BUILD_APPS "Build the ignav command-line tool" ${PROJECT_IS_TOP_LEVEL})
@@ -29,6 +29,7 @@ if(IGNAV_BUILD_TESTS)
   enable_testing()
   find_package(GTest REQUIRED CONFIG)
   include(GoogleTest)
+  include(cmake/TestData.cmake)
 endif()
 if(IGNAV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)

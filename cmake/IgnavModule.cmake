@@ -32,6 +32,8 @@ function(ignav_add_test name)
   target_link_libraries(${name} PRIVATE ${ARG_LIBS} GTest::gtest GTest::gmock GTest::gtest_main
     $<BUILD_INTERFACE:ignav_warnings>)
   target_compile_definitions(${name} PRIVATE
-    IGNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IGNAV_BINARY_DIR="${PROJECT_BINARY_DIR}")
+    IGNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IGNAV_BINARY_DIR="${PROJECT_BINARY_DIR}"
+    IGNAV_TEST_DATA_DIR="${IGNAV_TEST_DATA_DIR}" IGNAV_TEST_DATA_SOURCE="${IGNAV_TEST_DATA_SOURCE}")
+  add_dependencies(${name} ignav_test_data)
   gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
 endfunction()

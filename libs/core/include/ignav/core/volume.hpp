@@ -12,13 +12,9 @@
 #include <Eigen/Core>
 
 #include "ignav/core/frames.hpp"
+#include "ignav/core/scalar_type.hpp"
 
 namespace ignav {
-
-/// The voxel type a file held (or should hold when written). Voxels are kept as float in memory,
-/// which is exact for every 8- and 16-bit type (CT is int16).
-enum class ScalarType { uint8, int8, uint16, int16, uint32, int32, float32, float64 };
-[[nodiscard]] std::string_view to_string(ScalarType type) noexcept;
 
 struct Volume {
   std::array<std::size_t, 3> dimensions{0, 0, 0};  ///< voxels along i, j, k

@@ -1,0 +1,51 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Tool definitions (JSON): a rigid body of printed ArUco markers, each with its id, edge length and
+// pose in the tool frame, plus an optional tip from pivot calibration.
+//
+// {
+//   "tools": [{
+//     "name": "Stylus",
+//     "dictionary": "DICT_4X4_50",
+//     "markers": [{"id": 3, "size_mm": 40.0, "T_tool_marker": [16 numbers, row-major]}],
+//     "tip_mm": [0.0, 0.0, 150.0]
+//   }]
+// }
+// A file may also hold one tool object at the top level. The marker frame has its origin at the
+// marker centre, x to the right and y up in the printed image, z out of the paper (OpenCV's
+// convention for estimatePoseSingleMarkers).
+#pragma once
+
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include "ignav/core/frames.hpp"
+#include "ignav/core/result.hpp"
+
+namespace ignav::io {
+
+struct MarkerDefinition {
+  int id = 0;
+  double size_mm = 0.0;  ///< edge length of the black square
+  Rigid3 T_tool_marker = Rigid3::Identity();
+};
+
+struct ToolDefinition {
+  std::string name;        ///< frame name, e.g. "Stylus" (wire names: "StylusToReference")
+  std::string dictionary;  ///< an OpenCV predefined dictionary name, e.g. "DICT_4X4_50"
+  std::vector<MarkerDefinition> markers;
+  std::optional<Eigen::Vector3d> p_tool_tip_mm;  ///< from pivot calibration
+};
+
+/// Errors (invalid_argument) name the tool, the marker and the field: unknown keys, an unknown
+/// dictionary, an id outside the dictionary, duplicate ids or names, a size <= 0, a non-rigid pose.
+[[nodiscard]] Result<std::vector<ToolDefinition>> parse_tool_definitions(std::string_view json_text);
+[[nodiscard]] Result<std::vector<ToolDefinition>> read_tool_definitions(const std::filesystem::path& path);
+[[nodiscard]] Result<void> write_tool_definitions(const std::filesystem::path& path,
+                                                  const std::vector<ToolDefinition>& tools);
+
+/// Number of marker ids in an OpenCV predefined dictionary ("DICT_4X4_50" -> 50); nullopt if unknown.
+[[nodiscard]] std::optional<int> dictionary_size(std::string_view name);
+
+}  // namespace ignav::io

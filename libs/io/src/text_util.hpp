@@ -1,0 +1,47 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Helpers shared by the readers in io (not installed).
+#pragma once
+
+#include <cstddef>
+#include <filesystem>
+#include <optional>
+#include <string>
+#include <string_view>
+#include <vector>
+
+#include "ignav/core/result.hpp"
+
+namespace ignav::io::detail {
+
+/// The whole file as bytes; not_found or io with the path in the message.
+[[nodiscard]] Result<std::string> read_file(const std::filesystem::path& path);
+/// Writes atomically enough for our use: to path, truncating; io error on failure.
+[[nodiscard]] Result<void> write_file(const std::filesystem::path& path, std::string_view bytes);
+
+/// Lower-case file suffix including compound ones: ".nii.gz", ".igs.mha", ".seq.nrrd", ".mrk.json".
+[[nodiscard]] std::string suffix(const std::filesystem::path& path);
+
+[[nodiscard]] std::string_view trim(std::string_view s);
+[[nodiscard]] bool iequals(std::string_view a, std::string_view b);
+[[nodiscard]] std::vector<std::string_view> split_lines(std::string_view text);
+
+/// One finite double from the whole token; nullopt for anything else (including NaN and Inf).
+[[nodiscard]] std::optional<double> parse_double(std::string_view token);
+[[nodiscard]] std::optional<long long> parse_int(std::string_view token);
+
+/// Every number in text, separated by whitespace and/or commas. The error names the first token that
+/// is not a finite number and its line (1-based) counted from first_line.
+[[nodiscard]] Result<std::vector<double>> parse_numbers(std::string_view text, std::size_t first_line = 1);
+
+/// Little helpers for binary formats.
+[[nodiscard]] bool host_is_little_endian();
+void byteswap_inplace(char* data, std::size_t element_size, std::size_t count);
+
+/// gzip/zlib inflate of a whole buffer (for NRRD "encoding: gzip").
+[[nodiscard]] Result<std::string> gunzip(std::string_view compressed);
+[[nodiscard]] Result<std::string> gzip(std::string_view raw);
+
+/// "%.17g"-style shortest exact text of a double.
+[[nodiscard]] std::string format_double(double value);
+
+}  // namespace ignav::io::detail

@@ -1,0 +1,170 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/io/tool_io.hpp"
+
+#include <cmath>
+#include <set>
+
+#include <fmt/format.h>
+#include <nlohmann/json.hpp>
+
+#include "ignav/core/rigid.hpp"
+#include "text_util.hpp"
+
+namespace ignav::io {
+namespace {
+
+using nlohmann::json;
+
+Result<ToolDefinition> parse_tool(const json& obj, std::string_view where) {
+  if (!obj.is_object()) return fail(Errc::invalid_argument, fmt::format("{}: expected an object", where));
+  ToolDefinition tool;
+  for (const auto& [key, value] : obj.items()) {
+    if (key != "name" && key != "dictionary" && key != "markers" && key != "tip_mm" && key != "description") {
+      return fail(Errc::invalid_argument,
+                  fmt::format("{}: unknown key '{}' (expected name, dictionary, markers, tip_mm, description)", where, key));
+    }
+  }
+  if (!obj.contains("name") || !obj["name"].is_string() || obj["name"].get<std::string>().empty()) {
+    return fail(Errc::invalid_argument, fmt::format("{}: \"name\" must be a non-empty string", where));
+  }
+  tool.name = obj["name"].get<std::string>();
+  const std::string here = fmt::format("tool '{}'", tool.name);
+  if (!obj.contains("dictionary") || !obj["dictionary"].is_string()) {
+    return fail(Errc::invalid_argument, fmt::format("{}: \"dictionary\" must name an OpenCV dictionary", here));
+  }
+  tool.dictionary = obj["dictionary"].get<std::string>();
+  const auto ids = dictionary_size(tool.dictionary);
+  if (!ids) return fail(Errc::invalid_argument, fmt::format("{}: unknown dictionary '{}'", here, tool.dictionary));
+  if (!obj.contains("markers") || !obj["markers"].is_array() || obj["markers"].empty()) {
+    return fail(Errc::invalid_argument, fmt::format("{}: \"markers\" must be a non-empty array", here));
+  }
+  std::set<int> seen;
+  for (std::size_t i = 0; i < obj["markers"].size(); ++i) {
+    const json& m = obj["markers"][i];
+    const std::string at = fmt::format("{} marker {}", here, i);
+    if (!m.is_object()) return fail(Errc::invalid_argument, fmt::format("{}: expected an object", at));
+    for (const auto& [key, value] : m.items()) {
+      if (key != "id" && key != "size_mm" && key != "T_tool_marker") {
+        return fail(Errc::invalid_argument, fmt::format("{}: unknown key '{}' (expected id, size_mm, T_tool_marker)", at, key));
+      }
+    }
+    MarkerDefinition marker;
+    if (!m.contains("id") || !m["id"].is_number_integer()) return fail(Errc::invalid_argument, fmt::format("{}: \"id\" must be an integer", at));
+    marker.id = m["id"].get<int>();
+    if (marker.id < 0 || marker.id >= *ids) {
+      return fail(Errc::invalid_argument, fmt::format("{}: id {} is outside {} (0..{})", at, marker.id, tool.dictionary, *ids - 1));
+    }
+    if (!seen.insert(marker.id).second) return fail(Errc::invalid_argument, fmt::format("{}: id {} is used twice", at, marker.id));
+    if (!m.contains("size_mm") || !m["size_mm"].is_number() || !(m["size_mm"].get<double>() > 0) ||
+        !std::isfinite(m["size_mm"].get<double>())) {
+      return fail(Errc::invalid_argument, fmt::format("{}: \"size_mm\" must be a positive number", at));
+    }
+    marker.size_mm = m["size_mm"].get<double>();
+    if (m.contains("T_tool_marker")) {
+      const json& t = m["T_tool_marker"];
+      if (!t.is_array() || t.size() != 16) {
+        return fail(Errc::invalid_argument, fmt::format("{}: T_tool_marker must be 16 numbers (row-major)", at));
+      }
+      Eigen::Matrix4d T;
+      for (int k = 0; k < 16; ++k) {
+        const json& v = t[static_cast<std::size_t>(k)];
+        if (!v.is_number()) return fail(Errc::invalid_argument, fmt::format("{}: T_tool_marker[{}] is not a number", at, k));
+        T(k / 4, k % 4) = v.get<double>();
+      }
+      auto rigid = to_rigid(T);
+      if (!rigid) return fail(rigid.error(), at + ": T_tool_marker: ");
+      marker.T_tool_marker = *rigid;
+    }
+    tool.markers.push_back(marker);
+  }
+  if (obj.contains("tip_mm")) {
+    const json& t = obj["tip_mm"];
+    if (!t.is_array() || t.size() != 3 || !t[0].is_number() || !t[1].is_number() || !t[2].is_number()) {
+      return fail(Errc::invalid_argument, fmt::format("{}: tip_mm must be [x, y, z]", here));
+    }
+    tool.p_tool_tip_mm = Eigen::Vector3d(t[0].get<double>(), t[1].get<double>(), t[2].get<double>());
+    if (!tool.p_tool_tip_mm->allFinite()) return fail(Errc::invalid_argument, fmt::format("{}: tip_mm is NaN or Inf", here));
+  }
+  return tool;
+}
+
+}  // namespace
+
+std::optional<int> dictionary_size(std::string_view name) {
+  struct Entry {
+    std::string_view name;
+    int size;
+  };
+  static constexpr Entry kDictionaries[] = {
+      {"DICT_4X4_50", 50},         {"DICT_4X4_100", 100},         {"DICT_4X4_250", 250},
+      {"DICT_4X4_1000", 1000},     {"DICT_5X5_50", 50},           {"DICT_5X5_100", 100},
+      {"DICT_5X5_250", 250},       {"DICT_5X5_1000", 1000},       {"DICT_6X6_50", 50},
+      {"DICT_6X6_100", 100},       {"DICT_6X6_250", 250},         {"DICT_6X6_1000", 1000},
+      {"DICT_7X7_50", 50},         {"DICT_7X7_100", 100},         {"DICT_7X7_250", 250},
+      {"DICT_7X7_1000", 1000},     {"DICT_ARUCO_ORIGINAL", 1024}, {"DICT_APRILTAG_16h5", 30},
+      {"DICT_APRILTAG_25h9", 35},  {"DICT_APRILTAG_36h10", 2320}, {"DICT_APRILTAG_36h11", 587},
+  };
+  for (const Entry& e : kDictionaries) {
+    if (e.name == name) return e.size;
+  }
+  return std::nullopt;
+}
+
+Result<std::vector<ToolDefinition>> parse_tool_definitions(std::string_view json_text) {
+  json doc;
+  try {
+    doc = json::parse(json_text);
+  } catch (const json::parse_error& e) {
+    return fail(Errc::io, fmt::format("not valid JSON (truncated?): {}", e.what()));
+  }
+  std::vector<ToolDefinition> tools;
+  if (doc.is_object() && doc.contains("tools")) {
+    for (const auto& [key, value] : doc.items()) {
+      if (key != "tools") return fail(Errc::invalid_argument, fmt::format("unknown top-level key '{}'", key));
+    }
+    if (!doc["tools"].is_array()) return fail(Errc::invalid_argument, "\"tools\" must be an array");
+    for (std::size_t i = 0; i < doc["tools"].size(); ++i) {
+      auto t = parse_tool(doc["tools"][i], fmt::format("tools[{}]", i));
+      if (!t) return std::unexpected(t.error());
+      tools.push_back(std::move(*t));
+    }
+  } else {
+    auto t = parse_tool(doc, "tool");
+    if (!t) return std::unexpected(t.error());
+    tools.push_back(std::move(*t));
+  }
+  std::set<std::string> names;
+  for (const auto& t : tools) {
+    if (!names.insert(t.name).second) return fail(Errc::invalid_argument, fmt::format("tool name '{}' is used twice", t.name));
+  }
+  return tools;
+}
+
+Result<std::vector<ToolDefinition>> read_tool_definitions(const std::filesystem::path& path) {
+  auto text = detail::read_file(path);
+  if (!text) return std::unexpected(text.error());
+  auto tools = parse_tool_definitions(*text);
+  if (!tools) return fail(tools.error(), path.string() + ": ");
+  return tools;
+}
+
+Result<void> write_tool_definitions(const std::filesystem::path& path, const std::vector<ToolDefinition>& tools) {
+  json doc;
+  doc["tools"] = json::array();
+  for (const ToolDefinition& t : tools) {
+    json tool{{"name", t.name}, {"dictionary", t.dictionary}, {"markers", json::array()}};
+    for (const MarkerDefinition& m : t.markers) {
+      std::vector<double> T(16);
+      for (int k = 0; k < 16; ++k) T[static_cast<std::size_t>(k)] = m.T_tool_marker.matrix()(k / 4, k % 4);
+      tool["markers"].push_back({{"id", m.id}, {"size_mm", m.size_mm}, {"T_tool_marker", T}});
+    }
+    if (t.p_tool_tip_mm) tool["tip_mm"] = {t.p_tool_tip_mm->x(), t.p_tool_tip_mm->y(), t.p_tool_tip_mm->z()};
+    doc["tools"].push_back(std::move(tool));
+  }
+  // Round trip through the parser so that what is written is what would be accepted.
+  const std::string text = doc.dump(2) + "\n";
+  if (auto ok = parse_tool_definitions(text); !ok) return std::unexpected(ok.error());
+  return detail::write_file(path, text);
+}
+
+}  // namespace ignav::io

@@ -1,0 +1,322 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/io/volume_io.hpp"
+
+#include <algorithm>
+#include <cstdint>
+#include <cstring>
+#include <cmath>
+#include <map>
+#include <optional>
+#include <set>
+#include <string>
+#include <vector>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "itk_adapter.hpp"
+#include "text_util.hpp"
+
+namespace ignav::io {
+namespace {
+
+std::optional<itk_adapter::FileFormat> format_of(const std::filesystem::path& path) {
+  const std::string s = detail::suffix(path);
+  if (s == ".nrrd" || s == ".nhdr") return itk_adapter::FileFormat::nrrd;
+  if (s == ".mha" || s == ".mhd") return itk_adapter::FileFormat::metaimage;
+  if (s == ".nii" || s == ".nii.gz") return itk_adapter::FileFormat::nifti;
+  return std::nullopt;
+}
+
+Volume from_plain(itk_adapter::PlainVolume&& plain) {
+  Volume v;
+  v.dimensions = plain.dimensions;
+  for (int d = 0; d < 3; ++d) {
+    v.spacing_mm(d) = plain.spacing[static_cast<std::size_t>(d)];
+    v.origin_lps_mm(d) = plain.origin[static_cast<std::size_t>(d)];
+    for (int c = 0; c < 3; ++c) v.direction(d, c) = plain.direction[static_cast<std::size_t>(d * 3 + c)];
+  }
+  v.voxels = std::move(plain.voxels);
+  v.stored_type = plain.stored_type;
+  return v;
+}
+
+Result<void> check_voxels(const Volume& v) {
+  const auto bad = std::find_if(v.voxels.begin(), v.voxels.end(), [](float x) { return !std::isfinite(x); });
+  if (bad != v.voxels.end()) {
+    const auto index = static_cast<std::size_t>(bad - v.voxels.begin());
+    const auto count = std::count_if(v.voxels.begin(), v.voxels.end(), [](float x) { return !std::isfinite(x); });
+    const std::size_t i = index % v.dimensions[0];
+    const std::size_t j = (index / v.dimensions[0]) % v.dimensions[1];
+    const std::size_t k = index / (v.dimensions[0] * v.dimensions[1]);
+    return fail(Errc::invalid_argument, fmt::format("{} voxels are NaN or Inf, the first at (i, j, k) = ({}, {}, {})",
+                                                    count, i, j, k));
+  }
+  if (!v.spacing_mm.allFinite() || (v.spacing_mm.array() <= 0).any()) {
+    return fail(Errc::invalid_argument, fmt::format("spacing ({}, {}, {}) mm must be finite and positive",
+                                                    v.spacing_mm.x(), v.spacing_mm.y(), v.spacing_mm.z()));
+  }
+  if (!v.origin_lps_mm.allFinite() || !v.direction.allFinite() || std::abs(v.direction.determinant()) < 1e-6) {
+    return fail(Errc::invalid_argument, "origin or direction is NaN, Inf or degenerate");
+  }
+  return {};
+}
+
+std::size_t bytes_of(std::string_view met_type) {
+  if (met_type == "MET_UCHAR" || met_type == "MET_CHAR") return 1;
+  if (met_type == "MET_USHORT" || met_type == "MET_SHORT") return 2;
+  if (met_type == "MET_UINT" || met_type == "MET_INT" || met_type == "MET_FLOAT") return 4;
+  if (met_type == "MET_DOUBLE" || met_type == "MET_LONG_LONG" || met_type == "MET_ULONG_LONG") return 8;
+  return 0;
+}
+
+/// MetaIO accepts short uncompressed data with only a message on stderr; check the size first.
+Result<void> check_metaimage_size(const std::filesystem::path& path) {
+  auto bytes = detail::read_file(path);
+  if (!bytes) return std::unexpected(bytes.error());
+  std::size_t pos = 0;
+  std::size_t voxels = 1, element = 0, channels = 1;
+  bool compressed = false;
+  while (pos < bytes->size()) {
+    const auto end = bytes->find('\n', pos);
+    if (end == std::string::npos) return fail(Errc::io, "MetaImage header is truncated (no ElementDataFile line)");
+    const std::string_view line(bytes->data() + pos, end - pos);
+    pos = end + 1;
+    const auto eq = line.find('=');
+    if (eq == std::string_view::npos) continue;
+    const std::string_view key = detail::trim(line.substr(0, eq));
+    const std::string_view value = detail::trim(line.substr(eq + 1));
+    if (key == "DimSize") {
+      auto dims = detail::parse_numbers(value);
+      if (!dims) return fail(Errc::invalid_argument, fmt::format("DimSize '{}' is not a list of numbers", value));
+      for (double d : *dims) voxels *= static_cast<std::size_t>(std::max(0.0, d));
+    } else if (key == "ElementType") {
+      element = bytes_of(value);
+    } else if (key == "ElementNumberOfChannels") {
+      channels = static_cast<std::size_t>(detail::parse_int(value).value_or(1));
+    } else if (key == "CompressedData") {
+      compressed = detail::iequals(value, "True");
+    } else if (key == "ElementDataFile") {
+      if (compressed || element == 0) return {};  // zlib reports its own truncation; ITK names odd types
+      const std::size_t need = voxels * element * channels;
+      std::size_t have = bytes->size() - pos;
+      if (value != "LOCAL") {
+        std::error_code ec;
+        const auto raw = path.parent_path() / std::string(value);
+        have = std::filesystem::exists(raw, ec) ? static_cast<std::size_t>(std::filesystem::file_size(raw, ec)) : 0;
+      }
+      if (have < need) {
+        return fail(Errc::io, fmt::format("image data is truncated: {} bytes expected, {} present", need, have));
+      }
+      return {};
+    }
+  }
+  return fail(Errc::io, "MetaImage header is truncated (no ElementDataFile line)");
+}
+
+/// ITK's NIfTI reader returns short .nii files without an error; check the size the header implies.
+Result<void> check_nifti_size(const std::filesystem::path& path) {
+  if (detail::suffix(path) != ".nii") return {};  // .nii.gz: zlib reports truncation
+  auto bytes = detail::read_file(path);
+  if (!bytes) return std::unexpected(bytes.error());
+  const auto load = [&](std::size_t offset, std::size_t size, bool swap) -> std::int64_t {
+    char b[8] = {};
+    std::memcpy(b, bytes->data() + offset, size);
+    if (swap) std::reverse(b, b + size);
+    if (size == 2) { std::int16_t v; std::memcpy(&v, b, 2); return v; }
+    if (size == 4) { std::int32_t v; std::memcpy(&v, b, 4); return v; }
+    std::int64_t v;
+    std::memcpy(&v, b, 8);
+    return v;
+  };
+  if (bytes->size() < 348) return fail(Errc::io, fmt::format("NIfTI header is truncated: {} of 348 bytes", bytes->size()));
+  std::int32_t header_size = static_cast<std::int32_t>(load(0, 4, false));
+  const bool swap = header_size != 348 && header_size != 540;
+  if (swap) header_size = static_cast<std::int32_t>(load(0, 4, true));
+  std::uint64_t voxels = 1;
+  std::int64_t bitpix = 0;
+  double offset = 0;
+  if (header_size == 348) {
+    const auto ndim = load(40, 2, swap);
+    if (ndim < 1 || ndim > 7) return fail(Errc::invalid_argument, fmt::format("NIfTI dim[0] = {} is not 1..7", ndim));
+    for (std::int64_t d = 1; d <= ndim; ++d) voxels *= static_cast<std::uint64_t>(std::max<std::int64_t>(1, load(40 + 2 * static_cast<std::size_t>(d), 2, swap)));
+    bitpix = load(72, 2, swap);
+    std::int32_t raw = static_cast<std::int32_t>(load(108, 4, swap));
+    float f;
+    std::memcpy(&f, &raw, 4);
+    offset = f;
+  } else if (header_size == 540) {
+    if (bytes->size() < 540) return fail(Errc::io, "NIfTI-2 header is truncated");
+    const auto ndim = load(16, 8, swap);
+    if (ndim < 1 || ndim > 7) return fail(Errc::invalid_argument, fmt::format("NIfTI dim[0] = {} is not 1..7", ndim));
+    for (std::int64_t d = 1; d <= ndim; ++d) voxels *= static_cast<std::uint64_t>(std::max<std::int64_t>(1, load(16 + 8 * static_cast<std::size_t>(d), 8, swap)));
+    bitpix = load(14, 2, swap);
+    offset = static_cast<double>(load(168, 8, swap));
+  } else {
+    return fail(Errc::io, fmt::format("not a NIfTI file: header size field is {}, expected 348 or 540", header_size));
+  }
+  const double need = offset + static_cast<double>(voxels) * static_cast<double>(bitpix) / 8.0;
+  if (static_cast<double>(bytes->size()) < need) {
+    return fail(Errc::io, fmt::format("image data is truncated: the header implies {} bytes, the file has {}", need,
+                                      bytes->size()));
+  }
+  return {};
+}
+
+Result<Volume> read_dicom_folder(const std::filesystem::path& folder) {
+  std::vector<std::filesystem::path> files;
+  for (const auto& entry : std::filesystem::directory_iterator(folder)) {
+    if (entry.is_regular_file() && itk_adapter::is_dicom(entry.path().string())) files.push_back(entry.path());
+  }
+  if (files.empty()) return fail(Errc::not_found, fmt::format("{}: the folder holds no DICOM files", folder.string()));
+
+  std::vector<itk_adapter::DicomHeader> headers;
+  for (const auto& f : files) {
+    auto h = itk_adapter::read_dicom_header(f.string());
+    if (!h) return fail(h.error(), f.filename().string() + ": ");
+    headers.push_back(std::move(*h));
+  }
+
+  // One series only: same SeriesInstanceUID, orientation and slice size.
+  std::map<std::string, std::size_t> per_uid;
+  for (const auto& h : headers) ++per_uid[h.series_uid];
+  if (per_uid.size() > 1) {
+    std::string list;
+    for (const auto& [uid, count] : per_uid) list += fmt::format("{}'{}' ({} files)", list.empty() ? "" : ", ", uid, count);
+    return fail(Errc::invalid_argument,
+                fmt::format("{}: mixed series: the folder holds {} series: {}; give a folder with one series",
+                            folder.string(), per_uid.size(), list));
+  }
+  const auto& first = headers.front();
+  for (const auto& h : headers) {
+    bool same_orientation = true;
+    for (std::size_t d = 0; d < 6; ++d) same_orientation &= std::abs(h.orientation[d] - first.orientation[d]) < 1e-4;
+    if (!same_orientation || h.size != first.size) {
+      return fail(Errc::invalid_argument,
+                  fmt::format("mixed series: {} is {}x{} with orientation ({:.4g}), but {} is {}x{} with ({:.4g})",
+                              std::filesystem::path(h.file).filename().string(), h.size[0], h.size[1],
+                              fmt::join(h.orientation, ", "), std::filesystem::path(first.file).filename().string(),
+                              first.size[0], first.size[1], fmt::join(first.orientation, ", ")));
+    }
+  }
+
+  // Sort along the slice normal (row x column), the DICOM way.
+  const Eigen::Vector3d row(first.orientation[0], first.orientation[1], first.orientation[2]);
+  const Eigen::Vector3d col(first.orientation[3], first.orientation[4], first.orientation[5]);
+  const Eigen::Vector3d normal = row.cross(col).normalized();
+  std::vector<std::pair<double, std::size_t>> order;
+  for (std::size_t i = 0; i < headers.size(); ++i) {
+    const Eigen::Vector3d p(headers[i].position[0], headers[i].position[1], headers[i].position[2]);
+    order.emplace_back(normal.dot(p), i);
+  }
+  std::sort(order.begin(), order.end());
+
+  double spacing_k = 1.0;
+  if (order.size() > 1) {
+    std::vector<double> gaps;
+    for (std::size_t s = 1; s < order.size(); ++s) gaps.push_back(order[s].first - order[s - 1].first);
+    std::vector<double> sorted_gaps = gaps;
+    std::nth_element(sorted_gaps.begin(), sorted_gaps.begin() + static_cast<long>(sorted_gaps.size() / 2),
+                     sorted_gaps.end());
+    const double typical = sorted_gaps[sorted_gaps.size() / 2];
+    for (std::size_t s = 0; s < gaps.size(); ++s) {
+      const auto name = [&](std::size_t k) {
+        return std::filesystem::path(headers[order[k].second].file).filename().string();
+      };
+      if (gaps[s] < 1e-3) {
+        return fail(Errc::invalid_argument, fmt::format("duplicate slices: {} and {} are both at {:.4f} mm along the "
+                                                        "slice normal",
+                                                        name(s), name(s + 1), order[s].first));
+      }
+      if (std::abs(gaps[s] - typical) > std::max(0.01, 0.01 * typical)) {
+        return fail(Errc::invalid_argument,
+                    fmt::format("uneven slice spacing: {:.4g} mm between {} (at {:.4f} mm) and {} (at {:.4f} mm), "
+                                "but the series is spaced {:.4g} mm; slices are missing or two series are mixed",
+                                gaps[s], name(s), order[s].first, name(s + 1), order[s + 1].first, typical));
+      }
+    }
+    spacing_k = (order.back().first - order.front().first) / static_cast<double>(order.size() - 1);
+  }
+
+  std::vector<std::string> sorted_files;
+  for (const auto& [position, i] : order) sorted_files.push_back(headers[i].file);
+  auto plain = itk_adapter::read_dicom_series(sorted_files);
+  if (!plain) return fail(plain.error(), folder.string() + ": ");
+  Volume v = from_plain(std::move(*plain));
+  const auto& lowest = headers[order.front().second];
+  v.origin_lps_mm = Eigen::Vector3d(lowest.position[0], lowest.position[1], lowest.position[2]);
+  v.direction.col(0) = row;
+  v.direction.col(1) = col;
+  v.direction.col(2) = normal;
+  v.spacing_mm = Eigen::Vector3d(first.pixel_spacing[0], first.pixel_spacing[1], spacing_k);
+  // GDCM widens rescaled int16 CT (intercept -1024) to int32; keep the narrowest type that holds it.
+  if (v.stored_type == ScalarType::int32 || v.stored_type == ScalarType::uint16) {
+    const auto [lo, hi] = std::minmax_element(v.voxels.begin(), v.voxels.end());
+    if (lo != v.voxels.end() && *lo >= -32768.0f && *hi <= 32767.0f) v.stored_type = ScalarType::int16;
+  }
+  return v;
+}
+
+}  // namespace
+
+bool is_volume_file(const std::filesystem::path& path) { return format_of(path).has_value(); }
+
+Result<Volume> read_volume(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return fail(Errc::not_found, fmt::format("{}: no such file or folder", path.string()));
+  Result<Volume> v = [&]() -> Result<Volume> {
+    if (std::filesystem::is_directory(path, ec)) return read_dicom_folder(path);
+    const auto format = format_of(path);
+    if (!format) {
+      if (itk_adapter::is_dicom(path.string())) {
+        return fail(Errc::invalid_argument,
+                    fmt::format("{}: is a single DICOM file; give the folder that holds the series", path.string()));
+      }
+      return fail(Errc::invalid_argument,
+                  fmt::format("{}: unknown volume extension '{}'; expected .nrrd, .nhdr, .mha, .mhd, .nii, .nii.gz "
+                              "or a DICOM folder",
+                              path.string(), detail::suffix(path)));
+    }
+    if (*format == itk_adapter::FileFormat::metaimage) {
+      if (auto ok = check_metaimage_size(path); !ok) return fail(ok.error(), path.string() + ": ");
+    }
+    if (*format == itk_adapter::FileFormat::nifti) {
+      if (auto ok = check_nifti_size(path); !ok) return fail(ok.error(), path.string() + ": ");
+    }
+    auto plain = itk_adapter::read_image(path.string(), *format);
+    if (!plain) return fail(plain.error(), path.string() + ": ");
+    return from_plain(std::move(*plain));
+  }();
+  if (!v) return v;
+  if (auto ok = check_voxels(*v); !ok) return fail(ok.error(), path.string() + ": ");
+  return v;
+}
+
+Result<void> write_volume(const std::filesystem::path& path, const Volume& volume, const VolumeWriteOptions& options) {
+  const auto format = format_of(path);
+  if (!format) {
+    return fail(Errc::invalid_argument, fmt::format("{}: cannot write volumes as '{}'; use .nrrd, .mha, .nii or .nii.gz",
+                                                    path.string(), detail::suffix(path)));
+  }
+  if (volume.voxels.size() != volume.voxel_count() || volume.voxel_count() == 0) {
+    return fail(Errc::invalid_argument, fmt::format("volume is {}x{}x{} but holds {} voxels", volume.dimensions[0],
+                                                    volume.dimensions[1], volume.dimensions[2], volume.voxels.size()));
+  }
+  if (auto ok = check_voxels(volume); !ok) return ok;
+  itk_adapter::PlainVolume plain;
+  plain.dimensions = volume.dimensions;
+  for (int d = 0; d < 3; ++d) {
+    plain.spacing[static_cast<std::size_t>(d)] = volume.spacing_mm(d);
+    plain.origin[static_cast<std::size_t>(d)] = volume.origin_lps_mm(d);
+    for (int c = 0; c < 3; ++c) plain.direction[static_cast<std::size_t>(d * 3 + c)] = volume.direction(d, c);
+  }
+  plain.voxels = volume.voxels;
+  plain.stored_type = volume.stored_type;
+  const bool compress = options.compress || detail::suffix(path) == ".nii.gz";
+  if (auto ok = itk_adapter::write_image(path.string(), *format, plain, compress); !ok) {
+    return fail(ok.error(), path.string() + ": ");
+  }
+  return {};
+}
+
+}  // namespace ignav::io

@@ -1,0 +1,161 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/io/volume_io.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "ignav/core/rigid.hpp"
+#include "temp_dir.hpp"
+
+namespace ignav::io {
+namespace {
+
+const std::filesystem::path kLegoCt = std::filesystem::path(IGNAV_TEST_DATA_DIR) / "lego_phantom_ct";
+
+TEST(LegoPhantomCt, ReadsWithExactGeometry) {
+  const auto v = read_volume(kLegoCt);
+  ASSERT_TRUE(v) << v.error().message;
+  EXPECT_EQ(v->dimensions[0], 512u);
+  EXPECT_EQ(v->dimensions[1], 512u);
+  EXPECT_EQ(v->dimensions[2], 108u);
+  EXPECT_NEAR(v->spacing_mm.x(), 0.390625, 1e-9);
+  EXPECT_NEAR(v->spacing_mm.y(), 0.390625, 1e-9);
+  EXPECT_NEAR(v->spacing_mm.z(), 1.875, 1e-6);
+  EXPECT_NEAR(v->origin_lps_mm.x(), -100.0, 1e-6);
+  EXPECT_NEAR(v->origin_lps_mm.y(), -100.0, 1e-6);
+  EXPECT_NEAR(v->origin_lps_mm.z(), -287.625, 1e-6);
+  EXPECT_LT((v->direction - Eigen::Matrix3d::Identity()).norm(), 1e-9);
+  EXPECT_EQ(v->stored_type, ScalarType::int16);
+  // The last slice sits at z = -87.0 mm: T_lps_ijk maps voxel (0, 0, 107) there.
+  const Eigen::Vector3d last = v->T_lps_ijk() * Eigen::Vector3d(0, 0, 107);
+  EXPECT_NEAR(last.z(), -87.0, 1e-6);
+  const auto [lo, hi] = std::minmax_element(v->voxels.begin(), v->voxels.end());
+  EXPECT_EQ(*lo, -3024.0f);  // outside the field of view, after RescaleIntercept -1024
+  EXPECT_GT(*hi, 200.0f);    // LEGO bricks are above +100 HU
+}
+
+TEST(LegoPhantomCt, NonContiguousTenSliceSubsetIsRefusedNamingTheGap) {
+  testing::TempDir dir;
+  for (const char* name : {"126", "130", "133", "135", "138", "141", "144", "149", "151", "155"}) {
+    std::filesystem::copy_file(kLegoCt / (std::string(name) + ".dcm"), dir / (std::string(name) + ".dcm"));
+  }
+  const auto v = read_volume(dir.path());
+  ASSERT_FALSE(v);
+  EXPECT_EQ(v.error().code, Errc::invalid_argument);
+  EXPECT_NE(v.error().message.find("uneven slice spacing"), std::string::npos) << v.error().message;
+  // Groups at z -240.75..-233.25 and -143.25..-135.75: the gap is 90 mm, between -233.25 and -143.25.
+  EXPECT_NE(v.error().message.find("90 mm"), std::string::npos) << v.error().message;
+  EXPECT_NE(v.error().message.find("-233.25"), std::string::npos) << v.error().message;
+  EXPECT_NE(v.error().message.find("-143.25"), std::string::npos) << v.error().message;
+}
+
+TEST(DicomSeries, DuplicateSliceIsRefused) {
+  testing::TempDir dir;
+  std::filesystem::copy_file(kLegoCt / "126.dcm", dir / "a.dcm");
+  std::filesystem::copy_file(kLegoCt / "126.dcm", dir / "b.dcm");
+  std::filesystem::copy_file(kLegoCt / "130.dcm", dir / "c.dcm");
+  const auto v = read_volume(dir.path());
+  ASSERT_FALSE(v);
+  EXPECT_NE(v.error().message.find("duplicate slices"), std::string::npos) << v.error().message;
+}
+
+TEST(DicomSeries, FolderWithoutDicomAndSingleFile) {
+  testing::TempDir dir;
+  testing::write_text(dir / "notes.txt", "not an image");
+  EXPECT_EQ(read_volume(dir.path()).error().code, Errc::not_found);
+  const auto single = read_volume(kLegoCt / "126.dcm");
+  ASSERT_FALSE(single);
+  EXPECT_NE(single.error().message.find("single DICOM file"), std::string::npos);
+}
+
+Volume oblique_volume(ScalarType type) {
+  Volume v;
+  v.dimensions = {7, 5, 4};
+  v.spacing_mm = Eigen::Vector3d(0.5, 0.75, 2.0);
+  v.origin_lps_mm = Eigen::Vector3d(-12.5, 30.25, -150.0);
+  v.direction = so3_exp(Eigen::Vector3d(0.2, -0.35, 0.6));
+  v.stored_type = type;
+  v.voxels.resize(v.voxel_count());
+  std::mt19937 rng(3);
+  std::uniform_int_distribution<int> d(-1000, 3000);
+  for (auto& x : v.voxels) x = static_cast<float>(d(rng));
+  if (type == ScalarType::float32) v.voxels[3] = 0.125f;
+  return v;
+}
+
+class VolumeRoundTrip : public ::testing::TestWithParam<std::string> {};
+
+TEST_P(VolumeRoundTrip, KeepsGeometryAndVoxels) {
+  testing::TempDir dir;
+  for (const ScalarType type : {ScalarType::int16, ScalarType::float32}) {
+    const Volume v = oblique_volume(type);
+    const auto path = dir / ("v" + GetParam());
+    ASSERT_TRUE(write_volume(path, v));
+    const auto back = read_volume(path);
+    ASSERT_TRUE(back) << back.error().message;
+    EXPECT_EQ(back->dimensions, v.dimensions);
+    EXPECT_EQ(back->stored_type, type);
+    EXPECT_LT((back->spacing_mm - v.spacing_mm).norm(), 1e-5);
+    EXPECT_LT((back->origin_lps_mm - v.origin_lps_mm).norm(), 1e-4);
+    EXPECT_LT((back->direction - v.direction).norm(), 1e-5);
+    EXPECT_EQ(back->voxels, v.voxels);
+  }
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, VolumeRoundTrip, ::testing::Values(".nrrd", ".nhdr", ".mha", ".mhd", ".nii", ".nii.gz"),
+                         [](const auto& param_info) {
+                           std::string n = param_info.param.substr(1);
+                           std::replace(n.begin(), n.end(), '.', '_');
+                           return n;
+                         });
+
+TEST(VolumeIo, RefusesTruncatedFiles) {
+  testing::TempDir dir;
+  for (const char* ext : {".nrrd", ".mha", ".nii"}) {
+    const auto path = dir / (std::string("t") + ext);
+    VolumeWriteOptions raw;
+    raw.compress = false;
+    ASSERT_TRUE(write_volume(path, oblique_volume(ScalarType::int16), raw));
+    testing::truncate_to(path, 0.7);
+    const auto v = read_volume(path);
+    ASSERT_FALSE(v) << ext;
+    EXPECT_EQ(v.error().code, Errc::io) << ext << ": " << v.error().message;
+  }
+}
+
+TEST(VolumeIo, RefusesWrongMagicAndUnknownExtensions) {
+  testing::TempDir dir;
+  testing::write_text(dir / "junk.nrrd", "this is not a nrrd header\n");
+  EXPECT_EQ(read_volume(dir / "junk.nrrd").error().code, Errc::io);
+  testing::write_text(dir / "junk.nii", std::string(400, 'x'));
+  EXPECT_FALSE(read_volume(dir / "junk.nii"));
+  testing::write_text(dir / "image.png", "x");
+  EXPECT_EQ(read_volume(dir / "image.png").error().code, Errc::invalid_argument);
+  EXPECT_EQ(read_volume(dir / "missing.nrrd").error().code, Errc::not_found);
+}
+
+TEST(VolumeIo, RefusesNanVoxelsAndInconsistentSizes) {
+  testing::TempDir dir;
+  Volume v = oblique_volume(ScalarType::float32);
+  v.voxels[10] = std::nanf("");
+  const auto w = write_volume(dir / "nan.nrrd", v);
+  ASSERT_FALSE(w);
+  EXPECT_NE(w.error().message.find("NaN"), std::string::npos);
+
+  // A float file holding NaN (written by someone else) is refused on read.
+  testing::write_text(dir / "nan.nhdr", "NRRD0004\ntype: float\ndimension: 3\nsizes: 2 1 1\nencoding: ascii\n\n1 nan\n");
+  const auto r = read_volume(dir / "nan.nhdr");
+  ASSERT_FALSE(r);
+  EXPECT_NE(r.error().message.find("NaN or Inf"), std::string::npos) << r.error().message;
+
+  Volume short_one = oblique_volume(ScalarType::int16);
+  short_one.voxels.pop_back();
+  EXPECT_EQ(write_volume(dir / "short.nrrd", short_one).error().code, Errc::invalid_argument);
+  EXPECT_EQ(write_volume(dir / "v.png", oblique_volume(ScalarType::int16)).error().code, Errc::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ignav::io
