@@ -59,7 +59,7 @@ class ByteCursor {
 
   Result<double> number(std::string_view what) {
     const std::string_view t = token();
-    if (t.empty()) return fail(Errc::io, fmt::format("file ends early: expected {} (line {})", what, line_));
+    if (t.empty()) return fail(Errc::io, fmt::format("file is truncated: it ends where {} was expected (line {})", what, line_));
     const auto v = parse_double(t);
     if (!v) return fail(Errc::invalid_argument, fmt::format("line {}: {} '{}' is not a finite number", line_, what, t));
     return *v;
@@ -67,7 +67,7 @@ class ByteCursor {
 
   Result<long long> integer(std::string_view what) {
     const std::string_view t = token();
-    if (t.empty()) return fail(Errc::io, fmt::format("file ends early: expected {} (line {})", what, line_));
+    if (t.empty()) return fail(Errc::io, fmt::format("file is truncated: it ends where {} was expected (line {})", what, line_));
     const auto v = parse_int(t);
     if (!v) return fail(Errc::invalid_argument, fmt::format("line {}: {} '{}' is not an integer", line_, what, t));
     return *v;

@@ -10,6 +10,8 @@
 #include <string>
 #include <vector>
 
+#include <Eigen/Geometry>
+
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
@@ -516,6 +518,9 @@ class VtkReader {
         in_.skip_line();
         while (!in_.at_end() && !detail::trim(in_.rest_of_line()).empty()) {}
       } else {
+        if (in_.at_end()) {  // the keyword itself was cut off
+          return fail(Errc::io, fmt::format("file is truncated at line {} ('{}')", in_.line(), key.substr(0, 40)));
+        }
         return fail(Errc::invalid_argument, fmt::format("line {}: unexpected VTK keyword '{}'", in_.line(), key.substr(0, 40)));
       }
     }

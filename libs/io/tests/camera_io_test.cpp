@@ -1,0 +1,77 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/io/camera_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include "temp_dir.hpp"
+
+namespace ignav::io {
+namespace {
+
+CameraIntrinsics webcam() {
+  CameraIntrinsics c;
+  c.image_width = 640;
+  c.image_height = 480;
+  c.K << 554.25, 0, 320.5, 0, 553.75, 240.25, 0, 0, 1;
+  c.distortion = {0.12, -0.25, 0.001, -0.0005, 0.08};
+  c.rms_px = 0.31;
+  return c;
+}
+
+TEST(CameraIntrinsics, RoundTripsAsYamlAndJson) {
+  testing::TempDir dir;
+  for (const char* name : {"camera.yml", "camera.yaml", "camera.json"}) {
+    ASSERT_TRUE(write_camera_intrinsics(dir / name, webcam()));
+    const auto back = read_camera_intrinsics(dir / name);
+    ASSERT_TRUE(back) << back.error().message;
+    EXPECT_EQ(back->image_width, 640);
+    EXPECT_EQ(back->image_height, 480);
+    EXPECT_EQ(back->K, webcam().K);
+    EXPECT_EQ(back->distortion, webcam().distortion);
+    ASSERT_TRUE(back->rms_px);
+    EXPECT_EQ(*back->rms_px, 0.31);
+  }
+}
+
+TEST(CameraIntrinsics, ReadsOpenCvsOwnLayout) {
+  // As cv::FileStorage writes it: data may span lines, numbers in exponent form.
+  const auto c = parse_camera_intrinsics_yaml(
+      "%YAML:1.0\n---\nimage_width: 1280\nimage_height: 720\ncamera_matrix: !!opencv-matrix\n   rows: 3\n"
+      "   cols: 3\n   dt: d\n   data: [ 9.1234567890123448e+02, 0., 6.4e+02, 0.,\n       9.12e+02, 3.6e+02, 0., 0., 1. ]\n"
+      "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n"
+      "   data: [ 1.0e-01, -2.0e-01, 0., 0., 5.0e-02 ]\navg_reprojection_error: 2.5e-01\n");
+  ASSERT_TRUE(c) << c.error().message;
+  EXPECT_EQ(c->image_width, 1280);
+  EXPECT_NEAR(c->K(0, 0), 912.34567890123448, 1e-12);
+  EXPECT_EQ(c->K(1, 2), 360.0);
+  EXPECT_EQ(c->distortion.size(), 5u);
+  EXPECT_EQ(*c->rms_px, 0.25);
+}
+
+TEST(CameraIntrinsics, RefusesBadCameras) {
+  testing::TempDir dir;
+  CameraIntrinsics bad = webcam();
+  bad.K(0, 0) = -1;
+  EXPECT_EQ(write_camera_intrinsics(dir / "bad.yml", bad).error().code, Errc::invalid_argument);
+  bad = webcam();
+  bad.distortion = {1, 2, 3};
+  EXPECT_NE(write_camera_intrinsics(dir / "bad.yml", bad).error().message.find("3 distortion"), std::string::npos);
+  const auto no_k = parse_camera_intrinsics_yaml("%YAML:1.0\nimage_width: 640\nimage_height: 480\n");
+  ASSERT_FALSE(no_k);
+  EXPECT_NE(no_k.error().message.find("camera_matrix is missing"), std::string::npos);
+  const auto cut = parse_camera_intrinsics_yaml(
+      "%YAML:1.0\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n"
+      "   dt: d\n   data: [ 500., 0., 320.,\n");
+  ASSERT_FALSE(cut);
+  EXPECT_EQ(cut.error().code, Errc::io);
+  const auto nan = parse_camera_intrinsics_yaml(
+      "%YAML:1.0\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n"
+      "   dt: d\n   data: [ 500., 0., nan, 0., 500., 240., 0., 0., 1. ]\n");
+  EXPECT_FALSE(nan);
+  EXPECT_EQ(parse_camera_intrinsics_yaml("image_width: 1\n").error().code, Errc::io);
+  testing::write_text(dir / "c.json", R"({"image_width": 640, "image_height": 480, "camera_matrix": {"rows": 3, "cols": 3, "data": [1,2]}})");
+  EXPECT_EQ(read_camera_intrinsics(dir / "c.json").error().code, Errc::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ignav::io

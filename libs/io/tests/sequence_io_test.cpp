@@ -1,0 +1,237 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/io/sequence_io.hpp"
+
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <thread>
+
+#include <gtest/gtest.h>
+
+#include "ignav/core/rigid.hpp"
+#include "temp_dir.hpp"
+
+namespace ignav::io {
+namespace {
+
+SequenceFrame frame_at(std::size_t i) {
+  SequenceFrame f;
+  f.timestamp_s = 12.5 + 0.02 * static_cast<double>(i);
+  Rigid3 T = Rigid3::Identity();
+  T.linear() = so3_exp(Eigen::Vector3d(0.01 * static_cast<double>(i), 0.2, -0.1));
+  T.translation() = Eigen::Vector3d(10.0 + static_cast<double>(i), -20.5, 1500.25);
+  f.transforms["StylusToTracker"] = SequenceTransform{T.matrix(), ToolStatus::ok};
+  f.transforms["ReferenceToTracker"] =
+      SequenceTransform{Eigen::Matrix4d::Identity(), i % 3 == 0 ? ToolStatus::missing : ToolStatus::ok};
+  f.fields["FrameNumber"] = std::to_string(i);
+  return f;
+}
+
+Sequence sample(std::size_t n, bool images) {
+  Sequence s;
+  for (std::size_t i = 0; i < n; ++i) s.frames.push_back(frame_at(i));
+  if (images) {
+    s.images.width = 4;
+    s.images.height = 3;
+    s.images.type = ScalarType::uint16;
+    for (std::size_t i = 0; i < 4 * 3 * n * 2; ++i) s.images.pixels.push_back(static_cast<std::uint8_t>(i * 7));
+  }
+  return s;
+}
+
+void expect_same(const Sequence& a, const Sequence& b) {
+  ASSERT_EQ(a.frames.size(), b.frames.size());
+  for (std::size_t i = 0; i < a.frames.size(); ++i) {
+    EXPECT_EQ(a.frames[i].timestamp_s, b.frames[i].timestamp_s);
+    ASSERT_EQ(a.frames[i].transforms.size(), b.frames[i].transforms.size());
+    for (const auto& [name, t] : a.frames[i].transforms) {
+      const auto it = b.frames[i].transforms.find(name);
+      ASSERT_NE(it, b.frames[i].transforms.end()) << name;
+      EXPECT_EQ(it->second.T, t.T) << "frame " << i << " " << name;
+      EXPECT_EQ(it->second.status, t.status);
+    }
+    EXPECT_EQ(a.frames[i].fields.at("FrameNumber"), b.frames[i].fields.at("FrameNumber"));
+  }
+  EXPECT_EQ(a.images.width, b.images.width);
+  EXPECT_EQ(a.images.pixels, b.images.pixels);
+}
+
+class SequenceRoundTrip : public ::testing::TestWithParam<std::tuple<std::string, bool>> {};
+
+TEST_P(SequenceRoundTrip, KeepsTransformsStatusesTimestampsAndImages) {
+  const auto& [extension, images] = GetParam();
+  testing::TempDir dir;
+  const Sequence s = sample(25, images);
+  ASSERT_TRUE(write_sequence(dir / ("rec" + extension), s));
+  const auto back = read_sequence(dir / ("rec" + extension));
+  ASSERT_TRUE(back) << back.error().message;
+  EXPECT_TRUE(back->complete);
+  expect_same(s, *back);
+  EXPECT_EQ(back->transform_names(), (std::vector<std::string>{"ReferenceToTracker", "StylusToTracker"}));
+}
+
+INSTANTIATE_TEST_SUITE_P(Formats, SequenceRoundTrip,
+                         ::testing::Combine(::testing::Values(".igs.mha", ".mha", ".seq.nrrd"), ::testing::Bool()));
+
+TEST(SequenceFile, WrittenFileLooksLikePlus) {
+  testing::TempDir dir;
+  ASSERT_TRUE(write_sequence(dir / "rec.igs.mha", sample(2, false)));
+  const std::string text = testing::read_text(dir / "rec.igs.mha");
+  EXPECT_TRUE(text.starts_with("ObjectType = Image\nNDims = 3\n"));
+  EXPECT_NE(text.find("DimSize = 0 0 2\n"), std::string::npos);
+  EXPECT_NE(text.find("Seq_Frame0001_StylusToTrackerTransform = "), std::string::npos);
+  EXPECT_NE(text.find("Seq_Frame0000_ReferenceToTrackerTransformStatus = MISSING\n"), std::string::npos);
+  EXPECT_NE(text.find("Seq_Frame0001_Timestamp = 12.52\n"), std::string::npos);
+  EXPECT_TRUE(text.ends_with("ElementDataFile = LOCAL\n"));
+}
+
+TEST(SequenceFile, ReadsAHandWrittenPlusFile) {
+  testing::TempDir dir;
+  testing::write_text(dir / "plus.igs.mha",
+                      "ObjectType = Image\nNDims = 3\nBinaryData = True\nDimSize = 0 0 2\nElementType = MET_UCHAR\n"
+                      "Seq_Frame0000_ProbeToTrackerTransform = 1 0 0 1 0 1 0 2 0 0 1 3 0 0 0 1\n"
+                      "Seq_Frame0000_ProbeToTrackerTransformStatus = OK\nSeq_Frame0000_Timestamp = 0.5\n"
+                      "Seq_Frame0001_ProbeToTrackerTransform = 1 0 0 4 0 1 0 5 0 0 1 6 0 0 0 1\n"
+                      "Seq_Frame0001_ProbeToTrackerTransformStatus = OUT_OF_VIEW\nSeq_Frame0001_Timestamp = 0.6\n"
+                      "ElementDataFile = LOCAL\n");
+  const auto s = read_sequence(dir / "plus.igs.mha");
+  ASSERT_TRUE(s) << s.error().message;
+  ASSERT_EQ(s->frames.size(), 2u);
+  EXPECT_EQ(s->frames[1].transforms.at("ProbeToTracker").T(1, 3), 5.0);
+  EXPECT_EQ(s->frames[1].transforms.at("ProbeToTracker").status, ToolStatus::out_of_view);
+}
+
+TEST(SequenceWriter, StreamsAndClosesIntoACompleteFile) {
+  testing::TempDir dir;
+  auto writer = SequenceWriter::open(dir / "stream.igs.mha");
+  ASSERT_TRUE(writer) << writer.error().message;
+  const Sequence s = sample(40, false);
+  for (const auto& f : s.frames) ASSERT_TRUE(writer->append(f));
+  // Before close: the file already reads back, marked incomplete.
+  const auto partial = read_sequence(dir / "stream.igs.mha");
+  ASSERT_TRUE(partial) << partial.error().message;
+  EXPECT_FALSE(partial->complete);
+  EXPECT_EQ(partial->frames.size(), 40u);
+  ASSERT_TRUE(writer->close());
+  const auto done = read_sequence(dir / "stream.igs.mha");
+  ASSERT_TRUE(done) << done.error().message;
+  EXPECT_TRUE(done->complete);
+  expect_same(s, *done);
+  EXPECT_FALSE(writer->append(s.frames[0]));  // closed
+}
+
+TEST(SequenceWriter, AProcessKilledMidRecordingLeavesEveryFlushedFrame) {
+  testing::TempDir dir;
+  const auto path = dir / "killed.igs.mha";
+  const auto progress = dir / "progress";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    // The child records forever, noting after each flushed append how many frames it has written.
+    auto writer = SequenceWriter::open(path);
+    if (!writer) _exit(3);
+    for (std::size_t i = 0;; ++i) {
+      if (!writer->append(frame_at(i))) _exit(4);
+      testing::write_text(progress, std::to_string(i + 1));
+      std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    }
+  }
+  std::size_t flushed = 0;
+  for (int wait = 0; wait < 5000 && flushed < 50; ++wait) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(2));
+    const std::string text = testing::read_text(progress);
+    if (!text.empty()) flushed = std::stoul(text);
+  }
+  ASSERT_EQ(kill(child, SIGKILL), 0);
+  int status = 0;
+  ASSERT_EQ(waitpid(child, &status, 0), child);
+  ASSERT_TRUE(WIFSIGNALED(status)) << "the recorder must have been killed, not have exited";
+  // The progress file may lag the recording by at most one frame (killed between the two writes).
+  const std::size_t at_least = std::stoul(testing::read_text(progress));
+  ASSERT_GE(at_least, 50u);
+
+  const auto s = read_sequence(path);
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_FALSE(s->complete);
+  ASSERT_GE(s->frames.size(), at_least);
+  EXPECT_LE(s->frames.size(), at_least + 1);
+  for (std::size_t i = 0; i < s->frames.size(); ++i) {
+    const SequenceFrame expected = frame_at(i);
+    EXPECT_EQ(s->frames[i].timestamp_s, expected.timestamp_s);
+    EXPECT_EQ(s->frames[i].transforms.at("StylusToTracker").T, expected.transforms.at("StylusToTracker").T);
+  }
+}
+
+TEST(SequenceWriter, CutMidFrameKeepsOnlyCompleteFrames) {
+  testing::TempDir dir;
+  {
+    auto writer = SequenceWriter::open(dir / "cut.igs.mha");
+    ASSERT_TRUE(writer);
+    for (std::size_t i = 0; i < 10; ++i) ASSERT_TRUE(writer->append(frame_at(i)));
+  }  // the destructor closes
+  // Simulate a crash in the middle of frame 9's lines: drop the end marker and half of frame 9.
+  std::string text = testing::read_text(dir / "cut.igs.mha");
+  const auto frame9 = text.find("Seq_Frame0009_");
+  ASSERT_NE(frame9, std::string::npos);
+  text.resize(frame9 + 60);
+  testing::write_text(dir / "cut.igs.mha", text);
+  const auto s = read_sequence(dir / "cut.igs.mha");
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_FALSE(s->complete);
+  EXPECT_EQ(s->frames.size(), 9u);
+}
+
+TEST(SequenceFile, RefusesCorruptInput) {
+  testing::TempDir dir;
+  ASSERT_TRUE(write_sequence(dir / "img.igs.mha", sample(5, true)));
+  testing::truncate_to(dir / "img.igs.mha", 0.97);
+  const auto truncated = read_sequence(dir / "img.igs.mha");
+  ASSERT_FALSE(truncated);
+  EXPECT_EQ(truncated.error().code, Errc::io);
+  EXPECT_NE(truncated.error().message.find("truncated"), std::string::npos) << truncated.error().message;
+
+  ASSERT_TRUE(write_sequence(dir / "img.seq.nrrd", sample(5, true)));
+  testing::truncate_to(dir / "img.seq.nrrd", 0.97);
+  EXPECT_EQ(read_sequence(dir / "img.seq.nrrd").error().code, Errc::io);
+
+  testing::write_text(dir / "magic.seq.nrrd", "NOTNRRD\n");
+  EXPECT_EQ(read_sequence(dir / "magic.seq.nrrd").error().code, Errc::io);
+  testing::write_text(dir / "magic.igs.mha", "Hello = World\n");
+  EXPECT_EQ(read_sequence(dir / "magic.igs.mha").error().code, Errc::io);
+
+  const std::string head = "ObjectType = Image\nNDims = 3\nDimSize = 0 0 1\nElementType = MET_UCHAR\n";
+  testing::write_text(dir / "nan.igs.mha", head + "Seq_Frame0000_AToBTransform = 1 0 0 nan 0 1 0 0 0 0 1 0 0 0 0 1\n"
+                                                  "Seq_Frame0000_Timestamp = 1\nElementDataFile = LOCAL\n");
+  const auto nan = read_sequence(dir / "nan.igs.mha");
+  ASSERT_FALSE(nan);
+  EXPECT_NE(nan.error().message.find("frame 0 AToBTransform"), std::string::npos) << nan.error().message;
+  testing::write_text(dir / "short.igs.mha", head + "Seq_Frame0000_AToBTransform = 1 0 0 0 0 1 0 0 0 0 1 0\n"
+                                                    "Seq_Frame0000_Timestamp = 1\nElementDataFile = LOCAL\n");
+  EXPECT_NE(read_sequence(dir / "short.igs.mha").error().message.find("12 numbers, expected 16"), std::string::npos);
+  testing::write_text(dir / "count.igs.mha", head + "Seq_Frame0000_Timestamp = 1\nSeq_Frame0001_Timestamp = 2\n"
+                                                    "ElementDataFile = LOCAL\n");
+  EXPECT_NE(read_sequence(dir / "count.igs.mha").error().message.find("declares 1 frames but 2"), std::string::npos);
+  testing::write_text(dir / "nostamp.igs.mha", head + "Seq_Frame0000_AToBTransformStatus = OK\nElementDataFile = LOCAL\n");
+  EXPECT_NE(read_sequence(dir / "nostamp.igs.mha").error().message.find("no Timestamp"), std::string::npos);
+  testing::write_text(dir / "status.igs.mha", head + "Seq_Frame0000_AToBTransformStatus = FINE\nSeq_Frame0000_Timestamp = 1\n"
+                                                     "ElementDataFile = LOCAL\n");
+  EXPECT_FALSE(read_sequence(dir / "status.igs.mha"));
+  EXPECT_EQ(read_sequence(dir / "x.csv").error().code, Errc::invalid_argument);
+}
+
+TEST(SequenceFile, TrackingFramesBecomeWireNamedTransforms) {
+  TrackingFrame frame;
+  frame.tracker = FrameId{"Tracker"};
+  ToolPose stylus{FrameId{"Stylus"}, Rigid3::Identity(), ToolStatus::ok, 0.1};
+  stylus.T_tracker_tool.translation() = Eigen::Vector3d(1, 2, 3);
+  frame.tools = {stylus, ToolPose{FrameId{"Reference"}, Rigid3::Identity(), ToolStatus::out_of_view, 0}};
+  const SequenceFrame f = to_sequence_frame(frame, 3.25);
+  EXPECT_EQ(f.timestamp_s, 3.25);
+  EXPECT_EQ(f.transforms.at("StylusToTracker").T(2, 3), 3.0);
+  EXPECT_EQ(f.transforms.at("ReferenceToTracker").status, ToolStatus::out_of_view);
+}
+
+}  // namespace
+}  // namespace ignav::io

@@ -1,0 +1,59 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/io/tool_io.hpp"
+
+#include <gtest/gtest.h>
+
+#include "ignav/core/rigid.hpp"
+#include "temp_dir.hpp"
+
+namespace ignav::io {
+namespace {
+
+std::vector<ToolDefinition> tools() {
+  ToolDefinition stylus{"Stylus", "DICT_4X4_50", {}, Eigen::Vector3d(0, 0, -120.5)};
+  for (int i = 0; i < 4; ++i) {
+    Rigid3 T = Rigid3::Identity();
+    T.linear() = so3_exp(Eigen::Vector3d(0, 0.5 * std::numbers::pi * i, 0));
+    T.translation() = T.linear() * Eigen::Vector3d(0, 0, 15);
+    stylus.markers.push_back(MarkerDefinition{10 + i, 25.0, T});
+  }
+  ToolDefinition reference{"Reference", "DICT_4X4_50", {MarkerDefinition{0, 50.0, Rigid3::Identity()}}, std::nullopt};
+  return {stylus, reference};
+}
+
+TEST(ToolDefinitions, RoundTrip) {
+  testing::TempDir dir;
+  ASSERT_TRUE(write_tool_definitions(dir / "tools.json", tools()));
+  const auto back = read_tool_definitions(dir / "tools.json");
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_EQ(back->size(), 2u);
+  EXPECT_EQ((*back)[0].name, "Stylus");
+  ASSERT_EQ((*back)[0].markers.size(), 4u);
+  EXPECT_EQ((*back)[0].markers[3].id, 13);
+  EXPECT_TRUE((*back)[0].markers[3].T_tool_marker.isApprox(tools()[0].markers[3].T_tool_marker, 1e-12));
+  ASSERT_TRUE((*back)[0].p_tool_tip_mm);
+  EXPECT_EQ(*(*back)[0].p_tool_tip_mm, Eigen::Vector3d(0, 0, -120.5));
+  EXPECT_FALSE((*back)[1].p_tool_tip_mm);
+}
+
+TEST(ToolDefinitions, RefusesBadDefinitionsNamingThePlace) {
+  const auto expect_error = [](std::string_view json, std::string_view fragment) {
+    const auto r = parse_tool_definitions(json);
+    ASSERT_FALSE(r) << json;
+    EXPECT_NE(r.error().message.find(fragment), std::string::npos) << r.error().message;
+  };
+  expect_error(R"({"name": "S", "dictionary": "DICT_9X9", "markers": [{"id": 1, "size_mm": 5}]})", "unknown dictionary");
+  expect_error(R"({"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 50, "size_mm": 5}]})", "outside DICT_4X4_50");
+  expect_error(R"({"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 5}, {"id": 1, "size_mm": 5}]})", "used twice");
+  expect_error(R"({"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": -5}]})", "size_mm");
+  expect_error(R"({"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 5, "T_tool_marker": [2,0,0,0, 0,1,0,0, 0,0,1,0, 0,0,0,1]}]})", "not rigid");
+  expect_error(R"({"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 5, "colour": 1}]})", "unknown key 'colour'");
+  expect_error(R"({"name": "S", "dictionary": "DICT_4X4_50", "markers": []})", "non-empty");
+  expect_error(R"({"tools": [{"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 5}]}, {"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 2, "size_mm": 5}]}]})", "used twice");
+  expect_error(R"({"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 5}], "tip_mm": [1, 2]})", "tip_mm");
+  expect_error(R"({"name": "S", "dictionary": )", "not valid JSON");
+  EXPECT_EQ(dictionary_size("DICT_6X6_250"), 250);
+}
+
+}  // namespace
+}  // namespace ignav::io
