@@ -1,0 +1,174 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "cli.hpp"
+
+#include <unistd.h>
+
+#include <algorithm>
+#include <cctype>
+#include <cstdio>
+#include <fstream>
+#include <sstream>
+#include <vector>
+
+#include <fmt/format.h>
+
+
+namespace ignav::cli {
+
+void add_common(CLI::App& command, Common& common) {
+  command.add_flag("--json", common.json, "print one JSON object on stdout");
+  command.add_flag("-q,--quiet", common.quiet, "no progress bar");
+}
+
+int report(std::string_view command, const Error& error) {
+  fmt::print(stderr, "ignav {}: {}\n", command, error.message);
+  switch (error.code) {
+    case Errc::invalid_argument:
+    case Errc::ill_conditioned:
+    case Errc::not_found:
+    case Errc::io: return kBadInput;
+    case Errc::device:
+    case Errc::protocol:
+    case Errc::timeout: return kInternal;
+  }
+  return kInternal;
+}
+
+void print_json(const nlohmann::json& object) { fmt::print("{}\n", object.dump(2)); }
+
+ProgressBar::ProgressBar(std::string label, const Common& common)
+    : label_(std::move(label)), enabled_(!common.quiet && !common.json && isatty(STDERR_FILENO) == 1) {}
+
+ProgressBar::~ProgressBar() {
+  if (enabled_ && last_percent_ >= 0) fmt::print(stderr, "\n");
+}
+
+void ProgressBar::update(double fraction) {
+  if (!enabled_) return;
+  const int percent = static_cast<int>(std::clamp(fraction, 0.0, 1.0) * 100.0);
+  if (percent == last_percent_) return;
+  last_percent_ = percent;
+  constexpr int kWidth = 30;
+  const int filled = percent * kWidth / 100;
+  fmt::print(stderr, "\r{} [{}{}] {:3d}%", label_, std::string(static_cast<std::size_t>(filled), '#'),
+             std::string(static_cast<std::size_t>(kWidth - filled), ' '), percent);
+  std::fflush(stderr);
+}
+
+Result<std::array<double, 3>> parse_triplet(std::string_view text, std::string_view what) {
+  std::array<double, 3> out{};
+  std::size_t start = 0;
+  for (std::size_t i = 0; i < 3; ++i) {
+    const auto comma = text.find(',', start);
+    if ((i < 2) == (comma == std::string_view::npos)) {
+      return fail(Errc::invalid_argument, fmt::format("{} '{}' must be three numbers X,Y,Z", what, text));
+    }
+    const std::string part(text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
+    try {
+      std::size_t used = 0;
+      out[i] = std::stod(part, &used);
+      if (used != part.size() || !std::isfinite(out[i])) throw std::invalid_argument(part);
+    } catch (const std::exception&) {
+      return fail(Errc::invalid_argument, fmt::format("{} '{}': '{}' is not a number", what, text, part));
+    }
+    start = comma + 1;
+  }
+  return out;
+}
+
+nlohmann::json to_json_row_major(const Eigen::Matrix4d& T) {
+  nlohmann::json out = nlohmann::json::array();
+  for (int i = 0; i < 16; ++i) out.push_back(T(i / 4, i % 4));
+  return out;
+}
+
+std::string_view to_string(FileKind kind) {
+  switch (kind) {
+    case FileKind::volume: return "volume";
+    case FileKind::mesh: return "mesh";
+    case FileKind::points: return "points";
+    case FileKind::transforms: return "transforms";
+    case FileKind::recording: return "recording";
+    case FileKind::camera: return "camera";
+    case FileKind::tools: return "tools";
+  }
+  return "unknown";
+}
+
+namespace {
+std::string lower_name(const std::filesystem::path& path) {
+  std::string name = path.filename().string();
+  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
+  return name;
+}
+
+std::string head_of(const std::filesystem::path& path, std::size_t bytes) {
+  std::ifstream in(path, std::ios::binary);
+  std::string out(bytes, '\0');
+  in.read(out.data(), static_cast<std::streamsize>(bytes));
+  out.resize(static_cast<std::size_t>(in.gcount()));
+  return out;
+}
+}  // namespace
+
+Result<FileKind> detect_kind(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return fail(Errc::not_found, fmt::format("{}: no such file or folder", path.string()));
+  if (std::filesystem::is_directory(path, ec)) {
+    // A folder is a DICOM series, or a folder of 4x4 matrix files.
+    for (const auto& entry : std::filesystem::directory_iterator(path)) {
+      if (entry.is_regular_file() && head_of(entry.path(), 132).substr(128) == "DICM") return FileKind::volume;
+    }
+    return FileKind::transforms;
+  }
+  const std::string name = lower_name(path);
+  const auto ends = [&](std::string_view s) { return name.ends_with(s); };
+  if (ends(".igs.mha") || ends(".seq.mha") || ends(".seq.nrrd") || ends(".igs.nrrd") || ends(".igs.mhd")) {
+    return FileKind::recording;
+  }
+  if (ends(".mha") || ends(".mhd") || ends(".nrrd") || ends(".nhdr")) {
+    // PLUS sequences share these extensions with volumes: their headers hold per-frame fields.
+    return head_of(path, 1 << 16).find("Seq_Frame") != std::string::npos ? FileKind::recording : FileKind::volume;
+  }
+  if (ends(".nii") || ends(".nii.gz")) return FileKind::volume;
+  if (ends(".stl") || ends(".ply") || ends(".vtk") || ends(".obj")) return FileKind::mesh;
+  if (ends(".mrk.json") || ends(".fcsv") || ends(".xyz") || ends(".pts") || ends(".csv")) return FileKind::points;
+  if (ends(".tfm")) return FileKind::transforms;
+  if (ends(".yml") || ends(".yaml")) return FileKind::camera;
+  if (ends(".json")) {
+    const std::string head = head_of(path, 1 << 16);
+    if (head.find("\"markups\"") != std::string::npos) return FileKind::points;
+    if (head.find("\"camera_matrix\"") != std::string::npos) return FileKind::camera;
+    if (head.find("\"markers\"") != std::string::npos) return FileKind::tools;
+    return FileKind::transforms;
+  }
+  if (ends(".txt")) {
+    std::string head = head_of(path, 1 << 14);
+    if (head.starts_with("#Insight Transform File")) return FileKind::transforms;
+    // Matrices: the first 16 numbers end with the row 0 0 0 1. Anything else is x y z points.
+    if (const auto cut = head.rfind('\n'); cut != std::string::npos) head.resize(cut);
+    std::string no_comments;
+    for (std::size_t start = 0; start < head.size();) {
+      const auto end = std::min(head.find('\n', start), head.size());
+      const std::string_view line = std::string_view(head).substr(start, end - start);
+      no_comments += line.substr(0, line.find('#'));
+      no_comments += '\n';
+      start = end + 1;
+    }
+    std::istringstream numbers(no_comments);
+    std::vector<double> first;
+    std::string token;
+    while (first.size() < 16 && numbers >> token) {
+      for (std::size_t c = token.find(','); c != std::string::npos; c = token.find(',')) token[c] = ' ';
+      std::istringstream parts(token);
+      double v = 0;
+      while (parts >> v) first.push_back(v);
+    }
+    const bool matrix = first.size() >= 16 && first[12] == 0 && first[13] == 0 && first[14] == 0 && first[15] == 1;
+    return matrix ? FileKind::transforms : FileKind::points;
+  }
+  return fail(Errc::invalid_argument, fmt::format("{}: cannot tell what '{}' holds from its name", path.string(),
+                                                  path.extension().string()));
+}
+
+}  // namespace ignav::cli

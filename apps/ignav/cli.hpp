@@ -1,0 +1,66 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Conventions shared by every ignav command: exit codes, one JSON object with --json, a progress
+// bar on stderr only when it is a terminal, one clear line on stderr for errors.
+#pragma once
+
+#include <array>
+#include <filesystem>
+#include <string>
+#include <string_view>
+
+#include <CLI/CLI.hpp>
+#include <Eigen/Core>
+#include <nlohmann/json.hpp>
+
+#include "ignav/core/result.hpp"
+
+namespace ignav::cli {
+
+enum ExitCode : int { kOk = 0, kInternal = 1, kBadInput = 2 };
+
+/// Options every command has.
+struct Common {
+  bool json = false;
+  bool quiet = false;
+};
+
+void add_common(CLI::App& command, Common& common);
+
+/// Prints "ignav <command>: <message>" on stderr and returns the exit code for the error's kind.
+int report(std::string_view command, const Error& error);
+
+/// Prints exactly one JSON object on stdout.
+void print_json(const nlohmann::json& object);
+
+/// A one-line progress bar on stderr; silent when stderr is not a terminal or with --quiet.
+class ProgressBar {
+ public:
+  ProgressBar(std::string label, const Common& common);
+  ~ProgressBar();
+  ProgressBar(const ProgressBar&) = delete;
+  ProgressBar& operator=(const ProgressBar&) = delete;
+  void update(double fraction);
+
+ private:
+  std::string label_;
+  bool enabled_;
+  int last_percent_ = -1;
+};
+
+/// "1.5,2,3" -> three numbers; error names the value.
+[[nodiscard]] Result<std::array<double, 3>> parse_triplet(std::string_view text, std::string_view what);
+
+nlohmann::json to_json_row_major(const Eigen::Matrix4d& T);
+
+/// What a path holds, from its extension and, where that is ambiguous (.mha, .nrrd, .json, .txt, a
+/// folder), from a look at its content.
+enum class FileKind { volume, mesh, points, transforms, recording, camera, tools };
+[[nodiscard]] std::string_view to_string(FileKind kind);
+[[nodiscard]] Result<FileKind> detect_kind(const std::filesystem::path& path);
+
+// Commands (one file each).
+void add_info_command(CLI::App& app, int& exit_code);
+void add_convert_command(CLI::App& app, int& exit_code);
+void add_sim_command(CLI::App& app, int& exit_code);
+
+}  // namespace ignav::cli

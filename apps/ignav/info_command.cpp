@@ -1,0 +1,271 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ignav info PATH: what a file holds (volume, mesh, points, transforms, recording, camera, tools).
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "cli.hpp"
+#include "ignav/core/mesh.hpp"
+#include "ignav/core/rigid.hpp"
+#include "ignav/io/camera_io.hpp"
+#include "ignav/io/mesh_io.hpp"
+#include "ignav/io/point_set_io.hpp"
+#include "ignav/io/sequence_io.hpp"
+#include "ignav/io/tool_io.hpp"
+#include "ignav/io/transform_io.hpp"
+#include "ignav/io/volume_io.hpp"
+
+namespace ignav::cli {
+namespace {
+
+using nlohmann::json;
+
+json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+Result<json> volume_info(const std::filesystem::path& path) {
+  auto v = io::read_volume(path);
+  if (!v) return std::unexpected(v.error());
+  const auto [lo, hi] = std::minmax_element(v->voxels.begin(), v->voxels.end());
+  json direction = json::array();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) direction.push_back(v->direction(r, c));
+  }
+  const Eigen::Vector3d far_corner = v->T_lps_ijk() * Eigen::Vector3d(double(v->dimensions[0] - 1),
+                                                                      double(v->dimensions[1] - 1),
+                                                                      double(v->dimensions[2] - 1));
+  return json{{"kind", "volume"},
+              {"dimensions", {v->dimensions[0], v->dimensions[1], v->dimensions[2]}},
+              {"spacing_mm", vec(v->spacing_mm)},
+              {"origin_lps_mm", vec(v->origin_lps_mm)},
+              {"direction", direction},
+              {"value_range", {*lo, *hi}},
+              {"scalar_type", to_string(v->stored_type)},
+              {"last_voxel_lps_mm", vec(far_corner)}};
+}
+
+Result<json> mesh_info(const std::filesystem::path& path) {
+  auto m = io::read_mesh(path);
+  if (!m) return std::unexpected(m.error());
+  const Bounds b = bounds(m->points);
+  json arrays = json::array();
+  for (const auto& s : m->point_scalars) arrays.push_back(s.name);
+  return json{{"kind", "mesh"},           {"points", m->points.size()},
+              {"cells", m->cell_count()}, {"triangles", m->triangles.size()},
+              {"lines", m->lines.size()}, {"bounds_mm", {{"min", vec(b.min)}, {"max", vec(b.max)}}},
+              {"area_mm2", surface_area_mm2(*m)}, {"has_normals", !m->normals.empty()},
+              {"point_arrays", arrays}};
+}
+
+Result<json> points_info(const std::filesystem::path& path) {
+  auto markups = io::read_markups(path);
+  if (!markups) return std::unexpected(markups.error());
+  json list = json::array();
+  std::vector<Eigen::Vector3d> all;
+  for (const auto& m : *markups) {
+    json points = json::array();
+    for (const auto& cp : m.points) {
+      json p{{"label", cp.label}, {"defined", cp.defined}};
+      if (cp.defined) {
+        p["p_lps_mm"] = vec(cp.p_lps_mm);
+        all.push_back(cp.p_lps_mm);
+      }
+      points.push_back(std::move(p));
+    }
+    list.push_back({{"type", m.type}, {"name", m.name}, {"points", points}});
+  }
+  const Bounds b = bounds(all);
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : all) centroid += p / static_cast<double>(all.size());
+  return json{{"kind", "points"},
+              {"count", all.size()},
+              {"markups", list},
+              {"bounds_lps_mm", {{"min", vec(b.min)}, {"max", vec(b.max)}}},
+              {"centroid_lps_mm", vec(centroid)}};
+}
+
+Result<json> transforms_info(const std::filesystem::path& path) {
+  auto matrices = io::read_matrices(path);
+  if (!matrices) return std::unexpected(matrices.error());
+  json list = json::array();
+  for (const auto& T : *matrices) {
+    const bool rigid = is_rigid(T, 1e-4);
+    json entry{{"T", to_json_row_major(T)}, {"rigid", rigid}};
+    if (rigid) {
+      entry["rotation_deg"] = rotation_angle_rad(Eigen::Matrix3d(T.topLeftCorner<3, 3>())) * 180.0 / std::numbers::pi;
+      entry["translation_mm"] = T.topRightCorner<3, 1>().norm();
+    }
+    list.push_back(std::move(entry));
+  }
+  return json{{"kind", "transforms"}, {"count", matrices->size()}, {"transforms", list}};
+}
+
+Result<json> recording_info(const std::filesystem::path& path) {
+  auto s = io::read_sequence(path);
+  if (!s) return std::unexpected(s.error());
+  const double duration = s->frames.empty() ? 0.0 : s->frames.back().timestamp_s - s->frames.front().timestamp_s;
+  json names = json::array();
+  for (const auto& name : s->transform_names()) {
+    std::size_t ok = 0;
+    for (const auto& f : s->frames) {
+      const auto it = f.transforms.find(name);
+      ok += it != f.transforms.end() && it->second.status == ToolStatus::ok;
+    }
+    names.push_back({{"name", name}, {"frames_ok", ok}});
+  }
+  return json{{"kind", "recording"},
+              {"frames", s->frames.size()},
+              {"transforms", names},
+              {"duration_s", duration},
+              {"rate_hz", duration > 0 ? static_cast<double>(s->frames.size() - 1) / duration : 0.0},
+              {"complete", s->complete},
+              {"image_size", {s->images.width, s->images.height}}};
+}
+
+Result<json> camera_info(const std::filesystem::path& path) {
+  auto c = io::read_camera_intrinsics(path);
+  if (!c) return std::unexpected(c.error());
+  json out{{"kind", "camera"},
+           {"image_size", {c->image_width, c->image_height}},
+           {"fx", c->K(0, 0)},
+           {"fy", c->K(1, 1)},
+           {"cx", c->K(0, 2)},
+           {"cy", c->K(1, 2)},
+           {"distortion", c->distortion},
+           {"horizontal_fov_deg", 2.0 * std::atan(c->image_width / (2.0 * c->K(0, 0))) * 180.0 / std::numbers::pi}};
+  if (c->rms_px) out["rms_px"] = *c->rms_px;
+  return out;
+}
+
+Result<json> tools_info(const std::filesystem::path& path) {
+  auto tools = io::read_tool_definitions(path);
+  if (!tools) return std::unexpected(tools.error());
+  json list = json::array();
+  for (const auto& t : *tools) {
+    json ids = json::array();
+    for (const auto& m : t.markers) ids.push_back(m.id);
+    json tool{{"name", t.name}, {"dictionary", t.dictionary}, {"marker_ids", ids}};
+    if (t.p_tool_tip_mm) tool["tip_mm"] = vec(*t.p_tool_tip_mm);
+    list.push_back(std::move(tool));
+  }
+  return json{{"kind", "tools"}, {"tools", list}};
+}
+
+void print_human(const std::filesystem::path& path, const json& info) {
+  const std::string kind = info["kind"];
+  fmt::print("{}: {}\n", path.string(), kind);
+  const auto triple = [](const json& a) {
+    return fmt::format("({:.6g}, {:.6g}, {:.6g})", a[0].get<double>(), a[1].get<double>(), a[2].get<double>());
+  };
+  if (kind == "volume") {
+    fmt::print("  dimensions   {} x {} x {} voxels ({})\n", info["dimensions"][0].get<int>(), info["dimensions"][1].get<int>(),
+               info["dimensions"][2].get<int>(), info["scalar_type"].get<std::string>());
+    fmt::print("  spacing      {} mm\n", triple(info["spacing_mm"]));
+    fmt::print("  origin       {} mm LPS\n", triple(info["origin_lps_mm"]));
+    const auto& d = info["direction"];
+    fmt::print("  direction    [{:.6g} {:.6g} {:.6g}; {:.6g} {:.6g} {:.6g}; {:.6g} {:.6g} {:.6g}]\n", d[0].get<double>(),
+               d[1].get<double>(), d[2].get<double>(), d[3].get<double>(), d[4].get<double>(), d[5].get<double>(),
+               d[6].get<double>(), d[7].get<double>(), d[8].get<double>());
+    fmt::print("  value range  {} .. {}\n", info["value_range"][0].get<double>(), info["value_range"][1].get<double>());
+  } else if (kind == "mesh") {
+    fmt::print("  points {}, cells {} ({} triangles, {} lines)\n", info["points"].get<std::size_t>(),
+               info["cells"].get<std::size_t>(), info["triangles"].get<std::size_t>(), info["lines"].get<std::size_t>());
+    fmt::print("  bounds {} .. {} mm\n", triple(info["bounds_mm"]["min"]), triple(info["bounds_mm"]["max"]));
+    fmt::print("  area   {:.2f} mm^2\n", info["area_mm2"].get<double>());
+  } else if (kind == "points") {
+    fmt::print("  {} points, centroid {} mm LPS\n", info["count"].get<std::size_t>(), triple(info["centroid_lps_mm"]));
+    for (const auto& m : info["markups"]) {
+      fmt::print("  {} '{}':\n", m["type"].get<std::string>(), m["name"].get<std::string>());
+      for (const auto& p : m["points"]) {
+        if (p["defined"].get<bool>()) {
+          fmt::print("    {:<10} {}\n", p["label"].get<std::string>(), triple(p["p_lps_mm"]));
+        } else {
+          fmt::print("    {:<10} (not placed)\n", p["label"].get<std::string>());
+        }
+      }
+    }
+  } else if (kind == "transforms") {
+    fmt::print("  {} matrices\n", info["count"].get<std::size_t>());
+    std::size_t i = 0;
+    for (const auto& t : info["transforms"]) {
+      const auto& T = t["T"];
+      fmt::print("  [{}]{}\n", i++, t["rigid"].get<bool>() ? fmt::format(" rigid, {:.3f} deg, {:.3f} mm", t["rotation_deg"].get<double>(),
+                                                                       t["translation_mm"].get<double>())
+                                                            : std::string(" not rigid"));
+      for (int r = 0; r < 4; ++r) {
+        fmt::print("    {:12.6f} {:12.6f} {:12.6f} {:12.6f}\n", T[4 * r].get<double>(), T[4 * r + 1].get<double>(),
+                   T[4 * r + 2].get<double>(), T[4 * r + 3].get<double>());
+      }
+      if (i == 5 && info["count"].get<std::size_t>() > 6) {
+        fmt::print("  ... ({} more)\n", info["count"].get<std::size_t>() - 5);
+        break;
+      }
+    }
+  } else if (kind == "recording") {
+    fmt::print("  frames {}, duration {:.3f} s, rate {:.1f} Hz{}\n", info["frames"].get<std::size_t>(),
+               info["duration_s"].get<double>(), info["rate_hz"].get<double>(),
+               info["complete"].get<bool>() ? "" : " (cut short: the recording was not closed)");
+    for (const auto& t : info["transforms"]) {
+      fmt::print("  {:<28} OK in {} frames\n", t["name"].get<std::string>(), t["frames_ok"].get<std::size_t>());
+    }
+    if (info["image_size"][0].get<std::size_t>() > 0) {
+      fmt::print("  images {} x {}\n", info["image_size"][0].get<std::size_t>(), info["image_size"][1].get<std::size_t>());
+    }
+  } else if (kind == "camera") {
+    fmt::print("  {} x {} px, fx {:.3f} fy {:.3f} cx {:.3f} cy {:.3f} (horizontal FOV {:.1f} deg)\n",
+               info["image_size"][0].get<int>(), info["image_size"][1].get<int>(), info["fx"].get<double>(),
+               info["fy"].get<double>(), info["cx"].get<double>(), info["cy"].get<double>(),
+               info["horizontal_fov_deg"].get<double>());
+    fmt::print("  distortion {}\n", fmt::join(info["distortion"].get<std::vector<double>>(), " "));
+  } else if (kind == "tools") {
+    for (const auto& t : info["tools"]) {
+      fmt::print("  {} ({}): markers {}\n", t["name"].get<std::string>(), t["dictionary"].get<std::string>(),
+                 fmt::join(t["marker_ids"].get<std::vector<int>>(), ", "));
+    }
+  }
+}
+
+}  // namespace
+
+void add_info_command(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("info", "describe a volume, mesh, point set, transform, recording, camera or tool file");
+  auto path = std::make_shared<std::filesystem::path>();
+  auto common = std::make_shared<Common>();
+  cmd->add_option("path", *path, "file or folder (a DICOM series or a folder of 4x4 matrices)")->required();
+  add_common(*cmd, *common);
+  cmd->footer("Examples:\n  ignav info ct/                 # a DICOM folder\n  ignav info --json ct.nrrd\n"
+              "  ignav info session.igs.mha     # a PLUS recording");
+  cmd->callback([path, common, &exit_code] {
+    const auto kind = detect_kind(*path);
+    if (!kind) {
+      exit_code = report("info", kind.error());
+      return;
+    }
+    Result<json> info = [&]() -> Result<json> {
+      switch (*kind) {
+        case FileKind::volume: return volume_info(*path);
+        case FileKind::mesh: return mesh_info(*path);
+        case FileKind::points: return points_info(*path);
+        case FileKind::transforms: return transforms_info(*path);
+        case FileKind::recording: return recording_info(*path);
+        case FileKind::camera: return camera_info(*path);
+        case FileKind::tools: return tools_info(*path);
+      }
+      return fail(Errc::invalid_argument, "unknown kind");
+    }();
+    if (!info) {
+      exit_code = report("info", info.error());
+      return;
+    }
+    (*info)["path"] = path->string();
+    if (common->json) {
+      print_json(*info);
+    } else {
+      print_human(*path, *info);
+    }
+  });
+}
+
+}  // namespace ignav::cli

@@ -1,0 +1,38 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ignav: the one command-line tool. `ignav <command> [<sub>] ...`, --help at every level.
+#include <cstdio>
+#include <exception>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+
+int main(int argc, char** argv) {
+  CLI::App app{"ignav: image-guided navigation toolkit (tracking, calibration, registration, navigation)"};
+  app.set_version_flag("--version", "ignav 0.1.0");
+  app.require_subcommand(1);
+  int exit_code = ignav::cli::kOk;
+  ignav::cli::add_info_command(app, exit_code);
+  ignav::cli::add_convert_command(app, exit_code);
+  ignav::cli::add_sim_command(app, exit_code);
+  try {
+    app.parse(argc, argv);
+  } catch (const CLI::CallForHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForAllHelp& e) {
+    return app.exit(e);
+  } catch (const CLI::CallForVersion& e) {
+    return app.exit(e);
+  } catch (const CLI::ParseError& e) {
+    // Usage errors: one clear line and exit 2, whatever CLI11's own code would be.
+    fmt::print(stderr, "ignav: {} (see ignav --help)\n", e.what());
+    return ignav::cli::kBadInput;
+  } catch (const ignav::ContractViolation& e) {
+    fmt::print(stderr, "ignav: internal error: {}\n", e.what());
+    return ignav::cli::kInternal;
+  } catch (const std::exception& e) {
+    fmt::print(stderr, "ignav: internal error: {}\n", e.what());
+    return ignav::cli::kInternal;
+  }
+  return exit_code;
+}

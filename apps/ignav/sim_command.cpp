@@ -1,0 +1,298 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ignav sim phantom | tracker: the simulated twins, written to files with their ground truth.
+#include <chrono>
+#include <cmath>
+#include <fstream>
+#include <numbers>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "ignav/core/rigid.hpp"
+#include "ignav/io/point_set_io.hpp"
+#include "ignav/io/sequence_io.hpp"
+#include "ignav/io/volume_io.hpp"
+#include "ignav/sim/lego_phantom.hpp"
+#include "ignav/sim/simulated_tracker.hpp"
+
+namespace ignav::cli {
+namespace {
+
+using nlohmann::json;
+
+json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
+
+Result<void> write_json_file(const std::filesystem::path& path, const json& doc) {
+  std::ofstream out(path);
+  out << doc.dump(2) << "\n";
+  out.close();
+  if (!out) return fail(Errc::io, fmt::format("{}: cannot write", path.string()));
+  return {};
+}
+
+// ------------------------------------------------------------------------------------------------
+// sim phantom
+// ------------------------------------------------------------------------------------------------
+
+struct PhantomCommand {
+  std::string scan = "aligned";
+  std::string spacing;
+  std::filesystem::path out;
+  std::filesystem::path truth;
+  std::filesystem::path fiducials;
+  sim::LegoPhantomOptions options;
+  Common common;
+};
+
+json truth_json(const sim::LegoPhantomCt& phantom, const sim::LegoPhantomOptions& o, const std::filesystem::path& ct) {
+  const auto points = [](const std::vector<sim::TruthPoint>& list) {
+    json out = json::array();
+    for (const auto& p : list) out.push_back({{"label", p.label}, {"p_lps_mm", vec(p.p_lps_mm)}, {"description", p.description}});
+    return out;
+  };
+  return json{{"generator", "ignav sim phantom (LEGO phantom, real LEGO dimensions)"},
+              {"ct", ct.filename().string()},
+              {"scan", sim::to_string(o.scan)},
+              {"coordinate_system", "LPS"},
+              {"units", "mm"},
+              {"T_lps_phantom", to_json_row_major(phantom.truth.T_lps_phantom.matrix())},
+              {"spacing_mm", vec(o.spacing_mm)},
+              {"seed", o.seed},
+              {"hu", {{"abs", o.abs_hu}, {"air", o.air_hu}, {"rice", o.rice_hu}, {"container", o.container_hu},
+                      {"noise_sigma", o.noise_hu}}},
+              {"fiducials", points(phantom.truth.fiducials)},
+              {"targets", points(phantom.truth.targets)}};
+}
+
+Result<json> run_phantom(PhantomCommand& c) {
+  if (c.scan == "aligned") c.options.scan = sim::PhantomScan::aligned;
+  else if (c.scan == "angled") c.options.scan = sim::PhantomScan::angled;
+  else if (c.scan == "rice") c.options.scan = sim::PhantomScan::rice;
+  else return fail(Errc::invalid_argument, fmt::format("--scan '{}' must be aligned, angled or rice", c.scan));
+  if (!c.spacing.empty()) {
+    auto s = parse_triplet(c.spacing, "--spacing");
+    if (!s) return std::unexpected(s.error());
+    c.options.spacing_mm = Eigen::Vector3d((*s)[0], (*s)[1], (*s)[2]);
+  }
+  if (!io::is_volume_file(c.out)) {
+    return fail(Errc::invalid_argument, fmt::format("-o {}: write the CT as .nrrd, .nii, .nii.gz or .mha", c.out.string()));
+  }
+  ProgressBar bar(fmt::format("phantom ({})", c.scan), c.common);
+  c.options.progress = [&bar](double f) { bar.update(f); };
+  const auto start = std::chrono::steady_clock::now();
+  auto phantom = sim::make_lego_phantom_ct(c.options);
+  if (!phantom) return std::unexpected(phantom.error());
+  if (auto ok = io::write_volume(c.out, phantom->ct); !ok) return std::unexpected(ok.error());
+  if (!c.truth.empty()) {
+    if (auto ok = write_json_file(c.truth, truth_json(*phantom, c.options, c.out)); !ok) return std::unexpected(ok.error());
+  }
+  if (!c.fiducials.empty()) {
+    io::Markup fiducials{"Fiducial", "Fiducials", {}};
+    for (const auto& f : phantom->truth.fiducials) fiducials.points.push_back({f.label, f.p_lps_mm, true, f.description});
+    io::Markup targets{"Fiducial", "Targets", {}};
+    for (const auto& t : phantom->truth.targets) targets.points.push_back({t.label, t.p_lps_mm, true, t.description});
+    if (auto ok = io::write_markups(c.fiducials, {fiducials, targets}); !ok) return std::unexpected(ok.error());
+  }
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  const auto& v = phantom->ct;
+  return json{{"ct", c.out.string()},
+              {"truth", c.truth.string()},
+              {"scan", c.scan},
+              {"dimensions", {v.dimensions[0], v.dimensions[1], v.dimensions[2]}},
+              {"spacing_mm", vec(v.spacing_mm)},
+              {"fiducials", phantom->truth.fiducials.size()},
+              {"targets", phantom->truth.targets.size()},
+              {"seconds", seconds}};
+}
+
+// ------------------------------------------------------------------------------------------------
+// sim tracker
+// ------------------------------------------------------------------------------------------------
+
+struct TrackerCommand {
+  std::string motion = "pivot";
+  double duration_s = 20.0;
+  double rate_hz = 60.0;
+  std::string fle_mm = "0.25";
+  double dropout = 0.0;
+  double latency_ms = 0.0;
+  double jitter_ms = 0.0;
+  std::uint32_t seed = 1;
+  bool realtime = false;
+  std::filesystem::path out;
+  std::filesystem::path truth;
+  Common common;
+};
+
+// A passive four-sphere pointer and reference (tool frame, mm): not symmetric, so poses are unique.
+const std::vector<Eigen::Vector3d> kStylusMarkers{{0, 0, 0}, {0, 50, 0}, {35, 85, 0}, {-25, 115, 0}};
+const std::vector<Eigen::Vector3d> kReferenceMarkers{{0, 0, 0}, {60, 0, 0}, {0, 45, 0}, {80, 70, 0}};
+const Eigen::Vector3d kStylusTip{0, -160, 0};  // 160 mm down the shaft from the first sphere
+
+Result<json> run_tracker(const TrackerCommand& c) {
+  sim::SimulatedTrackerOptions o;
+  o.rate_hz = c.rate_hz;
+  if (c.fle_mm.find(',') != std::string::npos) {
+    auto s = parse_triplet(c.fle_mm, "--fle-mm");
+    if (!s) return std::unexpected(s.error());
+    o.fle.sigma_mm = Eigen::Vector3d((*s)[0], (*s)[1], (*s)[2]);
+  } else {
+    auto s = parse_triplet(c.fle_mm + "," + c.fle_mm + "," + c.fle_mm, "--fle-mm");
+    if (!s) return std::unexpected(s.error());
+    o.fle.sigma_mm = Eigen::Vector3d::Constant((*s)[0]);
+  }
+  o.dropout_probability = c.dropout;
+  o.latency = std::chrono::microseconds(static_cast<long long>(c.latency_ms * 1000));
+  o.jitter = std::chrono::microseconds(static_cast<long long>(c.jitter_ms * 1000));
+  o.seed = c.seed;
+  if (!(c.duration_s > 0) || !std::isfinite(c.duration_s)) {
+    return fail(Errc::invalid_argument, fmt::format("--duration {} s must be > 0", c.duration_s));
+  }
+
+  // The scene: the reference clamped 1 m in front of the tracker, the pointer working beside it.
+  const Eigen::Vector3d p_tracker_work(40, 20, 1000);
+  const Eigen::Vector3d towards_tracker(0, 0, -1);
+  Rigid3 T_tracker_reference = Rigid3::Identity();
+  T_tracker_reference.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi, 0, 0));  // facing the tracker
+  T_tracker_reference.translation() = Eigen::Vector3d(-120, 0, 1050);
+  json truth{{"motion", c.motion}, {"p_stylus_tip_mm", vec(kStylusTip)},
+             {"T_tracker_reference", to_json_row_major(T_tracker_reference.matrix())}};
+  std::unique_ptr<sim::Motion> motion;
+  if (c.motion == "pivot") {
+    sim::PivotMotionOptions p;
+    p.p_tracker_pivot = p_tracker_work;
+    p.p_tool_tip = kStylusTip;
+    p.axis_tracker = towards_tracker;
+    p.duration_s = c.duration_s;
+    motion = sim::pivot_motion(p);
+    truth["p_tracker_pivot_mm"] = vec(p.p_tracker_pivot);
+  } else if (c.motion == "dwell") {
+    sim::DwellMotionOptions d;
+    d.points_tracker = {p_tracker_work, p_tracker_work + Eigen::Vector3d(60, 0, 10), p_tracker_work + Eigen::Vector3d(0, 50, 5),
+                        p_tracker_work + Eigen::Vector3d(45, 45, 20)};
+    d.p_tool_tip = kStylusTip;
+    d.axis_tracker = towards_tracker;
+    d.dwell_s = std::max(0.5, (c.duration_s + d.transit_s) / d.points_tracker.size() - d.transit_s);
+    d.seed = c.seed;
+    auto m = sim::dwell_motion(d);
+    if (!m) return std::unexpected(m.error());
+    motion = std::move(*m);
+    json points = json::array();
+    for (const auto& p : d.points_tracker) points.push_back(vec(p));
+    truth["dwell_points_tracker_mm"] = points;
+  } else if (c.motion == "trace") {
+    sim::TraceMotionOptions t;
+    for (int i = 0; i <= 72; ++i) {  // a wavy loop, as when tracing round a surface
+      const double a = 2 * std::numbers::pi * i / 72;
+      t.path_tracker.push_back(p_tracker_work + Eigen::Vector3d(40 * std::cos(a), 40 * std::sin(a), 5 * std::sin(3 * a)));
+    }
+    t.normals_tracker.assign(t.path_tracker.size(), towards_tracker);
+    t.p_tool_tip = kStylusTip;
+    t.speed_mm_s = 2 * std::numbers::pi * 40 / c.duration_s;
+    auto m = sim::trace_motion(t);
+    if (!m) return std::unexpected(m.error());
+    motion = std::move(*m);
+  } else if (c.motion == "free") {
+    sim::FreeMotionOptions f;
+    f.centre.translation() = p_tracker_work;
+    f.duration_s = c.duration_s;
+    f.seed = c.seed;
+    motion = sim::free_motion(f);
+  } else {
+    return fail(Errc::invalid_argument, fmt::format("--motion '{}' must be pivot, dwell, trace or free", c.motion));
+  }
+  std::shared_ptr<const sim::Motion> stylus_motion = std::move(motion);
+  auto tracker = sim::SimulatedTracker::create(
+      {sim::SimulatedTool{FrameId{"Stylus"}, kStylusMarkers, stylus_motion},
+       sim::SimulatedTool{FrameId{"Reference"}, kReferenceMarkers, sim::static_motion(T_tracker_reference, c.duration_s)}},
+      o);
+  if (!tracker) return std::unexpected(tracker.error());
+  auto writer = io::SequenceWriter::open(c.out);
+  if (!writer) return std::unexpected(writer.error());
+
+  ProgressBar bar(fmt::format("tracker ({})", c.motion), c.common);
+  const auto wall_start = std::chrono::steady_clock::now();
+  std::size_t frames = 0;
+  for (;;) {
+    const sim::SimulatedFrame f = tracker->next();
+    if (f.t_measured_s > c.duration_s) break;
+    if (c.realtime) std::this_thread::sleep_until(wall_start + std::chrono::duration<double>(f.t_emitted_s));
+    if (auto ok = writer->append(io::to_sequence_frame(f.measured, f.t_measured_s)); !ok) return std::unexpected(ok.error());
+    ++frames;
+    bar.update(f.t_measured_s / c.duration_s);
+  }
+  if (auto ok = writer->close(); !ok) return std::unexpected(ok.error());
+  if (!c.truth.empty()) {
+    if (auto ok = write_json_file(c.truth, truth); !ok) return std::unexpected(ok.error());
+  }
+  return json{{"recording", c.out.string()}, {"frames", frames}, {"duration_s", c.duration_s},
+              {"rate_hz", c.rate_hz}, {"motion", c.motion}, {"transforms", {"StylusToTracker", "ReferenceToTracker"}}};
+}
+
+}  // namespace
+
+void add_sim_command(CLI::App& app, int& exit_code) {
+  auto* sim_cmd = app.add_subcommand("sim", "simulated devices with ground truth: phantom CT, tracker");
+  sim_cmd->require_subcommand(1);
+
+  auto* phantom = sim_cmd->add_subcommand("phantom", "generate a CT of the LEGO phantom and its ground truth");
+  auto p = std::make_shared<PhantomCommand>();
+  phantom->add_option("--scan", p->scan, "aligned | angled | rice")->capture_default_str();
+  phantom->add_option("--spacing", p->spacing, "voxel size X,Y,Z in mm (default 0.390625,0.390625,1.25)");
+  phantom->add_option("-o,--output", p->out, "CT file (.nrrd, .nii, .nii.gz, .mha)")->required();
+  phantom->add_option("--truth", p->truth, "ground truth JSON (fiducials, targets, T_lps_phantom; LPS mm)");
+  phantom->add_option("--fiducials", p->fiducials, "also write fiducials and targets as Slicer markups (.mrk.json)");
+  phantom->add_option("--seed", p->options.seed, "noise seed")->capture_default_str();
+  phantom->add_option("--noise-hu", p->options.noise_hu, "CT noise sigma (HU)")->capture_default_str();
+  phantom->add_option("--supersampling", p->options.supersampling, "samples per axis at surfaces (partial volume)")
+      ->capture_default_str();
+  phantom->add_option("--tilt-deg", p->options.tilt_deg, "angled scan: tilt about two axes")->capture_default_str();
+  add_common(*phantom, p->common);
+  phantom->footer("Example:\n  ignav sim phantom --scan angled -o angled.nrrd --truth angled.json");
+  phantom->callback([p, &exit_code] {
+    auto r = run_phantom(*p);
+    if (!r) {
+      exit_code = report("sim phantom", r.error());
+      return;
+    }
+    if (p->common.json) {
+      print_json(*r);
+    } else if (!p->common.quiet) {
+      fmt::print("wrote {} ({} x {} x {} voxels) in {:.1f} s{}\n", p->out.string(), (*r)["dimensions"][0].get<int>(),
+                 (*r)["dimensions"][1].get<int>(), (*r)["dimensions"][2].get<int>(), (*r)["seconds"].get<double>(),
+                 p->truth.empty() ? "" : fmt::format(", truth in {}", p->truth.string()));
+    }
+  });
+
+  auto* tracker = sim_cmd->add_subcommand("tracker", "record a simulated optical tracker (a pointer and a reference)");
+  auto t = std::make_shared<TrackerCommand>();
+  tracker->add_option("--motion", t->motion, "pivot | dwell | trace | free")->capture_default_str();
+  tracker->add_option("--duration", t->duration_s, "seconds")->capture_default_str();
+  tracker->add_option("--rate", t->rate_hz, "frames per second")->capture_default_str();
+  tracker->add_option("--fle-mm", t->fle_mm, "marker localization error sigma: S or X,Y,Z (tracker axes)")->capture_default_str();
+  tracker->add_option("--dropout", t->dropout, "chance per frame that a tool drops out (bursts of ~5 frames)")
+      ->capture_default_str();
+  tracker->add_option("--latency-ms", t->latency_ms, "measurement to output delay")->capture_default_str();
+  tracker->add_option("--jitter-ms", t->jitter_ms, "frame time jitter sigma")->capture_default_str();
+  tracker->add_option("--seed", t->seed, "noise seed")->capture_default_str();
+  tracker->add_flag("--realtime", t->realtime, "emit frames at the tracker's pace (wall clock)");
+  tracker->add_option("-o,--output", t->out, "PLUS sequence file (.igs.mha), written frame by frame")->required();
+  tracker->add_option("--truth", t->truth, "ground truth JSON (pivot point, tip, reference pose)");
+  add_common(*tracker, t->common);
+  tracker->footer("Example:\n  ignav sim tracker --motion pivot --duration 20 -o pivot.igs.mha --truth pivot.json");
+  tracker->callback([t, &exit_code] {
+    auto r = run_tracker(*t);
+    if (!r) {
+      exit_code = report("sim tracker", r.error());
+      return;
+    }
+    if (t->common.json) {
+      print_json(*r);
+    } else if (!t->common.quiet) {
+      fmt::print("wrote {} frames to {}\n", (*r)["frames"].get<std::size_t>(), t->out.string());
+    }
+  });
+}
+
+}  // namespace ignav::cli

@@ -1,0 +1,197 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The ignav command line, run as a user runs it: exit codes, one JSON object, one error line.
+#include <signal.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <algorithm>
+#include <array>
+#include <chrono>
+#include <cstdio>
+#include <filesystem>
+#include <fstream>
+#include <string>
+#include <thread>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <nlohmann/json.hpp>
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+
+struct Outcome {
+  int exit_code = -1;
+  std::string out;
+  std::string err;
+};
+
+/// Runs `ignav <args>` through the shell, capturing stdout and stderr.
+Outcome ignav(const std::string& args) {
+  const fs::path err_file = fs::path(::testing::TempDir()) / fmt::format("ignav_stderr_{}", getpid());
+  const std::string command = fmt::format("'{}' {} 2>'{}'", IGNAV_CLI, args, err_file.string());
+  Outcome r;
+  FILE* pipe = popen(command.c_str(), "r");
+  if (pipe == nullptr) return r;
+  std::array<char, 4096> buffer{};
+  for (std::size_t n; (n = fread(buffer.data(), 1, buffer.size(), pipe)) > 0;) r.out.append(buffer.data(), n);
+  const int status = pclose(pipe);
+  r.exit_code = WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  std::ifstream in(err_file);
+  r.err.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  return r;
+}
+
+class Cli : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    const auto* info = ::testing::UnitTest::GetInstance()->current_test_info();
+    dir_ = fs::path(::testing::TempDir()) / fmt::format("ignav_cli_{}", info->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  [[nodiscard]] std::string at(const std::string& name) const { return "'" + (dir_ / name).string() + "'"; }
+  fs::path dir_;
+};
+
+const fs::path kLegoCt = fs::path(IGNAV_TEST_DATA_DIR) / "lego_phantom_ct";
+
+TEST_F(Cli, InfoOnTheLegoCtPrintsItsGeometryAsOneJsonObject) {
+  const Outcome r = ignav("info --json '" + kLegoCt.string() + "'");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);  // throws (fails the test) unless stdout is exactly one JSON value
+  EXPECT_EQ(j["kind"], "volume");
+  EXPECT_EQ(j["dimensions"], json({512, 512, 108}));
+  EXPECT_NEAR(j["spacing_mm"][0].get<double>(), 0.390625, 1e-9);
+  EXPECT_NEAR(j["spacing_mm"][2].get<double>(), 1.875, 1e-6);
+  EXPECT_EQ(j["origin_lps_mm"], json({-100.0, -100.0, -287.625}));
+  EXPECT_EQ(j["direction"], json({1.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0}));
+  EXPECT_EQ(j["value_range"][0].get<double>(), -3024.0);
+}
+
+TEST_F(Cli, BadInputExitsTwoWithOneLine) {
+  fs::create_directories(dir_ / "ten");
+  for (const char* name : {"126", "130", "133", "135", "138", "141", "144", "149", "151", "155"}) {
+    fs::copy_file(kLegoCt / (std::string(name) + ".dcm"), dir_ / "ten" / (std::string(name) + ".dcm"));
+  }
+  const Outcome uneven = ignav("info " + at("ten"));
+  EXPECT_EQ(uneven.exit_code, 2);
+  EXPECT_TRUE(uneven.out.empty());
+  EXPECT_EQ(std::count(uneven.err.begin(), uneven.err.end(), '\n'), 1) << uneven.err;
+  EXPECT_NE(uneven.err.find("uneven slice spacing"), std::string::npos) << uneven.err;
+
+  const Outcome missing = ignav("info " + at("nothing.nrrd"));
+  EXPECT_EQ(missing.exit_code, 2);
+  EXPECT_NE(missing.err.find("no such file"), std::string::npos);
+
+  const Outcome usage = ignav("info --no-such-flag x");
+  EXPECT_EQ(usage.exit_code, 2);
+  EXPECT_EQ(std::count(usage.err.begin(), usage.err.end(), '\n'), 1) << usage.err;
+
+  const Outcome bad_scan = ignav("sim phantom --scan sideways -o " + at("x.nrrd"));
+  EXPECT_EQ(bad_scan.exit_code, 2);
+  EXPECT_NE(bad_scan.err.find("sideways"), std::string::npos);
+  const Outcome bad_spacing = ignav("sim phantom --spacing 1,x,1 -o " + at("x.nrrd"));
+  EXPECT_EQ(bad_spacing.exit_code, 2);
+}
+
+TEST_F(Cli, HelpAtEveryLevel) {
+  for (const char* args : {"--help", "info --help", "convert --help", "sim --help", "sim phantom --help", "sim tracker --help"}) {
+    const Outcome r = ignav(args);
+    EXPECT_EQ(r.exit_code, 0) << args;
+    EXPECT_NE(r.out.find("Usage"), std::string::npos) << args;
+  }
+}
+
+TEST_F(Cli, SimPhantomWritesCtAndTruthThatInfoReads) {
+  const Outcome r = ignav("sim phantom --scan rice --spacing 2,2,2 --json -o " + at("rice.nrrd") + " --truth " + at("rice.json") +
+                      " --fiducials " + at("rice.mrk.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json made = json::parse(r.out);
+  EXPECT_EQ(made["dimensions"][0], 100);
+  EXPECT_TRUE(r.err.empty()) << "no progress bar when stderr is not a terminal: " << r.err;
+
+  std::ifstream truth_file(dir_ / "rice.json");
+  const json truth = json::parse(truth_file);
+  EXPECT_EQ(truth["coordinate_system"], "LPS");
+  EXPECT_EQ(truth["fiducials"].size(), 5u);
+  EXPECT_EQ(truth["targets"].size(), 6u);
+
+  const Outcome info = ignav("info --json " + at("rice.nrrd"));
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const json v = json::parse(info.out);
+  EXPECT_EQ(v["spacing_mm"], json({2.0, 2.0, 2.0}));
+  EXPECT_EQ(v["scalar_type"], "int16");
+  const Outcome points = ignav("info --json " + at("rice.mrk.json"));
+  ASSERT_EQ(points.exit_code, 0) << points.err;
+  EXPECT_EQ(json::parse(points.out)["count"], 11);
+}
+
+TEST_F(Cli, ConvertKeepsMeshesPointsAndVolumes) {
+  const std::string kidney = "'" + (fs::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk").string() + "'";
+  ASSERT_EQ(ignav("convert " + kidney + " " + at("kidney.stl")).exit_code, 0);
+  const Outcome stl = ignav("info --json " + at("kidney.stl"));
+  ASSERT_EQ(stl.exit_code, 0) << stl.err;
+  EXPECT_EQ(json::parse(stl.out)["triangles"], 17794);
+  EXPECT_NEAR(json::parse(stl.out)["area_mm2"].get<double>(), 19406.57, 0.05);
+
+  ASSERT_EQ(ignav("convert " + kidney + " " + at("kidney.xyz")).exit_code, 0);
+  const Outcome xyz = ignav("info --json " + at("kidney.xyz"));
+  EXPECT_EQ(json::parse(xyz.out)["count"], 8905);
+
+  ASSERT_EQ(ignav("convert --quiet '" + kLegoCt.string() + "' " + at("lego.nii.gz")).exit_code, 0);
+  const Outcome nii = ignav("info --json " + at("lego.nii.gz"));
+  ASSERT_EQ(nii.exit_code, 0) << nii.err;
+  EXPECT_EQ(json::parse(nii.out)["origin_lps_mm"], json({-100.0, -100.0, -287.625}));
+
+  const Outcome wrong = ignav("convert " + kidney + " " + at("kidney.nrrd"));
+  EXPECT_EQ(wrong.exit_code, 2);
+  EXPECT_NE(wrong.err.find("cannot convert"), std::string::npos) << wrong.err;
+}
+
+TEST_F(Cli, SimTrackerRecordsAPlusSequence) {
+  const Outcome r = ignav("sim tracker --motion pivot --duration 5 --rate 40 --json -o " + at("pivot.igs.mha") + " --truth " +
+                      at("pivot.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const Outcome info = ignav("info --json " + at("pivot.igs.mha"));
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const json j = json::parse(info.out);
+  EXPECT_EQ(j["kind"], "recording");
+  EXPECT_EQ(j["frames"], 201);  // t = 0 .. 5 s at 40 Hz
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 40.0, 1e-6);
+  EXPECT_TRUE(j["complete"].get<bool>());
+  EXPECT_EQ(j["transforms"][0]["name"], "ReferenceToTracker");
+  EXPECT_EQ(j["transforms"][1]["name"], "StylusToTracker");
+  ASSERT_EQ(ignav("convert " + at("pivot.igs.mha") + " " + at("pivot.seq.nrrd")).exit_code, 0);
+  EXPECT_EQ(json::parse(ignav("info --json " + at("pivot.seq.nrrd")).out)["frames"], 201);
+}
+
+TEST_F(Cli, KillingARecorderLeavesAReadableRecording) {
+  const fs::path rec = dir_ / "killed.igs.mha";
+  const pid_t child = fork();
+  ASSERT_GE(child, 0);
+  if (child == 0) {
+    execl(IGNAV_CLI, IGNAV_CLI, "sim", "tracker", "--realtime", "--duration", "600", "--rate", "100", "-o", rec.c_str(),
+          static_cast<char*>(nullptr));
+    _exit(127);
+  }
+  // Wait for well over 1 s of recording (about 700 bytes a frame), then kill -9.
+  for (int i = 0; i < 500 && (!fs::exists(rec) || fs::file_size(rec) < 150'000); ++i) {
+    std::this_thread::sleep_for(std::chrono::milliseconds(20));
+  }
+  ASSERT_EQ(kill(child, SIGKILL), 0);
+  int status = 0;
+  waitpid(child, &status, 0);
+  ASSERT_TRUE(WIFSIGNALED(status));
+  const Outcome info = ignav("info --json '" + rec.string() + "'");
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  const json j = json::parse(info.out);
+  EXPECT_FALSE(j["complete"].get<bool>());
+  EXPECT_GT(j["frames"].get<int>(), 100);  // > 1 s at 100 Hz
+  EXPECT_EQ(j["transforms"][1]["frames_ok"], j["frames"]);
+}
+
+}  // namespace
