@@ -35,5 +35,5 @@ function(ignav_add_test name)
     IGNAV_SOURCE_DIR="${PROJECT_SOURCE_DIR}" IGNAV_BINARY_DIR="${PROJECT_BINARY_DIR}"
     IGNAV_TEST_DATA_DIR="${IGNAV_TEST_DATA_DIR}" IGNAV_TEST_DATA_SOURCE="${IGNAV_TEST_DATA_SOURCE}")
   add_dependencies(${name} ignav_test_data)
-  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 PROPERTIES LABELS ${name})
+  gtest_discover_tests(${name} DISCOVERY_TIMEOUT 60 NO_PRETTY_VALUES PROPERTIES LABELS ${name})
 endfunction()

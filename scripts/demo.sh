@@ -21,7 +21,7 @@ for scan in aligned angled rice; do
   "$ignav" sim phantom --scan "$scan" -o "$out/lego_$scan.nrrd" --truth "$out/lego_$scan.truth.json" \
     --fiducials "$out/lego_$scan.mrk.json"
   "$ignav" info "$out/lego_$scan.nrrd"
-  "$ignav" info "$out/lego_$scan.mrk.json" | head -n 8
+  "$ignav" info "$out/lego_$scan.mrk.json"
 done
 
 step "Simulated optical tracker: a pointer pivoted for 10 s at 60 Hz (PLUS sequence file)"

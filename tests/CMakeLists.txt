@@ -5,3 +5,19 @@ if(IGNAV_BUILD_APPS)
   add_dependencies(cli_tests ignav)
   target_compile_definitions(cli_tests PRIVATE IGNAV_CLI="$<TARGET_FILE:ignav>")
 endif()
+
+add_test(NAME dependency_graph COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-deps.sh ${PROJECT_SOURCE_DIR})
+
+# Packaging: install into the build tree, then build and run a find_package(ignav) consumer.
+if(IGNAV_INSTALL)
+  set(_prefix ${PROJECT_BINARY_DIR}/packaging/prefix)
+  add_test(NAME packaging_install COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${_prefix})
+  set_tests_properties(packaging_install PROPERTIES FIXTURES_SETUP ignav_installed)
+  add_test(NAME packaging_find_package
+    COMMAND ${CMAKE_CTEST_COMMAND} --build-and-test ${CMAKE_CURRENT_SOURCE_DIR}/packaging/consumer
+            ${PROJECT_BINARY_DIR}/packaging/consumer --build-generator ${CMAKE_GENERATOR}
+            --build-options -DCMAKE_PREFIX_PATH=${_prefix} -DCMAKE_BUILD_TYPE=Release
+            --test-command consumer)
+  set_tests_properties(packaging_find_package PROPERTIES FIXTURES_REQUIRED ignav_installed
+                       PASS_REGULAR_EXPRESSION "consumer OK")
+endif()

@@ -301,6 +301,10 @@ Result<Mesh> read_ply(std::string_view bytes) {
       const auto count = detail::parse_int(words.token());
       if (!count || *count < 0) return fail(Errc::invalid_argument, fmt::format("PLY element '{}' has a bad count", e.name));
       e.count = static_cast<std::size_t>(*count);
+      if (e.count > bytes.size()) {
+        return fail(Errc::io, fmt::format("PLY element '{}' declares {} items, more than the file's {} bytes can hold",
+                                          e.name, e.count, bytes.size()));
+      }
       elements.push_back(std::move(e));
     } else if (key == "property") {
       if (elements.empty()) return fail(Errc::invalid_argument, "PLY property before any element");
@@ -537,6 +541,12 @@ class VtkReader {
   }
 
   Result<std::vector<double>> numbers(const PlyType& type, std::size_t n, std::string_view what) {
+    // Every value takes at least one byte in either encoding: a count beyond that is a corrupt or
+    // truncated file, refused before anything is allocated for it.
+    if (n > in_.remaining()) {
+      return fail(Errc::io, fmt::format("file is truncated: {} declares {} values but only {} bytes remain", what, n,
+                                        in_.remaining()));
+    }
     std::vector<double> out(n);
     if (!binary_) {
       for (std::size_t i = 0; i < n; ++i) {

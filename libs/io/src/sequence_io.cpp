@@ -228,6 +228,10 @@ Result<std::vector<std::size_t>> sizes_of(std::string_view value, std::string_vi
 
 Result<void> read_pixels(Sequence& s, std::string_view data, bool compressed, bool big_endian, std::size_t frames) {
   auto& im = s.images;
+  constexpr std::size_t kMaxSide = 65536;  // also keeps the byte count below from overflowing
+  if (im.width > kMaxSide || im.height > kMaxSide || frames > 100'000'000) {
+    return fail(Errc::invalid_argument, fmt::format("image size {}x{} x {} frames is out of range", im.width, im.height, frames));
+  }
   const std::size_t need = im.width * im.height * frames * bytes_per_pixel(im.type);
   std::string inflated;
   if (compressed) {

@@ -180,6 +180,12 @@ TEST(MeshIo, RefusesWrongMagicNanAndBadIndices) {
   EXPECT_EQ(read_mesh(dir / "m.off").error().code, Errc::invalid_argument);
   EXPECT_EQ(read_mesh(dir / "missing.stl").error().code, Errc::not_found);
 
+  // Absurd counts are refused before anything is allocated for them.
+  testing::write_text(dir / "huge.vtk", "# vtk DataFile Version 4.2\nx\nBINARY\nDATASET POLYDATA\nPOINTS 1999999999 float\n");
+  EXPECT_EQ(read_mesh(dir / "huge.vtk").error().code, Errc::io);
+  testing::write_text(dir / "huge.ply", "ply\nformat binary_little_endian 1.0\nelement vertex 4000000000\nproperty float x\nend_header\n");
+  EXPECT_EQ(read_mesh(dir / "huge.ply").error().code, Errc::io);
+
   Mesh broken = octahedron();
   broken.triangles.push_back({0, 1, 99});
   EXPECT_EQ(write_mesh(dir / "broken.ply", broken).error().code, Errc::invalid_argument);

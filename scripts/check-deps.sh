@@ -1,0 +1,45 @@
+#!/usr/bin/env bash
+# SPDX-License-Identifier: BSD-3-Clause
+# Checks the module dependency graph by grepping includes (run by ctest as `dependency_graph`):
+#  - a module includes only ignav headers of the modules it may use;
+#  - core's public headers include nothing but the standard library and Eigen;
+#  - ITK appears in exactly one translation unit, libs/io/src/itk_adapter.cpp, which includes no Eigen.
+set -euo pipefail
+root=${1:-$(dirname "$0")/..}
+cd "$root"
+status=0
+declare -A allowed=(
+  [core]="core"
+  [io]="core io"
+  [sim]="core io sim"
+)
+for module in "${!allowed[@]}"; do
+  [ -d "libs/$module" ] || continue
+  while IFS= read -r line; do
+    file=${line%%:*}
+    used=$(sed -E 's|.*#include "ignav/([a-z_]+)/.*|\1|' <<<"$line")
+    if [[ " ${allowed[$module]} " != *" $used "* ]]; then
+      echo "dependency: $file includes ignav/$used, but $module may use only: ${allowed[$module]}"
+      status=1
+    fi
+  done < <(grep -rnE '#include "ignav/[a-z_]+/' "libs/$module" || true)
+done
+if grep -rnE '#include <(itk|vtk|opencv2|CLI|nlohmann|spdlog)' libs/core; then
+  echo "dependency: core must depend on Eigen and the standard library only"
+  status=1
+fi
+itk_users=$(grep -rlE '#include <itk' libs apps | sort)
+if [ "$itk_users" != "libs/io/src/itk_adapter.cpp" ]; then
+  echo "dependency: ITK headers must appear only in libs/io/src/itk_adapter.cpp, found in: $itk_users"
+  status=1
+fi
+if grep -nE '#include (<Eigen|"ignav/core/(frames|rigid|volume|mesh)\.hpp")' libs/io/src/itk_adapter.cpp libs/io/src/itk_adapter.hpp; then
+  echo "dependency: the ITK adapter must not see system Eigen (ITK 5.2 bundles its own)"
+  status=1
+fi
+if grep -rnE 'std::(cout|cerr)|printf\(|std::exit|abort\(' libs/*/src libs/*/include; then
+  echo "libraries never print, exit or abort"
+  status=1
+fi
+[ $status -eq 0 ] && echo "dependency graph OK"
+exit $status
