@@ -3,20 +3,6 @@
 
 namespace ignav {
 
-std::string_view to_string(ScalarType type) noexcept {
-  switch (type) {
-    case ScalarType::uint8: return "uint8";
-    case ScalarType::int8: return "int8";
-    case ScalarType::uint16: return "uint16";
-    case ScalarType::int16: return "int16";
-    case ScalarType::uint32: return "uint32";
-    case ScalarType::int32: return "int32";
-    case ScalarType::float32: return "float32";
-    case ScalarType::float64: return "float64";
-  }
-  return "unknown";
-}
-
 Affine3 Volume::T_lps_ijk() const {
   Affine3 T = Affine3::Identity();
   T.linear() = direction * spacing_mm.asDiagonal();

@@ -8,6 +8,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "json_util.hpp"
 #include "text_util.hpp"
 
 namespace ignav::io {
@@ -71,12 +72,9 @@ Result<CameraIntrinsics> assemble(std::optional<double> width, std::optional<dou
 }
 
 Result<CameraIntrinsics> parse_json(std::string_view text) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    return fail(Errc::io, fmt::format("not valid JSON (truncated?): {}", e.what()));
-  }
+  auto parsed = detail::parse_json(text);
+  if (!parsed) return std::unexpected(parsed.error());
+  json& doc = *parsed;
   if (!doc.is_object()) return fail(Errc::invalid_argument, "expected a JSON object");
   const auto number = [&](const char* key) -> std::optional<double> {
     if (doc.contains(key) && doc[key].is_number()) return doc[key].get<double>();

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "json_util.hpp"
 #include "text_util.hpp"
 
 namespace ignav::io {
@@ -32,12 +33,9 @@ Result<Eigen::Vector3d> vector3(const json& value, std::string_view where) {
 }
 
 Result<std::vector<Markup>> parse_mrk_json(std::string_view text) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    return fail(Errc::io, fmt::format("not valid JSON (truncated?): {}", e.what()));
-  }
+  auto parsed = detail::parse_json(text);
+  if (!parsed) return std::unexpected(parsed.error());
+  json& doc = *parsed;
   if (!doc.is_object() || !doc.contains("markups") || !doc["markups"].is_array()) {
     return fail(Errc::invalid_argument, "not a Slicer markups file: no \"markups\" array");
   }

@@ -11,52 +11,13 @@
 
 #include <fmt/format.h>
 
+#include "metaimage.hpp"
 #include "text_util.hpp"
 
 namespace ignav::io {
 namespace {
 
 constexpr std::string_view kFramePrefix = "Seq_Frame";
-
-std::size_t bytes_per_pixel(ScalarType t) {
-  switch (t) {
-    case ScalarType::uint8:
-    case ScalarType::int8: return 1;
-    case ScalarType::uint16:
-    case ScalarType::int16: return 2;
-    case ScalarType::uint32:
-    case ScalarType::int32:
-    case ScalarType::float32: return 4;
-    case ScalarType::float64: return 8;
-  }
-  return 1;
-}
-
-std::optional<ScalarType> met_type(std::string_view name) {
-  if (name == "MET_UCHAR") return ScalarType::uint8;
-  if (name == "MET_CHAR") return ScalarType::int8;
-  if (name == "MET_USHORT") return ScalarType::uint16;
-  if (name == "MET_SHORT") return ScalarType::int16;
-  if (name == "MET_UINT") return ScalarType::uint32;
-  if (name == "MET_INT") return ScalarType::int32;
-  if (name == "MET_FLOAT") return ScalarType::float32;
-  if (name == "MET_DOUBLE") return ScalarType::float64;
-  return std::nullopt;
-}
-
-std::string_view met_name(ScalarType t) {
-  switch (t) {
-    case ScalarType::uint8: return "MET_UCHAR";
-    case ScalarType::int8: return "MET_CHAR";
-    case ScalarType::uint16: return "MET_USHORT";
-    case ScalarType::int16: return "MET_SHORT";
-    case ScalarType::uint32: return "MET_UINT";
-    case ScalarType::int32: return "MET_INT";
-    case ScalarType::float32: return "MET_FLOAT";
-    case ScalarType::float64: return "MET_DOUBLE";
-  }
-  return "MET_UCHAR";
-}
 
 std::optional<ScalarType> nrrd_type(std::string_view name) {
   if (name == "uchar" || name == "unsigned char" || name == "uint8" || name == "uint8_t") return ScalarType::uint8;
@@ -134,11 +95,11 @@ Result<void> validate(const Sequence& s) {
   }
   const auto& im = s.images;
   if (im.width * im.height > 0 &&
-      im.pixels.size() != im.width * im.height * s.frames.size() * bytes_per_pixel(im.type)) {
+      im.pixels.size() != im.width * im.height * s.frames.size() * size_of(im.type)) {
     return fail(Errc::invalid_argument,
                 fmt::format("images are {}x{} {} for {} frames, which needs {} bytes, but {} are given", im.width,
                             im.height, to_string(im.type), s.frames.size(),
-                            im.width * im.height * s.frames.size() * bytes_per_pixel(im.type), im.pixels.size()));
+                            im.width * im.height * s.frames.size() * size_of(im.type), im.pixels.size()));
   }
   return {};
 }
@@ -232,7 +193,7 @@ Result<void> read_pixels(Sequence& s, std::string_view data, bool compressed, bo
   if (im.width > kMaxSide || im.height > kMaxSide || frames > 100'000'000) {
     return fail(Errc::invalid_argument, fmt::format("image size {}x{} x {} frames is out of range", im.width, im.height, frames));
   }
-  const std::size_t need = im.width * im.height * frames * bytes_per_pixel(im.type);
+  const std::size_t need = im.width * im.height * frames * size_of(im.type);
   std::string inflated;
   if (compressed) {
     auto raw = detail::gunzip(data);
@@ -246,7 +207,7 @@ Result<void> read_pixels(Sequence& s, std::string_view data, bool compressed, bo
   }
   im.pixels.assign(data.begin(), data.begin() + static_cast<std::ptrdiff_t>(need));
   // Pixels are kept little-endian in memory, whatever the file had.
-  if (big_endian) detail::byteswap_inplace(reinterpret_cast<char*>(im.pixels.data()), bytes_per_pixel(im.type), need / bytes_per_pixel(im.type));
+  if (big_endian) detail::byteswap_inplace(reinterpret_cast<char*>(im.pixels.data()), size_of(im.type), need / size_of(im.type));
   return {};
 }
 
@@ -286,7 +247,7 @@ Result<Sequence> read_metaimage(const std::filesystem::path& path, std::string_v
       if (!d) return std::unexpected(d.error());
       dims = std::move(*d);
     } else if (key == "ElementType") {
-      const auto t = met_type(value);
+      const auto t = detail::met_type(value);
       if (!t) return fail(Errc::invalid_argument, fmt::format("ElementType '{}' is not supported", value));
       s.images.type = *t;
     } else if (key == "CompressedData") {
@@ -431,7 +392,7 @@ std::string metaimage_header(std::size_t width, std::size_t height, ScalarType t
   std::string out = "ObjectType = Image\nNDims = 3\nAnatomicalOrientation = RAI\nBinaryData = True\n"
                     "BinaryDataByteOrderMSB = False\nCenterOfRotation = 0 0 0\nCompressedData = False\n";
   out += fmt::format("DimSize = {} {} {}\n", width, height, frame_count);
-  out += fmt::format("ElementNumberOfChannels = 1\nElementSpacing = 1 1 1\nElementType = {}\n", met_name(type));
+  out += fmt::format("ElementNumberOfChannels = 1\nElementSpacing = 1 1 1\nElementType = {}\n", detail::met_name(type));
   out += "Kinds = domain domain list\nOffset = 0 0 0\nTransformMatrix = 1 0 0 0 1 0 0 0 1\n";
   static const std::set<std::string> kOwn{"ObjectType", "NDims", "AnatomicalOrientation", "BinaryData",
                                           "BinaryDataByteOrderMSB", "CenterOfRotation", "CompressedData", "DimSize",

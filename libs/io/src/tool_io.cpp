@@ -8,6 +8,7 @@
 #include <nlohmann/json.hpp>
 
 #include "ignav/core/rigid.hpp"
+#include "json_util.hpp"
 #include "text_util.hpp"
 
 namespace ignav::io {
@@ -111,12 +112,9 @@ std::optional<int> dictionary_size(std::string_view name) {
 }
 
 Result<std::vector<ToolDefinition>> parse_tool_definitions(std::string_view json_text) {
-  json doc;
-  try {
-    doc = json::parse(json_text);
-  } catch (const json::parse_error& e) {
-    return fail(Errc::io, fmt::format("not valid JSON (truncated?): {}", e.what()));
-  }
+  auto parsed = detail::parse_json(json_text);
+  if (!parsed) return std::unexpected(parsed.error());
+  json& doc = *parsed;
   std::vector<ToolDefinition> tools;
   if (doc.is_object() && doc.contains("tools")) {
     for (const auto& [key, value] : doc.items()) {

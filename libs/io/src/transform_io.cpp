@@ -11,6 +11,7 @@
 #include <fmt/format.h>
 #include <nlohmann/json.hpp>
 
+#include "json_util.hpp"
 #include "text_util.hpp"
 
 namespace ignav::io {
@@ -291,12 +292,9 @@ Result<void> write_itk_transform(const std::filesystem::path& path, const Eigen:
 }
 
 Result<std::vector<NamedMatrix>> parse_transforms_json(std::string_view text) {
-  json doc;
-  try {
-    doc = json::parse(text);
-  } catch (const json::parse_error& e) {
-    return fail(Errc::io, fmt::format("not valid JSON (truncated?): {}", e.what()));
-  }
+  auto parsed = detail::parse_json(text);
+  if (!parsed) return std::unexpected(parsed.error());
+  json& doc = *parsed;
   const auto one = [](const json& obj, std::string_view where) -> Result<NamedMatrix> {
     if (!obj.is_object()) return fail(Errc::invalid_argument, fmt::format("{}: expected an object", where));
     NamedMatrix out;

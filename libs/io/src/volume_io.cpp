@@ -15,6 +15,7 @@
 #include <fmt/ranges.h>
 
 #include "itk_adapter.hpp"
+#include "metaimage.hpp"
 #include "text_util.hpp"
 
 namespace ignav::io {
@@ -62,14 +63,6 @@ Result<void> check_voxels(const Volume& v) {
   return {};
 }
 
-std::size_t bytes_of(std::string_view met_type) {
-  if (met_type == "MET_UCHAR" || met_type == "MET_CHAR") return 1;
-  if (met_type == "MET_USHORT" || met_type == "MET_SHORT") return 2;
-  if (met_type == "MET_UINT" || met_type == "MET_INT" || met_type == "MET_FLOAT") return 4;
-  if (met_type == "MET_DOUBLE" || met_type == "MET_LONG_LONG" || met_type == "MET_ULONG_LONG") return 8;
-  return 0;
-}
-
 /// MetaIO accepts short uncompressed data with only a message on stderr; check the size first.
 Result<void> check_metaimage_size(const std::filesystem::path& path) {
   auto bytes = detail::read_file(path);
@@ -91,7 +84,8 @@ Result<void> check_metaimage_size(const std::filesystem::path& path) {
       if (!dims) return fail(Errc::invalid_argument, fmt::format("DimSize '{}' is not a list of numbers", value));
       for (double d : *dims) voxels *= static_cast<std::size_t>(std::max(0.0, d));
     } else if (key == "ElementType") {
-      element = bytes_of(value);
+      const auto type = detail::met_type(value);
+      element = type ? size_of(*type) : 0;
     } else if (key == "ElementNumberOfChannels") {
       channels = static_cast<std::size_t>(detail::parse_int(value).value_or(1));
     } else if (key == "CompressedData") {
