@@ -2,6 +2,7 @@
 #include "ignav/io/volume_io.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <cstdint>
 #include <cstring>
 #include <cmath>
@@ -157,6 +158,37 @@ Result<void> check_nifti_size(const std::filesystem::path& path) {
   return {};
 }
 
+/// GDCM reads a slice whose pixel data was cut short with only a warning on stderr. The Pixel Data
+/// element (7FE0,0010) declares its length: the file must hold all of it.
+Result<void> check_dicom_pixel_data(const std::filesystem::path& path) {
+  auto bytes = detail::read_file(path);
+  if (!bytes) return std::unexpected(bytes.error());
+  const std::string_view b(*bytes);
+  const auto le = b.rfind(std::string_view("\xE0\x7F\x10\x00", 4));
+  if (le == std::string_view::npos) return fail(Errc::io, "no Pixel Data element (7FE0,0010): not an image, or truncated");
+  const auto u32 = [&](std::size_t at) {
+    std::uint32_t v = 0;
+    std::memcpy(&v, b.data() + at, 4);
+    return v;
+  };
+  if (le + 8 > b.size()) return fail(Errc::io, "the file is truncated inside the Pixel Data header");
+  const bool explicit_vr = std::isupper(static_cast<unsigned char>(b[le + 4])) && std::isupper(static_cast<unsigned char>(b[le + 5]));
+  const std::size_t header = explicit_vr ? 12 : 8;
+  if (le + header > b.size()) return fail(Errc::io, "the file is truncated inside the Pixel Data header");
+  const std::uint32_t length = u32(le + header - 4);
+  if (length == 0xFFFFFFFFu) {
+    // Encapsulated (compressed) fragments end with a sequence delimitation item.
+    if (b.find(std::string_view("\xFE\xFF\xDD\xE0", 4), le) == std::string_view::npos) {
+      return fail(Errc::io, "the compressed pixel data has no end (truncated)");
+    }
+    return {};
+  }
+  if (le + header + length > b.size()) {
+    return fail(Errc::io, fmt::format("pixel data is truncated: {} bytes declared, {} present", length, b.size() - le - header));
+  }
+  return {};
+}
+
 Result<Volume> read_dicom_folder(const std::filesystem::path& folder) {
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
@@ -166,6 +198,8 @@ Result<Volume> read_dicom_folder(const std::filesystem::path& folder) {
 
   std::vector<itk_adapter::DicomHeader> headers;
   for (const auto& f : files) {
+    // Our completeness check first: GDCM would read a cut slice with only a warning on stderr.
+    if (auto ok = check_dicom_pixel_data(f); !ok) return fail(ok.error(), f.filename().string() + ": ");
     auto h = itk_adapter::read_dicom_header(f.string());
     if (!h) return fail(h.error(), f.filename().string() + ": ");
     headers.push_back(std::move(*h));

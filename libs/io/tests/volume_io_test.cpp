@@ -62,6 +62,18 @@ TEST(DicomSeries, DuplicateSliceIsRefused) {
   EXPECT_NE(v.error().message.find("duplicate slices"), std::string::npos) << v.error().message;
 }
 
+TEST(DicomSeries, TruncatedSliceIsRefused) {
+  testing::TempDir dir;
+  for (const char* name : {"4", "7", "10"}) {
+    std::filesystem::copy_file(kLegoCt / (std::string(name) + ".dcm"), dir / (std::string(name) + ".dcm"));
+  }
+  ASSERT_TRUE(read_volume(dir.path())) << "three neighbouring slices read";
+  testing::truncate_to(dir / "7.dcm", 0.6);
+  const auto v = read_volume(dir.path());
+  ASSERT_FALSE(v);
+  EXPECT_EQ(v.error().code, Errc::io) << v.error().message;
+}
+
 TEST(DicomSeries, FolderWithoutDicomAndSingleFile) {
   testing::TempDir dir;
   testing::write_text(dir / "notes.txt", "not an image");
