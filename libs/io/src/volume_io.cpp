@@ -5,6 +5,7 @@
 #include <cctype>
 #include <cstdint>
 #include <cstring>
+#include <fstream>
 #include <cmath>
 #include <map>
 #include <optional>
@@ -158,6 +159,18 @@ Result<void> check_nifti_size(const std::filesystem::path& path) {
   return {};
 }
 
+/// DICOM Part 10 files carry "DICM" after a 128-byte preamble. Files without it (old ACR-NEMA
+/// style) are left to GDCM, but only when they are named like DICOM, so that a folder's README or
+/// licence is never parsed.
+bool looks_like_dicom(const std::filesystem::path& path) {
+  std::ifstream in(path, std::ios::binary);
+  char head[132] = {};
+  in.read(head, sizeof(head));
+  if (in.gcount() == sizeof(head) && std::string_view(head + 128, 4) == "DICM") return true;
+  const std::string s = detail::suffix(path);
+  return (s == ".dcm" || s == ".ima" || s.empty()) && itk_adapter::is_dicom(path.string());
+}
+
 /// GDCM reads a slice whose pixel data was cut short with only a warning on stderr. The Pixel Data
 /// element (7FE0,0010) declares its length: the file must hold all of it.
 Result<void> check_dicom_pixel_data(const std::filesystem::path& path) {
@@ -192,7 +205,7 @@ Result<void> check_dicom_pixel_data(const std::filesystem::path& path) {
 Result<Volume> read_dicom_folder(const std::filesystem::path& folder) {
   std::vector<std::filesystem::path> files;
   for (const auto& entry : std::filesystem::directory_iterator(folder)) {
-    if (entry.is_regular_file() && itk_adapter::is_dicom(entry.path().string())) files.push_back(entry.path());
+    if (entry.is_regular_file() && looks_like_dicom(entry.path())) files.push_back(entry.path());
   }
   if (files.empty()) return fail(Errc::not_found, fmt::format("{}: the folder holds no DICOM files", folder.string()));
 
