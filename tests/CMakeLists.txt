@@ -9,7 +9,7 @@ endif()
 add_test(NAME dependency_graph COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-deps.sh ${PROJECT_SOURCE_DIR})
 
 # Packaging: install into the build tree, then build and run a find_package(ignav) consumer.
-if(IGNAV_INSTALL)
+if(IGNAV_INSTALL AND NOT IGNAV_SANITIZE)  # the consumer is not built with sanitizers
   set(_prefix ${PROJECT_BINARY_DIR}/packaging/prefix)
   add_test(NAME packaging_install COMMAND ${CMAKE_COMMAND} --install ${PROJECT_BINARY_DIR} --prefix ${_prefix})
   set_tests_properties(packaging_install PROPERTIES FIXTURES_SETUP ignav_installed)

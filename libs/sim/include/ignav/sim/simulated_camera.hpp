@@ -1,0 +1,109 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// A simulated camera: pinhole with Brown-Conrady distortion, rendering printed patterns (ArUco
+// markers and checkerboards) lying on planes at known poses, with supersampled
+// anti-aliasing, optional defocus and motion blur, exposure changes and sensor noise. What it draws
+// and the ground truth it reports come from the same projection model, which is OpenCV's.
+#pragma once
+
+#include <array>
+#include <cstdint>
+#include <optional>
+#include <string>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "ignav/core/frames.hpp"
+#include "ignav/core/result.hpp"
+#include "ignav/io/camera_io.hpp"
+
+namespace ignav::sim {
+
+/// Pinhole intrinsics with OpenCV's 5-term distortion (k1, k2, p1, p2, k3). Frame "Camera": x right,
+/// y down, z forward (OpenCV's), millimetres.
+struct PinholeCamera {
+  int width = 640;
+  int height = 480;
+  double fx = 554.3;
+  double fy = 554.3;
+  double cx = 319.5;
+  double cy = 239.5;
+  std::array<double, 5> distortion{0, 0, 0, 0, 0};
+
+  /// A laptop webcam: the given size, about 60 degrees horizontal field of view, mild barrel distortion.
+  [[nodiscard]] static PinholeCamera webcam(int width = 640, int height = 480, double horizontal_fov_deg = 60.0);
+  /// Distorted pixel of a point in the camera frame (z > 0).
+  [[nodiscard]] Eigen::Vector2d project(const Eigen::Vector3d& p_camera) const;
+  [[nodiscard]] io::CameraIntrinsics intrinsics() const;
+  [[nodiscard]] cv::Mat K() const;
+  [[nodiscard]] cv::Mat D() const;
+};
+
+/// A flat printed sheet: texture (8-bit grey) covering width_mm x height_mm, in the sheet's frame:
+/// origin at the texture centre, x right and y up in the printed image, z out of the paper.
+struct PrintedSheet {
+  cv::Mat texture;
+  double width_mm = 0.0;
+  double height_mm = 0.0;
+  Rigid3 T_world_sheet = Rigid3::Identity();
+  /// Named points on the sheet for ground truth (marker corners, board corners), sheet frame mm.
+  std::vector<Eigen::Vector3d> p_sheet_points;
+  std::vector<int> point_ids;  ///< e.g. marker id * 4 + corner, or the board's corner index
+};
+
+/// One ArUco marker of `size_mm` (the black square) with a white quiet zone of one cell around it.
+/// Ground-truth points are its four corners in OpenCV's order (top-left, top-right, bottom-right,
+/// bottom-left as printed), ids marker_id * 4 + k. invalid_argument for an unknown dictionary or id.
+[[nodiscard]] Result<PrintedSheet> aruco_marker_sheet(const std::string& dictionary, int marker_id, double size_mm,
+                                                      const Rigid3& T_world_sheet);
+/// A checkerboard with `inner_cols` x `inner_rows` inner corners, squares of square_mm, a white margin
+/// of one square. Ground-truth points: the inner corners, row by row from the top-left (OpenCV's
+/// findChessboardCorners order for an upright board), ids 0..n-1.
+[[nodiscard]] Result<PrintedSheet> checkerboard_sheet(int inner_cols, int inner_rows, double square_mm,
+                                                      const Rigid3& T_world_sheet);
+
+struct RenderOptions {
+  int supersampling = 3;           ///< samples per pixel side (anti-aliasing)
+  double defocus_sigma_px = 0.0;   ///< Gaussian blur of the optics
+  double noise_sigma = 2.0;        ///< sensor noise, grey levels
+  double gain = 1.0;               ///< exposure: out = gain * radiance + offset
+  double offset = 0.0;
+  std::uint8_t background = 110;   ///< mean grey of the textured background
+  std::uint32_t seed = 1;
+};
+
+/// Ground truth of one rendered image.
+struct RenderedPoint {
+  std::size_t sheet = 0;
+  int id = 0;
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  ///< distorted, OpenCV convention (pixel centres at integers)
+  bool visible = false;                             ///< inside the image and in front of the camera
+};
+
+struct RenderedImage {
+  cv::Mat image;  ///< CV_8UC1
+  std::vector<RenderedPoint> points;
+  std::vector<Rigid3> T_camera_sheet;  ///< per sheet (at the middle of the exposure)
+};
+
+class CameraRenderer {
+ public:
+  /// invalid_argument for a non-positive size or focal length, or supersampling outside 1..8.
+  [[nodiscard]] static Result<CameraRenderer> create(const PinholeCamera& camera, const RenderOptions& options = {});
+
+  /// Renders the sheets seen from T_camera_world. With T_camera_world_end, the camera moves during
+  /// the exposure (motion blur): each subsample sees the pose at its own time.
+  [[nodiscard]] RenderedImage render(const std::vector<PrintedSheet>& sheets, const Rigid3& T_camera_world,
+                                     const std::optional<Rigid3>& T_camera_world_end = std::nullopt);
+  [[nodiscard]] const PinholeCamera& camera() const { return camera_; }
+
+ private:
+  CameraRenderer(const PinholeCamera& camera, const RenderOptions& options);
+  PinholeCamera camera_;
+  RenderOptions options_;
+  std::vector<Eigen::Vector3f> rays_;  ///< per subsample, undistorted direction (x, y, 1)
+  std::uint64_t frame_ = 0;
+};
+
+}  // namespace ignav::sim
