@@ -1,5 +1,5 @@
 # SPDX-License-Identifier: BSD-3-Clause
 ignav_add_module(sim
-  SOURCES src/lego_phantom.cpp src/simulated_tracker.cpp
-  PUBLIC_DEPS ignav::core Threads::Threads
-  PRIVATE_DEPS fmt::fmt)
+  SOURCES src/lego_phantom.cpp src/simulated_tracker.cpp src/simulated_camera.cpp
+  PUBLIC_DEPS ignav::core ignav::io opencv_core Threads::Threads
+  PRIVATE_DEPS fmt::fmt opencv_imgproc opencv_aruco)

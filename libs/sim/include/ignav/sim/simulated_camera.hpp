@@ -103,6 +103,7 @@ class CameraRenderer {
   PinholeCamera camera_;
   RenderOptions options_;
   std::vector<Eigen::Vector3f> rays_;  ///< per subsample, undistorted direction (x, y, 1)
+  cv::Mat background_pixels_;          ///< per pixel: the static textured wall behind everything
   std::uint64_t frame_ = 0;
 };
 

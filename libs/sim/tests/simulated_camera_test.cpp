@@ -1,0 +1,151 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/sim/simulated_camera.hpp"
+
+#include <cmath>
+#include <random>
+
+#include <gtest/gtest.h>
+#include <opencv2/aruco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "ignav/core/rigid.hpp"
+
+namespace ignav::sim {
+namespace {
+
+constexpr unsigned kSeed = 99;
+
+/// A sheet facing the camera at distance z_mm, tilted about its x axis.
+Rigid3 facing(double z_mm, double tilt_rad, const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
+  Rigid3 T = Rigid3::Identity();
+  // Sheet z (out of the paper) points back at the camera: camera z forward, so rotate pi about x.
+  T.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi, 0, 0)) * so3_exp(Eigen::Vector3d(tilt_rad, 0, 0));
+  T.translation() = Eigen::Vector3d(0, 0, z_mm) + offset;
+  return T;
+}
+
+TEST(PinholeCamera, ProjectionMatchesOpenCv) {
+  const PinholeCamera camera = PinholeCamera::webcam(640, 480);
+  EXPECT_NEAR(2 * std::atan(320.0 / camera.fx) * 180 / std::numbers::pi, 60.0, 1e-9);
+  std::mt19937 rng(kSeed);
+  std::uniform_real_distribution<double> xy(-300, 300), z(200, 1500);
+  std::vector<cv::Point3d> points;
+  for (int i = 0; i < 200; ++i) points.emplace_back(xy(rng), xy(rng) * 0.7, z(rng));
+  std::vector<cv::Point2d> expected;
+  cv::projectPoints(points, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), camera.K(), camera.D(), expected);
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector2d p = camera.project({points[i].x, points[i].y, points[i].z});
+    EXPECT_NEAR(p.x(), expected[i].x, 1e-9);
+    EXPECT_NEAR(p.y(), expected[i].y, 1e-9);
+  }
+}
+
+struct MarkerCase {
+  double z_mm;
+  double tilt_deg;
+};
+
+class RenderedMarkers : public ::testing::TestWithParam<MarkerCase> {};
+
+TEST_P(RenderedMarkers, OpenCvFindsTheCornersWhereTheTruthSaysTheyAre) {
+  const auto [z_mm, tilt_deg] = GetParam();
+  auto renderer = CameraRenderer::create(PinholeCamera::webcam(), RenderOptions{.noise_sigma = 2.0, .seed = kSeed});
+  ASSERT_TRUE(renderer);
+  std::vector<PrintedSheet> sheets;
+  for (int id : {3, 17}) {
+    auto sheet = aruco_marker_sheet("DICT_4X4_50", id, 50.0,
+                                    facing(z_mm, tilt_deg * std::numbers::pi / 180, Eigen::Vector3d(id == 3 ? -45 : 45, 10, 0)));
+    ASSERT_TRUE(sheet) << sheet.error().message;
+    sheets.push_back(*sheet);
+  }
+  const RenderedImage shot = renderer->render(sheets, Rigid3::Identity());
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  auto params = cv::aruco::DetectorParameters::create();
+  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_SUBPIX;
+  // The refinement window must stay inside one marker cell: about a quarter of a cell, at least 2 px.
+  const double cell_px = 50.0 / 6.0 * PinholeCamera::webcam().fx / z_mm * std::cos(tilt_deg * std::numbers::pi / 180);
+  params->cornerRefinementWinSize = std::max(2, static_cast<int>(cell_px / 4));
+  cv::aruco::detectMarkers(shot.image, cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50), corners, ids, params);
+  ASSERT_EQ(ids.size(), 2u) << "at " << z_mm << " mm, " << tilt_deg << " deg";
+  double worst = 0;
+  for (std::size_t m = 0; m < ids.size(); ++m) {
+    for (int k = 0; k < 4; ++k) {
+      const auto truth = std::find_if(shot.points.begin(), shot.points.end(), [&](const RenderedPoint& p) { return p.id == ids[m] * 4 + k; });
+      ASSERT_NE(truth, shot.points.end());
+      EXPECT_TRUE(truth->visible);
+      worst = std::max(worst, (Eigen::Vector2d(corners[m][static_cast<std::size_t>(k)].x, corners[m][static_cast<std::size_t>(k)].y) - truth->pixel).norm());
+    }
+  }
+  // Sub-pixel refinement on an anti-aliased, noisy image: a sweep of these poses gave at most 0.25 px.
+  EXPECT_LT(worst, 0.4) << "at " << z_mm << " mm, " << tilt_deg << " deg";
+}
+
+INSTANTIATE_TEST_SUITE_P(DistanceAndTilt, RenderedMarkers,
+                         ::testing::Values(MarkerCase{300, 0}, MarkerCase{500, 30}, MarkerCase{700, 50}, MarkerCase{1000, 10}));
+
+TEST(RenderedCheckerboard, CornersMatchTheTruth) {
+  auto renderer = CameraRenderer::create(PinholeCamera::webcam(), RenderOptions{.seed = kSeed});
+  ASSERT_TRUE(renderer);
+  auto board = checkerboard_sheet(9, 6, 25.0, facing(600, 0.4));
+  ASSERT_TRUE(board);
+  Rigid3 T = board->T_world_sheet;
+  T.linear() = T.linear() * so3_exp(Eigen::Vector3d(0, 0.3, 0.1));
+  board->T_world_sheet = T;
+  const RenderedImage shot = renderer->render({*board}, Rigid3::Identity());
+  std::vector<cv::Point2f> found;
+  ASSERT_TRUE(cv::findChessboardCorners(shot.image, cv::Size(9, 6), found));
+  cv::cornerSubPix(shot.image, found, cv::Size(5, 5), cv::Size(-1, -1),
+                   cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-4));
+  ASSERT_EQ(found.size(), 54u);
+  double worst = 0;
+  for (const auto& f : found) {
+    double best = 1e9;
+    for (const auto& p : shot.points) best = std::min(best, (p.pixel - Eigen::Vector2d(f.x, f.y)).norm());
+    worst = std::max(worst, best);
+  }
+  EXPECT_LT(worst, 0.25);
+}
+
+TEST(CameraRenderer, MotionBlurSmearsAndNoiseHasItsSigma) {
+  auto sharp = CameraRenderer::create(PinholeCamera::webcam(), RenderOptions{.noise_sigma = 0.0, .seed = kSeed});
+  ASSERT_TRUE(sharp);
+  auto marker = aruco_marker_sheet("DICT_4X4_50", 5, 60.0, facing(400, 0.0));
+  ASSERT_TRUE(marker);
+  Rigid3 moved = Rigid3::Identity();
+  moved.translation() = Eigen::Vector3d(15, 0, 0);  // 15 mm at 400 mm: about 20 px of smear
+  const cv::Mat still = sharp->render({*marker}, Rigid3::Identity()).image;
+  const cv::Mat blurred = sharp->render({*marker}, Rigid3::Identity(), moved).image;
+  const auto gradient_energy = [](const cv::Mat& im) {
+    cv::Mat gx;
+    cv::Sobel(im, gx, CV_32F, 1, 0);
+    return cv::norm(gx);
+  };
+  EXPECT_LT(gradient_energy(blurred), 0.6 * gradient_energy(still));
+
+  auto noisy = CameraRenderer::create(PinholeCamera::webcam(), RenderOptions{.noise_sigma = 4.0, .seed = kSeed});
+  ASSERT_TRUE(noisy);
+  const cv::Mat n = noisy->render({*marker}, Rigid3::Identity()).image;
+  cv::Mat diff;
+  cv::Mat(n(cv::Rect(0, 0, 100, 100))).convertTo(diff, CV_32F);
+  cv::Mat base;
+  cv::Mat(still(cv::Rect(0, 0, 100, 100))).convertTo(base, CV_32F);
+  cv::Scalar mean, sd;
+  cv::meanStdDev(diff - base, mean, sd);
+  EXPECT_NEAR(sd[0], 4.0, 0.4);  // rounding to 8 bits adds 1/12 grey level^2
+}
+
+TEST(CameraRenderer, BadInput) {
+  PinholeCamera c = PinholeCamera::webcam();
+  c.fx = 0;
+  EXPECT_FALSE(CameraRenderer::create(c));
+  EXPECT_FALSE(CameraRenderer::create(PinholeCamera::webcam(), RenderOptions{.supersampling = 0}));
+  EXPECT_FALSE(aruco_marker_sheet("DICT_9X9", 1, 50, Rigid3::Identity()));
+  EXPECT_FALSE(aruco_marker_sheet("DICT_4X4_50", 50, 50, Rigid3::Identity()));
+  EXPECT_FALSE(aruco_marker_sheet("DICT_4X4_50", 1, 0, Rigid3::Identity()));
+  EXPECT_FALSE(checkerboard_sheet(1, 5, 20, Rigid3::Identity()));
+}
+
+}  // namespace
+}  // namespace ignav::sim
