@@ -36,7 +36,7 @@ if(IGNAV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)
 endif()
 
-foreach(module core io sim)
+foreach(module core io sim tracking)
   add_subdirectory(libs/${module})
 endforeach()
 

@@ -12,6 +12,7 @@ declare -A allowed=(
   [core]="core"
   [io]="core io"
   [sim]="core io sim"
+  [tracking]="core io sim tracking"
 )
 for module in "${!allowed[@]}"; do
   [ -d "libs/$module" ] || continue

@@ -1,0 +1,2 @@
+# SPDX-License-Identifier: BSD-3-Clause
+ignav_add_test(tracking_tests SOURCES tracker_test.cpp LIBS ignav::tracking)
