@@ -9,6 +9,7 @@ std::string_view to_string(ToolStatus status) noexcept {
     case ToolStatus::missing: return "MISSING";
     case ToolStatus::out_of_view: return "OUT_OF_VIEW";
     case ToolStatus::invalid: return "INVALID";
+    case ToolStatus::ambiguous: return "AMBIGUOUS";
   }
   return "INVALID";
 }

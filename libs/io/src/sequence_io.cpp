@@ -70,7 +70,9 @@ std::string frame_lines(const SequenceFrame& frame, std::size_t index, std::stri
   for (const auto& [key, value] : frame.fields) out += fmt::format("{}{}{}{}\n", prefix, key, separator, value);
   for (const auto& [name, t] : frame.transforms) {
     out += fmt::format("{}{}Transform{}{}\n", prefix, name, separator, matrix_text(t.T));
-    out += fmt::format("{}{}TransformStatus{}{}\n", prefix, name, separator, to_string(t.status));
+    // PLUS knows no AMBIGUOUS: such a pose is not valid, which PLUS spells INVALID.
+    const std::string_view status = t.status == ToolStatus::ambiguous ? "INVALID" : to_string(t.status);
+    out += fmt::format("{}{}TransformStatus{}{}\n", prefix, name, separator, status);
   }
   // Timestamp last: the streaming writer relies on it to mark a frame as completely written.
   out += fmt::format("{}Timestamp{}{}\n", prefix, separator, detail::format_double(frame.timestamp_s));

@@ -10,8 +10,10 @@
 
 namespace ignav {
 
-/// PLUS spells these OK, MISSING, OUT_OF_VIEW, INVALID in recordings.
-enum class ToolStatus { ok, missing, out_of_view, invalid };
+/// PLUS spells these OK, MISSING, OUT_OF_VIEW, INVALID in recordings. `ambiguous` is a pose that
+/// two solutions explain equally well (a lone planar marker): never a valid pose; recordings write
+/// it as INVALID, which is what PLUS and Slicer understand.
+enum class ToolStatus { ok, missing, out_of_view, invalid, ambiguous };
 [[nodiscard]] std::string_view to_string(ToolStatus status) noexcept;
 
 struct ToolPose {

@@ -1,0 +1,264 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/tracking/marker_tracker.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <set>
+
+#include <fmt/format.h>
+#include <opencv2/aruco.hpp>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
+#include <opencv2/imgproc.hpp>
+
+#include "ignav/core/rigid.hpp"
+
+namespace ignav::tracking {
+namespace {
+
+std::optional<int> opencv_dictionary(const std::string& name) {
+  static const std::pair<const char*, int> kNames[] = {
+      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},     {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
+      {"DICT_4X4_250", cv::aruco::DICT_4X4_250},   {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
+      {"DICT_5X5_50", cv::aruco::DICT_5X5_50},     {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
+      {"DICT_5X5_250", cv::aruco::DICT_5X5_250},   {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
+      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},     {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
+      {"DICT_6X6_250", cv::aruco::DICT_6X6_250},   {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
+      {"DICT_7X7_50", cv::aruco::DICT_7X7_50},     {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
+      {"DICT_7X7_250", cv::aruco::DICT_7X7_250},   {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
+      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
+      {"DICT_APRILTAG_16h5", cv::aruco::DICT_APRILTAG_16h5},   {"DICT_APRILTAG_25h9", cv::aruco::DICT_APRILTAG_25h9},
+      {"DICT_APRILTAG_36h10", cv::aruco::DICT_APRILTAG_36h10}, {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11},
+  };
+  for (const auto& [n, id] : kNames) {
+    if (name == n) return id;
+  }
+  return std::nullopt;
+}
+
+Rigid3 to_rigid3(const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
+  Rigid3 T = Rigid3::Identity();
+  T.linear() = so3_exp(Eigen::Vector3d(rvec[0], rvec[1], rvec[2]));
+  T.translation() = Eigen::Vector3d(tvec[0], tvec[1], tvec[2]);
+  return T;
+}
+
+void to_cv(const Rigid3& T, cv::Vec3d& rvec, cv::Vec3d& tvec) {
+  const Eigen::Vector3d w = so3_log(T.linear());
+  rvec = cv::Vec3d(w.x(), w.y(), w.z());
+  tvec = cv::Vec3d(T.translation().x(), T.translation().y(), T.translation().z());
+}
+
+/// A marker's corners in its own frame, in OpenCV's (and IPPE_SQUARE's) order.
+std::array<Eigen::Vector3d, 4> marker_corners(double size_mm) {
+  const double h = size_mm / 2;
+  return {Eigen::Vector3d(-h, h, 0), Eigen::Vector3d(h, h, 0), Eigen::Vector3d(h, -h, 0), Eigen::Vector3d(-h, -h, 0)};
+}
+
+}  // namespace
+
+Result<MarkerTracker> MarkerTracker::create(std::vector<io::ToolDefinition> tools, const io::CameraIntrinsics& camera,
+                                            const MarkerTrackerOptions& options) {
+  if (tools.empty()) return fail(Errc::invalid_argument, "no tools to track");
+  if (camera.image_width <= 0 || !(camera.K(0, 0) > 0) || !(camera.K(1, 1) > 0)) {
+    return fail(Errc::invalid_argument, "the camera intrinsics are not a camera (image size or focal length)");
+  }
+  const std::string& dictionary = tools.front().dictionary;
+  std::set<int> ids;
+  for (const auto& tool : tools) {
+    if (tool.dictionary != dictionary) {
+      return fail(Errc::invalid_argument, fmt::format("tools '{}' ({}) and '{}' ({}) use different dictionaries; one image "
+                                                      "is searched for one dictionary",
+                                                      tools.front().name, dictionary, tool.name, tool.dictionary));
+    }
+    for (const auto& m : tool.markers) {
+      if (!ids.insert(m.id).second) {
+        return fail(Errc::invalid_argument, fmt::format("marker id {} is used by two tools (again in '{}')", m.id, tool.name));
+      }
+    }
+  }
+  if (!opencv_dictionary(dictionary)) return fail(Errc::invalid_argument, fmt::format("unknown dictionary '{}'", dictionary));
+  if (options.reference &&
+      std::none_of(tools.begin(), tools.end(), [&](const io::ToolDefinition& t) { return t.name == *options.reference; })) {
+    return fail(Errc::invalid_argument, fmt::format("the reference '{}' is not one of the tools", *options.reference));
+  }
+  return MarkerTracker(std::move(tools), camera, options);
+}
+
+MarkerTracker::MarkerTracker(std::vector<io::ToolDefinition> tools, const io::CameraIntrinsics& camera,
+                             const MarkerTrackerOptions& options)
+    : tools_(std::move(tools)), camera_(camera), options_(options), previous_(tools_.size()) {
+  cv::eigen2cv(camera.K, K_);
+  D_ = cv::Mat(camera.distortion, true).reshape(1, 1);
+  for (std::size_t t = 0; t < tools_.size(); ++t) {
+    for (std::size_t m = 0; m < tools_[t].markers.size(); ++m) marker_index_[tools_[t].markers[m].id] = {t, m};
+  }
+  dictionary_ = *opencv_dictionary(tools_.front().dictionary);
+}
+
+Result<MarkerFrame> MarkerTracker::track(const cv::Mat& image, Clock::time_point stamp) {
+  if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3)) {
+    return fail(Errc::invalid_argument, "expected an 8-bit grey or colour image");
+  }
+  if (image.cols != camera_.image_width || image.rows != camera_.image_height) {
+    return fail(Errc::invalid_argument, fmt::format("image is {}x{} px but the camera was calibrated at {}x{}", image.cols,
+                                                    image.rows, camera_.image_width, camera_.image_height));
+  }
+  cv::Mat grey = image;
+  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
+  const auto dictionary = cv::aruco::getPredefinedDictionary(dictionary_);
+  auto params = cv::aruco::DetectorParameters::create();
+  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;  // refined below, per marker size
+  std::vector<std::vector<cv::Point2f>> corners;
+  std::vector<int> ids;
+  cv::aruco::detectMarkers(grey, dictionary, corners, ids, params);
+  const int cells = dictionary->markerSize + 2;
+  std::vector<MarkerObservation> markers;
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    if (options_.refine_corners) {
+      // The refinement window must stay inside one cell of the marker: a quarter of a cell, >= 2 px.
+      const double side = std::sqrt(std::abs(cv::contourArea(corners[i])));
+      const int window = std::max(2, static_cast<int>(side / cells / 4));
+      cv::cornerSubPix(grey, corners[i], cv::Size(window, window), cv::Size(-1, -1),
+                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
+    }
+    MarkerObservation m;
+    m.id = ids[i];
+    for (std::size_t k = 0; k < 4; ++k) m.corners_px[k] = Eigen::Vector2d(corners[i][k].x, corners[i][k].y);
+    markers.push_back(m);
+  }
+  return solve(std::move(markers), stamp);
+}
+
+MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::time_point stamp) {
+  MarkerFrame out;
+  out.stamp = stamp;
+  out.markers = std::move(markers);
+  for (std::size_t t = 0; t < tools_.size(); ++t) {
+    const io::ToolDefinition& tool = tools_[t];
+    ToolEstimate estimate;
+    estimate.tool = FrameId{tool.name};
+    std::vector<cv::Point3d> object;  // tool frame
+    std::vector<cv::Point2d> image;
+    std::vector<Rigid3> candidates;
+    for (const MarkerObservation& obs : out.markers) {
+      const auto it = marker_index_.find(obs.id);
+      if (it == marker_index_.end() || it->second.first != t) continue;
+      const io::MarkerDefinition& def = tool.markers[it->second.second];
+      std::vector<cv::Point3d> marker_object;
+      std::vector<cv::Point2d> marker_image;
+      const auto corners = marker_corners(def.size_mm);
+      for (std::size_t k = 0; k < 4; ++k) {
+        marker_object.emplace_back(corners[k].x(), corners[k].y(), 0.0);
+        marker_image.emplace_back(obs.corners_px[k].x(), obs.corners_px[k].y());
+        const Eigen::Vector3d p_tool = def.T_tool_marker * corners[k];
+        object.emplace_back(p_tool.x(), p_tool.y(), p_tool.z());
+        image.push_back(marker_image.back());
+      }
+      // IPPE gives both planar solutions of the lone marker; each is a candidate for the whole tool.
+      std::vector<cv::Mat> rvecs, tvecs;
+      cv::solvePnPGeneric(marker_object, marker_image, K_, D_, rvecs, tvecs, false, cv::SOLVEPNP_IPPE_SQUARE);
+      for (std::size_t s = 0; s < rvecs.size(); ++s) {
+        candidates.push_back(to_rigid3(cv::Vec3d(rvecs[s]), cv::Vec3d(tvecs[s])) * def.T_tool_marker.inverse());
+      }
+      ++estimate.markers;
+    }
+    if (estimate.markers == 0 || candidates.empty()) {
+      estimate.status = ToolStatus::missing;
+      out.tools.push_back(estimate);
+      continue;
+    }
+    const auto rms_of = [&](const Rigid3& T) {
+      cv::Vec3d rvec, tvec;
+      to_cv(T, rvec, tvec);
+      std::vector<cv::Point2d> projected;
+      cv::projectPoints(object, rvec, tvec, K_, D_, projected);
+      double sum = 0;
+      for (std::size_t i = 0; i < projected.size(); ++i) {
+        const cv::Point2d d = projected[i] - image[i];
+        sum += d.dot(d);
+      }
+      return std::sqrt(sum / static_cast<double>(projected.size()));
+    };
+    // Refine every distinct candidate on all corners of the tool, then rank them.
+    struct Solution {
+      Rigid3 T;
+      double rms;
+    };
+    std::vector<Solution> solutions;
+    for (const Rigid3& c : candidates) {
+      cv::Vec3d rvec, tvec;
+      to_cv(c, rvec, tvec);
+      cv::solvePnPRefineLM(object, image, K_, D_, rvec, tvec);
+      const Rigid3 refined = to_rigid3(rvec, tvec);
+      if (refined.translation().z() <= 0) continue;  // behind the camera
+      const bool duplicate = std::any_of(solutions.begin(), solutions.end(), [&](const Solution& s) {
+        return rotation_angle_rad(s.T, refined) < 0.02 && translation_distance_mm(s.T, refined) < 1.0;
+      });
+      if (!duplicate) solutions.push_back({refined, rms_of(refined)});
+    }
+    if (solutions.empty()) {
+      estimate.status = ToolStatus::missing;
+      out.tools.push_back(estimate);
+      continue;
+    }
+    std::sort(solutions.begin(), solutions.end(), [](const Solution& a, const Solution& b) { return a.rms < b.rms; });
+    const Solution* best = &solutions.front();
+    const Solution* rival = nullptr;
+    for (const Solution& s : solutions) {
+      if (rotation_angle_rad(s.T, best->T) > 0.17) {  // a genuinely different pose (> 10 degrees)
+        rival = &s;
+        break;
+      }
+    }
+    estimate.status = ToolStatus::ok;
+    if (rival != nullptr) {
+      estimate.second_rms_px = rival->rms;
+      if (rival->rms < options_.ambiguity_ratio * std::max(best->rms, 0.1)) {
+        // Both explain the corners: let the previous pose decide, or say so.
+        estimate.status = ToolStatus::ambiguous;
+        if (previous_[t]) {
+          const double a_best = rotation_angle_rad(best->T, *previous_[t]);
+          const double a_rival = rotation_angle_rad(rival->T, *previous_[t]);
+          if (a_best <= options_.history_max_angle_rad && a_rival >= 2 * a_best) {
+            estimate.status = ToolStatus::ok;
+          } else if (a_rival <= options_.history_max_angle_rad && a_best >= 2 * a_rival) {
+            std::swap(best, rival);
+            estimate.status = ToolStatus::ok;
+          }
+        }
+      }
+    }
+    estimate.T_camera_tool = best->T;
+    estimate.rms_px = best->rms;
+    if (estimate.status == ToolStatus::ok) previous_[t] = best->T;
+    out.tools.push_back(estimate);
+  }
+
+  // The TrackingFrame: camera-relative, or relative to the dynamic reference frame.
+  out.tracking.stamp = stamp;
+  std::optional<Rigid3> T_camera_reference;
+  if (options_.reference) {
+    out.tracking.tracker = FrameId{*options_.reference};
+    for (const ToolEstimate& e : out.tools) {
+      if (e.tool.name == *options_.reference && e.status == ToolStatus::ok) T_camera_reference = e.T_camera_tool;
+    }
+  } else {
+    out.tracking.tracker = FrameId{"Camera"};
+  }
+  for (const ToolEstimate& e : out.tools) {
+    if (options_.reference && e.tool.name == *options_.reference) continue;
+    ToolPose pose{e.tool, Rigid3::Identity(), e.status, 0.0};
+    if (e.status == ToolStatus::ok) {
+      if (options_.reference && !T_camera_reference) {
+        pose.status = ToolStatus::missing;  // no reference, no pose relative to it
+      } else {
+        pose.T_tracker_tool = options_.reference ? Rigid3(T_camera_reference->inverse() * e.T_camera_tool) : e.T_camera_tool;
+      }
+    }
+    out.tracking.tools.push_back(pose);
+  }
+  return out;
+}
+
+}  // namespace ignav::tracking

@@ -1,0 +1,221 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Marker tracking against the simulated webcam, whose every rendered pose is known.
+#include "ignav/tracking/marker_tracker.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <gtest/gtest.h>
+
+#include "ignav/core/rigid.hpp"
+#include "ignav/sim/simulated_camera.hpp"
+
+namespace ignav::tracking {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+constexpr unsigned kSeed = 7;
+
+/// Pose of a tool facing the camera (its z towards the camera) at distance z_mm, tilted about its
+/// x axis then turned about the viewing axis.
+Rigid3 in_view(double z_mm, double tilt_rad, double turn_rad = 0.0, const Eigen::Vector3d& offset = Eigen::Vector3d::Zero()) {
+  Rigid3 T = Rigid3::Identity();
+  T.linear() = so3_exp(Eigen::Vector3d(0, 0, turn_rad)) * so3_exp(Eigen::Vector3d(kPi, 0, 0)) * so3_exp(Eigen::Vector3d(tilt_rad, 0, 0));
+  T.translation() = Eigen::Vector3d(0, 0, z_mm) + offset;
+  return T;
+}
+
+io::ToolDefinition single_marker_tool(std::string name, int id, double size_mm) {
+  return io::ToolDefinition{std::move(name), "DICT_4X4_50", {io::MarkerDefinition{id, size_mm, Rigid3::Identity()}}, std::nullopt};
+}
+
+/// A 40 mm cube with a 30 mm marker on each side face: seen from any side.
+io::ToolDefinition cube_tool() {
+  io::ToolDefinition tool{"Cube", "DICT_4X4_50", {}, std::nullopt};
+  for (int face = 0; face < 4; ++face) {
+    Rigid3 T = Rigid3::Identity();
+    // Face normals +x, +y, -x, -y: rotate the marker (normal +z) down onto the side, then about z.
+    T.linear() = so3_exp(Eigen::Vector3d(0, 0, face * kPi / 2)) * so3_exp(Eigen::Vector3d(0, kPi / 2, 0));
+    T.translation() = T.linear() * Eigen::Vector3d(0, 0, 20.0);
+    tool.markers.push_back(io::MarkerDefinition{20 + face, 30.0, T});
+  }
+  return tool;
+}
+
+std::vector<sim::PrintedSheet> sheets_of(const io::ToolDefinition& tool, const Rigid3& T_world_tool) {
+  std::vector<sim::PrintedSheet> sheets;
+  for (const auto& m : tool.markers) {
+    auto sheet = sim::aruco_marker_sheet(tool.dictionary, m.id, m.size_mm, T_world_tool * m.T_tool_marker);
+    EXPECT_TRUE(sheet) << sheet.error().message;
+    sheets.push_back(*sheet);
+  }
+  return sheets;
+}
+
+struct Scene {
+  sim::CameraRenderer renderer;
+  MarkerTracker tracker;
+};
+
+Scene scene(std::vector<io::ToolDefinition> tools, MarkerTrackerOptions options = {}) {
+  const auto camera = sim::PinholeCamera::webcam();
+  auto renderer = sim::CameraRenderer::create(camera, sim::RenderOptions{.noise_sigma = 2.0, .seed = kSeed});
+  auto tracker = MarkerTracker::create(std::move(tools), camera.intrinsics(), options);
+  EXPECT_TRUE(renderer && tracker);
+  return Scene{std::move(*renderer), std::move(*tracker)};
+}
+
+struct PoseCase {
+  double z_mm;
+  double tilt_deg;
+};
+
+class SingleMarkerPose : public ::testing::TestWithParam<PoseCase> {};
+
+TEST_P(SingleMarkerPose, MatchesTheTruthOverDistanceAndTilt) {
+  const auto [z_mm, tilt_deg] = GetParam();
+  Scene s = scene({single_marker_tool("Marker", 7, 50.0)});
+  const Rigid3 T_true = in_view(z_mm, tilt_deg * kPi / 180, 0.4, Eigen::Vector3d(30, -20, 0));
+  const auto shot = s.renderer.render(sheets_of(s.tracker.tools()[0], T_true), Rigid3::Identity());
+  const auto frame = s.tracker.track(shot.image, Clock::time_point{});
+  ASSERT_TRUE(frame) << frame.error().message;
+  const ToolEstimate& e = frame->tools[0];
+  ASSERT_EQ(e.status, ToolStatus::ok) << z_mm << " mm, " << tilt_deg << " deg, rms " << e.rms_px << " vs " << e.second_rms_px;
+  // Tolerances from this sweep with 2 grey levels of noise: depth is the weak axis of a lone
+  // marker (about 0.5 % of the distance), rotation within 2 degrees.
+  EXPECT_LT(translation_distance_mm(e.T_camera_tool, T_true), 0.01 * z_mm) << z_mm << " mm, " << tilt_deg << " deg";
+  EXPECT_LT(rotation_angle_rad(e.T_camera_tool, T_true), 2.0 * kPi / 180) << z_mm << " mm, " << tilt_deg << " deg";
+  EXPECT_LT(e.rms_px, 0.5);
+  EXPECT_EQ(e.markers, 1);
+}
+
+INSTANTIATE_TEST_SUITE_P(DistanceAndTilt, SingleMarkerPose,
+                         ::testing::Values(PoseCase{250, 35}, PoseCase{400, 45}, PoseCase{600, 55}, PoseCase{400, 25}));
+
+TEST(Ambiguity, ASmallFarMarkerIsReportedAmbiguousNeverWrong) {
+  // Small and far, a lone marker's two IPPE poses (mirrored about the line of sight) explain its
+  // noisy corners equally well: the tracker must say so rather than guess.
+  Scene s = scene({single_marker_tool("Marker", 7, 30.0)});
+  int ambiguous = 0;
+  for (double tilt_deg : {6.0, 10.0, 14.0, 18.0, 22.0}) {
+    for (double z : {800.0, 1100.0}) {
+      const Rigid3 T_true = in_view(z, tilt_deg * kPi / 180, 0.3);
+      auto fresh = MarkerTracker::create(s.tracker.tools(), sim::PinholeCamera::webcam().intrinsics());  // no history
+      ASSERT_TRUE(fresh);
+      const auto frame = fresh->track(s.renderer.render(sheets_of(s.tracker.tools()[0], T_true), Rigid3::Identity()).image,
+                                      Clock::time_point{});
+      ASSERT_TRUE(frame);
+      const ToolEstimate& e = frame->tools[0];
+      ASSERT_NE(e.status, ToolStatus::missing);
+      if (e.status == ToolStatus::ambiguous) {
+        ++ambiguous;
+        EXPECT_EQ(frame->tracking.tools[0].status, ToolStatus::ambiguous);  // never passed on as a pose
+      } else {
+        EXPECT_LT(rotation_angle_rad(e.T_camera_tool, T_true), 5.0 * kPi / 180)
+            << "an ok pose must be right: " << z << " mm, " << tilt_deg << " deg";
+      }
+    }
+  }
+  // A sweep of these ten views flags nine as ambiguous (and the tenth is right).
+  EXPECT_GE(ambiguous, 3);
+}
+
+TEST(Ambiguity, ThePreviousFrameResolvesIt) {
+  Scene s = scene({single_marker_tool("Marker", 7, 40.0)});
+  // An oblique view first (unambiguous), then the marker turns nearly face on.
+  const Rigid3 oblique = in_view(500, 40 * kPi / 180, 0.3);
+  auto first = s.tracker.track(s.renderer.render(sheets_of(s.tracker.tools()[0], oblique), Rigid3::Identity()).image, Clock::time_point{});
+  ASSERT_TRUE(first);
+  ASSERT_EQ(first->tools[0].status, ToolStatus::ok);
+  for (double tilt_deg : {30.0, 20.0, 12.0, 6.0, 2.0}) {
+    const Rigid3 T_true = in_view(500, tilt_deg * kPi / 180, 0.3);
+    auto frame = s.tracker.track(s.renderer.render(sheets_of(s.tracker.tools()[0], T_true), Rigid3::Identity()).image, Clock::time_point{});
+    ASSERT_TRUE(frame);
+    ASSERT_EQ(frame->tools[0].status, ToolStatus::ok) << tilt_deg << " deg";
+    EXPECT_LT(rotation_angle_rad(frame->tools[0].T_camera_tool, T_true), 5.0 * kPi / 180) << tilt_deg << " deg";
+  }
+}
+
+TEST(MultiMarkerTool, IsTrackedFromEverySide) {
+  Scene s = scene({cube_tool()});
+  for (int side = 0; side < 8; ++side) {
+    // The cube stands upright (its z along the camera's -y), turned about its own axis.
+    Rigid3 T_true = Rigid3::Identity();
+    T_true.linear() = so3_exp(Eigen::Vector3d(-kPi / 2 + 0.35, 0, 0)) * so3_exp(Eigen::Vector3d(0, 0, side * kPi / 4 + 0.2));
+    T_true.translation() = Eigen::Vector3d(10, 5, 350);
+    const auto shot = s.renderer.render(sheets_of(s.tracker.tools()[0], T_true), Rigid3::Identity());
+    const auto frame = s.tracker.track(shot.image, Clock::time_point{});
+    ASSERT_TRUE(frame);
+    const ToolEstimate& e = frame->tools[0];
+    ASSERT_EQ(e.status, ToolStatus::ok) << "side " << side << ", markers " << e.markers;
+    EXPECT_GE(e.markers, 1);
+    EXPECT_LT(translation_distance_mm(e.T_camera_tool, T_true), 3.0) << "side " << side;
+    EXPECT_LT(rotation_angle_rad(e.T_camera_tool, T_true), 2.0 * kPi / 180) << "side " << side;
+  }
+}
+
+TEST(ReferenceFrame, RelativePoseIsUnchangedWhenTheCameraMoves) {
+  MarkerTrackerOptions options;
+  options.reference = "Reference";
+  Scene s = scene({single_marker_tool("Reference", 1, 60.0), cube_tool()}, options);
+  const Rigid3 T_world_reference = in_view(500, 35 * kPi / 180, 0.0, Eigen::Vector3d(-70, 0, 0));
+  Rigid3 T_world_cube = Rigid3::Identity();
+  T_world_cube.linear() = so3_exp(Eigen::Vector3d(-kPi / 2 + 0.4, 0, 0)) * so3_exp(Eigen::Vector3d(0, 0, 0.6));
+  T_world_cube.translation() = Eigen::Vector3d(60, 10, 480);
+  const Rigid3 T_reference_cube_true = T_world_reference.inverse() * T_world_cube;
+  std::vector<sim::PrintedSheet> sheets = sheets_of(s.tracker.tools()[0], T_world_reference);
+  for (auto& sheet : sheets_of(s.tracker.tools()[1], T_world_cube)) sheets.push_back(sheet);
+  std::vector<Rigid3> relative;
+  for (const Eigen::Vector3d& w : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(0.1, -0.15, 0.05), Eigen::Vector3d(-0.12, 0.1, -0.2)}) {
+    Rigid3 T_camera_world = Rigid3::Identity();
+    T_camera_world.linear() = so3_exp(w);
+    T_camera_world.translation() = Eigen::Vector3d(20 * w.y(), -30 * w.x(), 40 * w.z());
+    const auto frame = s.tracker.track(s.renderer.render(sheets, T_camera_world).image, Clock::time_point{});
+    ASSERT_TRUE(frame);
+    ASSERT_EQ(frame->tracking.tracker.name, "Reference");
+    ASSERT_EQ(frame->tracking.tools.size(), 1u);
+    ASSERT_EQ(frame->tracking.tools[0].status, ToolStatus::ok);
+    relative.push_back(frame->tracking.tools[0].T_tracker_tool);
+  }
+  for (const Rigid3& T : relative) {
+    EXPECT_LT(translation_distance_mm(T, T_reference_cube_true), 4.0);
+    EXPECT_LT(rotation_angle_rad(T, T_reference_cube_true), 2.5 * kPi / 180);
+  }
+}
+
+TEST(ReferenceFrame, ToolsAreMissingWhileTheReferenceIsNotSeen) {
+  MarkerTrackerOptions options;
+  options.reference = "Reference";
+  Scene s = scene({single_marker_tool("Reference", 1, 60.0), cube_tool()}, options);
+  Rigid3 T_world_cube = Rigid3::Identity();
+  T_world_cube.linear() = so3_exp(Eigen::Vector3d(-kPi / 2 + 0.4, 0, 0.3));
+  T_world_cube.translation() = Eigen::Vector3d(0, 0, 400);
+  const auto frame = s.tracker.track(s.renderer.render(sheets_of(s.tracker.tools()[1], T_world_cube), Rigid3::Identity()).image,
+                                     Clock::time_point{});
+  ASSERT_TRUE(frame);
+  EXPECT_EQ(frame->tools[1].status, ToolStatus::ok);            // seen by the camera
+  EXPECT_EQ(frame->tracking.tools[0].status, ToolStatus::missing);  // but no pose relative to the reference
+}
+
+TEST(MarkerTracker, BadConfigurationsAndImages) {
+  const auto camera = sim::PinholeCamera::webcam().intrinsics();
+  auto other = single_marker_tool("B", 1, 30);
+  other.dictionary = "DICT_5X5_50";
+  EXPECT_FALSE(MarkerTracker::create({single_marker_tool("A", 1, 30), other}, camera));
+  EXPECT_NE(MarkerTracker::create({single_marker_tool("A", 1, 30), single_marker_tool("B", 1, 30)}, camera).error().message.find("used by two tools"),
+            std::string::npos);
+  MarkerTrackerOptions options;
+  options.reference = "Nobody";
+  EXPECT_FALSE(MarkerTracker::create({single_marker_tool("A", 1, 30)}, camera, options));
+  EXPECT_FALSE(MarkerTracker::create({}, camera));
+  auto tracker = MarkerTracker::create({single_marker_tool("A", 1, 30)}, camera);
+  ASSERT_TRUE(tracker);
+  EXPECT_FALSE(tracker->track(cv::Mat(), Clock::time_point{}));
+  EXPECT_FALSE(tracker->track(cv::Mat(100, 100, CV_8UC1, cv::Scalar(0)), Clock::time_point{}));  // wrong size
+  const auto empty = tracker->track(cv::Mat(480, 640, CV_8UC1, cv::Scalar(128)), Clock::time_point{});
+  ASSERT_TRUE(empty);
+  EXPECT_EQ(empty->tools[0].status, ToolStatus::missing);
+}
+
+}  // namespace
+}  // namespace ignav::tracking
