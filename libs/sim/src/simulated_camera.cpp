@@ -12,30 +12,10 @@
 
 #include "ignav/core/rigid.hpp"
 #include "ignav/io/tool_io.hpp"
+#include "ignav/sim/opencv_dictionary.hpp"
 
 namespace ignav::sim {
 namespace {
-
-std::optional<cv::aruco::PREDEFINED_DICTIONARY_NAME> dictionary_id(const std::string& name) {
-  using D = cv::aruco::PREDEFINED_DICTIONARY_NAME;
-  static const std::pair<const char*, D> kNames[] = {
-      {"DICT_4X4_50", D::DICT_4X4_50},         {"DICT_4X4_100", D::DICT_4X4_100},
-      {"DICT_4X4_250", D::DICT_4X4_250},       {"DICT_4X4_1000", D::DICT_4X4_1000},
-      {"DICT_5X5_50", D::DICT_5X5_50},         {"DICT_5X5_100", D::DICT_5X5_100},
-      {"DICT_5X5_250", D::DICT_5X5_250},       {"DICT_5X5_1000", D::DICT_5X5_1000},
-      {"DICT_6X6_50", D::DICT_6X6_50},         {"DICT_6X6_100", D::DICT_6X6_100},
-      {"DICT_6X6_250", D::DICT_6X6_250},       {"DICT_6X6_1000", D::DICT_6X6_1000},
-      {"DICT_7X7_50", D::DICT_7X7_50},         {"DICT_7X7_100", D::DICT_7X7_100},
-      {"DICT_7X7_250", D::DICT_7X7_250},       {"DICT_7X7_1000", D::DICT_7X7_1000},
-      {"DICT_ARUCO_ORIGINAL", D::DICT_ARUCO_ORIGINAL}, {"DICT_APRILTAG_16h5", D::DICT_APRILTAG_16h5},
-      {"DICT_APRILTAG_25h9", D::DICT_APRILTAG_25h9},   {"DICT_APRILTAG_36h10", D::DICT_APRILTAG_36h10},
-      {"DICT_APRILTAG_36h11", D::DICT_APRILTAG_36h11},
-  };
-  for (const auto& [n, id] : kNames) {
-    if (name == n) return id;
-  }
-  return std::nullopt;
-}
 
 /// Smooth value noise in [-1, 1] on an integer lattice (for the background).
 float value_noise(float x, float y, std::uint32_t seed) {
@@ -104,7 +84,7 @@ cv::Mat PinholeCamera::D() const {
 
 Result<PrintedSheet> aruco_marker_sheet(const std::string& dictionary, int marker_id, double size_mm,
                                         const Rigid3& T_world_sheet) {
-  const auto id = dictionary_id(dictionary);
+  const auto id = opencv_dictionary(dictionary);
   if (!id) return fail(Errc::invalid_argument, fmt::format("unknown ArUco dictionary '{}'", dictionary));
   const auto size = io::dictionary_size(dictionary);
   if (marker_id < 0 || !size || marker_id >= *size) {

@@ -12,29 +12,11 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ignav/core/rigid.hpp"
+#include "ignav/tracking/detection.hpp"
+#include "ignav/sim/opencv_dictionary.hpp"
 
 namespace ignav::tracking {
 namespace {
-
-std::optional<int> opencv_dictionary(const std::string& name) {
-  static const std::pair<const char*, int> kNames[] = {
-      {"DICT_4X4_50", cv::aruco::DICT_4X4_50},     {"DICT_4X4_100", cv::aruco::DICT_4X4_100},
-      {"DICT_4X4_250", cv::aruco::DICT_4X4_250},   {"DICT_4X4_1000", cv::aruco::DICT_4X4_1000},
-      {"DICT_5X5_50", cv::aruco::DICT_5X5_50},     {"DICT_5X5_100", cv::aruco::DICT_5X5_100},
-      {"DICT_5X5_250", cv::aruco::DICT_5X5_250},   {"DICT_5X5_1000", cv::aruco::DICT_5X5_1000},
-      {"DICT_6X6_50", cv::aruco::DICT_6X6_50},     {"DICT_6X6_100", cv::aruco::DICT_6X6_100},
-      {"DICT_6X6_250", cv::aruco::DICT_6X6_250},   {"DICT_6X6_1000", cv::aruco::DICT_6X6_1000},
-      {"DICT_7X7_50", cv::aruco::DICT_7X7_50},     {"DICT_7X7_100", cv::aruco::DICT_7X7_100},
-      {"DICT_7X7_250", cv::aruco::DICT_7X7_250},   {"DICT_7X7_1000", cv::aruco::DICT_7X7_1000},
-      {"DICT_ARUCO_ORIGINAL", cv::aruco::DICT_ARUCO_ORIGINAL},
-      {"DICT_APRILTAG_16h5", cv::aruco::DICT_APRILTAG_16h5},   {"DICT_APRILTAG_25h9", cv::aruco::DICT_APRILTAG_25h9},
-      {"DICT_APRILTAG_36h10", cv::aruco::DICT_APRILTAG_36h10}, {"DICT_APRILTAG_36h11", cv::aruco::DICT_APRILTAG_36h11},
-  };
-  for (const auto& [n, id] : kNames) {
-    if (name == n) return id;
-  }
-  return std::nullopt;
-}
 
 Rigid3 to_rigid3(const cv::Vec3d& rvec, const cv::Vec3d& tvec) {
   Rigid3 T = Rigid3::Identity();
@@ -77,7 +59,7 @@ Result<MarkerTracker> MarkerTracker::create(std::vector<io::ToolDefinition> tool
       }
     }
   }
-  if (!opencv_dictionary(dictionary)) return fail(Errc::invalid_argument, fmt::format("unknown dictionary '{}'", dictionary));
+  if (!sim::opencv_dictionary(dictionary)) return fail(Errc::invalid_argument, fmt::format("unknown dictionary '{}'", dictionary));
   if (options.reference &&
       std::none_of(tools.begin(), tools.end(), [&](const io::ToolDefinition& t) { return t.name == *options.reference; })) {
     return fail(Errc::invalid_argument, fmt::format("the reference '{}' is not one of the tools", *options.reference));
@@ -93,7 +75,6 @@ MarkerTracker::MarkerTracker(std::vector<io::ToolDefinition> tools, const io::Ca
   for (std::size_t t = 0; t < tools_.size(); ++t) {
     for (std::size_t m = 0; m < tools_[t].markers.size(); ++m) marker_index_[tools_[t].markers[m].id] = {t, m};
   }
-  dictionary_ = *opencv_dictionary(tools_.front().dictionary);
 }
 
 Result<MarkerFrame> MarkerTracker::track(const cv::Mat& image, Clock::time_point stamp) {
@@ -104,30 +85,9 @@ Result<MarkerFrame> MarkerTracker::track(const cv::Mat& image, Clock::time_point
     return fail(Errc::invalid_argument, fmt::format("image is {}x{} px but the camera was calibrated at {}x{}", image.cols,
                                                     image.rows, camera_.image_width, camera_.image_height));
   }
-  cv::Mat grey = image;
-  if (image.channels() == 3) cv::cvtColor(image, grey, cv::COLOR_BGR2GRAY);
-  const auto dictionary = cv::aruco::getPredefinedDictionary(dictionary_);
-  auto params = cv::aruco::DetectorParameters::create();
-  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;  // refined below, per marker size
-  std::vector<std::vector<cv::Point2f>> corners;
-  std::vector<int> ids;
-  cv::aruco::detectMarkers(grey, dictionary, corners, ids, params);
-  const int cells = dictionary->markerSize + 2;
-  std::vector<MarkerObservation> markers;
-  for (std::size_t i = 0; i < ids.size(); ++i) {
-    if (options_.refine_corners) {
-      // The refinement window must stay inside one cell of the marker: a quarter of a cell, >= 2 px.
-      const double side = std::sqrt(std::abs(cv::contourArea(corners[i])));
-      const int window = std::max(2, static_cast<int>(side / cells / 4));
-      cv::cornerSubPix(grey, corners[i], cv::Size(window, window), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
-    }
-    MarkerObservation m;
-    m.id = ids[i];
-    for (std::size_t k = 0; k < 4; ++k) m.corners_px[k] = Eigen::Vector2d(corners[i][k].x, corners[i][k].y);
-    markers.push_back(m);
-  }
-  return solve(std::move(markers), stamp);
+  auto markers = detect_markers(image, tools_.front().dictionary, MarkerDetectionOptions{options_.refine_corners});
+  if (!markers) return std::unexpected(markers.error());
+  return solve(std::move(*markers), stamp);
 }
 
 MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::time_point stamp) {

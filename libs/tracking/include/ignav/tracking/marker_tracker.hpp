@@ -82,7 +82,6 @@ class MarkerTracker {
   cv::Mat K_, D_;
   std::map<int, std::pair<std::size_t, std::size_t>> marker_index_;  ///< id -> (tool, marker)
   std::vector<std::optional<Rigid3>> previous_;                      ///< last ok pose per tool
-  int dictionary_ = 0;
 };
 
 }  // namespace ignav::tracking
