@@ -13,6 +13,7 @@ declare -A allowed=(
   [io]="core io"
   [sim]="core io sim"
   [tracking]="core io sim tracking"
+  [calibration]="core calibration"
 )
 for module in "${!allowed[@]}"; do
   [ -d "libs/$module" ] || continue
@@ -27,6 +28,10 @@ for module in "${!allowed[@]}"; do
 done
 if grep -rnE '#include <(itk|vtk|opencv2|CLI|nlohmann|spdlog)' libs/core; then
   echo "dependency: core must depend on Eigen and the standard library only"
+  status=1
+fi
+if [ -d libs/calibration ] && grep -rnE '#include <(itk|vtk|opencv2)' libs/calibration/include; then
+  echo "dependency: calibration's public headers take Eigen types; OpenCV stays in its sources"
   status=1
 fi
 itk_users=$(grep -rlE '#include <itk' libs apps | sort)
