@@ -62,5 +62,6 @@ enum class FileKind { volume, mesh, points, transforms, recording, camera, tools
 void add_info_command(CLI::App& app, int& exit_code);
 void add_convert_command(CLI::App& app, int& exit_code);
 void add_sim_command(CLI::App& app, int& exit_code);
+void add_calibrate_command(CLI::App& app, int& exit_code);
 
 }  // namespace ignav::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   ignav::cli::add_info_command(app, exit_code);
   ignav::cli::add_convert_command(app, exit_code);
   ignav::cli::add_sim_command(app, exit_code);
+  ignav::cli::add_calibrate_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -1,19 +1,25 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ignav sim phantom | tracker: the simulated twins, written to files with their ground truth.
+#include <algorithm>
 #include <chrono>
+#include <cstdio>
+#include <random>
 #include <cmath>
 #include <fstream>
 #include <numbers>
 #include <thread>
 
 #include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "cli.hpp"
 #include "ignav/core/rigid.hpp"
 #include "ignav/io/point_set_io.hpp"
 #include "ignav/io/sequence_io.hpp"
 #include "ignav/io/volume_io.hpp"
+#include "ignav/io/camera_io.hpp"
 #include "ignav/sim/lego_phantom.hpp"
+#include "ignav/sim/simulated_camera.hpp"
 #include "ignav/sim/simulated_tracker.hpp"
 
 namespace ignav::cli {
@@ -230,10 +236,93 @@ Result<json> run_tracker(const TrackerCommand& c) {
               {"rate_hz", c.rate_hz}, {"motion", c.motion}, {"transforms", {"StylusToTracker", "ReferenceToTracker"}}};
 }
 
+// ------------------------------------------------------------------------------------------------
+// sim camera
+// ------------------------------------------------------------------------------------------------
+
+struct CameraCommand {
+  std::string board = "chessboard:9x6";
+  double square_mm = 25.0;
+  int views = 12;
+  std::string size = "640x480";
+  double fov_deg = 60.0;
+  double noise = 2.0;
+  double blur_px = 0.0;
+  std::uint32_t seed = 1;
+  std::filesystem::path out;
+  Common common;
+};
+
+Result<json> run_camera(const CameraCommand& c) {
+  int cols = 0, rows = 0, width = 0, height = 0;
+  if (std::sscanf(c.board.c_str(), "chessboard:%dx%d", &cols, &rows) != 2 || cols < 2 || rows < 2) {
+    return fail(Errc::invalid_argument, fmt::format("--board '{}' must be chessboard:COLSxROWS (inner corners)", c.board));
+  }
+  if (std::sscanf(c.size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 || height < 16) {
+    return fail(Errc::invalid_argument, fmt::format("--size '{}' must be WIDTHxHEIGHT in pixels", c.size));
+  }
+  if (c.views < 1 || c.views > 1000) return fail(Errc::invalid_argument, fmt::format("--views {} must be 1..1000", c.views));
+  const sim::PinholeCamera camera = sim::PinholeCamera::webcam(width, height, c.fov_deg);
+  auto renderer = sim::CameraRenderer::create(
+      camera, sim::RenderOptions{.defocus_sigma_px = c.blur_px, .noise_sigma = c.noise, .seed = c.seed});
+  if (!renderer) return std::unexpected(renderer.error());
+  auto board = sim::checkerboard_sheet(cols, rows, c.square_mm, Rigid3::Identity());
+  if (!board) return std::unexpected(board.error());
+  std::error_code ec;
+  std::filesystem::create_directories(c.out, ec);
+  if (ec) return fail(Errc::io, fmt::format("{}: cannot create the folder: {}", c.out.string(), ec.message()));
+
+  // Views spread over the whole image at varied tilts, as a calibration protocol asks; a view whose
+  // corners leave the image is drawn again.
+  std::mt19937 rng(c.seed);
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  const double board_mm = board->width_mm;
+  json views = json::array();
+  ProgressBar bar("rendering", c.common);
+  for (int attempt = 0; static_cast<int>(views.size()) < c.views && attempt < 100 * c.views; ++attempt) {
+    Rigid3 T_camera_board = Rigid3::Identity();
+    T_camera_board.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi + u(rng), u(rng), 0.3 * u(rng)));
+    const double z = camera.fx * board_mm / (0.55 * width) * (1.0 + 0.6 * u(rng));
+    T_camera_board.translation() = z * Eigen::Vector3d(0.9 * u(rng) * width / camera.fx, 0.9 * u(rng) * height / camera.fy, 1.0);
+    sim::PrintedSheet sheet = *board;
+    sheet.T_world_sheet = T_camera_board;
+    const sim::RenderedImage shot = renderer->render({sheet}, Rigid3::Identity());
+    const bool inside = std::all_of(shot.points.begin(), shot.points.end(), [&](const sim::RenderedPoint& p) {
+      return p.visible && p.pixel.x() > 10 && p.pixel.y() > 10 && p.pixel.x() < width - 11 && p.pixel.y() < height - 11;
+    });
+    if (!inside) continue;
+    const std::string name = fmt::format("view_{:02d}.png", views.size());
+    if (!cv::imwrite((c.out / name).string(), shot.image)) return fail(Errc::io, fmt::format("{}: cannot write", (c.out / name).string()));
+    json corners = json::array();
+    for (const auto& p : shot.points) corners.push_back({p.pixel.x(), p.pixel.y()});
+    views.push_back({{"image", name}, {"T_camera_sheet", to_json_row_major(T_camera_board.matrix())}, {"corners_px", corners}});
+    bar.update(static_cast<double>(views.size()) / c.views);
+  }
+  if (static_cast<int>(views.size()) < c.views) {
+    return fail(Errc::invalid_argument, "the board does not fit in the image at the chosen size and field of view");
+  }
+  if (auto ok = io::write_camera_intrinsics(c.out / "camera_true.yml", camera.intrinsics()); !ok) return std::unexpected(ok.error());
+  const json truth{{"generator", "ignav sim camera"},
+                   {"board", c.board},
+                   {"square_mm", c.square_mm},
+                   {"image_size", {width, height}},
+                   {"fx", camera.fx},
+                   {"fy", camera.fy},
+                   {"cx", camera.cx},
+                   {"cy", camera.cy},
+                   {"distortion", std::vector<double>(camera.distortion.begin(), camera.distortion.end())},
+                   {"sheet_frame", "origin at the centre of the printed sheet, x right, y up, z out of the paper"},
+                   {"views", views}};
+  if (auto ok = write_json_file(c.out / "truth.json", truth); !ok) return std::unexpected(ok.error());
+  return json{{"folder", c.out.string()}, {"views", views.size()}, {"truth", (c.out / "truth.json").string()},
+              {"fx", camera.fx}, {"fy", camera.fy}, {"cx", camera.cx}, {"cy", camera.cy},
+              {"distortion", std::vector<double>(camera.distortion.begin(), camera.distortion.end())}};
+}
+
 }  // namespace
 
 void add_sim_command(CLI::App& app, int& exit_code) {
-  auto* sim_cmd = app.add_subcommand("sim", "simulated devices with ground truth: phantom CT, tracker");
+  auto* sim_cmd = app.add_subcommand("sim", "simulated devices with ground truth: phantom CT, tracker, camera");
   sim_cmd->require_subcommand(1);
 
   auto* phantom = sim_cmd->add_subcommand("phantom", "generate a CT of the LEGO phantom and its ground truth");
@@ -281,6 +370,33 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   tracker->add_option("--truth", t->truth, "ground truth JSON (pivot point, tip, reference pose)");
   add_common(*tracker, t->common);
   tracker->footer("Example:\n  ignav sim tracker --motion pivot --duration 20 -o pivot.igs.mha --truth pivot.json");
+  auto* camera = sim_cmd->add_subcommand("camera", "render calibration images with the simulated webcam, with ground truth");
+  auto cam = std::make_shared<CameraCommand>();
+  camera->add_option("--board", cam->board, "chessboard:COLSxROWS (inner corners)")->capture_default_str();
+  camera->add_option("--square-mm", cam->square_mm, "square edge")->capture_default_str();
+  camera->add_option("--views", cam->views, "number of images")->capture_default_str();
+  camera->add_option("--size", cam->size, "WIDTHxHEIGHT (640x480, 1280x720)")->capture_default_str();
+  camera->add_option("--fov-deg", cam->fov_deg, "horizontal field of view")->capture_default_str();
+  camera->add_option("--noise", cam->noise, "sensor noise sigma, grey levels")->capture_default_str();
+  camera->add_option("--blur-px", cam->blur_px, "defocus sigma")->capture_default_str();
+  camera->add_option("--seed", cam->seed, "pose and noise seed")->capture_default_str();
+  camera->add_option("-o,--output", cam->out, "folder for view_NN.png, truth.json and camera_true.yml")->required();
+  add_common(*camera, cam->common);
+  camera->footer("Example:\n  ignav sim camera --board chessboard:9x6 --square-mm 25 --views 15 -o calib/\n"
+                 "  ignav calibrate camera --images 'calib/*.png' --board chessboard:9x6 --square-mm 25");
+  camera->callback([cam, &exit_code] {
+    auto r = run_camera(*cam);
+    if (!r) {
+      exit_code = report("sim camera", r.error());
+      return;
+    }
+    if (cam->common.json) {
+      print_json(*r);
+    } else if (!cam->common.quiet) {
+      fmt::print("wrote {} views and their truth to {}\n", (*r)["views"].get<std::size_t>(), cam->out.string());
+    }
+  });
+
   tracker->callback([t, &exit_code] {
     auto r = run_tracker(*t);
     if (!r) {

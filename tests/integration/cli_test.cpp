@@ -99,7 +99,8 @@ TEST_F(Cli, BadInputExitsTwoWithOneLine) {
 }
 
 TEST_F(Cli, HelpAtEveryLevel) {
-  for (const char* args : {"--help", "info --help", "convert --help", "sim --help", "sim phantom --help", "sim tracker --help"}) {
+  for (const char* args : {"--help", "info --help", "convert --help", "sim --help", "sim phantom --help", "sim tracker --help",
+                           "sim camera --help", "calibrate --help", "calibrate camera --help"}) {
     const Outcome r = ignav(args);
     EXPECT_EQ(r.exit_code, 0) << args;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << args;
@@ -167,6 +168,38 @@ TEST_F(Cli, SimTrackerRecordsAPlusSequence) {
   EXPECT_EQ(j["transforms"][1]["name"], "StylusToTracker");
   ASSERT_EQ(ignav("convert " + at("pivot.igs.mha") + " " + at("pivot.seq.nrrd")).exit_code, 0);
   EXPECT_EQ(json::parse(ignav("info --json " + at("pivot.seq.nrrd")).out)["frames"], 201);
+}
+
+TEST_F(Cli, CalibratesTheSimulatedWebcamFromItsOwnImages) {
+  const Outcome made = ignav("sim camera --board chessboard:9x6 --square-mm 25 --views 12 --seed 3 --json -o " + at("calib"));
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const json truth = json::parse(made.out);
+  // An image without the board is listed as rejected with the reason, not silently dropped.
+  std::ofstream(dir_ / "calib" / "view_99.png") << "not a png";
+  const Outcome r = ignav("calibrate camera --images '" + (dir_ / "calib").string() +
+                          "/*.png' --board chessboard:9x6 --square-mm 25 --json -o " + at("camera.yml"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json c = json::parse(r.out);
+  EXPECT_EQ(c["views_used"].size(), 12u);
+  ASSERT_EQ(c["views_rejected"].size(), 1u);
+  EXPECT_NE(c["views_rejected"][0]["reason"].get<std::string>().find("not a readable image"), std::string::npos);
+  EXPECT_EQ(c["image_size"], json({640, 480}));
+  // Rendered with 2 grey levels of noise: corners to ~0.05 px, the camera to a fraction of a pixel.
+  EXPECT_LT(c["rms_px"].get<double>(), 0.2);
+  EXPECT_NEAR(c["fx"].get<double>(), truth["fx"].get<double>(), 0.005 * truth["fx"].get<double>());
+  EXPECT_NEAR(c["fy"].get<double>(), truth["fy"].get<double>(), 0.005 * truth["fy"].get<double>());
+  EXPECT_NEAR(c["cx"].get<double>(), truth["cx"].get<double>(), 3.0);
+  EXPECT_NEAR(c["cy"].get<double>(), truth["cy"].get<double>(), 3.0);
+  EXPECT_NEAR(c["distortion"][0].get<double>(), truth["distortion"][0].get<double>(), 0.02);
+  const Outcome info = ignav("info --json " + at("camera.yml"));
+  ASSERT_EQ(info.exit_code, 0) << info.err;
+  EXPECT_NEAR(json::parse(info.out)["fx"].get<double>(), c["fx"].get<double>(), 1e-9);
+
+  const Outcome none = ignav("calibrate camera --images '" + (dir_ / "nothing").string() + "/*.png' --board chessboard:9x6 --square-mm 25");
+  EXPECT_EQ(none.exit_code, 2);
+  EXPECT_NE(none.err.find("matches no file"), std::string::npos);
+  const Outcome charuco = ignav("calibrate camera --images 'x' --board charuco:5x7 --square-mm 25");
+  EXPECT_EQ(charuco.exit_code, 2);
 }
 
 TEST_F(Cli, KillingARecorderLeavesAReadableRecording) {

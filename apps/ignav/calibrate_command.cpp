@@ -1,0 +1,171 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ignav calibrate camera: Zhang's calibration from images of a checkerboard.
+#include <glob.h>
+
+#include <algorithm>
+#include <cmath>
+#include <regex>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+#include <opencv2/imgcodecs.hpp>
+
+#include "cli.hpp"
+#include "ignav/calibration/camera_calibration.hpp"
+#include "ignav/io/camera_io.hpp"
+#include "ignav/tracking/detection.hpp"
+
+namespace ignav::cli {
+namespace {
+
+using nlohmann::json;
+
+struct CameraCommand {
+  std::string images;
+  std::string board;
+  double square_mm = 0.0;
+  std::filesystem::path out;
+  Common common;
+};
+
+struct BoardSpec {
+  int cols = 0;
+  int rows = 0;
+};
+
+Result<BoardSpec> parse_board(const std::string& text) {
+  static const std::regex chessboard(R"(chessboard:(\d+)x(\d+))");
+  std::smatch m;
+  if (std::regex_match(text, m, chessboard)) {
+    BoardSpec b{std::stoi(m[1]), std::stoi(m[2])};
+    if (b.cols < 2 || b.rows < 2) return fail(Errc::invalid_argument, fmt::format("--board {}: at least 2x2 inner corners", text));
+    return b;
+  }
+  if (text.starts_with("charuco:")) {
+    return fail(Errc::invalid_argument, "--board charuco:... is not supported yet; print a checkerboard and use chessboard:COLSxROWS");
+  }
+  return fail(Errc::invalid_argument,
+              fmt::format("--board '{}' must be chessboard:COLSxROWS (inner corners, e.g. chessboard:9x6)", text));
+}
+
+Result<std::vector<std::string>> expand(const std::string& pattern) {
+  glob_t g{};
+  const int rc = ::glob(pattern.c_str(), 0, nullptr, &g);
+  std::vector<std::string> files;
+  if (rc == 0) {
+    for (std::size_t i = 0; i < g.gl_pathc; ++i) files.emplace_back(g.gl_pathv[i]);
+  }
+  globfree(&g);
+  if (files.empty()) return fail(Errc::not_found, fmt::format("--images '{}' matches no file", pattern));
+  std::sort(files.begin(), files.end());
+  return files;
+}
+
+Result<json> run_camera(const CameraCommand& c) {
+  auto board = parse_board(c.board);
+  if (!board) return std::unexpected(board.error());
+  if (!(c.square_mm > 0) || !std::isfinite(c.square_mm)) {
+    return fail(Errc::invalid_argument, fmt::format("--square-mm {} must be a positive length", c.square_mm));
+  }
+  auto files = expand(c.images);
+  if (!files) return std::unexpected(files.error());
+
+  std::vector<Eigen::Vector3d> p_board;
+  for (int r = 0; r < board->rows; ++r) {
+    for (int k = 0; k < board->cols; ++k) p_board.emplace_back(k * c.square_mm, r * c.square_mm, 0.0);
+  }
+  std::vector<calibration::CalibrationView> views;
+  json rejected = json::array();
+  int width = 0, height = 0;
+  ProgressBar bar("detecting corners", c.common);
+  for (std::size_t i = 0; i < files->size(); ++i) {
+    bar.update(static_cast<double>(i) / static_cast<double>(files->size()));
+    const std::string& file = (*files)[i];
+    const cv::Mat image = cv::imread(file, cv::IMREAD_GRAYSCALE);
+    if (image.empty()) {
+      rejected.push_back({{"image", file}, {"reason", "not a readable image"}});
+      continue;
+    }
+    if (width == 0) {
+      width = image.cols;
+      height = image.rows;
+    } else if (image.cols != width || image.rows != height) {
+      rejected.push_back({{"image", file}, {"reason", fmt::format("{}x{} px, but the first image is {}x{}", image.cols, image.rows, width, height)}});
+      continue;
+    }
+    auto corners = tracking::detect_checkerboard(image, board->cols, board->rows);
+    if (!corners) {
+      rejected.push_back({{"image", file}, {"reason", corners.error().message}});
+      continue;
+    }
+    views.push_back(calibration::CalibrationView{file, p_board, std::move(*corners)});
+  }
+  bar.update(1.0);
+  auto result = calibration::calibrate_camera(views, width, height);
+  if (!result) {
+    std::string why;
+    for (const auto& r : rejected) why += fmt::format("; {}: {}", r["image"].get<std::string>(), r["reason"].get<std::string>());
+    return fail(result.error(), fmt::format("{} of {} images usable{}: ", views.size(), files->size(), why));
+  }
+  if (!c.out.empty()) {
+    io::CameraIntrinsics intrinsics;
+    intrinsics.image_width = width;
+    intrinsics.image_height = height;
+    intrinsics.K = result->K;
+    intrinsics.distortion = result->distortion;
+    intrinsics.rms_px = result->rms_px;
+    if (auto ok = io::write_camera_intrinsics(c.out, intrinsics); !ok) return std::unexpected(ok.error());
+  }
+  json used = json::array();
+  for (std::size_t v = 0; v < views.size(); ++v) used.push_back({{"image", views[v].name}, {"rms_px", result->view_rms_px[v]}});
+  return json{{"fx", result->K(0, 0)},
+              {"fy", result->K(1, 1)},
+              {"cx", result->K(0, 2)},
+              {"cy", result->K(1, 2)},
+              {"distortion", result->distortion},
+              {"rms_px", result->rms_px},
+              {"image_size", {width, height}},
+              {"views_used", used},
+              {"views_rejected", rejected},
+              {"sigma_fx_fy_cx_cy_px", {result->sigma_fx_fy_cx_cy_px(0), result->sigma_fx_fy_cx_cy_px(1),
+                                        result->sigma_fx_fy_cx_cy_px(2), result->sigma_fx_fy_cx_cy_px(3)}}};
+}
+
+}  // namespace
+
+void add_calibrate_command(CLI::App& app, int& exit_code) {
+  auto* calibrate = app.add_subcommand("calibrate", "calibrate a camera (more calibrations follow)");
+  calibrate->require_subcommand(1);
+  auto* camera = calibrate->add_subcommand("camera", "camera intrinsics and distortion from checkerboard images (Zhang)");
+  auto c = std::make_shared<CameraCommand>();
+  camera->add_option("--images", c->images, "image files, a glob in quotes: 'calib/*.png'")->required();
+  camera->add_option("--board", c->board, "chessboard:COLSxROWS (inner corners)")->required();
+  camera->add_option("--square-mm", c->square_mm, "edge of one square, measured on the print")->required();
+  camera->add_option("-o,--output", c->out, "write the intrinsics (OpenCV YAML .yml or JSON .json)");
+  add_common(*camera, c->common);
+  camera->footer("Example:\n  ignav calibrate camera --images 'calib/*.png' --board chessboard:9x6 --square-mm 25 -o camera.yml");
+  camera->callback([c, &exit_code] {
+    auto r = run_camera(*c);
+    if (!r) {
+      exit_code = report("calibrate camera", r.error());
+      return;
+    }
+    if (c->common.json) {
+      print_json(*r);
+      return;
+    }
+    fmt::print("fx {:.3f}  fy {:.3f}  cx {:.3f}  cy {:.3f} px\n", (*r)["fx"].get<double>(), (*r)["fy"].get<double>(),
+               (*r)["cx"].get<double>(), (*r)["cy"].get<double>());
+    fmt::print("distortion {}\n", fmt::join((*r)["distortion"].get<std::vector<double>>(), " "));
+    fmt::print("RMS reprojection error {:.3f} px over {} views\n", (*r)["rms_px"].get<double>(), (*r)["views_used"].size());
+    for (const auto& v : (*r)["views_used"]) {
+      fmt::print("  {:<40} {:.3f} px\n", v["image"].get<std::string>(), v["rms_px"].get<double>());
+    }
+    for (const auto& v : (*r)["views_rejected"]) {
+      fmt::print("  {:<40} not used: {}\n", v["image"].get<std::string>(), v["reason"].get<std::string>());
+    }
+    if (!c->out.empty()) fmt::print("wrote {}\n", c->out.string());
+  });
+}
+
+}  // namespace ignav::cli
