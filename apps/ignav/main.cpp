@@ -4,6 +4,7 @@
 #include <exception>
 
 #include <fmt/format.h>
+#include <opencv2/core/utils/logger.hpp>
 
 #include "cli.hpp"
 
@@ -11,11 +12,14 @@ int main(int argc, char** argv) {
   CLI::App app{"ignav: image-guided navigation toolkit (tracking, calibration, registration, navigation)"};
   app.set_version_flag("--version", "ignav 0.1.0");
   app.require_subcommand(1);
+  // OpenCV's backends (GStreamer, V4L) log warnings on stderr; ignav reports failures itself, in one line.
+  cv::utils::logging::setLogLevel(cv::utils::logging::LOG_LEVEL_ERROR);
   int exit_code = ignav::cli::kOk;
   ignav::cli::add_info_command(app, exit_code);
   ignav::cli::add_convert_command(app, exit_code);
   ignav::cli::add_sim_command(app, exit_code);
   ignav::cli::add_calibrate_command(app, exit_code);
+  ignav::cli::add_track_command(app, exit_code);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

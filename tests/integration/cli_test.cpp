@@ -10,6 +10,7 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <sstream>
 #include <string>
 #include <thread>
 
@@ -100,7 +101,7 @@ TEST_F(Cli, BadInputExitsTwoWithOneLine) {
 
 TEST_F(Cli, HelpAtEveryLevel) {
   for (const char* args : {"--help", "info --help", "convert --help", "sim --help", "sim phantom --help", "sim tracker --help",
-                           "sim camera --help", "calibrate --help", "calibrate camera --help"}) {
+                           "sim camera --help", "calibrate --help", "calibrate camera --help", "track --help"}) {
     const Outcome r = ignav(args);
     EXPECT_EQ(r.exit_code, 0) << args;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << args;
@@ -200,6 +201,39 @@ TEST_F(Cli, CalibratesTheSimulatedWebcamFromItsOwnImages) {
   EXPECT_NE(none.err.find("matches no file"), std::string::npos);
   const Outcome charuco = ignav("calibrate camera --images 'x' --board charuco:5x7 --square-mm 25");
   EXPECT_EQ(charuco.exit_code, 2);
+}
+
+TEST_F(Cli, TracksTheSimulatedWebcamAndRecords) {
+  std::ofstream(dir_ / "tools.json") << R"({"tools": [
+    {"name": "Reference", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 60}]},
+    {"name": "Stylus", "dictionary": "DICT_4X4_50", "markers": [{"id": 5, "size_mm": 40},
+      {"id": 6, "size_mm": 40, "T_tool_marker": [1,0,0,60, 0,1,0,0, 0,0,1,0, 0,0,0,1]}]}]})";
+  const Outcome r = ignav("track --camera sim --tools " + at("tools.json") + " --reference Reference --frames 20 --json-lines --record " +
+                          at("session.igs.mha"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream lines(r.out);
+  int n = 0;
+  for (std::string line; std::getline(lines, line); ++n) {
+    const json frame = json::parse(line);
+    ASSERT_TRUE(frame.contains("timestamp_s"));
+    ASSERT_EQ(frame["tools"].size(), 1u);
+    EXPECT_EQ(frame["tools"][0]["name"], "Stylus");
+    EXPECT_EQ(frame["tools"][0]["status"], "OK");
+    EXPECT_EQ(frame["tools"][0]["T"].size(), 16u);
+    EXPECT_EQ(frame["tools"][0]["markers"], 2);
+    EXPECT_LT(frame["tools"][0]["rms_px"].get<double>(), 0.5);
+  }
+  EXPECT_EQ(n, 20);
+  const json rec = json::parse(ignav("info --json " + at("session.igs.mha")).out);
+  EXPECT_EQ(rec["frames"], 20);
+  EXPECT_EQ(rec["transforms"][0]["name"], "StylusToReference");
+  EXPECT_EQ(rec["transforms"][0]["frames_ok"], 20);
+
+  const Outcome missing = ignav("track --camera /dev/no-such-camera --intrinsics x.yml --tools " + at("tools.json"));
+  EXPECT_EQ(missing.exit_code, 2);
+  const Outcome no_intrinsics = ignav("track --camera 0 --tools " + at("tools.json"));
+  EXPECT_EQ(no_intrinsics.exit_code, 2);
+  EXPECT_NE(no_intrinsics.err.find("--intrinsics is required"), std::string::npos);
 }
 
 TEST_F(Cli, KillingARecorderLeavesAReadableRecording) {

@@ -1,0 +1,177 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ignav track: tool poses from a camera (live, video, images) or the simulated webcam.
+#include <chrono>
+#include <cmath>
+#include <csignal>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "ignav/io/camera_io.hpp"
+#include "ignav/io/sequence_io.hpp"
+#include "ignav/io/tool_io.hpp"
+#include "ignav/tracking/camera_tracker.hpp"
+
+namespace ignav::cli {
+namespace {
+
+using nlohmann::json;
+
+struct TrackCommand {
+  std::string camera;
+  std::filesystem::path intrinsics;
+  std::filesystem::path tools;
+  std::string reference;
+  std::filesystem::path record;
+  long long frames = 0;  // 0: until the stream ends
+  bool json_lines = false;
+  bool realtime = false;
+  Common common;
+};
+
+volatile std::sig_atomic_t g_stop = 0;
+
+Result<json> run_track(const TrackCommand& c) {
+  auto tools = io::read_tool_definitions(c.tools);
+  if (!tools) return std::unexpected(tools.error());
+  io::CameraIntrinsics intrinsics;
+  if (!c.intrinsics.empty()) {
+    auto read = io::read_camera_intrinsics(c.intrinsics);
+    if (!read) return std::unexpected(read.error());
+    intrinsics = *read;
+  } else if (c.camera == "sim") {
+    intrinsics = sim::PinholeCamera::webcam().intrinsics();
+  } else {
+    return fail(Errc::invalid_argument, "--intrinsics is required for a real camera (run ignav calibrate camera first)");
+  }
+  tracking::MarkerTrackerOptions options;
+  if (!c.reference.empty()) options.reference = c.reference;
+  auto marker_tracker = tracking::MarkerTracker::create(*tools, intrinsics, options);
+  if (!marker_tracker) return std::unexpected(marker_tracker.error());
+
+  std::unique_ptr<tracking::CameraSource> source;
+  if (c.camera == "sim") {
+    sim::PinholeCamera camera;
+    camera.width = intrinsics.image_width;
+    camera.height = intrinsics.image_height;
+    camera.fx = intrinsics.K(0, 0);
+    camera.fy = intrinsics.K(1, 1);
+    camera.cx = intrinsics.K(0, 2);
+    camera.cy = intrinsics.K(1, 2);
+    for (std::size_t i = 0; i < std::min<std::size_t>(5, intrinsics.distortion.size()); ++i) camera.distortion[i] = intrinsics.distortion[i];
+    tracking::SimulatedSceneOptions scene;
+    if (!c.reference.empty()) scene.reference = c.reference;
+    scene.realtime = c.realtime;
+    auto s = tracking::SimulatedCameraSource::create(camera, *tools, scene);
+    if (!s) return std::unexpected(s.error());
+    source = std::move(*s);
+  } else if (c.camera.find_first_of("*?[") != std::string::npos || std::filesystem::is_directory(c.camera)) {
+    source = tracking::image_source(c.camera);
+  } else {
+    source = tracking::video_source(c.camera);
+  }
+  tracking::CameraTracker tracker(std::move(source), std::move(*marker_tracker));
+  if (auto ok = tracker.connect(); !ok) return std::unexpected(ok.error());
+  if (auto ok = tracker.start_tracking(); !ok) return std::unexpected(ok.error());
+
+  std::optional<io::SequenceWriter> writer;
+  if (!c.record.empty()) {
+    auto w = io::SequenceWriter::open(c.record);
+    if (!w) return std::unexpected(w.error());
+    writer.emplace(std::move(*w));
+  }
+  std::signal(SIGINT, [](int) { g_stop = 1; });
+  std::vector<std::size_t> ok_frames(tracker.tools().size(), 0);
+  std::size_t frames = 0;
+  std::optional<Clock::time_point> first;
+  std::string ended;
+  const auto wall_start = Clock::now();
+  while (!g_stop && (c.frames == 0 || static_cast<long long>(frames) < c.frames)) {
+    auto frame = tracker.next_frame(std::chrono::milliseconds(1000));
+    if (!frame) {
+      if (frame.error().code == Errc::timeout) continue;
+      ended = frame.error().message;
+      break;
+    }
+    if (!first) first = frame->stamp;
+    const double t = std::chrono::duration<double>(frame->stamp - *first).count();
+    if (writer) {
+      if (auto ok = writer->append(io::to_sequence_frame(*frame, t)); !ok) return std::unexpected(ok.error());
+    }
+    json line{{"timestamp_s", t}, {"tools", json::array()}};
+    for (std::size_t i = 0; i < frame->tools.size(); ++i) {
+      const ToolPose& pose = frame->tools[i];
+      if (pose.status == ToolStatus::ok && i < ok_frames.size()) ++ok_frames[i];
+      // Quality from the per-tool estimate (the reference is not among the reported tools).
+      double rms = 0, rival = 0;
+      int markers = 0;
+      for (const auto& e : tracker.last()->tools) {
+        if (e.tool == pose.tool) {
+          rms = e.rms_px;
+          rival = e.second_rms_px;
+          markers = e.markers;
+        }
+      }
+      json tool{{"name", pose.tool.name}, {"status", std::string(to_string(pose.status))}, {"rms_px", rms},
+                {"rival_rms_px", rival}, {"markers", markers}};
+      if (pose.status == ToolStatus::ok) tool["T"] = to_json_row_major(pose.T_tracker_tool.matrix());
+      line["tools"].push_back(std::move(tool));
+    }
+    if (c.json_lines) fmt::print("{}\n", line.dump());
+    ++frames;
+  }
+  if (writer) {
+    if (auto ok = writer->close(); !ok) return std::unexpected(ok.error());
+  }
+  const double seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
+  json summary{{"frames", frames}, {"seconds", seconds}, {"rate_hz", seconds > 0 ? frames / seconds : 0.0},
+               {"frame", frames ? std::string(tracker.last()->tracking.tracker.name) : std::string()}, {"ended", ended}};
+  json per_tool = json::array();
+  const auto names = tracker.tools();
+  std::size_t k = 0;
+  for (const auto& name : names) {
+    if (!c.reference.empty() && name.name == c.reference) continue;
+    per_tool.push_back({{"name", name.name}, {"frames_ok", k < ok_frames.size() ? ok_frames[k] : 0}});
+    ++k;
+  }
+  summary["tools"] = per_tool;
+  return summary;
+}
+
+}  // namespace
+
+void add_track_command(CLI::App& app, int& exit_code) {
+  auto* cmd = app.add_subcommand("track", "track ArUco multi-marker tools with a camera or the simulated webcam");
+  auto c = std::make_shared<TrackCommand>();
+  cmd->add_option("--camera", c->camera, "INDEX | DEVICE | VIDEO | 'GLOB' | folder | sim")->required();
+  cmd->add_option("--intrinsics", c->intrinsics, "camera.yml from ignav calibrate camera (optional with sim)");
+  cmd->add_option("--tools", c->tools, "tool definitions (JSON)")->required();
+  cmd->add_option("--reference", c->reference, "report poses relative to this tool (dynamic reference frame)");
+  cmd->add_option("--record", c->record, "write a PLUS sequence file (.igs.mha) frame by frame");
+  cmd->add_option("--frames", c->frames, "stop after N frames (default: until the stream ends or Ctrl-C)");
+  cmd->add_flag("--json-lines", c->json_lines, "one JSON object per frame on stdout");
+  cmd->add_flag("--realtime", c->realtime, "sim: deliver frames at the camera's rate");
+  add_common(*cmd, c->common);
+  cmd->footer("Examples:\n  ignav track --camera 0 --intrinsics camera.yml --tools tools.json --reference Reference --json-lines\n"
+              "  ignav track --camera sim --tools tools.json --reference Reference --frames 100 --record session.igs.mha");
+  cmd->callback([c, &exit_code] {
+    auto r = run_track(*c);
+    if (!r) {
+      exit_code = report("track", r.error());
+      return;
+    }
+    if (c->json_lines) return;  // stdout holds only the per-frame lines
+    if (c->common.json) {
+      print_json(*r);
+      return;
+    }
+    fmt::print("{} frames in {:.2f} s ({:.1f} Hz){}\n", (*r)["frames"].get<std::size_t>(), (*r)["seconds"].get<double>(),
+               (*r)["rate_hz"].get<double>(),
+               (*r)["ended"].get<std::string>().empty() ? "" : "; " + (*r)["ended"].get<std::string>());
+    for (const auto& t : (*r)["tools"]) {
+      fmt::print("  {:<20} tracked in {} frames\n", t["name"].get<std::string>(), t["frames_ok"].get<std::size_t>());
+    }
+  });
+}
+
+}  // namespace ignav::cli
