@@ -64,5 +64,6 @@ void add_convert_command(CLI::App& app, int& exit_code);
 void add_sim_command(CLI::App& app, int& exit_code);
 void add_calibrate_command(CLI::App& app, int& exit_code);
 void add_track_command(CLI::App& app, int& exit_code);
+void add_print_command(CLI::App& app, int& exit_code);
 
 }  // namespace ignav::cli

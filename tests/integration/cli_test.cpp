@@ -17,6 +17,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
+#include <opencv2/imgcodecs.hpp>
 
 namespace {
 
@@ -101,7 +102,7 @@ TEST_F(Cli, BadInputExitsTwoWithOneLine) {
 
 TEST_F(Cli, HelpAtEveryLevel) {
   for (const char* args : {"--help", "info --help", "convert --help", "sim --help", "sim phantom --help", "sim tracker --help",
-                           "sim camera --help", "calibrate --help", "calibrate camera --help", "track --help"}) {
+                           "sim camera --help", "calibrate --help", "calibrate camera --help", "track --help", "print marker --help"}) {
     const Outcome r = ignav(args);
     EXPECT_EQ(r.exit_code, 0) << args;
     EXPECT_NE(r.out.find("Usage"), std::string::npos) << args;
@@ -234,6 +235,29 @@ TEST_F(Cli, TracksTheSimulatedWebcamAndRecords) {
   const Outcome no_intrinsics = ignav("track --camera 0 --tools " + at("tools.json"));
   EXPECT_EQ(no_intrinsics.exit_code, 2);
   EXPECT_NE(no_intrinsics.err.find("--intrinsics is required"), std::string::npos);
+}
+
+TEST_F(Cli, PrintsMarkersAndBoardsAtTheirPhysicalSize) {
+  const Outcome r = ignav("print marker --dictionary DICT_4X4_50 --id 3 --size-mm 50 --dpi 300 --json -o " + at("m3.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const cv::Mat image = cv::imread((dir_ / "m3.png").string(), cv::IMREAD_GRAYSCALE);
+  ASSERT_FALSE(image.empty());
+  // The black square's width in pixels is 50 mm at 300 dpi: 590.6 px.
+  const cv::Mat row = image.row(image.rows / 2);
+  int first = -1, last = -1;
+  for (int x = 0; x < row.cols; ++x) {
+    if (row.at<std::uint8_t>(0, x) < 128) {
+      if (first < 0) first = x;
+      last = x;
+    }
+  }
+  EXPECT_NEAR(last - first + 1, 50.0 / 25.4 * 300, 1.5);
+  const Outcome board = ignav("print chessboard --cols 9 --rows 6 --square-mm 20 --json -o " + at("board.png"));
+  ASSERT_EQ(board.exit_code, 0) << board.err;
+  const json b = json::parse(board.out);
+  EXPECT_LE(b["printed_mm"][0].get<double>(), 297.0);  // fits A4 landscape
+  EXPECT_LE(b["printed_mm"][1].get<double>(), 210.0);
+  EXPECT_EQ(ignav("print marker --id 99 -o " + at("x.png")).exit_code, 2);  // outside DICT_4X4_50
 }
 
 TEST_F(Cli, KillingARecorderLeavesAReadableRecording) {
