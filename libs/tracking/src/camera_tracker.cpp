@@ -7,13 +7,13 @@
 #include <cctype>
 #include <cmath>
 #include <numbers>
-#include <thread>
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "ignav/core/rigid.hpp"
+#include "pacing.hpp"
 
 namespace ignav::tracking {
 namespace {
@@ -129,11 +129,7 @@ Result<Stamped<cv::Mat>> SimulatedCameraSource::grab(std::chrono::milliseconds t
   const double t = static_cast<double>(frame_) / options_.rate_hz;
   const auto due = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t));
   if (options_.realtime) {
-    if (due > Clock::now() + timeout) {
-      std::this_thread::sleep_for(timeout);
-      return fail(Errc::timeout, fmt::format("no frame within {} ms", timeout.count()));
-    }
-    std::this_thread::sleep_until(due);
+    if (auto ok = detail::wait_until(due, timeout); !ok) return std::unexpected(ok.error());
   }
   ++frame_;
   // The reference lies still, tilted towards the camera; the other tools sway beside it.

@@ -1,12 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/tracking/replay_tracker.hpp"
 
-#include <thread>
-
 #include <fmt/format.h>
 #include <fmt/ranges.h>
 
 #include "ignav/core/rigid.hpp"
+#include "pacing.hpp"
 
 namespace ignav::tracking {
 
@@ -51,11 +50,7 @@ Result<TrackingFrame> ReplayTracker::do_next(std::chrono::milliseconds timeout) 
   const double t0 = recording_.frames.front().timestamp_s;
   const auto stamp = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f.timestamp_s - t0));
   if (options_.realtime) {
-    if (stamp > Clock::now() + timeout) {
-      std::this_thread::sleep_for(timeout);
-      return fail(Errc::timeout, fmt::format("no frame within {} ms", timeout.count()));
-    }
-    std::this_thread::sleep_until(stamp);
+    if (auto ok = detail::wait_until(stamp, timeout); !ok) return std::unexpected(ok.error());
   }
   ++next_;
   TrackingFrame out;
@@ -109,11 +104,7 @@ Result<TrackingFrame> SimulatedTrackerSource::do_next(std::chrono::milliseconds 
   }
   if (options_.realtime) {
     const auto due = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(pending_->t_emitted_s));
-    if (due > Clock::now() + timeout) {
-      std::this_thread::sleep_for(timeout);
-      return fail(Errc::timeout, fmt::format("no frame within {} ms", timeout.count()));
-    }
-    std::this_thread::sleep_until(due);
+    if (auto ok = detail::wait_until(due, timeout); !ok) return std::unexpected(ok.error());
   }
   last_ = std::move(pending_);
   pending_.reset();

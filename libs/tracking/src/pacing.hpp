@@ -1,0 +1,26 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Real-time pacing shared by the trackers that replay or simulate a clock (not installed).
+#pragma once
+
+#include <chrono>
+#include <thread>
+
+#include <fmt/format.h>
+
+#include "ignav/core/result.hpp"
+#include "ignav/core/stamped.hpp"
+
+namespace ignav::tracking::detail {
+
+/// Sleeps until `due` when that is within `timeout`; otherwise waits out the timeout and says so
+/// (Errc::timeout, which leaves a tracker tracking).
+[[nodiscard]] inline Result<void> wait_until(Clock::time_point due, std::chrono::milliseconds timeout) {
+  if (due > Clock::now() + timeout) {
+    std::this_thread::sleep_for(timeout);
+    return fail(Errc::timeout, fmt::format("no frame within {} ms", timeout.count()));
+  }
+  std::this_thread::sleep_until(due);
+  return {};
+}
+
+}  // namespace ignav::tracking::detail
