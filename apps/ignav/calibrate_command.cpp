@@ -4,7 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
-#include <regex>
+#include <cstdio>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -34,10 +34,9 @@ struct BoardSpec {
 };
 
 Result<BoardSpec> parse_board(const std::string& text) {
-  static const std::regex chessboard(R"(chessboard:(\d+)x(\d+))");
-  std::smatch m;
-  if (std::regex_match(text, m, chessboard)) {
-    BoardSpec b{std::stoi(m[1]), std::stoi(m[2])};
+  BoardSpec b;
+  char end = '\0';
+  if (std::sscanf(text.c_str(), "chessboard:%dx%d%c", &b.cols, &b.rows, &end) == 2) {
     if (b.cols < 2 || b.rows < 2) return fail(Errc::invalid_argument, fmt::format("--board {}: at least 2x2 inner corners", text));
     return b;
   }
