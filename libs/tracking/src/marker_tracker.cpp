@@ -125,6 +125,7 @@ MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::
     }
     if (estimate.markers == 0 || candidates.empty()) {
       estimate.status = ToolStatus::missing;
+      previous_[t].reset();  // a pose from before the tool vanished must not decide a later ambiguity
       out.tools.push_back(estimate);
       continue;
     }

@@ -136,6 +136,25 @@ TEST(Ambiguity, ThePreviousFrameResolvesIt) {
   }
 }
 
+TEST(Ambiguity, HistoryIsForgottenWhenTheToolIsNotSeen) {
+  // A 40 mm marker 600 mm away: alone it is unambiguous from 20 degrees of tilt up, ambiguous at 14.
+  Scene s = scene({single_marker_tool("Marker", 7, 40.0)});
+  const auto track_at = [&](double tilt_deg) {
+    const Rigid3 T = in_view(600, tilt_deg * kPi / 180, 0.3);
+    auto frame = s.tracker.track(s.renderer.render(sheets_of(s.tracker.tools()[0], T), Rigid3::Identity()).image, Clock::time_point{});
+    EXPECT_TRUE(frame);
+    return frame->tools[0].status;
+  };
+  // Followed from an oblique view, the history carries the pose to a view that alone is ambiguous.
+  for (double tilt : {40.0, 30.0, 20.0}) ASSERT_EQ(track_at(tilt), ToolStatus::ok) << tilt << " deg";
+  ASSERT_EQ(track_at(14.0), ToolStatus::ok) << "history resolves 14 deg";
+  // Out of sight for a frame (covered by a hand), then back in the same ambiguous view.
+  auto gone = s.tracker.track(cv::Mat(480, 640, CV_8UC1, cv::Scalar(120)), Clock::time_point{});
+  ASSERT_TRUE(gone);
+  EXPECT_EQ(gone->tools[0].status, ToolStatus::missing);
+  EXPECT_EQ(track_at(14.0), ToolStatus::ambiguous) << "a pose from before the gap must not decide";
+}
+
 TEST(MultiMarkerTool, IsTrackedFromEverySide) {
   Scene s = scene({cube_tool()});
   for (int side = 0; side < 8; ++side) {

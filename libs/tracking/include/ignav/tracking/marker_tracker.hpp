@@ -33,8 +33,8 @@ struct MarkerTrackerOptions {
   /// A lone marker's two IPPE solutions are ambiguous when the second reprojects within this factor
   /// of the first (both errors in px, the first floored at 0.1 px).
   double ambiguity_ratio = 3.0;
-  /// The previous pose resolves an ambiguity when one solution is within this angle of it and the
-  /// other is at least twice as far.
+  /// The previous frame's pose resolves an ambiguity when one solution is within this angle of it
+  /// and the other is at least twice as far. History is forgotten as soon as the tool is not seen.
   double history_max_angle_rad = 0.35;
   std::optional<std::string> reference;  ///< report poses as T_reference_tool (dynamic reference frame)
 };
