@@ -144,26 +144,19 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
   add_common(*camera, c->common);
   camera->footer("Example:\n  ignav calibrate camera --images 'calib/*.png' --board chessboard:9x6 --square-mm 25 -o camera.yml");
   camera->callback([c, &exit_code] {
-    auto r = run_camera(*c);
-    if (!r) {
-      exit_code = report("calibrate camera", r.error());
-      return;
-    }
-    if (c->common.json) {
-      print_json(*r);
-      return;
-    }
-    fmt::print("fx {:.3f}  fy {:.3f}  cx {:.3f}  cy {:.3f} px\n", (*r)["fx"].get<double>(), (*r)["fy"].get<double>(),
-               (*r)["cx"].get<double>(), (*r)["cy"].get<double>());
-    fmt::print("distortion {}\n", fmt::join((*r)["distortion"].get<std::vector<double>>(), " "));
-    fmt::print("RMS reprojection error {:.3f} px over {} views\n", (*r)["rms_px"].get<double>(), (*r)["views_used"].size());
-    for (const auto& v : (*r)["views_used"]) {
-      fmt::print("  {:<40} {:.3f} px\n", v["image"].get<std::string>(), v["rms_px"].get<double>());
-    }
-    for (const auto& v : (*r)["views_rejected"]) {
-      fmt::print("  {:<40} not used: {}\n", v["image"].get<std::string>(), v["reason"].get<std::string>());
-    }
-    if (!c->out.empty()) fmt::print("wrote {}\n", c->out.string());
+    conclude("calibrate camera", run_camera(*c), c->common, exit_code, [&](const json& r) {
+      fmt::print("fx {:.3f}  fy {:.3f}  cx {:.3f}  cy {:.3f} px\n", r["fx"].get<double>(), r["fy"].get<double>(),
+                 r["cx"].get<double>(), r["cy"].get<double>());
+      fmt::print("distortion {}\n", fmt::join(r["distortion"].get<std::vector<double>>(), " "));
+      fmt::print("RMS reprojection error {:.3f} px over {} views\n", r["rms_px"].get<double>(), r["views_used"].size());
+      for (const auto& v : r["views_used"]) {
+        fmt::print("  {:<40} {:.3f} px\n", v["image"].get<std::string>(), v["rms_px"].get<double>());
+      }
+      for (const auto& v : r["views_rejected"]) {
+        fmt::print("  {:<40} not used: {}\n", v["image"].get<std::string>(), v["reason"].get<std::string>());
+      }
+      if (!c->out.empty()) fmt::print("wrote {}\n", c->out.string());
+    });
   });
 }
 

@@ -17,7 +17,7 @@ namespace ignav::cli {
 
 void add_common(CLI::App& command, Common& common) {
   command.add_flag("--json", common.json, "print one JSON object on stdout");
-  command.add_flag("-q,--quiet", common.quiet, "no progress bar");
+  command.add_flag("-q,--quiet", common.quiet, "no progress bar and no summary (errors still go to stderr)");
 }
 
 int report(std::string_view command, const Error& error) {

@@ -32,6 +32,22 @@ int report(std::string_view command, const Error& error);
 /// Prints exactly one JSON object on stdout.
 void print_json(const nlohmann::json& object);
 
+/// Ends a command: an error is reported on stderr (and sets exit_code); a result is printed as one
+/// JSON object with --json, else handed to `human` for the summary (nothing with --quiet).
+template <class Human>
+void conclude(std::string_view command, const Result<nlohmann::json>& result, const Common& common, int& exit_code,
+              Human&& human) {
+  if (!result) {
+    exit_code = report(command, result.error());
+    return;
+  }
+  if (common.json) {
+    print_json(*result);
+  } else if (!common.quiet) {
+    human(*result);
+  }
+}
+
 /// A one-line progress bar on stderr; silent when stderr is not a terminal or with --quiet.
 class ProgressBar {
  public:

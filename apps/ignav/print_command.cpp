@@ -41,18 +41,12 @@ Result<json> write_sheet(const sim::PrintedSheet& sheet, const PrintCommand& c, 
               {"printed_mm", {image.cols * 25.4 / c.dpi, image.rows * 25.4 / c.dpi}}};
 }
 
-void finish(const Result<json>& r, const PrintCommand& c, std::string_view command, int& exit_code) {
-  if (!r) {
-    exit_code = report(command, r.error());
-    return;
-  }
-  if (c.common.json) {
-    print_json(*r);
-  } else if (!c.common.quiet) {
+void finish(const Result<json>& result, const PrintCommand& c, std::string_view command, int& exit_code) {
+  conclude(command, result, c.common, exit_code, [&](const json& r) {
     fmt::print("wrote {} ({}): {} x {} px; print at 100 % scale ({:.0f} dpi) for {:.1f} x {:.1f} mm, then measure it\n",
-               c.out.string(), (*r)["what"].get<std::string>(), (*r)["pixels"][0].get<int>(), (*r)["pixels"][1].get<int>(),
-               c.dpi, (*r)["printed_mm"][0].get<double>(), (*r)["printed_mm"][1].get<double>());
-  }
+               c.out.string(), r["what"].get<std::string>(), r["pixels"][0].get<int>(), r["pixels"][1].get<int>(), c.dpi,
+               r["printed_mm"][0].get<double>(), r["printed_mm"][1].get<double>());
+  });
 }
 
 }  // namespace

@@ -340,18 +340,11 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   add_common(*phantom, p->common);
   phantom->footer("Example:\n  ignav sim phantom --scan angled -o angled.nrrd --truth angled.json");
   phantom->callback([p, &exit_code] {
-    auto r = run_phantom(*p);
-    if (!r) {
-      exit_code = report("sim phantom", r.error());
-      return;
-    }
-    if (p->common.json) {
-      print_json(*r);
-    } else if (!p->common.quiet) {
-      fmt::print("wrote {} ({} x {} x {} voxels) in {:.1f} s{}\n", p->out.string(), (*r)["dimensions"][0].get<int>(),
-                 (*r)["dimensions"][1].get<int>(), (*r)["dimensions"][2].get<int>(), (*r)["seconds"].get<double>(),
+    conclude("sim phantom", run_phantom(*p), p->common, exit_code, [&](const json& r) {
+      fmt::print("wrote {} ({} x {} x {} voxels) in {:.1f} s{}\n", p->out.string(), r["dimensions"][0].get<int>(),
+                 r["dimensions"][1].get<int>(), r["dimensions"][2].get<int>(), r["seconds"].get<double>(),
                  p->truth.empty() ? "" : fmt::format(", truth in {}", p->truth.string()));
-    }
+    });
   });
 
   auto* tracker = sim_cmd->add_subcommand("tracker", "record a simulated optical tracker (a pointer and a reference)");
@@ -385,29 +378,15 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   camera->footer("Example:\n  ignav sim camera --board chessboard:9x6 --square-mm 25 --views 15 -o calib/\n"
                  "  ignav calibrate camera --images 'calib/*.png' --board chessboard:9x6 --square-mm 25");
   camera->callback([cam, &exit_code] {
-    auto r = run_camera(*cam);
-    if (!r) {
-      exit_code = report("sim camera", r.error());
-      return;
-    }
-    if (cam->common.json) {
-      print_json(*r);
-    } else if (!cam->common.quiet) {
-      fmt::print("wrote {} views and their truth to {}\n", (*r)["views"].get<std::size_t>(), cam->out.string());
-    }
+    conclude("sim camera", run_camera(*cam), cam->common, exit_code, [&](const json& r) {
+      fmt::print("wrote {} views and their truth to {}\n", r["views"].get<std::size_t>(), cam->out.string());
+    });
   });
 
   tracker->callback([t, &exit_code] {
-    auto r = run_tracker(*t);
-    if (!r) {
-      exit_code = report("sim tracker", r.error());
-      return;
-    }
-    if (t->common.json) {
-      print_json(*r);
-    } else if (!t->common.quiet) {
-      fmt::print("wrote {} frames to {}\n", (*r)["frames"].get<std::size_t>(), t->out.string());
-    }
+    conclude("sim tracker", run_tracker(*t), t->common, exit_code, [&](const json& r) {
+      fmt::print("wrote {} frames to {}\n", r["frames"].get<std::size_t>(), t->out.string());
+    });
   });
 }
 
