@@ -28,25 +28,6 @@ struct CameraCommand {
   Common common;
 };
 
-struct BoardSpec {
-  int cols = 0;
-  int rows = 0;
-};
-
-Result<BoardSpec> parse_board(const std::string& text) {
-  BoardSpec b;
-  char end = '\0';
-  if (std::sscanf(text.c_str(), "chessboard:%dx%d%c", &b.cols, &b.rows, &end) == 2) {
-    if (b.cols < 2 || b.rows < 2) return fail(Errc::invalid_argument, fmt::format("--board {}: at least 2x2 inner corners", text));
-    return b;
-  }
-  if (text.starts_with("charuco:")) {
-    return fail(Errc::invalid_argument, "--board charuco:... is not supported yet; print a checkerboard and use chessboard:COLSxROWS");
-  }
-  return fail(Errc::invalid_argument,
-              fmt::format("--board '{}' must be chessboard:COLSxROWS (inner corners, e.g. chessboard:9x6)", text));
-}
-
 Result<std::vector<std::string>> expand(const std::string& pattern) {
   glob_t g{};
   const int rc = ::glob(pattern.c_str(), 0, nullptr, &g);
@@ -61,7 +42,7 @@ Result<std::vector<std::string>> expand(const std::string& pattern) {
 }
 
 Result<json> run_camera(const CameraCommand& c) {
-  auto board = parse_board(c.board);
+  auto board = parse_chessboard(c.board);
   if (!board) return std::unexpected(board.error());
   if (!(c.square_mm > 0) || !std::isfinite(c.square_mm)) {
     return fail(Errc::invalid_argument, fmt::format("--square-mm {} must be a positive length", c.square_mm));

@@ -82,6 +82,20 @@ nlohmann::json to_json_row_major(const Eigen::Matrix4d& T) {
   return out;
 }
 
+Result<BoardSpec> parse_chessboard(const std::string& text) {
+  BoardSpec b;
+  char end = '\0';
+  if (std::sscanf(text.c_str(), "chessboard:%dx%d%c", &b.cols, &b.rows, &end) == 2) {
+    if (b.cols < 2 || b.rows < 2) return fail(Errc::invalid_argument, fmt::format("--board {}: at least 2x2 inner corners", text));
+    return b;
+  }
+  if (text.starts_with("charuco:")) {
+    return fail(Errc::invalid_argument, "--board charuco:... is not supported yet; print a checkerboard and use chessboard:COLSxROWS");
+  }
+  return fail(Errc::invalid_argument,
+              fmt::format("--board '{}' must be chessboard:COLSxROWS (inner corners, e.g. chessboard:9x6)", text));
+}
+
 std::string_view to_string(FileKind kind) {
   switch (kind) {
     case FileKind::volume: return "volume";

@@ -68,6 +68,13 @@ class ProgressBar {
 
 nlohmann::json to_json_row_major(const Eigen::Matrix4d& T);
 
+/// "--board chessboard:COLSxROWS" (inner corners, at least 2x2), the spelling every command uses.
+struct BoardSpec {
+  int cols = 0;
+  int rows = 0;
+};
+[[nodiscard]] Result<BoardSpec> parse_chessboard(const std::string& text);
+
 /// What a path holds, from its extension and, where that is ambiguous (.mha, .nrrd, .json, .txt, a
 /// folder), from a look at its content.
 enum class FileKind { volume, mesh, points, transforms, recording, camera, tools };

@@ -254,10 +254,10 @@ struct CameraCommand {
 };
 
 Result<json> run_camera(const CameraCommand& c) {
-  int cols = 0, rows = 0, width = 0, height = 0;
-  if (std::sscanf(c.board.c_str(), "chessboard:%dx%d", &cols, &rows) != 2 || cols < 2 || rows < 2) {
-    return fail(Errc::invalid_argument, fmt::format("--board '{}' must be chessboard:COLSxROWS (inner corners)", c.board));
-  }
+  const auto spec = parse_chessboard(c.board);
+  if (!spec) return std::unexpected(spec.error());
+  const int cols = spec->cols, rows = spec->rows;
+  int width = 0, height = 0;
   if (std::sscanf(c.size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 || height < 16) {
     return fail(Errc::invalid_argument, fmt::format("--size '{}' must be WIDTHxHEIGHT in pixels", c.size));
   }
