@@ -1,7 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Per-frame cost of ignav's marker tracking (detection, corner refinement, pose, tool solve) against
 // OpenCV's bare cv::aruco::detectMarkers with default parameters, on the same rendered frames: two
-// four-marker tools in view, one thread.
+// four-marker tools in view and moving, one thread. Counters: markers found per frame and their
+// corner RMS error against the rendered truth, so that speed is never bought with detections.
+#include <array>
+#include <cmath>
+#include <map>
 #include <numbers>
 
 #include <benchmark/benchmark.h>
@@ -27,61 +31,164 @@ io::ToolDefinition cube(std::string name, int first_id) {
   return tool;
 }
 
+/// A short sequence of frames in which both tools move (periodic, so cycling through it is smooth
+/// motion), with the true corners of every marker.
 struct Scene {
   sim::PinholeCamera camera;
   std::vector<io::ToolDefinition> tools;
-  cv::Mat image;
+  std::vector<cv::Mat> images;
+  std::vector<std::map<int, std::array<Eigen::Vector2d, 4>>> truth;  ///< per frame: marker id -> corners
 };
 
-Scene scene(int width, int height) {
-  Scene s{sim::PinholeCamera::webcam(width, height), {cube("A", 0), cube("B", 10)}, {}};
+constexpr int kFrames = 30;
+
+const Scene& scene(int width, int height) {
+  static std::map<std::pair<int, int>, Scene> cache;
+  auto [it, inserted] = cache.try_emplace({width, height});
+  Scene& s = it->second;
+  if (!inserted) return s;
+  s.camera = sim::PinholeCamera::webcam(width, height);
+  s.tools = {cube("A", 0), cube("B", 10)};
   auto renderer = sim::CameraRenderer::create(s.camera);
-  std::vector<sim::PrintedSheet> sheets;
-  for (int t = 0; t < 2; ++t) {
-    Rigid3 T = Rigid3::Identity();
-    T.linear() = so3_exp(Eigen::Vector3d(-std::numbers::pi / 2 + 0.4, 0, 0)) * so3_exp(Eigen::Vector3d(0, 0, 0.5 + t));
-    T.translation() = Eigen::Vector3d(t == 0 ? -70 : 70, 0, 380);
-    for (const auto& m : s.tools[static_cast<std::size_t>(t)].markers) {
-      sheets.push_back(*sim::aruco_marker_sheet("DICT_4X4_50", m.id, m.size_mm, T * m.T_tool_marker));
+  for (int f = 0; f < kFrames; ++f) {
+    const double phase = 2 * std::numbers::pi * f / kFrames;
+    std::vector<sim::PrintedSheet> sheets;
+    for (int t = 0; t < 2; ++t) {
+      Rigid3 T = Rigid3::Identity();
+      T.linear() = so3_exp(Eigen::Vector3d(-std::numbers::pi / 2 + 0.4, 0, 0)) *
+                   so3_exp(Eigen::Vector3d(0, 0, 0.5 + t + 0.3 * std::sin(phase)));
+      // About 8 mm (12 px) per frame at the fastest: a hand's speed at 30 Hz.
+      T.translation() = Eigen::Vector3d((t == 0 ? -70 : 70) + 40 * std::sin(phase), 20 * std::cos(phase), 380);
+      for (const auto& m : s.tools[static_cast<std::size_t>(t)].markers) {
+        sheets.push_back(*sim::aruco_marker_sheet("DICT_4X4_50", m.id, m.size_mm, T * m.T_tool_marker));
+      }
     }
+    const auto shot = renderer->render(sheets, Rigid3::Identity());
+    s.images.push_back(shot.image);
+    std::map<int, std::array<Eigen::Vector2d, 4>> corners;
+    for (const auto& p : shot.points) corners[p.id / 4][static_cast<std::size_t>(p.id % 4)] = p.pixel;
+    s.truth.push_back(std::move(corners));
   }
-  s.image = renderer->render(sheets, Rigid3::Identity()).image;
   return s;
 }
 
-void BM_TrackFrame_Ours(benchmark::State& state) {
+/// Markers found per frame (averaged per distinct frame, so that a partial last cycle does not
+/// weigh) and their RMS corner error (px) against the truth.
+struct Accuracy {
+  std::array<double, kFrames> found{};
+  std::array<double, kFrames> visits{};
+  double sum_sq = 0;
+  double corners = 0;
+  void add(std::size_t frame, const std::map<int, std::array<Eigen::Vector2d, 4>>& truth, int id,
+           const std::array<Eigen::Vector2d, 4>& c) {
+    found[frame] += 1;
+    const auto it = truth.find(id);
+    if (it == truth.end()) return;
+    for (std::size_t k = 0; k < 4; ++k) {
+      sum_sq += (c[k] - it->second[k]).squaredNorm();
+      corners += 1;
+    }
+  }
+  void visit(std::size_t frame) { visits[frame] += 1; }
+  [[nodiscard]] double markers_per_frame() const {
+    double sum = 0, n = 0;
+    for (std::size_t f = 0; f < found.size(); ++f) {
+      if (visits[f] > 0) {
+        sum += found[f] / visits[f];
+        n += 1;
+      }
+    }
+    return n > 0 ? sum / n : 0.0;
+  }
+  void report(benchmark::State& state) const {
+    state.counters["markers"] = markers_per_frame();
+    state.counters["corner_rms_px"] = corners > 0 ? std::sqrt(sum_sq / corners) : 0.0;
+  }
+};
+
+void track(benchmark::State& state, const tracking::MarkerTrackerOptions& options) {
   cv::setNumThreads(1);
-  const Scene s = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
-  auto tracker = tracking::MarkerTracker::create(s.tools, s.camera.intrinsics());
-  Result<tracking::MarkerFrame> frame = fail(Errc::invalid_argument, "not run");
+  const Scene& s = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  auto tracker = tracking::MarkerTracker::create(s.tools, s.camera.intrinsics(), options);
+  std::size_t f = 0, both_ok = 0, frames = 0, full = 0;
+  Accuracy accuracy;
   for (auto _ : state) {
-    frame = tracker->track(s.image, Clock::time_point{});
+    auto frame = tracker->track(s.images[f], Clock::time_point{});
     benchmark::DoNotOptimize(frame);
+    state.PauseTiming();
+    if (frame && frame->tools[0].status == ToolStatus::ok && frame->tools[1].status == ToolStatus::ok) ++both_ok;
+    if (frame) {
+      full += frame->full_search ? 1 : 0;
+      for (const auto& m : frame->markers) accuracy.add(f, s.truth[f], m.id, m.corners_px);
+    }
+    accuracy.visit(f);
+    ++frames;
+    f = (f + 1) % s.images.size();
+    state.ResumeTiming();
   }
-  if (!frame || frame->tools[0].status != ToolStatus::ok || frame->tools[1].status != ToolStatus::ok) {
-    state.SkipWithError("wrong answer: both tools must be tracked");
-  }
-  state.counters["markers"] = frame ? static_cast<double>(frame->markers.size()) : 0;
+  state.counters["both_ok"] = static_cast<double>(both_ok) / static_cast<double>(frames);
+  if (both_ok != frames) state.SkipWithError("wrong answer: both tools must be tracked in every frame");
+  accuracy.report(state);
+  state.counters["full_search"] = static_cast<double>(full) / static_cast<double>(frames);
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-void BM_TrackFrame_OpenCvDetectMarkers(benchmark::State& state) {
+void detect_opencv(benchmark::State& state) {
   cv::setNumThreads(1);
-  const Scene s = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
+  const Scene& s = scene(static_cast<int>(state.range(0)), static_cast<int>(state.range(1)));
   const auto dictionary = cv::aruco::getPredefinedDictionary(cv::aruco::DICT_4X4_50);
   const auto params = cv::aruco::DetectorParameters::create();
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<int> ids;
+  std::size_t f = 0, frames = 0;
+  Accuracy accuracy;
   for (auto _ : state) {
-    cv::aruco::detectMarkers(s.image, dictionary, corners, ids, params);
+    cv::aruco::detectMarkers(s.images[f], dictionary, corners, ids, params);
     benchmark::DoNotOptimize(ids.data());
+    state.PauseTiming();
+    for (std::size_t i = 0; i < ids.size(); ++i) {
+      std::array<Eigen::Vector2d, 4> c;
+      for (std::size_t k = 0; k < 4; ++k) c[k] = Eigen::Vector2d(corners[i][k].x, corners[i][k].y);
+      accuracy.add(f, s.truth[f], ids[i], c);
+    }
+    accuracy.visit(f);
+    ++frames;
+    f = (f + 1) % s.images.size();
+    state.ResumeTiming();
   }
-  if (ids.size() < 4) state.SkipWithError("wrong answer: the visible markers must be found");
-  state.counters["markers"] = static_cast<double>(ids.size());
+  if (accuracy.markers_per_frame() < 2.0) state.SkipWithError("wrong answer: the visible markers must be found");
+  accuracy.report(state);
   state.counters["fps"] = benchmark::Counter(static_cast<double>(state.iterations()), benchmark::Counter::kIsRate);
 }
 
-BENCHMARK(BM_TrackFrame_Ours)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_TrackFrame_OpenCvDetectMarkers)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond);
+// ignav's default: search near the last positions, full-image search every 10th frame.
+tracking::MarkerTrackerOptions search(bool near_last, bool aruco3) {
+  tracking::MarkerTrackerOptions o;
+  o.search_near_last = near_last;
+  o.aruco3 = aruco3;
+  return o;
+}
+
+void BM_TrackFrame_Ours(benchmark::State& state) { track(state, search(true, false)); }
+void BM_TrackFrame_OpenCvDetectMarkers(benchmark::State& state) { detect_opencv(state); }
+// Every frame searched whole: the cost when the tools are not where they were.
+void BM_TrackFullFrame_Ours(benchmark::State& state) { track(state, search(false, false)); }
+void BM_TrackFullFrame_OpenCvDetectMarkers(benchmark::State& state) { detect_opencv(state); }
+// OpenCV 4.6's aruco3 candidate search, whole frames.
+void BM_TrackAruco3_Ours(benchmark::State& state) { track(state, search(false, true)); }
+void BM_TrackAruco3_OpenCvDetectMarkers(benchmark::State& state) { detect_opencv(state); }
+// Both.
+void BM_TrackNearLastAruco3_Ours(benchmark::State& state) { track(state, search(true, true)); }
+void BM_TrackNearLastAruco3_OpenCvDetectMarkers(benchmark::State& state) { detect_opencv(state); }
+
+#define IGNAV_FRAME_SIZES(b) BENCHMARK(b)->Args({640, 480})->Args({1280, 720})->Unit(benchmark::kMillisecond)
+IGNAV_FRAME_SIZES(BM_TrackFrame_Ours);
+IGNAV_FRAME_SIZES(BM_TrackFrame_OpenCvDetectMarkers);
+IGNAV_FRAME_SIZES(BM_TrackFullFrame_Ours);
+IGNAV_FRAME_SIZES(BM_TrackFullFrame_OpenCvDetectMarkers);
+IGNAV_FRAME_SIZES(BM_TrackAruco3_Ours);
+IGNAV_FRAME_SIZES(BM_TrackAruco3_OpenCvDetectMarkers);
+IGNAV_FRAME_SIZES(BM_TrackNearLastAruco3_Ours);
+IGNAV_FRAME_SIZES(BM_TrackNearLastAruco3_OpenCvDetectMarkers);
 
 }  // namespace

@@ -11,9 +11,7 @@
 #include "ignav/sim/opencv_dictionary.hpp"
 
 namespace ignav::tracking {
-namespace {
-
-Result<cv::Mat> grey_of(const cv::Mat& image) {
+Result<cv::Mat> to_grey(const cv::Mat& image) {
   if (image.empty() || image.depth() != CV_8U || (image.channels() != 1 && image.channels() != 3 && image.channels() != 4)) {
     return fail(Errc::invalid_argument, "expected an 8-bit grey or colour image");
   }
@@ -23,28 +21,52 @@ Result<cv::Mat> grey_of(const cv::Mat& image) {
   return grey;
 }
 
-}  // namespace
+struct MarkerDetector::Impl {
+  cv::Ptr<cv::aruco::Dictionary> dictionary;
+  cv::Ptr<cv::aruco::DetectorParameters> params;
+  MarkerDetectionOptions options;
+};
 
-Result<std::vector<MarkerObservation>> detect_markers(const cv::Mat& image, const std::string& dictionary,
-                                                     const MarkerDetectionOptions& options) {
+Result<MarkerDetector> MarkerDetector::create(const std::string& dictionary, const MarkerDetectionOptions& options) {
   const auto id = sim::opencv_dictionary(dictionary);
   if (!id) return fail(Errc::invalid_argument, fmt::format("unknown ArUco dictionary '{}'", dictionary));
-  auto grey = grey_of(image);
-  if (!grey) return std::unexpected(grey.error());
-  const auto dict = cv::aruco::getPredefinedDictionary(*id);
-  auto params = cv::aruco::DetectorParameters::create();
-  params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;  // refined below, per marker size
+  if (!(options.min_marker_fraction >= 0 && options.min_marker_fraction < 1)) {
+    return fail(Errc::invalid_argument, fmt::format("min_marker_fraction {} must be in [0, 1)", options.min_marker_fraction));
+  }
+  auto impl = std::make_shared<Impl>();
+  impl->dictionary = cv::aruco::getPredefinedDictionary(*id);
+  impl->params = cv::aruco::DetectorParameters::create();
+  impl->params->cornerRefinementMethod = cv::aruco::CORNER_REFINE_NONE;  // refined below, per marker size
+  if (options.aruco3) {
+    impl->params->useAruco3Detection = true;
+    impl->params->minMarkerLengthRatioOriginalImg = static_cast<float>(options.min_marker_fraction);
+    impl->params->minSideLengthCanonicalImg = 16;
+  }
+  impl->options = options;
+  return MarkerDetector(std::move(impl));
+}
+
+Result<std::vector<MarkerObservation>> MarkerDetector::detect(const cv::Mat& grey, const std::optional<cv::Rect>& roi) const {
+  if (grey.empty() || grey.type() != CV_8UC1) return fail(Errc::invalid_argument, "expected an 8-bit grey image");
+  const cv::Rect full(0, 0, grey.cols, grey.rows);
+  const cv::Rect window = roi.value_or(full);
+  if (window.width <= 0 || window.height <= 0 || (window & full) != window) {
+    return fail(Errc::invalid_argument, fmt::format("search window {}x{} at ({}, {}) is not inside the {}x{} image", window.width,
+                                                    window.height, window.x, window.y, grey.cols, grey.rows));
+  }
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<int> ids;
-  cv::aruco::detectMarkers(*grey, dict, corners, ids, params);
-  const int cells = dict->markerSize + 2;
+  cv::aruco::detectMarkers(grey(window), impl_->dictionary, corners, ids, impl_->params);
+  const int cells = impl_->dictionary->markerSize + 2;
   std::vector<MarkerObservation> out;
+  out.reserve(ids.size());
   for (std::size_t i = 0; i < ids.size(); ++i) {
-    if (options.refine_corners) {
+    for (auto& c : corners[i]) c += cv::Point2f(static_cast<float>(window.x), static_cast<float>(window.y));
+    if (impl_->options.refine_corners) {
       // The window must stay inside one cell of the marker: a quarter of a cell, at least 2 px.
       const double side = std::sqrt(std::abs(cv::contourArea(corners[i])));
-      const int window = std::max(2, static_cast<int>(side / cells / 4));
-      cv::cornerSubPix(*grey, corners[i], cv::Size(window, window), cv::Size(-1, -1),
+      const int half = std::max(2, static_cast<int>(side / cells / 4));
+      cv::cornerSubPix(grey, corners[i], cv::Size(half, half), cv::Size(-1, -1),
                        cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
     }
     MarkerObservation m;
@@ -55,11 +77,20 @@ Result<std::vector<MarkerObservation>> detect_markers(const cv::Mat& image, cons
   return out;
 }
 
+Result<std::vector<MarkerObservation>> detect_markers(const cv::Mat& image, const std::string& dictionary,
+                                                     const MarkerDetectionOptions& options) {
+  auto detector = MarkerDetector::create(dictionary, options);
+  if (!detector) return std::unexpected(detector.error());
+  auto grey = to_grey(image);
+  if (!grey) return std::unexpected(grey.error());
+  return detector->detect(*grey);
+}
+
 Result<std::vector<Eigen::Vector2d>> detect_checkerboard(const cv::Mat& image, int inner_cols, int inner_rows) {
   if (inner_cols < 2 || inner_rows < 2) {
     return fail(Errc::invalid_argument, fmt::format("a checkerboard has at least 2x2 inner corners, got {}x{}", inner_cols, inner_rows));
   }
-  auto grey = grey_of(image);
+  auto grey = to_grey(image);
   if (!grey) return std::unexpected(grey.error());
   std::vector<cv::Point2f> corners;
   const bool found = cv::findChessboardCorners(*grey, cv::Size(inner_cols, inner_rows), corners,

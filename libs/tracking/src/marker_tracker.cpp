@@ -60,16 +60,28 @@ Result<MarkerTracker> MarkerTracker::create(std::vector<io::ToolDefinition> tool
     }
   }
   if (!sim::opencv_dictionary(dictionary)) return fail(Errc::invalid_argument, fmt::format("unknown dictionary '{}'", dictionary));
+  if (!(options.search_margin >= 0) || options.full_search_every < 1) {
+    return fail(Errc::invalid_argument, fmt::format("search_margin {} must be >= 0 and full_search_every {} >= 1",
+                                                    options.search_margin, options.full_search_every));
+  }
+  auto detector = MarkerDetector::create(
+      dictionary, MarkerDetectionOptions{options.refine_corners, options.aruco3, options.aruco3_min_marker_fraction});
+  if (!detector) return std::unexpected(detector.error());
   if (options.reference &&
       std::none_of(tools.begin(), tools.end(), [&](const io::ToolDefinition& t) { return t.name == *options.reference; })) {
     return fail(Errc::invalid_argument, fmt::format("the reference '{}' is not one of the tools", *options.reference));
   }
-  return MarkerTracker(std::move(tools), camera, options);
+  return MarkerTracker(std::move(tools), camera, options, std::move(*detector));
 }
 
 MarkerTracker::MarkerTracker(std::vector<io::ToolDefinition> tools, const io::CameraIntrinsics& camera,
-                             const MarkerTrackerOptions& options)
-    : tools_(std::move(tools)), camera_(camera), options_(options), previous_(tools_.size()) {
+                             const MarkerTrackerOptions& options, MarkerDetector detector)
+    : tools_(std::move(tools)),
+      camera_(camera),
+      options_(options),
+      previous_(tools_.size()),
+      detector_(std::move(detector)),
+      seen_(tools_.size()) {
   cv::eigen2cv(camera.K, K_);
   D_ = cv::Mat(camera.distortion, true).reshape(1, 1);
   for (std::size_t t = 0; t < tools_.size(); ++t) {
@@ -85,9 +97,98 @@ Result<MarkerFrame> MarkerTracker::track(const cv::Mat& image, Clock::time_point
     return fail(Errc::invalid_argument, fmt::format("image is {}x{} px but the camera was calibrated at {}x{}", image.cols,
                                                     image.rows, camera_.image_width, camera_.image_height));
   }
-  auto markers = detect_markers(image, tools_.front().dictionary, MarkerDetectionOptions{options_.refine_corners});
-  if (!markers) return std::unexpected(markers.error());
-  return solve(std::move(*markers), stamp);
+  auto grey = to_grey(image);
+  if (!grey) return std::unexpected(grey.error());
+  std::vector<MarkerObservation> markers;
+  bool full = true;
+  std::vector<cv::Rect> windows;
+  if (options_.search_near_last && frames_since_full_ + 1 < options_.full_search_every) {
+    windows = search_windows(grey->size());
+    for (const cv::Rect& w : windows) {
+      auto found = detector_.detect(*grey, w);
+      if (!found) return std::unexpected(found.error());
+      for (const MarkerObservation& m : *found) {
+        if (std::none_of(markers.begin(), markers.end(), [&](const MarkerObservation& o) { return o.id == m.id; })) {
+          markers.push_back(m);
+        }
+      }
+    }
+    // Enough only if every tool searched for shows at least as many markers as last time.
+    full = windows.empty();
+    for (std::size_t t = 0; t < tools_.size() && !full; ++t) {
+      if (!seen_[t]) continue;
+      const int count = static_cast<int>(std::count_if(markers.begin(), markers.end(), [&](const MarkerObservation& m) {
+        const auto it = marker_index_.find(m.id);
+        return it != marker_index_.end() && it->second.first == t;
+      }));
+      full = count < seen_[t]->markers;
+    }
+  }
+  if (full) {
+    auto found = detector_.detect(*grey);
+    if (!found) return std::unexpected(found.error());
+    markers = std::move(*found);
+    frames_since_full_ = 0;
+  } else {
+    ++frames_since_full_;
+  }
+  remember_where(markers);
+  MarkerFrame out = solve(std::move(markers), stamp);
+  out.full_search = full;
+  out.search_windows = full ? 0 : static_cast<int>(windows.size());
+  return out;
+}
+
+std::vector<cv::Rect> MarkerTracker::search_windows(const cv::Size& image) const {
+  const cv::Rect full(0, 0, image.width, image.height);
+  std::vector<cv::Rect> windows;
+  for (const auto& seen : seen_) {
+    if (!seen) continue;
+    const double grow = options_.search_margin * std::max(seen->box.width, seen->box.height) + 8.0;
+    const cv::Rect2d grown(seen->box.x - grow, seen->box.y - grow, seen->box.width + 2 * grow, seen->box.height + 2 * grow);
+    const cv::Rect w = cv::Rect(cv::Point(static_cast<int>(std::floor(grown.x)), static_cast<int>(std::floor(grown.y))),
+                                cv::Point(static_cast<int>(std::ceil(grown.br().x)), static_cast<int>(std::ceil(grown.br().y)))) &
+                       full;
+    if (w.width > 0 && w.height > 0) windows.push_back(w);
+  }
+  // Overlapping windows become one, so that no marker is cut in two or found twice.
+  for (bool merged = true; merged;) {
+    merged = false;
+    for (std::size_t i = 0; i < windows.size() && !merged; ++i) {
+      for (std::size_t j = i + 1; j < windows.size() && !merged; ++j) {
+        if ((windows[i] & windows[j]).area() > 0) {
+          windows[i] |= windows[j];
+          windows.erase(windows.begin() + static_cast<std::ptrdiff_t>(j));
+          merged = true;
+        }
+      }
+    }
+  }
+  return windows;
+}
+
+void MarkerTracker::remember_where(const std::vector<MarkerObservation>& markers) {
+  std::vector<std::optional<Seen>> seen(tools_.size());
+  for (const MarkerObservation& m : markers) {
+    const auto it = marker_index_.find(m.id);
+    if (it == marker_index_.end()) continue;
+    double x0 = 1e300, y0 = 1e300, x1 = -1e300, y1 = -1e300;
+    for (const auto& c : m.corners_px) {
+      x0 = std::min(x0, c.x());
+      y0 = std::min(y0, c.y());
+      x1 = std::max(x1, c.x());
+      y1 = std::max(y1, c.y());
+    }
+    auto& s = seen[it->second.first];
+    const cv::Rect2d box(x0, y0, x1 - x0, y1 - y0);
+    if (!s) {
+      s = Seen{box, 1};
+    } else {
+      s->box |= box;
+      ++s->markers;
+    }
+  }
+  seen_ = std::move(seen);
 }
 
 MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::time_point stamp) {

@@ -2,6 +2,7 @@
 // Marker tracking against the simulated webcam, whose every rendered pose is known.
 #include "ignav/tracking/marker_tracker.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -214,6 +215,93 @@ TEST(ReferenceFrame, ToolsAreMissingWhileTheReferenceIsNotSeen) {
   ASSERT_TRUE(frame);
   EXPECT_EQ(frame->tools[1].status, ToolStatus::ok);            // seen by the camera
   EXPECT_EQ(frame->tracking.tools[0].status, ToolStatus::missing);  // but no pose relative to the reference
+}
+
+/// Two cubes moving across the view, frame by frame.
+std::vector<sim::PrintedSheet> two_cubes(const io::ToolDefinition& a, const io::ToolDefinition& b, int frame,
+                                         const Eigen::Vector3d& jump_a_mm = Eigen::Vector3d::Zero()) {
+  std::vector<sim::PrintedSheet> sheets;
+  for (int t = 0; t < 2; ++t) {
+    Rigid3 T = Rigid3::Identity();
+    T.linear() = so3_exp(Eigen::Vector3d(-kPi / 2 + 0.4, 0, 0)) * so3_exp(Eigen::Vector3d(0, 0, 0.5 + t + 0.05 * frame));
+    T.translation() = Eigen::Vector3d((t == 0 ? -80 : 60) + 4.0 * frame, 2.0 * frame, 380) + (t == 0 ? jump_a_mm : Eigen::Vector3d::Zero());
+    for (auto& sheet : sheets_of(t == 0 ? a : b, T)) sheets.push_back(sheet);
+  }
+  return sheets;
+}
+
+TEST(SearchNearLast, FindsWhatTheFullImageSearchFinds) {
+  auto b = cube_tool();
+  b.name = "CubeB";
+  for (auto& m : b.markers) m.id += 10;
+  const std::vector<io::ToolDefinition> tools{cube_tool(), b};
+  Scene near = scene(tools);
+  MarkerTrackerOptions whole;
+  whole.search_near_last = false;
+  auto full = MarkerTracker::create(tools, sim::PinholeCamera::webcam().intrinsics(), whole);
+  ASSERT_TRUE(full);
+  int windowed = 0;
+  for (int f = 0; f < 20; ++f) {
+    const cv::Mat image = near.renderer.render(two_cubes(tools[0], tools[1], f), Rigid3::Identity()).image;
+    const auto a = near.tracker.track(image, Clock::time_point{});
+    const auto c = full->track(image, Clock::time_point{});
+    ASSERT_TRUE(a && c);
+    windowed += a->full_search ? 0 : 1;
+    ASSERT_EQ(a->markers.size(), c->markers.size()) << "frame " << f;
+    for (const auto& m : c->markers) {
+      const auto it = std::find_if(a->markers.begin(), a->markers.end(), [&](const MarkerObservation& o) { return o.id == m.id; });
+      ASSERT_NE(it, a->markers.end()) << "marker " << m.id << " in frame " << f;
+      for (std::size_t k = 0; k < 4; ++k) EXPECT_LT((it->corners_px[k] - m.corners_px[k]).norm(), 0.05) << "frame " << f;
+    }
+    for (std::size_t t = 0; t < 2; ++t) {
+      ASSERT_EQ(a->tools[t].status, ToolStatus::ok);
+      EXPECT_LT(translation_distance_mm(a->tools[t].T_camera_tool, c->tools[t].T_camera_tool), 0.05);
+    }
+  }
+  // A full search every 10th frame, and when a face turns out of sight (fewer markers than last
+  // time); most frames search only near the tools.
+  EXPECT_GE(windowed, 14);
+}
+
+TEST(SearchNearLast, FallsBackToTheFullImageWhenAToolJumps) {
+  auto b = cube_tool();
+  b.name = "CubeB";
+  for (auto& m : b.markers) m.id += 10;
+  Scene s = scene({cube_tool(), b});
+  const cv::Mat still = s.renderer.render(two_cubes(s.tracker.tools()[0], b, 0), Rigid3::Identity()).image;
+  ASSERT_TRUE(s.tracker.track(still, Clock::time_point{}));
+  ASSERT_FALSE(s.tracker.track(still, Clock::time_point{})->full_search);
+  // Cube A leaps 120 mm (far outside its window): found in the same frame by the full search.
+  const auto leap = s.tracker.track(s.renderer.render(two_cubes(s.tracker.tools()[0], b, 0, Eigen::Vector3d(-70, -100, 0)), Rigid3::Identity()).image,
+                                    Clock::time_point{});
+  ASSERT_TRUE(leap);
+  EXPECT_TRUE(leap->full_search);
+  EXPECT_EQ(leap->tools[0].status, ToolStatus::ok);
+  EXPECT_EQ(leap->tools[1].status, ToolStatus::ok);
+}
+
+TEST(SearchNearLast, AToolComingIntoViewIsFoundWithinTheFullSearchInterval) {
+  auto b = cube_tool();
+  b.name = "CubeB";
+  for (auto& m : b.markers) m.id += 10;
+  MarkerTrackerOptions options;
+  options.full_search_every = 5;
+  Scene s = scene({cube_tool(), b}, options);
+  const auto a_only = [&](int f) {
+    auto sheets = two_cubes(s.tracker.tools()[0], b, f);
+    sheets.resize(4);  // cube A's four sheets only
+    return sheets;
+  };
+  for (int f = 0; f < 3; ++f) ASSERT_TRUE(s.tracker.track(s.renderer.render(a_only(f), Rigid3::Identity()).image, Clock::time_point{}));
+  int frames_to_find = 0;
+  for (int f = 3; f < 12; ++f) {
+    const auto frame = s.tracker.track(s.renderer.render(two_cubes(s.tracker.tools()[0], b, f), Rigid3::Identity()).image,
+                                       Clock::time_point{});
+    ASSERT_TRUE(frame);
+    ++frames_to_find;
+    if (frame->tools[1].status == ToolStatus::ok) break;
+  }
+  EXPECT_LE(frames_to_find, 5);
 }
 
 TEST(MarkerTracker, BadConfigurationsAndImages) {

@@ -2,6 +2,9 @@
 // Finding printed patterns in images: ArUco markers and checkerboard corners (OpenCV 4.6).
 #pragma once
 
+#include <array>
+#include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -9,14 +12,44 @@
 #include <opencv2/core.hpp>
 
 #include "ignav/core/result.hpp"
-#include "ignav/tracking/marker_tracker.hpp"
 
 namespace ignav::tracking {
+
+/// One detected marker.
+struct MarkerObservation {
+  int id = 0;
+  std::array<Eigen::Vector2d, 4> corners_px;  ///< OpenCV's order: top-left, top-right, bottom-right, bottom-left
+};
 
 struct MarkerDetectionOptions {
   /// Sub-pixel refinement of each marker's corners, with a window that stays inside one of its cells.
   bool refine_corners = true;
+  /// OpenCV 4.6's "aruco3" strategy: candidates are searched in a copy of the image shrunk so that
+  /// the smallest marker that is wanted (min_marker_fraction of the image's larger side) is about
+  /// 16 px, and refined back at full resolution. Faster when markers are large in the image; a
+  /// marker smaller than min_marker_fraction is not found. (OpenCV's default canonical size, 32 px,
+  /// loses oblique markers that the classic search finds; see docs/benchmarks.md.)
+  bool aruco3 = false;
+  double min_marker_fraction = 0.02;
 };
+
+/// A detector for one dictionary, reused from frame to frame (its parameters are built once).
+class MarkerDetector {
+ public:
+  /// invalid_argument for an unknown dictionary or a min_marker_fraction outside [0, 1).
+  [[nodiscard]] static Result<MarkerDetector> create(const std::string& dictionary, const MarkerDetectionOptions& options = {});
+  /// Every marker in an 8-bit grey image, or only those inside `roi` (corners still in full-image
+  /// pixels). invalid_argument for an empty or non-grey image or a window outside it.
+  [[nodiscard]] Result<std::vector<MarkerObservation>> detect(const cv::Mat& grey, const std::optional<cv::Rect>& roi = {}) const;
+
+ private:
+  struct Impl;
+  explicit MarkerDetector(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
+  std::shared_ptr<const Impl> impl_;
+};
+
+/// 8-bit grey view of a grey, BGR or BGRA image (no copy for grey). invalid_argument otherwise.
+[[nodiscard]] Result<cv::Mat> to_grey(const cv::Mat& image);
 
 /// Every marker of `dictionary` in an 8-bit grey or colour image. invalid_argument for an unknown
 /// dictionary or an empty or non-8-bit image.

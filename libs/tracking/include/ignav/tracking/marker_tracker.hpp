@@ -20,13 +20,9 @@
 #include "ignav/core/tracking_frame.hpp"
 #include "ignav/io/camera_io.hpp"
 #include "ignav/io/tool_io.hpp"
+#include "ignav/tracking/detection.hpp"
 
 namespace ignav::tracking {
-
-struct MarkerObservation {
-  int id = 0;
-  std::array<Eigen::Vector2d, 4> corners_px;  ///< OpenCV's order: top-left, top-right, bottom-right, bottom-left
-};
 
 struct MarkerTrackerOptions {
   bool refine_corners = true;        ///< sub-pixel corner refinement (window sized to the marker)
@@ -37,6 +33,18 @@ struct MarkerTrackerOptions {
   /// and the other is at least twice as far. History is forgotten as soon as the tool is not seen.
   double history_max_angle_rad = 0.35;
   std::optional<std::string> reference;  ///< report poses as T_reference_tool (dynamic reference frame)
+
+  /// Search each tool first in a window around where its markers were in the last frame (grown by
+  /// search_margin of their extent on each side, plus 8 px), and fall back to the whole image when
+  /// fewer of a tool's markers are found there than last time. The whole image is searched anyway
+  /// every full_search_every frames, so a tool coming into view is found within that many frames.
+  bool search_near_last = true;
+  double search_margin = 0.5;
+  int full_search_every = 10;
+  /// OpenCV 4.6's aruco3 detection (see MarkerDetectionOptions): faster for large markers; markers
+  /// smaller than aruco3_min_marker_fraction of the image's larger side are not found.
+  bool aruco3 = false;
+  double aruco3_min_marker_fraction = 0.02;
 };
 
 /// Per tool per frame.
@@ -57,6 +65,9 @@ struct MarkerFrame {
   /// reference is configured (then the reference tool itself is left out, and every tool is
   /// missing while the reference is not seen).
   TrackingFrame tracking;
+  /// How the markers were found: the whole image, or only windows near the last positions.
+  bool full_search = true;
+  int search_windows = 0;
 };
 
 class MarkerTracker {
@@ -75,13 +86,24 @@ class MarkerTracker {
   [[nodiscard]] const std::vector<io::ToolDefinition>& tools() const { return tools_; }
 
  private:
-  MarkerTracker(std::vector<io::ToolDefinition> tools, const io::CameraIntrinsics& camera, const MarkerTrackerOptions& options);
+  MarkerTracker(std::vector<io::ToolDefinition> tools, const io::CameraIntrinsics& camera, const MarkerTrackerOptions& options,
+                MarkerDetector detector);
+  [[nodiscard]] std::vector<cv::Rect> search_windows(const cv::Size& image) const;
+  void remember_where(const std::vector<MarkerObservation>& markers);
+
   std::vector<io::ToolDefinition> tools_;
   io::CameraIntrinsics camera_;
   MarkerTrackerOptions options_;
   cv::Mat K_, D_;
   std::map<int, std::pair<std::size_t, std::size_t>> marker_index_;  ///< id -> (tool, marker)
   std::vector<std::optional<Rigid3>> previous_;                      ///< last ok pose per tool
+  MarkerDetector detector_;
+  struct Seen {
+    cv::Rect2d box;  ///< bounding box of the tool's detected corners, px
+    int markers = 0;
+  };
+  std::vector<std::optional<Seen>> seen_;  ///< per tool, from the last tracked image
+  int frames_since_full_ = 0;
 };
 
 }  // namespace ignav::tracking
