@@ -2,6 +2,10 @@
 #include "ignav/tracking/detection.hpp"
 
 #include <cmath>
+#include <cstdint>
+
+#include <Eigen/Eigenvalues>
+#include <Eigen/LU>
 
 #include <fmt/format.h>
 #include <opencv2/aruco.hpp>
@@ -25,9 +29,148 @@ struct MarkerDetector::Impl {
   cv::Ptr<cv::aruco::Dictionary> dictionary;
   cv::Ptr<cv::aruco::DetectorParameters> params;
   MarkerDetectionOptions options;
+  cv::Mat K, D;  ///< empty: lines are fitted in image pixels
 };
 
-Result<MarkerDetector> MarkerDetector::create(const std::string& dictionary, const MarkerDetectionOptions& options) {
+namespace {
+
+/// Bilinear sample of an 8-bit grey image; false outside.
+bool sample(const cv::Mat& grey, double x, double y, double& value) {
+  const int x0 = static_cast<int>(std::floor(x));
+  const int y0 = static_cast<int>(std::floor(y));
+  if (x0 < 0 || y0 < 0 || x0 + 1 >= grey.cols || y0 + 1 >= grey.rows) return false;
+  const double ax = x - x0, ay = y - y0;
+  const std::uint8_t* r0 = grey.ptr<std::uint8_t>(y0) + x0;
+  const std::uint8_t* r1 = grey.ptr<std::uint8_t>(y0 + 1) + x0;
+  value = (1 - ay) * ((1 - ax) * r0[0] + ax * r0[1]) + ay * ((1 - ax) * r1[0] + ax * r1[1]);
+  return true;
+}
+
+struct Line {
+  Eigen::Vector2d point;
+  Eigen::Vector2d direction;  ///< unit
+};
+
+/// Refines the four corners of one marker (`cells` across, border included) from its edges.
+/// Returns false (corners untouched) when a side has too few usable edge samples.
+bool refine_by_edges(const cv::Mat& grey, std::array<cv::Point2f, 4>& corners, int cells, const cv::Mat& K, const cv::Mat& D) {
+  const double step = 0.5;
+  constexpr double kMinReach = 1.5;
+  double largest_cell = 0;
+  int refined_sides = 0;
+  std::array<Line, 4> lines;
+  Eigen::Vector2d centre = Eigen::Vector2d::Zero();
+  for (const auto& c : corners) centre += Eigen::Vector2d(c.x, c.y) / 4.0;
+  for (std::size_t side = 0; side < 4; ++side) {
+    const Eigen::Vector2d a(corners[side].x, corners[side].y);
+    const Eigen::Vector2d b(corners[(side + 1) % 4].x, corners[(side + 1) % 4].y);
+    const double length = (b - a).norm();
+    if (length < 8) return false;
+    const Eigen::Vector2d along = (b - a) / length;
+    Eigen::Vector2d normal(-along.y(), along.x());
+    if (normal.dot(0.5 * (a + b) - centre) < 0) normal = -normal;  // outward: dark inside, white outside
+    // The cell as seen across this side (foreshortening makes it differ from side to side): the
+    // profile must stay inside the black border and the white quiet zone, each one cell wide.
+    double across = 0;
+    for (const auto& c : corners) across = std::max(across, (a - Eigen::Vector2d(c.x, c.y)).dot(normal));
+    const double cell = across / cells;
+    largest_cell = std::max(largest_cell, cell);
+    const double reach = std::min(0.65 * cell, 6.0);
+    if (reach < kMinReach) {
+      // Too foreshortened across this side for a clean profile: keep the detector's line for it.
+      std::vector<cv::Point2f> ends{corners[side], corners[(side + 1) % 4]};
+      if (!K.empty()) cv::undistortPoints(ends, ends, K, D, cv::noArray(), K);
+      const Eigen::Vector2d p0(ends[0].x, ends[0].y), p1(ends[1].x, ends[1].y);
+      lines[side] = Line{p0, (p1 - p0).normalized()};
+      continue;
+    }
+    ++refined_sides;
+    std::vector<cv::Point2f> edge;
+    const int samples = std::max(6, static_cast<int>(length / 1.5));
+    constexpr int kMaxProfile = 64;
+    std::array<double, kMaxProfile> profile{};
+    const int n = std::min(kMaxProfile, static_cast<int>(2 * reach / step) + 1);
+    const int quarter = std::max(2, n / 5);
+    for (int i = 0; i <= samples; ++i) {
+      // Keep clear of the corners, where the other side's edge bends the profile.
+      const double t = 0.15 + 0.7 * i / samples;
+      const Eigen::Vector2d base = a + t * (b - a);
+      bool inside = true;
+      for (int k = 0; k < n && inside; ++k) {
+        const double d = -reach + step * k;
+        inside = sample(grey, base.x() + d * normal.x(), base.y() + d * normal.y(), profile[static_cast<std::size_t>(k)]);
+      }
+      if (!inside) continue;
+      double dark = 0, light = 0;
+      for (int k = 0; k < quarter; ++k) {
+        dark += profile[static_cast<std::size_t>(k)];
+        light += profile[static_cast<std::size_t>(n - 1 - k)];
+      }
+      dark /= quarter;
+      light /= quarter;
+      if (light - dark < 20) continue;  // no clear edge here (glare, occlusion)
+      const double mid = 0.5 * (dark + light);
+      // The crossing nearest the profile's middle.
+      double best = 1e9;
+      for (int k = 0; k + 1 < n; ++k) {
+        const double p0 = profile[static_cast<std::size_t>(k)], p1 = profile[static_cast<std::size_t>(k + 1)];
+        if ((p0 - mid) * (p1 - mid) <= 0 && p1 != p0) {
+          const double d = -reach + step * (k + (mid - p0) / (p1 - p0));
+          if (std::abs(d) < std::abs(best)) best = d;
+        }
+      }
+      if (std::abs(best) > reach) continue;
+      const Eigen::Vector2d p = base + best * normal;
+      edge.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+    }
+    if (edge.size() < 5) return false;
+    if (!K.empty()) cv::undistortPoints(edge, edge, K, D, cv::noArray(), K);
+    // Total least squares line through the edge points.
+    Eigen::Vector2d mean = Eigen::Vector2d::Zero();
+    for (const auto& e : edge) mean += Eigen::Vector2d(e.x, e.y);
+    mean /= static_cast<double>(edge.size());
+    Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
+    for (const auto& e : edge) {
+      const Eigen::Vector2d q = Eigen::Vector2d(e.x, e.y) - mean;
+      scatter += q * q.transpose();
+    }
+    Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
+    lines[side] = Line{mean, eig.eigenvectors().col(1)};
+  }
+  if (refined_sides == 0) return false;
+  std::vector<cv::Point2f> refined;
+  for (std::size_t k = 0; k < 4; ++k) {
+    // Corner k lies where side k-1 (ending at it) meets side k (starting from it).
+    const Line& l1 = lines[(k + 3) % 4];
+    const Line& l2 = lines[k];
+    Eigen::Matrix2d A;
+    A << l1.direction, -l2.direction;
+    if (std::abs(A.determinant()) < 1e-3) return false;
+    const Eigen::Vector2d st = A.partialPivLu().solve(l2.point - l1.point);
+    const Eigen::Vector2d c = l1.point + st(0) * l1.direction;
+    refined.emplace_back(static_cast<float>(c.x()), static_cast<float>(c.y()));
+  }
+  if (!K.empty()) {
+    // Back to distorted pixels: normalised rays through the undistorted corners, projected.
+    std::vector<cv::Point3f> rays;
+    const double fx = K.at<double>(0, 0), fy = K.at<double>(1, 1), cx = K.at<double>(0, 2), cy = K.at<double>(1, 2);
+    for (const auto& c : refined) rays.emplace_back(static_cast<float>((c.x - cx) / fx), static_cast<float>((c.y - cy) / fy), 1.0f);
+    std::vector<cv::Point2f> distorted;
+    cv::projectPoints(rays, cv::Vec3d(0, 0, 0), cv::Vec3d(0, 0, 0), K, D, distorted);
+    refined = distorted;
+  }
+  for (std::size_t k = 0; k < 4; ++k) {
+    // A refinement that moves a corner by more than a cell went wrong; keep the detection.
+    if (std::hypot(refined[k].x - corners[k].x, refined[k].y - corners[k].y) > largest_cell) return false;
+  }
+  for (std::size_t k = 0; k < 4; ++k) corners[k] = refined[k];
+  return true;
+}
+
+}  // namespace
+
+Result<MarkerDetector> MarkerDetector::create(const std::string& dictionary, const MarkerDetectionOptions& options,
+                                              const cv::Mat& K, const cv::Mat& distortion) {
   const auto id = sim::opencv_dictionary(dictionary);
   if (!id) return fail(Errc::invalid_argument, fmt::format("unknown ArUco dictionary '{}'", dictionary));
   if (!(options.min_marker_fraction >= 0 && options.min_marker_fraction < 1)) {
@@ -43,6 +186,11 @@ Result<MarkerDetector> MarkerDetector::create(const std::string& dictionary, con
     impl->params->minSideLengthCanonicalImg = 16;
   }
   impl->options = options;
+  if (!K.empty()) {
+    if (K.rows != 3 || K.cols != 3) return fail(Errc::invalid_argument, "K must be 3x3");
+    K.convertTo(impl->K, CV_64F);
+    if (!distortion.empty()) distortion.convertTo(impl->D, CV_64F);
+  }
   return MarkerDetector(std::move(impl));
 }
 
@@ -63,11 +211,17 @@ Result<std::vector<MarkerObservation>> MarkerDetector::detect(const cv::Mat& gre
   for (std::size_t i = 0; i < ids.size(); ++i) {
     for (auto& c : corners[i]) c += cv::Point2f(static_cast<float>(window.x), static_cast<float>(window.y));
     if (impl_->options.refine_corners) {
-      // The window must stay inside one cell of the marker: a quarter of a cell, at least 2 px.
-      const double side = std::sqrt(std::abs(cv::contourArea(corners[i])));
-      const int half = std::max(2, static_cast<int>(side / cells / 4));
-      cv::cornerSubPix(grey, corners[i], cv::Size(half, half), cv::Size(-1, -1),
-                       cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
+      std::array<cv::Point2f, 4> c{corners[i][0], corners[i][1], corners[i][2], corners[i][3]};
+      // Twice: the second pass samples along the sides found by the first.
+      if (refine_by_edges(grey, c, cells, impl_->K, impl_->D)) {
+        refine_by_edges(grey, c, cells, impl_->K, impl_->D);
+        for (std::size_t k = 0; k < 4; ++k) corners[i][k] = c[k];
+      } else {
+        // A marker too small for edge profiles: corner refinement, with a window inside one cell.
+        const int half = std::max(2, static_cast<int>(std::sqrt(std::abs(cv::contourArea(corners[i]))) / cells / 4));
+        cv::cornerSubPix(grey, corners[i], cv::Size(half, half), cv::Size(-1, -1),
+                         cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 30, 0.01));
+      }
     }
     MarkerObservation m;
     m.id = ids[i];

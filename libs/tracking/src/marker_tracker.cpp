@@ -64,8 +64,11 @@ Result<MarkerTracker> MarkerTracker::create(std::vector<io::ToolDefinition> tool
     return fail(Errc::invalid_argument, fmt::format("search_margin {} must be >= 0 and full_search_every {} >= 1",
                                                     options.search_margin, options.full_search_every));
   }
+  cv::Mat K, D;
+  cv::eigen2cv(camera.K, K);
+  D = cv::Mat(camera.distortion, true).reshape(1, 1);
   auto detector = MarkerDetector::create(
-      dictionary, MarkerDetectionOptions{options.refine_corners, options.aruco3, options.aruco3_min_marker_fraction});
+      dictionary, MarkerDetectionOptions{options.refine_corners, options.aruco3, options.aruco3_min_marker_fraction}, K, D);
   if (!detector) return std::unexpected(detector.error());
   if (options.reference &&
       std::none_of(tools.begin(), tools.end(), [&](const io::ToolDefinition& t) { return t.name == *options.reference; })) {

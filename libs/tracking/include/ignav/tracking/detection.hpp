@@ -22,7 +22,12 @@ struct MarkerObservation {
 };
 
 struct MarkerDetectionOptions {
-  /// Sub-pixel refinement of each marker's corners, with a window that stays inside one of its cells.
+  /// Sub-pixel refinement of each marker's corners from its four edges: along each side, the edge
+  /// is located where the intensity crosses halfway between the black border and the white quiet
+  /// zone (a point that blur does not move), a line is fitted to each side (in undistorted pixels
+  /// when the camera is given, so that lens distortion does not bend it) and adjacent lines are
+  /// intersected. Corner-based refinement (cornerSubPix) is biased towards the inside of an
+  /// L-shaped corner under blur by a few tenths of a pixel; edges are not.
   bool refine_corners = true;
   /// OpenCV 4.6's "aruco3" strategy: candidates are searched in a copy of the image shrunk so that
   /// the smallest marker that is wanted (min_marker_fraction of the image's larger side) is about
@@ -37,7 +42,9 @@ struct MarkerDetectionOptions {
 class MarkerDetector {
  public:
   /// invalid_argument for an unknown dictionary or a min_marker_fraction outside [0, 1).
-  [[nodiscard]] static Result<MarkerDetector> create(const std::string& dictionary, const MarkerDetectionOptions& options = {});
+  /// With K and distortion (OpenCV order), sides are fitted as straight lines in undistorted pixels.
+  [[nodiscard]] static Result<MarkerDetector> create(const std::string& dictionary, const MarkerDetectionOptions& options = {},
+                                                     const cv::Mat& K = {}, const cv::Mat& distortion = {});
   /// Every marker in an 8-bit grey image, or only those inside `roi` (corners still in full-image
   /// pixels). invalid_argument for an empty or non-grey image or a window outside it.
   [[nodiscard]] Result<std::vector<MarkerObservation>> detect(const cv::Mat& grey, const std::optional<cv::Rect>& roi = {}) const;
