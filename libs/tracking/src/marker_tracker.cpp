@@ -64,6 +64,9 @@ Result<MarkerTracker> MarkerTracker::create(std::vector<io::ToolDefinition> tool
     return fail(Errc::invalid_argument, fmt::format("search_margin {} must be >= 0 and full_search_every {} >= 1",
                                                     options.search_margin, options.full_search_every));
   }
+  if (options.filter) {
+    if (auto ok = validate(*options.filter); !ok) return std::unexpected(ok.error());
+  }
   cv::Mat K, D;
   cv::eigen2cv(camera.K, K);
   D = cv::Mat(camera.distortion, true).reshape(1, 1);
@@ -83,6 +86,7 @@ MarkerTracker::MarkerTracker(std::vector<io::ToolDefinition> tools, const io::Ca
       camera_(camera),
       options_(options),
       previous_(tools_.size()),
+      filters_(tools_.size(), PoseFilter(options.filter.value_or(OneEuroOptions{}))),
       detector_(std::move(detector)),
       seen_(tools_.size()) {
   cv::eigen2cv(camera.K, K_);
@@ -230,6 +234,7 @@ MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::
     if (estimate.markers == 0 || candidates.empty()) {
       estimate.status = ToolStatus::missing;
       previous_[t].reset();  // a pose from before the tool vanished must not decide a later ambiguity
+      filters_[t].reset();
       out.tools.push_back(estimate);
       continue;
     }
@@ -264,6 +269,7 @@ MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::
     }
     if (solutions.empty()) {
       estimate.status = ToolStatus::missing;
+      filters_[t].reset();
       out.tools.push_back(estimate);
       continue;
     }
@@ -296,7 +302,12 @@ MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::
     }
     estimate.T_camera_tool = best->T;
     estimate.rms_px = best->rms;
-    if (estimate.status == ToolStatus::ok) previous_[t] = best->T;
+    if (estimate.status == ToolStatus::ok) {
+      previous_[t] = best->T;
+      if (options_.filter) estimate.T_camera_tool = filters_[t].update(best->T, stamp);
+    } else {
+      filters_[t].reset();
+    }
     out.tools.push_back(estimate);
   }
 

@@ -21,6 +21,7 @@
 #include "ignav/io/camera_io.hpp"
 #include "ignav/io/tool_io.hpp"
 #include "ignav/tracking/detection.hpp"
+#include "ignav/tracking/pose_filter.hpp"
 
 namespace ignav::tracking {
 
@@ -45,6 +46,9 @@ struct MarkerTrackerOptions {
   /// smaller than aruco3_min_marker_fraction of the image's larger side are not found.
   bool aruco3 = false;
   double aruco3_min_marker_fraction = 0.02;
+  /// Temporal filter of each tool's pose (off by default; see pose_filter.hpp for the lag it adds).
+  /// The filter is reset whenever the tool is not tracked.
+  std::optional<OneEuroOptions> filter;
 };
 
 /// Per tool per frame.
@@ -96,7 +100,8 @@ class MarkerTracker {
   MarkerTrackerOptions options_;
   cv::Mat K_, D_;
   std::map<int, std::pair<std::size_t, std::size_t>> marker_index_;  ///< id -> (tool, marker)
-  std::vector<std::optional<Rigid3>> previous_;                      ///< last ok pose per tool
+  std::vector<std::optional<Rigid3>> previous_;                      ///< last ok pose per tool (unfiltered)
+  std::vector<PoseFilter> filters_;                                  ///< per tool, when filtering
   MarkerDetector detector_;
   struct Seen {
     cv::Rect2d box;  ///< bounding box of the tool's detected corners, px
