@@ -3,6 +3,7 @@
 #include <chrono>
 #include <cmath>
 #include <csignal>
+#include <cstdio>
 
 #include <fmt/format.h>
 
@@ -26,6 +27,9 @@ struct TrackCommand {
   long long frames = 0;  // 0: until the stream ends
   bool json_lines = false;
   bool realtime = false;
+  std::string size;  // live camera: WIDTHxHEIGHT to ask for (default: the intrinsics' size)
+  double fps = 0;    // live camera: frame rate to ask for (0: the camera's default)
+  bool filter = false;
   Common common;
 };
 
@@ -46,6 +50,7 @@ Result<json> run_track(const TrackCommand& c) {
   }
   tracking::MarkerTrackerOptions options;
   if (!c.reference.empty()) options.reference = c.reference;
+  if (c.filter) options.filter = tracking::OneEuroOptions{};
   auto marker_tracker = tracking::MarkerTracker::create(*tools, intrinsics, options);
   if (!marker_tracker) return std::unexpected(marker_tracker.error());
 
@@ -68,7 +73,15 @@ Result<json> run_track(const TrackCommand& c) {
   } else if (c.camera.find_first_of("*?[") != std::string::npos || std::filesystem::is_directory(c.camera)) {
     source = tracking::image_source(c.camera);
   } else {
-    source = tracking::video_source(c.camera);
+    tracking::LiveCameraOptions live{intrinsics.image_width, intrinsics.image_height, c.fps};
+    if (!c.size.empty()) {
+      char x = 0;
+      if (std::sscanf(c.size.c_str(), "%d%c%d", &live.width, &x, &live.height) != 3 || x != 'x' || live.width < 16 || live.height < 16) {
+        return fail(Errc::invalid_argument, fmt::format("--size '{}' must be WIDTHxHEIGHT in pixels, e.g. 1280x720", c.size));
+      }
+    }
+    if (!(c.fps >= 0) || c.fps > 1000) return fail(Errc::invalid_argument, fmt::format("--fps {} must be 0 (default) to 1000", c.fps));
+    source = tracking::video_source(c.camera, live);
   }
   tracking::CameraTracker tracker(std::move(source), std::move(*marker_tracker));
   if (auto ok = tracker.connect(); !ok) return std::unexpected(ok.error());
@@ -151,6 +164,9 @@ void add_track_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--frames", c->frames, "stop after N frames (default: until the stream ends or Ctrl-C)");
   cmd->add_flag("--json-lines", c->json_lines, "one JSON object per frame on stdout");
   cmd->add_flag("--realtime", c->realtime, "sim: deliver frames at the camera's rate");
+  cmd->add_option("--size", c->size, "live camera: WIDTHxHEIGHT to ask for (default: the size in --intrinsics)");
+  cmd->add_option("--fps", c->fps, "live camera: frame rate to ask for (default: the camera's)");
+  cmd->add_flag("--filter", c->filter, "smooth poses with the one-euro filter (adds lag; see docs/benchmarks.md)");
   add_common(*cmd, c->common);
   cmd->footer("Examples:\n  ignav track --camera 0 --intrinsics camera.yml --tools tools.json --reference Reference --json-lines\n"
               "  ignav track --camera sim --tools tools.json --reference Reference --frames 100 --record session.igs.mha");

@@ -237,6 +237,39 @@ TEST_F(Cli, TracksTheSimulatedWebcamAndRecords) {
   EXPECT_NE(no_intrinsics.err.find("--intrinsics is required"), std::string::npos);
 }
 
+TEST_F(Cli, EvalTrackingAccuracyPrintsTheTableAndMeetsItsTarget) {
+  const Outcome r = ignav("eval tracking-accuracy --frames 6 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["locations"].size(), 27u);
+  EXPECT_EQ(j["locations"][0]["location"], "r1a@5");
+  EXPECT_EQ(j["ignav"]["locations_measured"], 27);
+  EXPECT_LT(j["ignav"]["median_mm"].get<double>(), 2.0);
+  EXPECT_TRUE(j["target_met"].get<bool>());
+  const Outcome table = ignav("eval tracking-accuracy --frames 2");
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("r3  "), std::string::npos);
+  EXPECT_NE(table.out.find("paper's method"), std::string::npos);
+  EXPECT_EQ(ignav("eval tracking-accuracy --frames 0").exit_code, 2);
+  EXPECT_EQ(ignav("eval tracking-accuracy --camera 0").exit_code, 2);  // live needs intrinsics
+}
+
+TEST_F(Cli, EvalTrackingRateWritesEveryTransformAtTheEnd) {
+  const Outcome r = ignav("eval tracking-rate --frames 200 --json -o " + at("rate.igs.mha"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["frames"], 200);
+  EXPECT_GT(j["rate_hz"].get<double>(), 0.0);
+  EXPECT_GE(j["latency_ms"]["p95"].get<double>(), j["latency_ms"]["median"].get<double>());
+  EXPECT_GT(j["ok_fraction"].get<double>(), 0.95);
+  const json rec = json::parse(ignav("info --json " + at("rate.igs.mha")).out);
+  EXPECT_EQ(rec["frames"], 200);
+  EXPECT_EQ(rec["transforms"][0]["name"], "StylusToReference");
+  const Outcome filtered = ignav("eval tracking-rate --frames 50 --filter --json");
+  ASSERT_EQ(filtered.exit_code, 0) << filtered.err;
+  EXPECT_GT(json::parse(filtered.out)["filter_lag_ms_at_100_mm_s"].get<double>(), 0.0);
+}
+
 TEST_F(Cli, PrintsMarkersAndBoardsAtTheirPhysicalSize) {
   const Outcome r = ignav("print marker --dictionary DICT_4X4_50 --id 3 --size-mm 50 --dpi 300 --json -o " + at("m3.png"));
   ASSERT_EQ(r.exit_code, 0) << r.err;

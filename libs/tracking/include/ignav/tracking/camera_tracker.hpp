@@ -47,6 +47,10 @@ struct SimulatedSceneOptions {
   sim::RenderOptions render;
   std::uint32_t seed = 1;
   bool realtime = false;
+  /// With N > 0, N frames are rendered when the source opens and then served in a loop, stamped
+  /// with the wall clock when grabbed: a camera that costs nothing, for measuring the tracker's
+  /// own rate and latency.
+  int loop_frames = 0;
 };
 class SimulatedCameraSource final : public CameraSource {
  public:
@@ -64,7 +68,9 @@ class SimulatedCameraSource final : public CameraSource {
   sim::CameraRenderer renderer_;
   std::vector<io::ToolDefinition> tools_;
   SimulatedSceneOptions options_;
+  [[nodiscard]] Result<Stamped<cv::Mat>> render_next(std::chrono::milliseconds timeout);
   std::vector<Rigid3> truth_;
+  std::vector<std::pair<cv::Mat, std::vector<Rigid3>>> loop_;  ///< pre-rendered frames and their truth
   std::size_t frame_ = 0;
   Clock::time_point start_{};
 };

@@ -1,0 +1,317 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ignav eval: the seed's evaluation protocols, runnable by anyone.
+//   tracking-accuracy  the teaching paper's 27-location TRE experiment (paper's method vs ignav's)
+//   tracking-rate      N transforms of a moving tool, timestamped in memory, written at the end
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <cstdio>
+#include <iostream>
+#include <string>
+
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "ignav/io/camera_io.hpp"
+#include "ignav/io/sequence_io.hpp"
+#include "ignav/io/tool_io.hpp"
+#include "ignav/tracking/accuracy_experiment.hpp"
+#include "ignav/tracking/camera_tracker.hpp"
+
+namespace ignav::cli {
+namespace {
+
+using nlohmann::json;
+
+Result<std::pair<int, int>> parse_size(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 16 || h < 16 || w > 8192 || h > 8192) {
+    return fail(Errc::invalid_argument, fmt::format("--size '{}' must be WIDTHxHEIGHT in pixels, e.g. 640x480", text));
+  }
+  return std::pair{w, h};
+}
+
+json summary_json(const tracking::AccuracySummary& s) {
+  return {{"median_mm", s.median_mm}, {"p95_mm", s.p95_mm}, {"max_mm", s.max_mm}, {"locations_measured", s.measured}};
+}
+
+// ------------------------------------------------------------------------------------------------
+// eval tracking-accuracy
+// ------------------------------------------------------------------------------------------------
+
+struct AccuracyCommand {
+  std::string camera = "sim";
+  std::filesystem::path intrinsics;
+  std::string size = "640x480";
+  int frames = 30;
+  std::uint32_t seed = 1;
+  Common common;
+};
+
+Result<json> run_accuracy(const AccuracyCommand& c) {
+  tracking::AccuracyExperimentOptions options;
+  options.frames = c.frames;
+  options.seed = c.seed;
+  tracking::AccuracyFrames frames;
+  io::CameraIntrinsics intrinsics;
+  std::unique_ptr<tracking::CameraSource> live;
+  if (c.camera == "sim") {
+    auto size = parse_size(c.size);
+    if (!size) return std::unexpected(size.error());
+    const sim::PinholeCamera camera = sim::PinholeCamera::webcam(size->first, size->second);
+    intrinsics = camera.intrinsics();
+    auto f = tracking::simulated_accuracy_frames(camera, options);
+    if (!f) return std::unexpected(f.error());
+    frames = std::move(*f);
+  } else {
+    if (c.intrinsics.empty()) return fail(Errc::invalid_argument, "--intrinsics is required with a live camera");
+    auto read = io::read_camera_intrinsics(c.intrinsics);
+    if (!read) return std::unexpected(read.error());
+    intrinsics = *read;
+    live = tracking::video_source(c.camera, {intrinsics.image_width, intrinsics.image_height, 0});
+    if (auto ok = live->open(); !ok) return std::unexpected(ok.error());
+    // Live: the user places the two plates at each location and presses Enter.
+    frames = [&live, options](const tracking::AccuracyLocation& where) -> Result<std::vector<cv::Mat>> {
+      fmt::print(stderr, "Place the plates at {} (row {}, column {}, {:g} mm above the table), hold still, press Enter: ",
+                 where.name(), where.row + 1, static_cast<char>('a' + where.column), where.height_mm);
+      std::string line;
+      if (!std::getline(std::cin, line)) return fail(Errc::device, "stdin closed before every location was measured");
+      std::vector<cv::Mat> images;
+      for (int i = 0; i < options.frames; ++i) {
+        auto shot = live->grab(std::chrono::milliseconds(2000));
+        if (!shot) return std::unexpected(shot.error());
+        images.push_back(shot->value.clone());
+      }
+      return images;
+    };
+  }
+  ProgressBar bar("27 locations", c.common);
+  auto result = tracking::run_accuracy_experiment(intrinsics, options, frames, [&](double f) { bar.update(f); });
+  if (!result) return std::unexpected(result.error());
+  json rows = json::array();
+  for (const auto& r : result->rows) {
+    rows.push_back({{"location", r.location.name()},
+                    {"row", fmt::format("r{}", r.location.row + 1)},
+                    {"column", std::string(1, static_cast<char>('a' + r.location.column))},
+                    {"height_mm", r.location.height_mm},
+                    {"tre_paper_mm", std::isfinite(r.tre_paper_mm) ? json(r.tre_paper_mm) : json(nullptr)},
+                    {"tre_ignav_mm", std::isfinite(r.tre_ignav_mm) ? json(r.tre_ignav_mm) : json(nullptr)},
+                    {"ignav_frames", r.ignav_frames},
+                    {"note", r.note}});
+  }
+  const double ratio = result->paper.median_mm / result->ignav.median_mm;
+  const bool met = result->ignav.measured == 27 && result->ignav.median_mm < 2.0 && ratio >= 5.0;
+  return json{{"camera", c.camera},
+              {"frames_per_location", c.frames},
+              {"targets", options.targets},
+              {"paper", summary_json(result->paper)},
+              {"ignav", summary_json(result->ignav)},
+              {"ratio_median", ratio},
+              {"target", "ignav median < 2 mm and >= 5x lower than the paper's method"},
+              {"target_met", met},
+              {"locations", rows}};
+}
+
+void print_accuracy(const json& r) {
+  const auto cell = [](const json& v) { return v.is_null() ? std::string("   --") : fmt::format("{:5.2f}", v.get<double>()); };
+  fmt::print("TRE (mm) over {} points in [0,100]^3 mm: paper's method | ignav ({} frames per location, camera {})\n\n",
+             r["targets"].get<int>(), r["frames_per_location"].get<int>(), r["camera"].get<std::string>());
+  fmt::print("{:10}{:^18}{:^18}{:^18}\n", "", "a", "b", "c");
+  const auto& rows = r["locations"];
+  for (int row = 0; row < 3; ++row) {
+    for (int h = 0; h < 3; ++h) {
+      std::string line = h == 0 ? fmt::format("r{} ", row + 1) : "   ";
+      line += fmt::format("{:>4g} mm ", rows[static_cast<std::size_t>(row * 9 + h)]["height_mm"].get<double>());
+      for (int col = 0; col < 3; ++col) {
+        const auto& x = rows[static_cast<std::size_t>(row * 9 + col * 3 + h)];
+        line += fmt::format("  {} | {}    ", cell(x["tre_paper_mm"]), cell(x["tre_ignav_mm"]));
+      }
+      fmt::print("{}\n", line);
+    }
+  }
+  const auto stats = [](const json& s) {
+    return fmt::format("median {:.2f} mm, p95 {:.2f} mm, max {:.2f} mm ({} of 27 locations)", s["median_mm"].get<double>(),
+                       s["p95_mm"].get<double>(), s["max_mm"].get<double>(), s["locations_measured"].get<int>());
+  };
+  fmt::print("\npaper's method (one marker each, one frame, no refinement): {}\n", stats(r["paper"]));
+  fmt::print("ignav (two-marker plates, edge-refined corners, {} frames averaged): {}\n", r["frames_per_location"].get<int>(),
+             stats(r["ignav"]));
+  fmt::print("ignav's median is {:.1f}x lower; target (median < 2 mm, >= 5x lower): {}\n", r["ratio_median"].get<double>(),
+             r["target_met"].get<bool>() ? "met" : "NOT met");
+  for (const auto& x : rows) {
+    if (!x["note"].get<std::string>().empty()) fmt::print("  {}: {}\n", x["location"].get<std::string>(), x["note"].get<std::string>());
+  }
+}
+
+// ------------------------------------------------------------------------------------------------
+// eval tracking-rate
+// ------------------------------------------------------------------------------------------------
+
+struct RateCommand {
+  std::string camera = "sim";
+  std::filesystem::path intrinsics;
+  std::filesystem::path tools;
+  std::string size = "640x480";
+  int frames = 1000;
+  bool filter = false;
+  std::filesystem::path out;
+  Common common;
+};
+
+/// The README's example tools: a 60 mm reference marker and a two-marker pointer.
+std::vector<io::ToolDefinition> example_tools() {
+  Rigid3 second = Rigid3::Identity();
+  second.translation() = Eigen::Vector3d(60, 0, 0);
+  return {io::ToolDefinition{"Reference", "DICT_4X4_50", {io::MarkerDefinition{0, 60.0, Rigid3::Identity()}}, std::nullopt},
+          io::ToolDefinition{"Stylus", "DICT_4X4_50",
+                             {io::MarkerDefinition{1, 35.0, Rigid3::Identity()}, io::MarkerDefinition{2, 35.0, second}},
+                             std::nullopt}};
+}
+
+double quantile(std::vector<double> v, double q) {
+  if (v.empty()) return std::nan("");
+  std::sort(v.begin(), v.end());
+  const double i = q * static_cast<double>(v.size() - 1);
+  const auto lo = static_cast<std::size_t>(i);
+  const auto hi = std::min(lo + 1, v.size() - 1);
+  return v[lo] + (i - static_cast<double>(lo)) * (v[hi] - v[lo]);
+}
+
+Result<json> run_rate(const RateCommand& c) {
+  if (c.frames < 1 || c.frames > 10'000'000) return fail(Errc::invalid_argument, fmt::format("--frames {} must be 1..10000000", c.frames));
+  std::vector<io::ToolDefinition> tools;
+  if (!c.tools.empty()) {
+    auto read = io::read_tool_definitions(c.tools);
+    if (!read) return std::unexpected(read.error());
+    tools = *read;
+  } else if (c.camera == "sim") {
+    tools = example_tools();
+  } else {
+    return fail(Errc::invalid_argument, "--tools is required with a live camera");
+  }
+  io::CameraIntrinsics intrinsics;
+  std::unique_ptr<tracking::CameraSource> source;
+  if (c.camera == "sim") {
+    auto size = parse_size(c.size);
+    if (!size) return std::unexpected(size.error());
+    const sim::PinholeCamera camera = sim::PinholeCamera::webcam(size->first, size->second);
+    intrinsics = camera.intrinsics();
+    tracking::SimulatedSceneOptions scene;
+    scene.reference = tools.front().name;
+    scene.loop_frames = 120;  // rendered up front: the rate measured is the tracker's, not the renderer's
+    auto s = tracking::SimulatedCameraSource::create(camera, tools, scene);
+    if (!s) return std::unexpected(s.error());
+    source = std::move(*s);
+  } else {
+    if (c.intrinsics.empty()) return fail(Errc::invalid_argument, "--intrinsics is required with a live camera");
+    auto read = io::read_camera_intrinsics(c.intrinsics);
+    if (!read) return std::unexpected(read.error());
+    intrinsics = *read;
+    source = tracking::video_source(c.camera, {intrinsics.image_width, intrinsics.image_height, 0});
+  }
+  tracking::MarkerTrackerOptions options;
+  options.reference = tools.front().name;
+  if (c.filter) options.filter = tracking::OneEuroOptions{};
+  auto marker_tracker = tracking::MarkerTracker::create(tools, intrinsics, options);
+  if (!marker_tracker) return std::unexpected(marker_tracker.error());
+  tracking::CameraTracker tracker(std::move(source), std::move(*marker_tracker));
+  if (auto ok = tracker.connect(); !ok) return std::unexpected(ok.error());
+  if (auto ok = tracker.start_tracking(); !ok) return std::unexpected(ok.error());
+
+  // Everything stays in memory until the last frame: no file I/O inside the timed loop.
+  std::vector<TrackingFrame> recorded;
+  std::vector<double> latency_ms;
+  recorded.reserve(static_cast<std::size_t>(c.frames));
+  latency_ms.reserve(static_cast<std::size_t>(c.frames));
+  std::size_t ok_poses = 0;
+  ProgressBar bar("tracking", c.common);
+  const auto start = Clock::now();
+  std::string ended;
+  while (static_cast<int>(recorded.size()) < c.frames) {
+    auto frame = tracker.next_frame(std::chrono::milliseconds(2000));
+    const auto done = Clock::now();
+    if (!frame) {
+      if (frame.error().code == Errc::timeout) continue;
+      ended = frame.error().message;
+      break;
+    }
+    latency_ms.push_back(std::chrono::duration<double, std::milli>(done - frame->stamp).count());
+    for (const auto& t : frame->tools) ok_poses += t.status == ToolStatus::ok ? 1 : 0;
+    recorded.push_back(std::move(*frame));
+    if (recorded.size() % 50 == 0) bar.update(static_cast<double>(recorded.size()) / c.frames);
+  }
+  const double seconds = std::chrono::duration<double>(Clock::now() - start).count();
+  tracker.disconnect();
+  if (recorded.empty()) return fail(Errc::device, fmt::format("no frame was tracked: {}", ended));
+  if (!c.out.empty()) {
+    auto writer = io::SequenceWriter::open(c.out);
+    if (!writer) return std::unexpected(writer.error());
+    for (const auto& f : recorded) {
+      const double t = std::chrono::duration<double>(f.stamp - recorded.front().stamp).count();
+      if (auto ok = writer->append(io::to_sequence_frame(f, t)); !ok) return std::unexpected(ok.error());
+    }
+    if (auto ok = writer->close(); !ok) return std::unexpected(ok.error());
+  }
+  const std::size_t tool_count = recorded.front().tools.size();
+  return json{{"camera", c.camera},
+              {"frames", recorded.size()},
+              {"seconds", seconds},
+              {"rate_hz", static_cast<double>(recorded.size()) / seconds},
+              {"latency_ms", {{"median", quantile(latency_ms, 0.5)}, {"p95", quantile(latency_ms, 0.95)},
+                              {"p99", quantile(latency_ms, 0.99)}, {"max", quantile(latency_ms, 1.0)}}},
+              {"ok_fraction", tool_count ? static_cast<double>(ok_poses) / static_cast<double>(recorded.size() * tool_count) : 0.0},
+              {"filter", c.filter ? "one-euro" : "none"},
+              {"filter_lag_ms_at_100_mm_s", c.filter ? json(1000 * tracking::filter_lag_s(tracking::OneEuroOptions{}, 100)) : json(0)},
+              {"ended", ended},
+              {"recording", c.out.string()}};
+}
+
+}  // namespace
+
+void add_eval_command(CLI::App& app, int& exit_code) {
+  auto* eval = app.add_subcommand("eval", "evaluation protocols: tracking accuracy (the teaching paper's Table I) and rate");
+  eval->require_subcommand(1);
+
+  auto* accuracy = eval->add_subcommand("tracking-accuracy", "TRE of two markers 100 mm apart at 27 locations, paper's method vs ignav");
+  auto a = std::make_shared<AccuracyCommand>();
+  accuracy->add_option("--camera", a->camera, "sim | INDEX | DEVICE (live: you place the plates at each prompt)")->capture_default_str();
+  accuracy->add_option("--intrinsics", a->intrinsics, "camera.yml (live camera)");
+  accuracy->add_option("--size", a->size, "sim: WIDTHxHEIGHT")->capture_default_str();
+  accuracy->add_option("--frames", a->frames, "frames per location (ignav averages them; the paper's method uses the first)")
+      ->capture_default_str();
+  accuracy->add_option("--seed", a->seed, "noise and target seed")->capture_default_str();
+  add_common(*accuracy, a->common);
+  accuracy->footer(
+      "The objects: plate A carries markers 0 (y = +35 mm) and 1 (y = -35 mm), plate B markers 2 and 3,\n"
+      "DICT_4X4_50, 50 mm squares; the plates' centres 100 mm apart along x. The paper's method uses\n"
+      "markers 0 and 2 alone. Print them with: ignav print marker --id N --size-mm 50 -o mN.png\n"
+      "Example:\n  ignav eval tracking-accuracy            # simulation, seeded\n"
+      "  ignav eval tracking-accuracy --camera 0 --intrinsics camera.yml");
+  accuracy->callback([a, &exit_code] { conclude("eval tracking-accuracy", run_accuracy(*a), a->common, exit_code, print_accuracy); });
+
+  auto* rate = eval->add_subcommand("tracking-rate", "rate and latency of N tracked transforms of a moving tool");
+  auto r = std::make_shared<RateCommand>();
+  rate->add_option("--camera", r->camera, "sim | INDEX | DEVICE | VIDEO")->capture_default_str();
+  rate->add_option("--intrinsics", r->intrinsics, "camera.yml (live camera)");
+  rate->add_option("--tools", r->tools, "tool definitions (sim: the README's Reference and Stylus)");
+  rate->add_option("--size", r->size, "sim: WIDTHxHEIGHT")->capture_default_str();
+  rate->add_option("--frames", r->frames, "transforms to acquire")->capture_default_str();
+  rate->add_flag("--filter", r->filter, "with the one-euro filter");
+  rate->add_option("-o,--output", r->out, "write the transforms at the end (PLUS .igs.mha)");
+  add_common(*rate, r->common);
+  rate->footer("Example:\n  ignav eval tracking-rate --frames 1000 -o rate.igs.mha");
+  rate->callback([r, &exit_code] {
+    conclude("eval tracking-rate", run_rate(*r), r->common, exit_code, [&](const json& x) {
+      fmt::print("{} frames in {:.2f} s: {:.1f} Hz; latency median {:.2f} ms, p95 {:.2f} ms, max {:.2f} ms; tools ok in {:.1f} % of frames{}\n",
+                 x["frames"].get<std::size_t>(), x["seconds"].get<double>(), x["rate_hz"].get<double>(),
+                 x["latency_ms"]["median"].get<double>(), x["latency_ms"]["p95"].get<double>(),
+                 x["latency_ms"]["max"].get<double>(), 100 * x["ok_fraction"].get<double>(),
+                 x["ended"].get<std::string>().empty() ? "" : "; " + x["ended"].get<std::string>());
+      if (r->filter) fmt::print("one-euro filter on: it adds {:.0f} ms of lag at 100 mm/s\n", x["filter_lag_ms_at_100_mm_s"].get<double>());
+      if (!r->out.empty()) fmt::print("wrote {}\n", r->out.string());
+    });
+  });
+}
+
+}  // namespace ignav::cli
