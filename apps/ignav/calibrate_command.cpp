@@ -42,8 +42,12 @@ Result<std::vector<std::string>> expand(const std::string& pattern) {
 }
 
 Result<json> run_camera(const CameraCommand& c) {
-  auto board = parse_chessboard(c.board);
+  auto board = parse_board(c.board);
   if (!board) return std::unexpected(board.error());
+  if (board->charuco && !(board->marker_mm < c.square_mm)) {
+    return fail(Errc::invalid_argument, fmt::format("--board {}: the marker ({} mm) must be smaller than the square (--square-mm {})",
+                                                    c.board, board->marker_mm, c.square_mm));
+  }
   if (!(c.square_mm > 0) || !std::isfinite(c.square_mm)) {
     return fail(Errc::invalid_argument, fmt::format("--square-mm {} must be a positive length", c.square_mm));
   }
@@ -71,6 +75,21 @@ Result<json> run_camera(const CameraCommand& c) {
       height = image.rows;
     } else if (image.cols != width || image.rows != height) {
       rejected.push_back({{"image", file}, {"reason", fmt::format("{}x{} px, but the first image is {}x{}", image.cols, image.rows, width, height)}});
+      continue;
+    }
+    if (board->charuco) {
+      // A ChArUco view may show part of the board: every corner seen counts.
+      auto seen = tracking::detect_charuco(image, tracking::CharucoBoardSpec{board->cols, board->rows, c.square_mm,
+                                                                              board->marker_mm, board->dictionary});
+      if (!seen) {
+        rejected.push_back({{"image", file}, {"reason", seen.error().message}});
+        continue;
+      }
+      if (seen->ids.size() < 6) {
+        rejected.push_back({{"image", file}, {"reason", fmt::format("only {} ChArUco corners placed; at least 6 are needed", seen->ids.size())}});
+        continue;
+      }
+      views.push_back(calibration::CalibrationView{file, seen->p_board_mm, seen->pixels});
       continue;
     }
     auto corners = tracking::detect_checkerboard(image, board->cols, board->rows);
@@ -116,14 +135,16 @@ Result<json> run_camera(const CameraCommand& c) {
 void add_calibrate_command(CLI::App& app, int& exit_code) {
   auto* calibrate = app.add_subcommand("calibrate", "calibrate a camera (more calibrations follow)");
   calibrate->require_subcommand(1);
-  auto* camera = calibrate->add_subcommand("camera", "camera intrinsics and distortion from checkerboard images (Zhang)");
+  auto* camera = calibrate->add_subcommand("camera", "camera intrinsics and distortion from checkerboard or ChArUco images (Zhang)");
   auto c = std::make_shared<CameraCommand>();
   camera->add_option("--images", c->images, "image files, a glob in quotes: 'calib/*.png'")->required();
-  camera->add_option("--board", c->board, "chessboard:COLSxROWS (inner corners)")->required();
+  camera->add_option("--board", c->board, "chessboard:COLSxROWS (inner corners) | charuco:SQUARESXxSQUARESY:MARKER_MM[:DICT]")
+      ->required();
   camera->add_option("--square-mm", c->square_mm, "edge of one square, measured on the print")->required();
   camera->add_option("-o,--output", c->out, "write the intrinsics (OpenCV YAML .yml or JSON .json)");
   add_common(*camera, c->common);
-  camera->footer("Example:\n  ignav calibrate camera --images 'calib/*.png' --board chessboard:9x6 --square-mm 25 -o camera.yml");
+  camera->footer("Examples:\n  ignav calibrate camera --images 'calib/*.png' --board chessboard:9x6 --square-mm 25 -o camera.yml\n"
+                 "  ignav calibrate camera --images 'calib/*.png' --board charuco:7x5:22:DICT_4X4_50 --square-mm 30 -o camera.yml");
   camera->callback([c, &exit_code] {
     conclude("calibrate camera", run_camera(*c), c->common, exit_code, [&](const json& r) {
       fmt::print("fx {:.3f}  fy {:.3f}  cx {:.3f}  cy {:.3f} px\n", r["fx"].get<double>(), r["fy"].get<double>(),

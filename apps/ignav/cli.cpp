@@ -4,6 +4,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <cctype>
 #include <cstdio>
 #include <fstream>
@@ -82,7 +83,7 @@ nlohmann::json to_json_row_major(const Eigen::Matrix4d& T) {
   return out;
 }
 
-Result<BoardSpec> parse_chessboard(const std::string& text) {
+Result<BoardSpec> parse_board(const std::string& text) {
   BoardSpec b;
   char end = '\0';
   if (std::sscanf(text.c_str(), "chessboard:%dx%d%c", &b.cols, &b.rows, &end) == 2) {
@@ -90,10 +91,25 @@ Result<BoardSpec> parse_chessboard(const std::string& text) {
     return b;
   }
   if (text.starts_with("charuco:")) {
-    return fail(Errc::invalid_argument, "--board charuco:... is not supported yet; print a checkerboard and use chessboard:COLSxROWS");
+    b.charuco = true;
+    int consumed = 0;
+    if (std::sscanf(text.c_str(), "charuco:%dx%d:%lf%n", &b.cols, &b.rows, &b.marker_mm, &consumed) != 3 || b.cols < 2 ||
+        b.rows < 2 || !(b.marker_mm > 0) || !std::isfinite(b.marker_mm)) {
+      return fail(Errc::invalid_argument, fmt::format("--board '{}' must be charuco:SQUARESXxSQUARESY:MARKER_MM[:DICTIONARY] "
+                                                      "(at least 2x2 squares, e.g. charuco:7x5:15:DICT_4X4_50)",
+                                                      text));
+    }
+    const std::string rest = text.substr(static_cast<std::size_t>(consumed));
+    if (rest.size() > 1 && rest[0] == ':') {
+      b.dictionary = rest.substr(1);
+    } else if (!rest.empty()) {
+      return fail(Errc::invalid_argument, fmt::format("--board '{}': unexpected '{}' after the marker size", text, rest));
+    }
+    return b;
   }
-  return fail(Errc::invalid_argument,
-              fmt::format("--board '{}' must be chessboard:COLSxROWS (inner corners, e.g. chessboard:9x6)", text));
+  return fail(Errc::invalid_argument, fmt::format("--board '{}' must be chessboard:COLSxROWS (inner corners, e.g. chessboard:9x6) "
+                                                  "or charuco:SQUARESXxSQUARESY:MARKER_MM[:DICTIONARY]",
+                                                  text));
 }
 
 std::string_view to_string(FileKind kind) {

@@ -68,12 +68,17 @@ class ProgressBar {
 
 nlohmann::json to_json_row_major(const Eigen::Matrix4d& T);
 
-/// "--board chessboard:COLSxROWS" (inner corners, at least 2x2), the spelling every command uses.
+/// "--board chessboard:COLSxROWS" (inner corners, at least 2x2) or
+/// "--board charuco:SQUARESXxSQUARESY:MARKER_MM[:DICTIONARY]" (squares across and down, the marker's
+/// edge, DICT_4X4_50 by default), the spelling every command uses; the square's edge is --square-mm.
 struct BoardSpec {
-  int cols = 0;
+  bool charuco = false;
+  int cols = 0;  ///< chessboard: inner corners; ChArUco: squares
   int rows = 0;
+  double marker_mm = 0.0;
+  std::string dictionary = "DICT_4X4_50";
 };
-[[nodiscard]] Result<BoardSpec> parse_chessboard(const std::string& text);
+[[nodiscard]] Result<BoardSpec> parse_board(const std::string& text);
 
 /// What a path holds, from its extension and, where that is ambiguous (.mha, .nrrd, .json, .txt, a
 /// folder), from a look at its content.

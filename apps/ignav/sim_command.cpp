@@ -254,7 +254,7 @@ struct CameraCommand {
 };
 
 Result<json> run_camera(const CameraCommand& c) {
-  const auto spec = parse_chessboard(c.board);
+  const auto spec = parse_board(c.board);
   if (!spec) return std::unexpected(spec.error());
   const int cols = spec->cols, rows = spec->rows;
   int width = 0, height = 0;
@@ -266,7 +266,8 @@ Result<json> run_camera(const CameraCommand& c) {
   auto renderer = sim::CameraRenderer::create(
       camera, sim::RenderOptions{.defocus_sigma_px = c.blur_px, .noise_sigma = c.noise, .seed = c.seed});
   if (!renderer) return std::unexpected(renderer.error());
-  auto board = sim::checkerboard_sheet(cols, rows, c.square_mm, Rigid3::Identity());
+  auto board = spec->charuco ? sim::charuco_board_sheet(cols, rows, c.square_mm, spec->marker_mm, spec->dictionary, Rigid3::Identity())
+                             : sim::checkerboard_sheet(cols, rows, c.square_mm, Rigid3::Identity());
   if (!board) return std::unexpected(board.error());
   std::error_code ec;
   std::filesystem::create_directories(c.out, ec);
@@ -294,8 +295,8 @@ Result<json> run_camera(const CameraCommand& c) {
     const std::string name = fmt::format("view_{:02d}.png", views.size());
     if (!cv::imwrite((c.out / name).string(), shot.image)) return fail(Errc::io, fmt::format("{}: cannot write", (c.out / name).string()));
     json corners = json::array();
-    for (const auto& p : shot.points) corners.push_back({p.pixel.x(), p.pixel.y()});
-    views.push_back({{"image", name}, {"T_camera_sheet", to_json_row_major(T_camera_board.matrix())}, {"corners_px", corners}});
+    for (const auto& p : shot.points) corners.push_back({{"id", p.id}, {"px", {p.pixel.x(), p.pixel.y()}}});
+    views.push_back({{"image", name}, {"T_camera_sheet", to_json_row_major(T_camera_board.matrix())}, {"corners", corners}});
     bar.update(static_cast<double>(views.size()) / c.views);
   }
   if (static_cast<int>(views.size()) < c.views) {
@@ -365,7 +366,8 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   tracker->footer("Example:\n  ignav sim tracker --motion pivot --duration 20 -o pivot.igs.mha --truth pivot.json");
   auto* camera = sim_cmd->add_subcommand("camera", "render calibration images with the simulated webcam, with ground truth");
   auto cam = std::make_shared<CameraCommand>();
-  camera->add_option("--board", cam->board, "chessboard:COLSxROWS (inner corners)")->capture_default_str();
+  camera->add_option("--board", cam->board, "chessboard:COLSxROWS (inner corners) | charuco:SQUARESXxSQUARESY:MARKER_MM[:DICT]")
+      ->capture_default_str();
   camera->add_option("--square-mm", cam->square_mm, "square edge")->capture_default_str();
   camera->add_option("--views", cam->views, "number of images")->capture_default_str();
   camera->add_option("--size", cam->size, "WIDTHxHEIGHT (640x480, 1280x720)")->capture_default_str();

@@ -200,8 +200,28 @@ TEST_F(Cli, CalibratesTheSimulatedWebcamFromItsOwnImages) {
   const Outcome none = ignav("calibrate camera --images '" + (dir_ / "nothing").string() + "/*.png' --board chessboard:9x6 --square-mm 25");
   EXPECT_EQ(none.exit_code, 2);
   EXPECT_NE(none.err.find("matches no file"), std::string::npos);
-  const Outcome charuco = ignav("calibrate camera --images 'x' --board charuco:5x7 --square-mm 25");
-  EXPECT_EQ(charuco.exit_code, 2);
+  const Outcome bad_charuco = ignav("calibrate camera --images 'x' --board charuco:5x7 --square-mm 25");
+  EXPECT_EQ(bad_charuco.exit_code, 2);
+  EXPECT_NE(bad_charuco.err.find("charuco:SQUARESXxSQUARESY:MARKER_MM"), std::string::npos);
+}
+
+TEST_F(Cli, CalibratesFromChArUcoViews) {
+  const Outcome made = ignav("sim camera --board charuco:7x5:22:DICT_4X4_50 --square-mm 30 --views 12 --seed 4 --json -o " + at("calib"));
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const json truth = json::parse(made.out);
+  const Outcome r = ignav("calibrate camera --images '" + (dir_ / "calib").string() +
+                          "/*.png' --board charuco:7x5:22:DICT_4X4_50 --square-mm 30 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json c = json::parse(r.out);
+  EXPECT_EQ(c["views_used"].size(), 12u);
+  EXPECT_LT(c["rms_px"].get<double>(), 0.2);
+  // 24 corners per view (against 54 on the 9x6 checkerboard): focal length within 1 %.
+  EXPECT_NEAR(c["fx"].get<double>(), truth["fx"].get<double>(), 0.01 * truth["fx"].get<double>());
+  EXPECT_NEAR(c["fy"].get<double>(), truth["fy"].get<double>(), 0.01 * truth["fy"].get<double>());
+  EXPECT_NEAR(c["cx"].get<double>(), truth["cx"].get<double>(), 4.0);
+  EXPECT_NEAR(c["cy"].get<double>(), truth["cy"].get<double>(), 4.0);
+  const Outcome big_marker = ignav("calibrate camera --images 'x' --board charuco:7x5:30 --square-mm 30");
+  EXPECT_EQ(big_marker.exit_code, 2);
 }
 
 TEST_F(Cli, TracksTheSimulatedWebcamAndRecords) {

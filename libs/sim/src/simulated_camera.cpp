@@ -8,6 +8,7 @@
 
 #include <fmt/format.h>
 #include <opencv2/aruco.hpp>
+#include <opencv2/aruco/charuco.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "ignav/core/rigid.hpp"
@@ -130,6 +131,40 @@ Result<PrintedSheet> checkerboard_sheet(int inner_cols, int inner_rows, double s
       sheet.p_sheet_points.emplace_back(-sheet.width_mm / 2 + (2 + c) * square_mm, sheet.height_mm / 2 - (2 + r) * square_mm, 0.0);
       sheet.point_ids.push_back(r * inner_cols + c);
     }
+  }
+  return sheet;
+}
+
+Result<PrintedSheet> charuco_board_sheet(int squares_x, int squares_y, double square_mm, double marker_mm,
+                                         const std::string& dictionary, const Rigid3& T_world_sheet) {
+  if (squares_x < 2 || squares_y < 2 || !(square_mm > 0) || !(marker_mm > 0) || !(marker_mm < square_mm)) {
+    return fail(Errc::invalid_argument, fmt::format("a ChArUco board needs at least 2x2 squares and 0 < marker < square, got {}x{}, "
+                                                    "square {} mm, marker {} mm",
+                                                    squares_x, squares_y, square_mm, marker_mm));
+  }
+  const auto id = opencv_dictionary(dictionary);
+  if (!id) return fail(Errc::invalid_argument, fmt::format("unknown ArUco dictionary '{}'", dictionary));
+  const auto dict = cv::aruco::getPredefinedDictionary(*id);
+  const int markers = (squares_x * squares_y) / 2;
+  if (dict->bytesList.rows < markers) {
+    return fail(Errc::invalid_argument, fmt::format("a {}x{} ChArUco board needs {} markers; {} has {}", squares_x, squares_y,
+                                                    markers, dictionary, dict->bytesList.rows));
+  }
+  constexpr int kSquarePx = 96;
+  const auto board = cv::aruco::CharucoBoard::create(squares_x, squares_y, static_cast<float>(square_mm),
+                                                     static_cast<float>(marker_mm), dict);
+  cv::Mat drawn;
+  board->draw(cv::Size(squares_x * kSquarePx, squares_y * kSquarePx), drawn, 0, 1);
+  PrintedSheet sheet;
+  cv::copyMakeBorder(drawn, sheet.texture, kSquarePx, kSquarePx, kSquarePx, kSquarePx, cv::BORDER_CONSTANT, cv::Scalar(255));
+  sheet.width_mm = (squares_x + 2) * square_mm;
+  sheet.height_mm = (squares_y + 2) * square_mm;
+  sheet.T_world_sheet = T_world_sheet;
+  // OpenCV's board frame: origin at the board's top-left corner, x right, y down in the print.
+  for (std::size_t i = 0; i < board->chessboardCorners.size(); ++i) {
+    const cv::Point3f& c = board->chessboardCorners[i];
+    sheet.p_sheet_points.emplace_back(-sheet.width_mm / 2 + square_mm + c.x, sheet.height_mm / 2 - square_mm - c.y, 0.0);
+    sheet.point_ids.push_back(static_cast<int>(i));
   }
   return sheet;
 }

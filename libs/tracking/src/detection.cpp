@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/tracking/detection.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <cstdint>
 
@@ -9,6 +10,7 @@
 
 #include <fmt/format.h>
 #include <opencv2/aruco.hpp>
+#include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
@@ -238,6 +240,53 @@ Result<std::vector<MarkerObservation>> detect_markers(const cv::Mat& image, cons
   auto grey = to_grey(image);
   if (!grey) return std::unexpected(grey.error());
   return detector->detect(*grey);
+}
+
+Result<CharucoCorners> detect_charuco(const cv::Mat& image, const CharucoBoardSpec& spec) {
+  const auto id = sim::opencv_dictionary(spec.dictionary);
+  if (!id) return fail(Errc::invalid_argument, fmt::format("unknown ArUco dictionary '{}'", spec.dictionary));
+  if (spec.squares_x < 2 || spec.squares_y < 2 || !(spec.square_mm > 0) || !(spec.marker_mm > 0) || !(spec.marker_mm < spec.square_mm)) {
+    return fail(Errc::invalid_argument, fmt::format("ChArUco board {}x{} squares of {} mm with {} mm markers: need at least 2x2 "
+                                                    "squares and 0 < marker < square",
+                                                    spec.squares_x, spec.squares_y, spec.square_mm, spec.marker_mm));
+  }
+  auto grey = to_grey(image);
+  if (!grey) return std::unexpected(grey.error());
+  const auto dict = cv::aruco::getPredefinedDictionary(*id);
+  const auto board = cv::aruco::CharucoBoard::create(spec.squares_x, spec.squares_y, static_cast<float>(spec.square_mm),
+                                                     static_cast<float>(spec.marker_mm), dict);
+  std::vector<std::vector<cv::Point2f>> marker_corners;
+  std::vector<int> marker_ids;
+  cv::aruco::detectMarkers(*grey, dict, marker_corners, marker_ids);
+  CharucoCorners out;
+  const int board_markers = static_cast<int>(board->ids.size());
+  out.markers = static_cast<int>(std::count_if(marker_ids.begin(), marker_ids.end(), [&](int m) { return m < board_markers; }));
+  if (out.markers < 2) {
+    return fail(Errc::not_found, fmt::format("{} markers of the {}x{} ChArUco board seen; at least 2 are needed", out.markers,
+                                             spec.squares_x, spec.squares_y));
+  }
+  std::vector<cv::Point2f> corners;
+  std::vector<int> ids;
+  // Without a camera model the corners are placed by local homographies from the adjacent markers,
+  // then refined by OpenCV (cornerSubPix on the chessboard's saddle points, which are unbiased).
+  cv::aruco::interpolateCornersCharuco(marker_corners, marker_ids, *grey, board, corners, ids);
+  if (ids.empty()) return fail(Errc::not_found, "no ChArUco corner could be placed between the markers seen");
+  // OpenCV from 4.5.4 returns these corners shifted by +0.5 px: it converts between pixel
+  // conventions around its cornerSubPix and gets it wrong (opencv/opencv#25539, fixed in 2026 by
+  // opencv/opencv#28380). Its refinement window, sized per corner to stay clear of the markers,
+  // is otherwise right, so the shift is undone rather than refining again (a fixed window that
+  // reaches a marker's edge biases the saddle point). The test against rendered truth catches a
+  // library whose behaviour differs.
+#if CV_VERSION_MAJOR == 4 && CV_VERSION_MINOR <= 12
+  for (auto& c : corners) c -= cv::Point2f(0.5f, 0.5f);
+#endif
+  for (std::size_t i = 0; i < ids.size(); ++i) {
+    const cv::Point3f& p = board->chessboardCorners[static_cast<std::size_t>(ids[i])];
+    out.ids.push_back(ids[i]);
+    out.pixels.emplace_back(corners[i].x, corners[i].y);
+    out.p_board_mm.emplace_back(p.x, p.y, 0.0);
+  }
+  return out;
 }
 
 Result<std::vector<Eigen::Vector2d>> detect_checkerboard(const cv::Mat& image, int inner_cols, int inner_rows) {

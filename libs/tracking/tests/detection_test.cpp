@@ -3,11 +3,15 @@
 #include "ignav/tracking/detection.hpp"
 
 #include <algorithm>
+#include <numbers>
 #include <filesystem>
 #include <set>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+
+#include "ignav/core/rigid.hpp"
+#include "ignav/sim/simulated_camera.hpp"
 
 namespace ignav::tracking {
 namespace {
@@ -47,6 +51,43 @@ TEST(CheckerboardDetection, FindsEveryInnerCorner) {
   const auto wrong = detect_checkerboard(load("test-chessboard-10x8.png"), 11, 8);
   ASSERT_FALSE(wrong);
   EXPECT_EQ(wrong.error().code, Errc::not_found);
+}
+
+TEST(CharucoDetection, PlacesTheCornersWhereTheyWereRendered) {
+  const auto camera = sim::PinholeCamera::webcam();
+  auto renderer = sim::CameraRenderer::create(camera, sim::RenderOptions{.defocus_sigma_px = 0.6, .noise_sigma = 2.0, .seed = 5});
+  ASSERT_TRUE(renderer);
+  const CharucoBoardSpec spec{7, 5, 30.0, 22.0, "DICT_4X4_50"};
+  for (double shift_mm : {0.0, 150.0}) {  // whole board, then partly out of the image
+    Rigid3 T = Rigid3::Identity();
+    T.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi + 0.35, 0.2, 0.1));
+    T.translation() = Eigen::Vector3d(shift_mm, 0, 420);
+    auto sheet = sim::charuco_board_sheet(spec.squares_x, spec.squares_y, spec.square_mm, spec.marker_mm, spec.dictionary, T);
+    ASSERT_TRUE(sheet) << sheet.error().message;
+    const auto shot = renderer->render({*sheet}, Rigid3::Identity());
+    const auto seen = detect_charuco(shot.image, spec);
+    ASSERT_TRUE(seen) << seen.error().message;
+    std::size_t visible = 0;
+    for (const auto& p : shot.points) visible += p.visible ? 1 : 0;
+    EXPECT_GE(seen->ids.size(), shift_mm == 0 ? 24u : 6u);
+    EXPECT_LE(seen->ids.size(), visible);
+    for (std::size_t i = 0; i < seen->ids.size(); ++i) {
+      const auto& truth = shot.points[static_cast<std::size_t>(seen->ids[i])];
+      ASSERT_EQ(truth.id, seen->ids[i]);
+      EXPECT_LT((seen->pixels[i] - truth.pixel).norm(), 0.2) << "corner " << seen->ids[i] << ", shift " << shift_mm << " d " << (seen->pixels[i] - truth.pixel).transpose();
+      // Board coordinates in OpenCV's frame: the first inner corner is one square from the top-left.
+      if (seen->ids[i] == 0) {
+        EXPECT_LT((seen->p_board_mm[i] - Eigen::Vector3d(30, 30, 0)).norm(), 1e-9);
+      }
+    }
+  }
+  EXPECT_FALSE(detect_charuco(cv::Mat(480, 640, CV_8UC1, cv::Scalar(200)), spec));  // nothing there: not_found
+  EXPECT_EQ(detect_charuco(cv::Mat(480, 640, CV_8UC1, cv::Scalar(200)), spec).error().code, Errc::not_found);
+  EXPECT_EQ(detect_charuco(cv::Mat(480, 640, CV_8UC1), CharucoBoardSpec{7, 5, 30.0, 30.0, "DICT_4X4_50"}).error().code,
+            Errc::invalid_argument);  // marker as large as the square
+  EXPECT_EQ(detect_charuco(cv::Mat(480, 640, CV_8UC1), CharucoBoardSpec{7, 5, 30.0, 20.0, "DICT_9X9"}).error().code,
+            Errc::invalid_argument);
+  EXPECT_FALSE(sim::charuco_board_sheet(20, 20, 30, 20, "DICT_4X4_50", Rigid3::Identity()));  // 200 markers > 50
 }
 
 TEST(Detection, BadInput) {

@@ -63,6 +63,15 @@ struct PrintedSheet {
 [[nodiscard]] Result<PrintedSheet> checkerboard_sheet(int inner_cols, int inner_rows, double square_mm,
                                                       const Rigid3& T_world_sheet);
 
+/// A ChArUco board as OpenCV 4.6 draws it (cv::aruco::CharucoBoard: squares_x by squares_y squares,
+/// the top-left one black, markers of `dictionary` with ids 0, 1, ... in the white squares row by
+/// row), with a white margin of one square. Ground-truth points: the inner chessboard corners with
+/// OpenCV's ChArUco ids (row by row from the top-left, (squares_x-1)*(squares_y-1) of them).
+/// invalid_argument for fewer than 2x2 squares, a marker not smaller than the square, an unknown
+/// dictionary or one with too few markers for the board.
+[[nodiscard]] Result<PrintedSheet> charuco_board_sheet(int squares_x, int squares_y, double square_mm, double marker_mm,
+                                                       const std::string& dictionary, const Rigid3& T_world_sheet);
+
 struct RenderOptions {
   int supersampling = 3;           ///< samples per pixel side (anti-aliasing)
   double defocus_sigma_px = 0.0;   ///< Gaussian blur of the optics

@@ -63,6 +63,29 @@ class MarkerDetector {
 [[nodiscard]] Result<std::vector<MarkerObservation>> detect_markers(const cv::Mat& image, const std::string& dictionary,
                                                                    const MarkerDetectionOptions& options = {});
 
+/// A ChArUco board as OpenCV 4.6 defines it (see sim::charuco_board_sheet).
+struct CharucoBoardSpec {
+  int squares_x = 0;
+  int squares_y = 0;
+  double square_mm = 0.0;
+  double marker_mm = 0.0;
+  std::string dictionary = "DICT_4X4_50";
+};
+
+/// The ChArUco corners seen in one image: ids, sub-pixel positions and their board coordinates
+/// (OpenCV's board frame: origin at the top-left corner, x right, y down in the print, z = 0).
+struct CharucoCorners {
+  std::vector<int> ids;
+  std::vector<Eigen::Vector2d> pixels;
+  std::vector<Eigen::Vector3d> p_board_mm;
+  int markers = 0;  ///< markers of the board that were detected
+};
+
+/// Detects the board's markers, interpolates its chessboard corners between them and refines them.
+/// invalid_argument for a bad spec or image; not_found when no corner could be placed (fewer than
+/// two markers of the board seen, or none adjacent to a corner).
+[[nodiscard]] Result<CharucoCorners> detect_charuco(const cv::Mat& image, const CharucoBoardSpec& board);
+
 /// The inner corners of a checkerboard with `inner_cols` x `inner_rows` of them, refined to
 /// sub-pixel accuracy, in OpenCV's order (row by row). not_found when the board is not (fully) seen.
 [[nodiscard]] Result<std::vector<Eigen::Vector2d>> detect_checkerboard(const cv::Mat& image, int inner_cols, int inner_rows);
