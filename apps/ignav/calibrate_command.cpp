@@ -13,6 +13,7 @@
 #include "cli.hpp"
 #include "ignav/calibration/camera_calibration.hpp"
 #include "ignav/io/camera_io.hpp"
+#include "ignav/tracking/calibration_check.hpp"
 #include "ignav/tracking/detection.hpp"
 
 namespace ignav::cli {
@@ -44,6 +45,7 @@ Result<std::vector<std::string>> expand(const std::string& pattern) {
 Result<json> run_camera(const CameraCommand& c) {
   auto board = parse_board(c.board);
   if (!board) return std::unexpected(board.error());
+  if (board->check) return fail(Errc::invalid_argument, "--board check is the check pattern: use ignav calibrate camera-check");
   if (board->charuco && !(board->marker_mm < c.square_mm)) {
     return fail(Errc::invalid_argument, fmt::format("--board {}: the marker ({} mm) must be smaller than the square (--square-mm {})",
                                                     c.board, board->marker_mm, c.square_mm));
@@ -130,6 +132,61 @@ Result<json> run_camera(const CameraCommand& c) {
                                         result->sigma_fx_fy_cx_cy_px(2), result->sigma_fx_fy_cx_cy_px(3)}}};
 }
 
+struct CheckCommand {
+  std::filesystem::path intrinsics;
+  std::string images;
+  sim::CheckPattern pattern;
+  tracking::CheckThresholds thresholds;
+  Common common;
+};
+
+Result<json> run_check(const CheckCommand& c) {
+  auto intrinsics = io::read_camera_intrinsics(c.intrinsics);
+  if (!intrinsics) return std::unexpected(intrinsics.error());
+  if (!(c.thresholds.max_distance_error_mm > 0) || !(c.thresholds.max_angle_error_deg > 0)) {
+    return fail(Errc::invalid_argument, fmt::format("thresholds {} mm and {} deg must be positive", c.thresholds.max_distance_error_mm,
+                                                    c.thresholds.max_angle_error_deg));
+  }
+  if (auto sheet = sim::check_pattern_sheet(c.pattern, Rigid3::Identity()); !sheet) return std::unexpected(sheet.error());
+  auto files = expand(c.images);
+  if (!files) return std::unexpected(files.error());
+  std::vector<tracking::CheckView> views;
+  json used = json::array(), rejected = json::array();
+  for (const std::string& file : *files) {
+    const cv::Mat image = cv::imread(file, cv::IMREAD_GRAYSCALE);
+    if (image.empty()) {
+      rejected.push_back({{"image", file}, {"reason", "not a readable image"}});
+      continue;
+    }
+    auto v = tracking::check_view(image, *intrinsics, c.pattern);
+    if (!v) {
+      rejected.push_back({{"image", file}, {"reason", v.error().message}});
+      continue;
+    }
+    v->name = file;
+    used.push_back({{"image", file}, {"distance_mm", v->distance_mm}, {"distance_error_mm", v->distance_error_mm},
+                    {"angle_error_deg", v->angle_error_deg}, {"rms_px", v->rms_px}});
+    views.push_back(*v);
+  }
+  auto summary = tracking::summarize_check(views, c.thresholds);
+  if (!summary) {
+    std::string why;
+    for (const auto& r : rejected) why += fmt::format("; {}: {}", r["image"].get<std::string>(), r["reason"].get<std::string>());
+    return fail(summary.error(), fmt::format("none of {} images shows the check pattern{}: ", files->size(), why));
+  }
+  return json{{"pass", summary->pass},
+              {"median_distance_error_mm", summary->median_distance_error_mm},
+              {"max_distance_error_mm", summary->max_distance_error_mm},
+              {"median_angle_error_deg", summary->median_angle_error_deg},
+              {"max_angle_error_deg", summary->max_angle_error_deg},
+              {"max_distance_error_allowed_mm", c.thresholds.max_distance_error_mm},
+              {"max_angle_error_allowed_deg", c.thresholds.max_angle_error_deg},
+              {"printed_distance_mm", c.pattern.distance_mm},
+              {"advice", summary->advice},
+              {"views_used", used},
+              {"views_rejected", rejected}};
+}
+
 }  // namespace
 
 void add_calibrate_command(CLI::App& app, int& exit_code) {
@@ -158,6 +215,37 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
         fmt::print("  {:<40} not used: {}\n", v["image"].get<std::string>(), v["reason"].get<std::string>());
       }
       if (!c->out.empty()) fmt::print("wrote {}\n", c->out.string());
+    });
+  });
+
+  auto* check = calibrate->add_subcommand("camera-check", "check a calibration with the printed check pattern: distance and angle errors");
+  auto k = std::make_shared<CheckCommand>();
+  check->add_option("--intrinsics", k->intrinsics, "camera.yml to check")->required();
+  check->add_option("--images", k->images, "images of the check pattern, a glob in quotes")->required();
+  check->add_option("--dictionary", k->pattern.dictionary, "the pattern's dictionary")->capture_default_str();
+  check->add_option("--id-a", k->pattern.id_a, "left marker")->capture_default_str();
+  check->add_option("--id-b", k->pattern.id_b, "right marker (turned 90 degrees)")->capture_default_str();
+  check->add_option("--marker-mm", k->pattern.marker_mm, "marker edge, measured on the print")->capture_default_str();
+  check->add_option("--distance-mm", k->pattern.distance_mm, "between the markers' centres, measured on the print")->capture_default_str();
+  check->add_option("--max-distance-error-mm", k->thresholds.max_distance_error_mm, "pass limit on the median")->capture_default_str();
+  check->add_option("--max-angle-error-deg", k->thresholds.max_angle_error_deg, "pass limit on the median")->capture_default_str();
+  add_common(*check, k->common);
+  check->footer("Example:\n  ignav print check-pattern -o check.png      # print at 100 %, measure it\n"
+                "  ignav calibrate camera-check --intrinsics camera.yml --images 'check/*.png'");
+  check->callback([k, &exit_code] {
+    conclude("calibrate camera-check", run_check(*k), k->common, exit_code, [&](const json& r) {
+      for (const auto& v : r["views_used"]) {
+        fmt::print("  {:<40} distance {:8.2f} mm ({:+.2f}), angle error {:.2f} deg\n", v["image"].get<std::string>(),
+                   v["distance_mm"].get<double>(), v["distance_error_mm"].get<double>(), v["angle_error_deg"].get<double>());
+      }
+      for (const auto& v : r["views_rejected"]) {
+        fmt::print("  {:<40} not used: {}\n", v["image"].get<std::string>(), v["reason"].get<std::string>());
+      }
+      fmt::print("median distance error {:.2f} mm (limit {:.2f}), median angle error {:.2f} deg (limit {:.2f}): {}\n",
+                 r["median_distance_error_mm"].get<double>(), r["max_distance_error_allowed_mm"].get<double>(),
+                 r["median_angle_error_deg"].get<double>(), r["max_angle_error_allowed_deg"].get<double>(),
+                 r["pass"].get<bool>() ? "PASS" : "FAIL");
+      if (!r["pass"].get<bool>()) fmt::print("{}\n", r["advice"].get<std::string>());
     });
   });
 }

@@ -90,6 +90,10 @@ Result<BoardSpec> parse_board(const std::string& text) {
     if (b.cols < 2 || b.rows < 2) return fail(Errc::invalid_argument, fmt::format("--board {}: at least 2x2 inner corners", text));
     return b;
   }
+  if (text == "check") {
+    b.check = true;
+    return b;
+  }
   if (text.starts_with("charuco:")) {
     b.charuco = true;
     int consumed = 0;

@@ -73,6 +73,7 @@ nlohmann::json to_json_row_major(const Eigen::Matrix4d& T);
 /// edge, DICT_4X4_50 by default), the spelling every command uses; the square's edge is --square-mm.
 struct BoardSpec {
   bool charuco = false;
+  bool check = false;  ///< "check": the calibration check pattern (sim camera only)
   int cols = 0;  ///< chessboard: inner corners; ChArUco: squares
   int rows = 0;
   double marker_mm = 0.0;

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// ignav print marker | chessboard: printable PNGs at an exact physical size (print at 100 % scale).
+// ignav print marker | chessboard | charuco | check-pattern: printable PNGs at an exact physical size (print at 100 % scale).
 #include <cmath>
 
 #include <fmt/format.h>
@@ -22,6 +22,11 @@ struct PrintCommand {
   int rows = 6;
   double square_mm = 20.0;  // 9x6 inner corners then fit A4 landscape with their margins
   double dpi = 300.0;
+  int squares_x = 7;
+  int squares_y = 5;
+  double marker_mm = 22.0;
+  double charuco_square_mm = 30.0;
+  sim::CheckPattern check;
   std::filesystem::path out;
   Common common;
 };
@@ -88,6 +93,47 @@ void add_print_command(CLI::App& app, int& exit_code) {
     }
     finish(write_sheet(*sheet, *c, fmt::format("chessboard:{}x{}, {} mm squares", c->cols, c->rows, c->square_mm)), *c,
            "print chessboard", exit_code);
+  });
+
+  auto* charuco = print->add_subcommand("charuco", "a ChArUco board for ignav calibrate camera (OpenCV 4.6 layout)");
+  charuco->add_option("--squares-x", c->squares_x, "squares across")->capture_default_str();
+  charuco->add_option("--squares-y", c->squares_y, "squares down")->capture_default_str();
+  charuco->add_option("--square-mm", c->charuco_square_mm, "edge of one square")->capture_default_str();
+  charuco->add_option("--marker-mm", c->marker_mm, "edge of each marker")->capture_default_str();
+  charuco->add_option("--dictionary", c->dictionary, "OpenCV dictionary")->capture_default_str();
+  charuco->add_option("--dpi", c->dpi, "printer resolution")->capture_default_str();
+  charuco->add_option("-o,--output", c->out, "PNG file")->required();
+  add_common(*charuco, c->common);
+  charuco->footer("Then: ignav calibrate camera --board charuco:7x5:22:DICT_4X4_50 --square-mm 30 ...");
+  charuco->callback([c, &exit_code] {
+    auto sheet = sim::charuco_board_sheet(c->squares_x, c->squares_y, c->charuco_square_mm, c->marker_mm, c->dictionary, Rigid3::Identity());
+    if (!sheet) {
+      exit_code = report("print charuco", sheet.error());
+      return;
+    }
+    finish(write_sheet(*sheet, *c, fmt::format("charuco:{}x{}:{}:{}, {} mm squares", c->squares_x, c->squares_y, c->marker_mm,
+                                               c->dictionary, c->charuco_square_mm)),
+           *c, "print charuco", exit_code);
+  });
+
+  auto* check = print->add_subcommand("check-pattern", "the calibration check pattern for ignav calibrate camera-check");
+  check->add_option("--dictionary", c->check.dictionary, "OpenCV dictionary")->capture_default_str();
+  check->add_option("--id-a", c->check.id_a, "left marker")->capture_default_str();
+  check->add_option("--id-b", c->check.id_b, "right marker (turned 90 degrees)")->capture_default_str();
+  check->add_option("--marker-mm", c->check.marker_mm, "marker edge")->capture_default_str();
+  check->add_option("--distance-mm", c->check.distance_mm, "between the markers' centres")->capture_default_str();
+  check->add_option("--dpi", c->dpi, "printer resolution")->capture_default_str();
+  check->add_option("-o,--output", c->out, "PNG file")->required();
+  add_common(*check, c->common);
+  check->callback([c, &exit_code] {
+    auto sheet = sim::check_pattern_sheet(c->check, Rigid3::Identity());
+    if (!sheet) {
+      exit_code = report("print check-pattern", sheet.error());
+      return;
+    }
+    finish(write_sheet(*sheet, *c, fmt::format("check pattern: ids {} and {}, {} mm markers {} mm apart", c->check.id_a,
+                                               c->check.id_b, c->check.marker_mm, c->check.distance_mm)),
+           *c, "print check-pattern", exit_code);
   });
 }
 

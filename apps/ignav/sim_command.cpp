@@ -266,8 +266,9 @@ Result<json> run_camera(const CameraCommand& c) {
   auto renderer = sim::CameraRenderer::create(
       camera, sim::RenderOptions{.defocus_sigma_px = c.blur_px, .noise_sigma = c.noise, .seed = c.seed});
   if (!renderer) return std::unexpected(renderer.error());
-  auto board = spec->charuco ? sim::charuco_board_sheet(cols, rows, c.square_mm, spec->marker_mm, spec->dictionary, Rigid3::Identity())
-                             : sim::checkerboard_sheet(cols, rows, c.square_mm, Rigid3::Identity());
+  auto board = spec->check     ? sim::check_pattern_sheet(sim::CheckPattern{}, Rigid3::Identity())
+               : spec->charuco ? sim::charuco_board_sheet(cols, rows, c.square_mm, spec->marker_mm, spec->dictionary, Rigid3::Identity())
+                               : sim::checkerboard_sheet(cols, rows, c.square_mm, Rigid3::Identity());
   if (!board) return std::unexpected(board.error());
   std::error_code ec;
   std::filesystem::create_directories(c.out, ec);
@@ -366,7 +367,9 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   tracker->footer("Example:\n  ignav sim tracker --motion pivot --duration 20 -o pivot.igs.mha --truth pivot.json");
   auto* camera = sim_cmd->add_subcommand("camera", "render calibration images with the simulated webcam, with ground truth");
   auto cam = std::make_shared<CameraCommand>();
-  camera->add_option("--board", cam->board, "chessboard:COLSxROWS (inner corners) | charuco:SQUARESXxSQUARESY:MARKER_MM[:DICT]")
+  camera->add_option("--board", cam->board,
+                     "chessboard:COLSxROWS (inner corners) | charuco:SQUARESXxSQUARESY:MARKER_MM[:DICT] | check (the calibration "
+                     "check pattern, ignav print check-pattern)")
       ->capture_default_str();
   camera->add_option("--square-mm", cam->square_mm, "square edge")->capture_default_str();
   camera->add_option("--views", cam->views, "number of images")->capture_default_str();

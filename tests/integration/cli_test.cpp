@@ -224,6 +224,30 @@ TEST_F(Cli, CalibratesFromChArUcoViews) {
   EXPECT_EQ(big_marker.exit_code, 2);
 }
 
+TEST_F(Cli, CameraCheckPassesTheTrueCalibrationAndFailsAWrongOne) {
+  ASSERT_EQ(ignav("sim camera --board check --views 6 --seed 2 -o " + at("check")).exit_code, 0);
+  const std::string images = "'" + (dir_ / "check").string() + "/*.png'";
+  const Outcome good = ignav("calibrate camera-check --intrinsics " + at("check/camera_true.yml") + " --images " + images + " --json");
+  ASSERT_EQ(good.exit_code, 0) << good.err;
+  const json g = json::parse(good.out);
+  EXPECT_TRUE(g["pass"].get<bool>()) << g.dump();
+  EXPECT_EQ(g["views_used"].size(), 6u);
+  EXPECT_LT(g["median_distance_error_mm"].get<double>(), 0.5);
+  // The same camera with its distortion forgotten: the check fails and says to recalibrate.
+  const json truth = json::parse(ignav("info --json " + at("check/camera_true.yml")).out);
+  const auto matrix = [](int rows, int cols, const json& data) { return json{{"rows", rows}, {"cols", cols}, {"data", data}}; };
+  std::ofstream(dir_ / "wrong.json") << json{{"image_width", 640}, {"image_height", 480},
+                                             {"camera_matrix", matrix(3, 3, {truth["fx"], 0, truth["cx"], 0, truth["fy"], truth["cy"], 0, 0, 1})},
+                                             {"distortion_coefficients", matrix(1, 5, {0, 0, 0, 0, 0})}}.dump();
+  const Outcome bad = ignav("calibrate camera-check --intrinsics " + at("wrong.json") + " --images " + images);
+  ASSERT_EQ(bad.exit_code, 0) << bad.err;
+  EXPECT_NE(bad.out.find("FAIL"), std::string::npos) << bad.out;
+  EXPECT_NE(bad.out.find("recalibrate"), std::string::npos);
+  EXPECT_EQ(ignav("print check-pattern -o " + at("check.png")).exit_code, 0);
+  EXPECT_EQ(ignav("print charuco -o " + at("charuco.png")).exit_code, 0);
+  EXPECT_EQ(ignav("calibrate camera --images " + images + " --board check --square-mm 1").exit_code, 2);
+}
+
 TEST_F(Cli, TracksTheSimulatedWebcamAndRecords) {
   std::ofstream(dir_ / "tools.json") << R"({"tools": [
     {"name": "Reference", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 60}]},

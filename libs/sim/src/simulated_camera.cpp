@@ -169,6 +169,61 @@ Result<PrintedSheet> charuco_board_sheet(int squares_x, int squares_y, double sq
   return sheet;
 }
 
+Rigid3 CheckPattern::T_a_b() const {
+  Rigid3 T = Rigid3::Identity();
+  T.linear() = so3_exp(Eigen::Vector3d(0, 0, std::numbers::pi / 2));
+  T.translation() = Eigen::Vector3d(distance_mm, 0, 0);
+  return T;
+}
+
+Result<PrintedSheet> check_pattern_sheet(const CheckPattern& p, const Rigid3& T_world_sheet) {
+  if (p.id_a == p.id_b) return fail(Errc::invalid_argument, fmt::format("the check pattern needs two different ids, got {} twice", p.id_a));
+  if (!(p.marker_mm > 0) || !(p.distance_mm >= 1.5 * p.marker_mm) || !std::isfinite(p.distance_mm)) {
+    return fail(Errc::invalid_argument, fmt::format("check pattern: marker {} mm and distance {} mm (at least 1.5 markers) are needed",
+                                                    p.marker_mm, p.distance_mm));
+  }
+  auto a = aruco_marker_sheet(p.dictionary, p.id_a, p.marker_mm, Rigid3::Identity());
+  if (!a) return std::unexpected(a.error());
+  auto b = aruco_marker_sheet(p.dictionary, p.id_b, p.marker_mm, Rigid3::Identity());
+  if (!b) return std::unexpected(b.error());
+  // One texture: both marker sheets (each with its quiet zone) pasted on white at their places.
+  const double px_per_mm = a->texture.cols / a->width_mm;
+  PrintedSheet sheet;
+  sheet.width_mm = p.distance_mm + 2 * p.marker_mm + a->width_mm;
+  sheet.height_mm = 2 * p.marker_mm + a->height_mm;
+  sheet.texture = cv::Mat(cv::Size(static_cast<int>(std::lround(sheet.width_mm * px_per_mm)), static_cast<int>(std::lround(sheet.height_mm * px_per_mm))),
+                          CV_8UC1, cv::Scalar(255));
+  sheet.width_mm = sheet.texture.cols / px_per_mm;  // exact to the texture's pixels
+  sheet.height_mm = sheet.texture.rows / px_per_mm;
+  cv::Mat turned;
+  cv::rotate(b->texture, turned, cv::ROTATE_90_COUNTERCLOCKWISE);
+  const auto paste = [&](const cv::Mat& tile, double centre_x_mm) {
+    const int x = static_cast<int>(std::lround((sheet.width_mm / 2 + centre_x_mm) * px_per_mm - tile.cols / 2.0));
+    const int y = (sheet.texture.rows - tile.rows) / 2;
+    tile.copyTo(sheet.texture(cv::Rect(x, y, tile.cols, tile.rows)));
+    // The tile's true centre on the sheet (pixel rounding included), sheet frame mm.
+    return Eigen::Vector3d((x + tile.cols / 2.0) / px_per_mm - sheet.width_mm / 2, sheet.height_mm / 2 - (y + tile.rows / 2.0) / px_per_mm, 0);
+  };
+  const Eigen::Vector3d ca = paste(a->texture, -p.distance_mm / 2);
+  const Eigen::Vector3d cb = paste(turned, p.distance_mm / 2);
+  const Rigid3 T_sheet_b = [&] {
+    Rigid3 T = Rigid3::Identity();
+    T.linear() = so3_exp(Eigen::Vector3d(0, 0, std::numbers::pi / 2));
+    T.translation() = cb;
+    return T;
+  }();
+  for (std::size_t k = 0; k < a->p_sheet_points.size(); ++k) {
+    sheet.p_sheet_points.push_back(ca + a->p_sheet_points[k]);
+    sheet.point_ids.push_back(a->point_ids[k]);
+  }
+  for (std::size_t k = 0; k < b->p_sheet_points.size(); ++k) {
+    sheet.p_sheet_points.push_back(T_sheet_b * b->p_sheet_points[k]);
+    sheet.point_ids.push_back(b->point_ids[k]);
+  }
+  sheet.T_world_sheet = T_world_sheet;
+  return sheet;
+}
+
 Result<CameraRenderer> CameraRenderer::create(const PinholeCamera& camera, const RenderOptions& options) {
   if (camera.width <= 0 || camera.height <= 0 || camera.width > 8192 || camera.height > 8192 || !(camera.fx > 0) ||
       !(camera.fy > 0)) {
