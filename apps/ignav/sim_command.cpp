@@ -13,11 +13,13 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "cli.hpp"
+#include "ignav/tracking/camera_tracker.hpp"
 #include "ignav/core/rigid.hpp"
 #include "ignav/io/point_set_io.hpp"
 #include "ignav/io/sequence_io.hpp"
 #include "ignav/io/volume_io.hpp"
 #include "ignav/io/camera_io.hpp"
+#include "ignav/io/tool_io.hpp"
 #include "ignav/sim/lego_phantom.hpp"
 #include "ignav/sim/simulated_camera.hpp"
 #include "ignav/sim/simulated_tracker.hpp"
@@ -249,9 +251,64 @@ struct CameraCommand {
   double noise = 2.0;
   double blur_px = 0.0;
   std::uint32_t seed = 1;
+  std::filesystem::path tools;  // set: render tracking frames of these tools instead of a board
+  std::string reference;
+  double rate_hz = 30.0;
   std::filesystem::path out;
   Common common;
 };
+
+/// Tracking frames of the tools (the scene of `ignav track --camera sim`), each with its truth.
+Result<json> run_camera_tools(const CameraCommand& c, const sim::PinholeCamera& camera) {
+  auto tools = io::read_tool_definitions(c.tools);
+  if (!tools) return std::unexpected(tools.error());
+  tracking::SimulatedSceneOptions scene;
+  if (!c.reference.empty()) scene.reference = c.reference;
+  scene.rate_hz = c.rate_hz;
+  scene.seed = c.seed;
+  scene.render = sim::RenderOptions{.defocus_sigma_px = c.blur_px, .noise_sigma = c.noise, .seed = c.seed};
+  auto source = tracking::SimulatedCameraSource::create(camera, *tools, scene);
+  if (!source) return std::unexpected(source.error());
+  if (auto ok = (*source)->open(); !ok) return std::unexpected(ok.error());
+  json frames = json::array();
+  ProgressBar bar("rendering", c.common);
+  for (int f = 0; f < c.views; ++f) {
+    auto shot = (*source)->grab(std::chrono::milliseconds(0));
+    if (!shot) return std::unexpected(shot.error());
+    const std::string name = fmt::format("frame_{:04d}.png", f);
+    if (!cv::imwrite((c.out / name).string(), shot->value)) return fail(Errc::io, fmt::format("{}: cannot write", (c.out / name).string()));
+    json per_tool = json::array();
+    for (std::size_t t = 0; t < tools->size(); ++t) {
+      const Rigid3& T = (*source)->truth()[t];
+      json markers = json::array();
+      for (const auto& m : (*tools)[t].markers) {
+        // The marker's corners in OpenCV's order (top-left, top-right, bottom-right, bottom-left).
+        const double h = m.size_mm / 2;
+        json corners = json::array();
+        bool visible = true;
+        for (const Eigen::Vector3d& p : {Eigen::Vector3d(-h, h, 0), Eigen::Vector3d(h, h, 0), Eigen::Vector3d(h, -h, 0), Eigen::Vector3d(-h, -h, 0)}) {
+          const Eigen::Vector3d q = T * m.T_tool_marker * p;
+          const Eigen::Vector2d px = camera.project(q);
+          visible = visible && q.z() > 0 && px.x() >= 0 && px.y() >= 0 && px.x() <= camera.width - 1 && px.y() <= camera.height - 1;
+          corners.push_back({px.x(), px.y()});
+        }
+        const Eigen::Vector3d normal = (T * m.T_tool_marker).linear().col(2);
+        const Eigen::Vector3d centre = (T * m.T_tool_marker).translation();
+        markers.push_back({{"id", m.id}, {"corners_px", corners}, {"in_image", visible}, {"facing_camera", normal.dot(centre) < 0}});
+      }
+      per_tool.push_back({{"name", (*tools)[t].name}, {"T_camera_tool", to_json_row_major(T.matrix())}, {"markers", markers}});
+    }
+    frames.push_back({{"image", name}, {"timestamp_s", f / c.rate_hz}, {"tools", per_tool}});
+    bar.update(static_cast<double>(f + 1) / c.views);
+  }
+  if (auto ok = io::write_camera_intrinsics(c.out / "camera_true.yml", camera.intrinsics()); !ok) return std::unexpected(ok.error());
+  const json truth{{"generator", "ignav sim camera --tools"},
+                   {"image_size", {camera.width, camera.height}},
+                   {"frame", "Camera (OpenCV: x right, y down, z forward), mm"},
+                   {"frames", frames}};
+  if (auto ok = write_json_file(c.out / "truth.json", truth); !ok) return std::unexpected(ok.error());
+  return json{{"folder", c.out.string()}, {"views", frames.size()}, {"truth", (c.out / "truth.json").string()}};
+}
 
 Result<json> run_camera(const CameraCommand& c) {
   const auto spec = parse_board(c.board);
@@ -261,8 +318,14 @@ Result<json> run_camera(const CameraCommand& c) {
   if (std::sscanf(c.size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 || height < 16) {
     return fail(Errc::invalid_argument, fmt::format("--size '{}' must be WIDTHxHEIGHT in pixels", c.size));
   }
-  if (c.views < 1 || c.views > 1000) return fail(Errc::invalid_argument, fmt::format("--views {} must be 1..1000", c.views));
+  if (c.views < 1 || c.views > 100000) return fail(Errc::invalid_argument, fmt::format("--views {} must be 1..100000", c.views));
   const sim::PinholeCamera camera = sim::PinholeCamera::webcam(width, height, c.fov_deg);
+  if (!c.tools.empty()) {
+    std::error_code made;
+    std::filesystem::create_directories(c.out, made);
+    if (made) return fail(Errc::io, fmt::format("{}: cannot create the folder: {}", c.out.string(), made.message()));
+    return run_camera_tools(c, camera);
+  }
   auto renderer = sim::CameraRenderer::create(
       camera, sim::RenderOptions{.defocus_sigma_px = c.blur_px, .noise_sigma = c.noise, .seed = c.seed});
   if (!renderer) return std::unexpected(renderer.error());
@@ -378,9 +441,13 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   camera->add_option("--noise", cam->noise, "sensor noise sigma, grey levels")->capture_default_str();
   camera->add_option("--blur-px", cam->blur_px, "defocus sigma")->capture_default_str();
   camera->add_option("--seed", cam->seed, "pose and noise seed")->capture_default_str();
-  camera->add_option("-o,--output", cam->out, "folder for view_NN.png, truth.json and camera_true.yml")->required();
+  camera->add_option("--tools", cam->tools, "render tracking frames of these tools (tool JSON) instead of a board: frame_NNNN.png");
+  camera->add_option("--reference", cam->reference, "with --tools: this tool stays still");
+  camera->add_option("--rate", cam->rate_hz, "with --tools: frames per second of the scene")->capture_default_str();
+  camera->add_option("-o,--output", cam->out, "folder for the images, truth.json and camera_true.yml")->required();
   add_common(*camera, cam->common);
-  camera->footer("Example:\n  ignav sim camera --board chessboard:9x6 --square-mm 25 --views 15 -o calib/\n"
+  camera->footer("Examples:\n  ignav sim camera --board chessboard:9x6 --square-mm 25 --views 15 -o calib/\n"
+                 "  ignav sim camera --tools tools.json --reference Reference --views 100 -o frames/   # then ignav track --camera 'frames/*.png'\n"
                  "  ignav calibrate camera --images 'calib/*.png' --board chessboard:9x6 --square-mm 25");
   camera->callback([cam, &exit_code] {
     conclude("sim camera", run_camera(*cam), cam->common, exit_code, [&](const json& r) {

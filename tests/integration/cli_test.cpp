@@ -314,6 +314,32 @@ TEST_F(Cli, EvalTrackingRateWritesEveryTransformAtTheEnd) {
   EXPECT_GT(json::parse(filtered.out)["filter_lag_ms_at_100_mm_s"].get<double>(), 0.0);
 }
 
+TEST_F(Cli, TracksRenderedFramesAgainstTheTruthWrittenBesideThem) {
+  std::ofstream(dir_ / "tools.json") << R"({"tools": [
+    {"name": "Stylus", "dictionary": "DICT_4X4_50", "markers": [{"id": 5, "size_mm": 40},
+      {"id": 6, "size_mm": 40, "T_tool_marker": [1,0,0,60, 0,1,0,0, 0,0,1,0, 0,0,0,1]}]}]})";
+  const Outcome made = ignav("sim camera --tools " + at("tools.json") + " --views 10 -o " + at("frames"));
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  std::ifstream in(dir_ / "frames" / "truth.json");
+  const json truth = json::parse(in);
+  ASSERT_EQ(truth["frames"].size(), 10u);
+  EXPECT_EQ(truth["frames"][0]["tools"][0]["markers"][0]["corners_px"].size(), 4u);
+  const Outcome r = ignav("track --camera '" + (dir_ / "frames").string() + "/*.png' --intrinsics " + at("frames/camera_true.yml") +
+                          " --tools " + at("tools.json") + " --json-lines");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  std::istringstream lines(r.out);
+  std::size_t f = 0;
+  for (std::string line; std::getline(lines, line); ++f) {
+    const json frame = json::parse(line);
+    ASSERT_LT(f, 10u);
+    ASSERT_EQ(frame["tools"][0]["status"], "OK") << "frame " << f;
+    const auto& T = frame["tools"][0]["T"];
+    const auto& T_true = truth["frames"][f]["tools"][0]["T_camera_tool"];
+    for (int i : {3, 7, 11}) EXPECT_NEAR(T[i].get<double>(), T_true[i].get<double>(), 3.0) << "frame " << f;  // mm
+  }
+  EXPECT_EQ(f, 10u);
+}
+
 TEST_F(Cli, PrintsMarkersAndBoardsAtTheirPhysicalSize) {
   const Outcome r = ignav("print marker --dictionary DICT_4X4_50 --id 3 --size-mm 50 --dpi 300 --json -o " + at("m3.png"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
