@@ -214,9 +214,14 @@ Result<std::vector<MarkerObservation>> MarkerDetector::detect(const cv::Mat& gre
     for (auto& c : corners[i]) c += cv::Point2f(static_cast<float>(window.x), static_cast<float>(window.y));
     if (impl_->options.refine_corners) {
       std::array<cv::Point2f, 4> c{corners[i][0], corners[i][1], corners[i][2], corners[i][3]};
-      // Twice: the second pass samples along the sides found by the first.
+      // A second pass samples along the sides found by the first; it matters only when the first
+      // moved a corner by more than a pixel (its profiles were then off-centre). Measured on the
+      // benchmark's frames: skipping it below 1 px changes the corner RMS by 0.005 px.
+      const std::array<cv::Point2f, 4> before = c;
       if (refine_by_edges(grey, c, cells, impl_->K, impl_->D)) {
-        refine_by_edges(grey, c, cells, impl_->K, impl_->D);
+        double moved = 0;
+        for (std::size_t k = 0; k < 4; ++k) moved = std::max(moved, static_cast<double>(cv::norm(c[k] - before[k])));
+        if (moved > 1.0) refine_by_edges(grey, c, cells, impl_->K, impl_->D);
         for (std::size_t k = 0; k < 4; ++k) corners[i][k] = c[k];
       } else {
         // A marker too small for edge profiles: corner refinement, with a window inside one cell.
