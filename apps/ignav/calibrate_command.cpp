@@ -12,6 +12,11 @@
 
 #include "cli.hpp"
 #include "ignav/calibration/camera_calibration.hpp"
+#include "ignav/calibration/pivot.hpp"
+#include "ignav/core/frame_graph.hpp"
+#include "ignav/core/rigid.hpp"
+#include "ignav/io/sequence_io.hpp"
+#include "ignav/io/transform_io.hpp"
 #include "ignav/io/camera_io.hpp"
 #include "ignav/tracking/calibration_check.hpp"
 #include "ignav/tracking/detection.hpp"
@@ -187,10 +192,146 @@ Result<json> run_check(const CheckCommand& c) {
               {"views_rejected", rejected}};
 }
 
+// ------------------------------------------------------------------------------------------------
+// calibrate pivot | axis
+// ------------------------------------------------------------------------------------------------
+
+struct PosesCommand {
+  std::filesystem::path poses;
+  std::string transform;
+  std::string method = "lsq";
+  double min_span_deg = 0;  // 0: the estimator's default
+  std::filesystem::path out;
+  Common common;
+};
+
+struct LoadedPoses {
+  std::vector<Rigid3> poses;
+  std::size_t skipped = 0;  ///< recording frames without a valid transform
+  std::string transform;    ///< the name used (recordings)
+};
+
+/// Poses from 4x4 text (a file or a folder of them) or from a PLUS recording, where the named
+/// transform may be stored directly or follow through the frame graph from those that are.
+Result<LoadedPoses> load_poses(const std::filesystem::path& path, const std::string& transform) {
+  auto kind = detect_kind(path);
+  if (!kind) return std::unexpected(kind.error());
+  LoadedPoses out;
+  if (*kind == FileKind::recording) {
+    auto sequence = io::read_sequence(path);
+    if (!sequence) return std::unexpected(sequence.error());
+    const auto names = sequence->transform_names();
+    out.transform = transform;
+    if (out.transform.empty()) {
+      if (names.size() != 1) {
+        return fail(Errc::invalid_argument, fmt::format("{} holds {} transforms ({}); say which with --transform, e.g. "
+                                                        "--transform StylusToReference",
+                                                        path.string(), names.size(), fmt::join(names, ", ")));
+      }
+      out.transform = names.front();
+    }
+    const auto wanted = parse_wire_name(out.transform);
+    if (!wanted) return fail(Errc::invalid_argument, fmt::format("--transform '{}' is not a wire name like StylusToReference", out.transform));
+    for (const auto& frame : sequence->frames) {
+      FrameGraph graph;
+      for (const auto& [name, t] : frame.transforms) {
+        if (t.status != ToolStatus::ok) continue;
+        auto rigid = to_rigid(t.T);
+        if (!rigid) continue;
+        (void)graph.set(name, *rigid);
+      }
+      auto found = graph.get(out.transform);
+      if (!found) {
+        ++out.skipped;
+        continue;
+      }
+      out.poses.push_back(found->T_to_from);
+    }
+    if (out.poses.empty()) {
+      return fail(Errc::not_found, fmt::format("{}: no frame gives {} (transforms recorded: {})", path.string(), out.transform,
+                                               fmt::join(names, ", ")));
+    }
+    return out;
+  }
+  if (*kind != FileKind::transforms) {
+    return fail(Errc::invalid_argument, fmt::format("{} holds {}, not poses (4x4 matrices or a PLUS recording)", path.string(),
+                                                    to_string(*kind)));
+  }
+  if (!transform.empty()) return fail(Errc::invalid_argument, "--transform applies to a PLUS recording, not to a matrix file");
+  auto matrices = io::read_matrices(path);
+  if (!matrices) return std::unexpected(matrices.error());
+  for (std::size_t i = 0; i < matrices->size(); ++i) {
+    auto rigid = to_rigid((*matrices)[i]);
+    if (!rigid) return fail(Errc::invalid_argument, fmt::format("{}: matrix {}: {}", path.string(), i, rigid.error().message));
+    out.poses.push_back(*rigid);
+  }
+  return out;
+}
+
+Result<json> run_pivot(const PosesCommand& c) {
+  calibration::PivotOptions options;
+  if (c.method == "lsq") {
+    options.method = calibration::PivotMethod::least_squares;
+  } else if (c.method == "sphere") {
+    options.method = calibration::PivotMethod::sphere;
+  } else if (c.method == "ransac") {
+    options.method = calibration::PivotMethod::ransac;
+  } else {
+    return fail(Errc::invalid_argument, fmt::format("--method '{}' must be lsq, sphere or ransac", c.method));
+  }
+  if (c.min_span_deg > 0) options.min_rotation_span_deg = c.min_span_deg;
+  auto loaded = load_poses(c.poses, c.transform);
+  if (!loaded) return std::unexpected(loaded.error());
+  auto r = calibration::calibrate_pivot(loaded->poses, options);
+  if (!r) return std::unexpected(r.error());
+  const std::string tool = loaded->transform.empty() ? "Stylus" : std::string(parse_wire_name(loaded->transform)->from.name);
+  Eigen::Matrix4d T_tool_tip = Eigen::Matrix4d::Identity();
+  T_tool_tip.block<3, 1>(0, 3) = r->p_tool_tip;
+  json result{{"p_tool_tip_mm", {r->p_tool_tip.x(), r->p_tool_tip.y(), r->p_tool_tip.z()}},
+              {"p_tracker_pivot_mm", {r->p_tracker_pivot.x(), r->p_tracker_pivot.y(), r->p_tracker_pivot.z()}},
+              {"rms_mm", r->rms_mm},
+              {"poses_used", r->poses_used},
+              {"poses_read", loaded->poses.size()},
+              {"frames_skipped", loaded->skipped},
+              {"rotation_span_deg", r->rotation_span_deg},
+              {"condition", r->condition},
+              {"method", c.method},
+              {"transform", loaded->transform},
+              {"tip_transform", {{"name", tool + "TipTo" + tool}, {"matrix", to_json_row_major(T_tool_tip)}}}};
+  if (!c.out.empty()) {
+    if (c.out.extension() == ".json") {
+      if (auto ok = write_json_file(c.out, result); !ok) return std::unexpected(ok.error());
+    } else if (auto ok = io::write_matrices(c.out, {T_tool_tip}); !ok) {
+      return std::unexpected(ok.error());
+    }
+  }
+  return result;
+}
+
+Result<json> run_axis(const PosesCommand& c) {
+  calibration::AxisOptions options;
+  if (c.min_span_deg > 0) options.min_rotation_span_deg = c.min_span_deg;
+  auto loaded = load_poses(c.poses, c.transform);
+  if (!loaded) return std::unexpected(loaded.error());
+  auto r = calibration::calibrate_axis(loaded->poses, options);
+  if (!r) return std::unexpected(r.error());
+  json result{{"direction_tool", {r->direction_tool.x(), r->direction_tool.y(), r->direction_tool.z()}},
+              {"point_tool_mm", {r->point_tool.x(), r->point_tool.y(), r->point_tool.z()}},
+              {"rms_mm", r->rms_mm},
+              {"rms_axis_deg", r->rms_axis_deg},
+              {"rotation_span_deg", r->rotation_span_deg},
+              {"poses_used", r->poses_used},
+              {"frames_skipped", loaded->skipped}};
+  if (!c.out.empty()) {
+    if (auto ok = write_json_file(c.out, result); !ok) return std::unexpected(ok.error());
+  }
+  return result;
+}
+
 }  // namespace
 
 void add_calibrate_command(CLI::App& app, int& exit_code) {
-  auto* calibrate = app.add_subcommand("calibrate", "calibrate a camera (more calibrations follow)");
+  auto* calibrate = app.add_subcommand("calibrate", "calibrate a camera, check it, pivot-calibrate a pointer, find a shaft's axis");
   calibrate->require_subcommand(1);
   auto* camera = calibrate->add_subcommand("camera", "camera intrinsics and distortion from checkerboard or ChArUco images (Zhang)");
   auto c = std::make_shared<CameraCommand>();
@@ -215,6 +356,45 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
         fmt::print("  {:<40} not used: {}\n", v["image"].get<std::string>(), v["reason"].get<std::string>());
       }
       if (!c->out.empty()) fmt::print("wrote {}\n", c->out.string());
+    });
+  });
+
+  auto* pivot = calibrate->add_subcommand("pivot", "a pointer's tip from poses pivoting about it");
+  auto p = std::make_shared<PosesCommand>();
+  pivot->add_option("poses", p->poses, "4x4 matrices (text, or a folder of files) or a PLUS recording")->required();
+  pivot->add_option("--transform", p->transform, "recording: the pose to use, e.g. StylusToReference (may follow through others)");
+  pivot->add_option("--method", p->method, "lsq | sphere | ransac")->capture_default_str();
+  pivot->add_option("--min-span-deg", p->min_span_deg, "least rotation about two axes (default 20)");
+  pivot->add_option("-o,--output", p->out, "write the tip: .json (this result) or a 4x4 StylusTipToStylus text matrix");
+  add_common(*pivot, p->common);
+  pivot->footer("Example:\n  ignav sim tracker --motion pivot -o pivot.igs.mha\n"
+                "  ignav calibrate pivot pivot.igs.mha --transform StylusToReference -o tip.json");
+  pivot->callback([p, &exit_code] {
+    conclude("calibrate pivot", run_pivot(*p), p->common, exit_code, [&](const json& r) {
+      const auto v = [](const json& a) { return fmt::format("({:.3f}, {:.3f}, {:.3f})", a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); };
+      fmt::print("tip in the tool frame {} mm\npivot in the tracker frame {} mm\n", v(r["p_tool_tip_mm"]), v(r["p_tracker_pivot_mm"]));
+      fmt::print("RMS {:.3f} mm over {} of {} poses ({}), rotation span {:.1f} deg about the second axis{}\n", r["rms_mm"].get<double>(),
+                 r["poses_used"].get<std::size_t>(), r["poses_read"].get<std::size_t>(), r["method"].get<std::string>(),
+                 r["rotation_span_deg"].get<double>(),
+                 r["frames_skipped"].get<std::size_t>() ? fmt::format("; {} frames without the transform", r["frames_skipped"].get<std::size_t>()) : "");
+      if (!p->out.empty()) fmt::print("wrote {}\n", p->out.string());
+    });
+  });
+
+  auto* axis = calibrate->add_subcommand("axis", "a needle's or drill guide's shaft from poses spun about it");
+  auto x = std::make_shared<PosesCommand>();
+  axis->add_option("poses", x->poses, "4x4 matrices (text, or a folder of files) or a PLUS recording")->required();
+  axis->add_option("--transform", x->transform, "recording: the pose to use");
+  axis->add_option("--min-span-deg", x->min_span_deg, "least spin (default 30)");
+  axis->add_option("-o,--output", x->out, "write the result (.json)");
+  add_common(*axis, x->common);
+  axis->callback([x, &exit_code] {
+    conclude("calibrate axis", run_axis(*x), x->common, exit_code, [&](const json& r) {
+      fmt::print("axis direction (tool) ({:.4f}, {:.4f}, {:.4f}) through ({:.3f}, {:.3f}, {:.3f}) mm; RMS {:.3f} mm, {:.2f} deg; spin {:.0f} deg over {} poses\n",
+                 r["direction_tool"][0].get<double>(), r["direction_tool"][1].get<double>(), r["direction_tool"][2].get<double>(),
+                 r["point_tool_mm"][0].get<double>(), r["point_tool_mm"][1].get<double>(), r["point_tool_mm"][2].get<double>(),
+                 r["rms_mm"].get<double>(), r["rms_axis_deg"].get<double>(), r["rotation_span_deg"].get<double>(),
+                 r["poses_used"].get<std::size_t>());
     });
   });
 

@@ -83,6 +83,14 @@ nlohmann::json to_json_row_major(const Eigen::Matrix4d& T) {
   return out;
 }
 
+Result<void> write_json_file(const std::filesystem::path& path, const nlohmann::json& doc) {
+  std::ofstream out(path);
+  out << doc.dump(2) << "\n";
+  out.close();
+  if (!out) return fail(Errc::io, fmt::format("{}: cannot write", path.string()));
+  return {};
+}
+
 Result<BoardSpec> parse_board(const std::string& text) {
   BoardSpec b;
   char end = '\0';

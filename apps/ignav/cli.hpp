@@ -68,6 +68,9 @@ class ProgressBar {
 
 nlohmann::json to_json_row_major(const Eigen::Matrix4d& T);
 
+/// Writes a JSON document (indented) to a file; io error naming the path.
+[[nodiscard]] Result<void> write_json_file(const std::filesystem::path& path, const nlohmann::json& doc);
+
 /// "--board chessboard:COLSxROWS" (inner corners, at least 2x2) or
 /// "--board charuco:SQUARESXxSQUARESY:MARKER_MM[:DICTIONARY]" (squares across and down, the marker's
 /// edge, DICT_4X4_50 by default), the spelling every command uses; the square's edge is --square-mm.

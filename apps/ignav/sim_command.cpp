@@ -31,14 +31,6 @@ using nlohmann::json;
 
 json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
-Result<void> write_json_file(const std::filesystem::path& path, const json& doc) {
-  std::ofstream out(path);
-  out << doc.dump(2) << "\n";
-  out.close();
-  if (!out) return fail(Errc::io, fmt::format("{}: cannot write", path.string()));
-  return {};
-}
-
 // ------------------------------------------------------------------------------------------------
 // sim phantom
 // ------------------------------------------------------------------------------------------------

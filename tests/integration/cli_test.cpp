@@ -340,6 +340,39 @@ TEST_F(Cli, TracksRenderedFramesAgainstTheTruthWrittenBesideThem) {
   EXPECT_EQ(f, 10u);
 }
 
+TEST_F(Cli, PivotCalibratesTheSimulatedStylusThroughTheFrameGraph) {
+  ASSERT_EQ(ignav("sim tracker --motion pivot --duration 15 --seed 3 -o " + at("pivot.igs.mha") + " --truth " + at("truth.json")).exit_code, 0);
+  std::ifstream in(dir_ / "truth.json");
+  const json truth = json::parse(in);
+  // StylusToReference is not recorded: it follows from StylusToTracker and ReferenceToTracker.
+  const Outcome r = ignav("calibrate pivot " + at("pivot.igs.mha") + " --transform StylusToReference --json -o " + at("tip.json"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  for (int k = 0; k < 3; ++k) EXPECT_NEAR(j["p_tool_tip_mm"][k].get<double>(), truth["p_stylus_tip_mm"][k].get<double>(), 0.5);
+  EXPECT_GT(j["rotation_span_deg"].get<double>(), 20.0);
+  EXPECT_GT(j["poses_used"].get<int>(), 500);
+  EXPECT_LT(j["rms_mm"].get<double>(), 2.0);
+  EXPECT_EQ(j["tip_transform"]["name"], "StylusTipToStylus");
+  EXPECT_TRUE(fs::exists(dir_ / "tip.json"));
+  for (const char* method : {"sphere", "ransac"}) {
+    const Outcome m = ignav(std::string("calibrate pivot ") + at("pivot.igs.mha") + " --transform StylusToTracker --json --method " + method);
+    ASSERT_EQ(m.exit_code, 0) << method << ": " << m.err;
+    for (int k = 0; k < 3; ++k) EXPECT_NEAR(json::parse(m.out)["p_tool_tip_mm"][k].get<double>(), truth["p_stylus_tip_mm"][k].get<double>(), 1.0) << method;
+  }
+  // Two transforms recorded and none named: the error lists them.
+  const Outcome which = ignav("calibrate pivot " + at("pivot.igs.mha"));
+  EXPECT_EQ(which.exit_code, 2);
+  EXPECT_NE(which.err.find("--transform"), std::string::npos);
+  // A dwell has no rotation: refused with the degrees seen and needed.
+  ASSERT_EQ(ignav("sim tracker --motion dwell --duration 5 -o " + at("dwell.igs.mha")).exit_code, 0);
+  const Outcome still = ignav("calibrate pivot " + at("dwell.igs.mha") + " --transform StylusToTracker");
+  EXPECT_EQ(still.exit_code, 2);
+  EXPECT_NE(still.err.find("needs at least 20.0"), std::string::npos) << still.err;
+  // 4x4 matrices as text: one pose is not enough.
+  std::ofstream(dir_ / "one.txt") << "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n";
+  EXPECT_EQ(ignav("calibrate pivot " + at("one.txt")).exit_code, 2);
+}
+
 TEST_F(Cli, PrintsMarkersAndBoardsAtTheirPhysicalSize) {
   const Outcome r = ignav("print marker --dictionary DICT_4X4_50 --id 3 --size-mm 50 --dpi 300 --json -o " + at("m3.png"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
