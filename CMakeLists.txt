@@ -36,7 +36,7 @@ if(IGNAV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)
 endif()
 
-foreach(module core io sim tracking calibration)
+foreach(module core io sim tracking calibration registration)
   add_subdirectory(libs/${module})
 endforeach()
 

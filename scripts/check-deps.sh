@@ -14,6 +14,7 @@ declare -A allowed=(
   [sim]="core io sim"
   [tracking]="core io sim tracking"
   [calibration]="core calibration"
+  [registration]="core registration"
 )
 for module in "${!allowed[@]}"; do
   [ -d "libs/$module" ] || continue
