@@ -205,69 +205,6 @@ struct PosesCommand {
   Common common;
 };
 
-struct LoadedPoses {
-  std::vector<Rigid3> poses;
-  std::size_t skipped = 0;  ///< recording frames without a valid transform
-  std::string transform;    ///< the name used (recordings)
-};
-
-/// Poses from 4x4 text (a file or a folder of them) or from a PLUS recording, where the named
-/// transform may be stored directly or follow through the frame graph from those that are.
-Result<LoadedPoses> load_poses(const std::filesystem::path& path, const std::string& transform) {
-  auto kind = detect_kind(path);
-  if (!kind) return std::unexpected(kind.error());
-  LoadedPoses out;
-  if (*kind == FileKind::recording) {
-    auto sequence = io::read_sequence(path);
-    if (!sequence) return std::unexpected(sequence.error());
-    const auto names = sequence->transform_names();
-    out.transform = transform;
-    if (out.transform.empty()) {
-      if (names.size() != 1) {
-        return fail(Errc::invalid_argument, fmt::format("{} holds {} transforms ({}); say which with --transform, e.g. "
-                                                        "--transform StylusToReference",
-                                                        path.string(), names.size(), fmt::join(names, ", ")));
-      }
-      out.transform = names.front();
-    }
-    const auto wanted = parse_wire_name(out.transform);
-    if (!wanted) return fail(Errc::invalid_argument, fmt::format("--transform '{}' is not a wire name like StylusToReference", out.transform));
-    for (const auto& frame : sequence->frames) {
-      FrameGraph graph;
-      for (const auto& [name, t] : frame.transforms) {
-        if (t.status != ToolStatus::ok) continue;
-        auto rigid = to_rigid(t.T);
-        if (!rigid) continue;
-        (void)graph.set(name, *rigid);
-      }
-      auto found = graph.get(out.transform);
-      if (!found) {
-        ++out.skipped;
-        continue;
-      }
-      out.poses.push_back(found->T_to_from);
-    }
-    if (out.poses.empty()) {
-      return fail(Errc::not_found, fmt::format("{}: no frame gives {} (transforms recorded: {})", path.string(), out.transform,
-                                               fmt::join(names, ", ")));
-    }
-    return out;
-  }
-  if (*kind != FileKind::transforms) {
-    return fail(Errc::invalid_argument, fmt::format("{} holds {}, not poses (4x4 matrices or a PLUS recording)", path.string(),
-                                                    to_string(*kind)));
-  }
-  if (!transform.empty()) return fail(Errc::invalid_argument, "--transform applies to a PLUS recording, not to a matrix file");
-  auto matrices = io::read_matrices(path);
-  if (!matrices) return std::unexpected(matrices.error());
-  for (std::size_t i = 0; i < matrices->size(); ++i) {
-    auto rigid = to_rigid((*matrices)[i]);
-    if (!rigid) return fail(Errc::invalid_argument, fmt::format("{}: matrix {}: {}", path.string(), i, rigid.error().message));
-    out.poses.push_back(*rigid);
-  }
-  return out;
-}
-
 Result<json> run_pivot(const PosesCommand& c) {
   calibration::PivotOptions options;
   if (c.method == "lsq") {

@@ -12,6 +12,7 @@
 #include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
+#include "ignav/core/frames.hpp"
 #include "ignav/core/result.hpp"
 
 namespace ignav::cli {
@@ -90,6 +91,18 @@ enum class FileKind { volume, mesh, points, transforms, recording, camera, tools
 [[nodiscard]] std::string_view to_string(FileKind kind);
 [[nodiscard]] Result<FileKind> detect_kind(const std::filesystem::path& path);
 
+/// Poses read for a command: from 4x4 text (a file or a folder of them) or from a PLUS recording,
+/// where the named transform may be stored directly or follow through the frame graph from those
+/// that are (StylusToReference from StylusToTracker and ReferenceToTracker). With one transform
+/// recorded, `transform` may be empty.
+struct LoadedPoses {
+  std::vector<Rigid3> poses;
+  std::size_t skipped = 0;           ///< recording frames without a valid transform
+  std::string transform;             ///< the name used (recordings)
+  std::vector<double> timestamps_s;  ///< recordings: per pose; matrices: the pose's index
+};
+[[nodiscard]] Result<LoadedPoses> load_poses(const std::filesystem::path& path, const std::string& transform);
+
 // Commands (one file each).
 void add_info_command(CLI::App& app, int& exit_code);
 void add_convert_command(CLI::App& app, int& exit_code);
@@ -98,5 +111,6 @@ void add_calibrate_command(CLI::App& app, int& exit_code);
 void add_track_command(CLI::App& app, int& exit_code);
 void add_print_command(CLI::App& app, int& exit_code);
 void add_eval_command(CLI::App& app, int& exit_code);
+void add_register_command(CLI::App& app, int& exit_code);
 
 }  // namespace ignav::cli

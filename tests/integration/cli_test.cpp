@@ -14,6 +14,7 @@
 #include <string>
 #include <thread>
 
+#include <Eigen/Geometry>
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
@@ -371,6 +372,57 @@ TEST_F(Cli, PivotCalibratesTheSimulatedStylusThroughTheFrameGraph) {
   // 4x4 matrices as text: one pose is not enough.
   std::ofstream(dir_ / "one.txt") << "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n";
   EXPECT_EQ(ignav("calibrate pivot " + at("one.txt")).exit_code, 2);
+}
+
+TEST_F(Cli, RegistersPointsFromFilesAndFromADwellRecording) {
+  // Fixed fiducials in "image space" are the dwell points moved by a known transform.
+  ASSERT_EQ(ignav("sim tracker --motion dwell --duration 16 --seed 5 -o " + at("dwell.igs.mha") + " --truth " + at("truth.json")).exit_code, 0);
+  std::ifstream in(dir_ / "truth.json");
+  const json truth = json::parse(in);
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(0.7, Eigen::Vector3d(1, 2, 3).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t(-30, 200, -800);
+  std::ofstream fixed(dir_ / "fixed.txt"), moving(dir_ / "moving.txt");
+  for (const auto& p : truth["dwell_points_tracker_mm"]) {
+    const Eigen::Vector3d q(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+    const Eigen::Vector3d f = R * q + t;
+    fixed << f.x() << " " << f.y() << " " << f.z() << "\n";
+    moving << q.x() << " " << q.y() << " " << q.z() + 0.3 << "\n";  // digitized with a small error
+  }
+  fixed.close();
+  moving.close();
+  std::ofstream(dir_ / "targets.txt") << "0 0 -850\n100 100 -700\n";
+  const Outcome files = ignav("register points --fixed " + at("fixed.txt") + " --moving " + at("moving.txt") + " --targets " +
+                              at("targets.txt") + " --fle-mm 0.5 --json -o " + at("T.txt"));
+  ASSERT_EQ(files.exit_code, 0) << files.err;
+  const json a = json::parse(files.out);
+  EXPECT_EQ(a["T_fixed_moving"].size(), 16u);
+  EXPECT_EQ(a["residuals_mm"].size(), 4u);
+  EXPECT_EQ(a["predicted_tre_mm"].size(), 2u);
+  EXPECT_LT(a["fre_mm"].get<double>(), 0.1);  // a common offset is absorbed by the translation
+  EXPECT_FALSE(a["warnings"].empty());         // at least the FRE/TRE caution
+  EXPECT_TRUE(fs::exists(dir_ / "T.txt"));
+
+  // The same fiducials digitized by holding the simulated pointer still on each.
+  const auto& tip = truth["p_stylus_tip_mm"];
+  std::ofstream(dir_ / "tip.txt") << fmt::format("1 0 0 {}\n0 1 0 {}\n0 0 1 {}\n0 0 0 1\n", tip[0].get<double>(), tip[1].get<double>(),
+                                                 tip[2].get<double>());
+  const Outcome rec = ignav("register points --fixed " + at("fixed.txt") + " --moving-recording " + at("dwell.igs.mha") +
+                            " --transform StylusToTracker --tip " + at("tip.txt") + " --json");
+  ASSERT_EQ(rec.exit_code, 0) << rec.err;
+  const json b = json::parse(rec.out);
+  EXPECT_EQ(b["dwells"].size(), 4u);
+  EXPECT_LT(b["fre_mm"].get<double>(), 1.0);
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 3; ++col) EXPECT_NEAR(b["T_fixed_moving"][row * 4 + col].get<double>(), R(row, col), 0.01);
+    EXPECT_NEAR(b["T_fixed_moving"][row * 4 + 3].get<double>(), t(row), 2.0);
+  }
+  // Fewer fiducials than dwells: refused with both counts.
+  std::ofstream(dir_ / "three.txt") << "0 0 0\n10 0 0\n0 10 0\n";
+  const Outcome mismatch = ignav("register points --fixed " + at("three.txt") + " --moving-recording " + at("dwell.igs.mha") +
+                                 " --transform StylusToTracker --tip " + at("tip.txt"));
+  EXPECT_EQ(mismatch.exit_code, 2);
+  EXPECT_NE(mismatch.err.find("4 dwells"), std::string::npos) << mismatch.err;
+  EXPECT_EQ(ignav("register points --fixed " + at("fixed.txt")).exit_code, 2);
 }
 
 TEST_F(Cli, PrintsMarkersAndBoardsAtTheirPhysicalSize) {

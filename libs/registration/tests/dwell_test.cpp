@@ -39,6 +39,18 @@ TEST(Dwell, FindsEachHoldInOrderAndAveragesIt) {
   EXPECT_LT((*dwells)[0].end_s, (*dwells)[1].start_s);
 }
 
+TEST(Dwell, AnOddNoisyPoseDoesNotSplitADwell) {
+  std::vector<Eigen::Vector3d> tip(180, Eigen::Vector3d(5, 5, 5));
+  std::vector<double> t;
+  for (int i = 0; i < 180; ++i) t.push_back(i / 60.0);
+  for (int i : {40, 90, 91, 150}) tip[static_cast<std::size_t>(i)] += Eigen::Vector3d(0, 0, 6);  // glitches, 6 mm off
+  const auto dwells = find_dwells(tip, t);
+  ASSERT_TRUE(dwells);
+  ASSERT_EQ(dwells->size(), 1u);
+  EXPECT_LT(((*dwells)[0].mean_mm - Eigen::Vector3d(5, 5, 5)).norm(), 1e-9);  // the glitches are not averaged in
+  EXPECT_EQ((*dwells)[0].samples, 176u);
+}
+
 TEST(Dwell, ASlowDriftIsNotADwellAndBadInputIsRefused) {
   std::vector<Eigen::Vector3d> tip;
   std::vector<double> t;

@@ -1,0 +1,184 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ignav register points: paired-point registration with error analysis, from point files or from
+// a pointer recording whose dwells are the digitized fiducials.
+#include <cmath>
+#include <fstream>
+
+#include <fmt/format.h>
+#include <fmt/ranges.h>
+
+#include "cli.hpp"
+#include "ignav/io/point_set_io.hpp"
+#include "ignav/io/transform_io.hpp"
+#include "ignav/registration/dwell.hpp"
+#include "ignav/registration/paired_point.hpp"
+
+namespace ignav::cli {
+namespace {
+
+using nlohmann::json;
+
+struct PointsCommand {
+  std::filesystem::path fixed;
+  std::filesystem::path moving;
+  std::filesystem::path recording;
+  std::string transform;
+  std::filesystem::path tip;
+  std::filesystem::path targets;
+  double fle_mm = 0;  // 0: use the estimate from FRE
+  registration::DwellOptions dwell;
+  std::filesystem::path out;
+  Common common;
+};
+
+/// The tip in the tool frame: a 4x4 StylusTipToStylus matrix file, or the JSON of ignav calibrate pivot.
+Result<Eigen::Vector3d> read_tip(const std::filesystem::path& path) {
+  if (path.extension() == ".json") {
+    std::ifstream in(path);
+    if (!in) return fail(Errc::not_found, fmt::format("{}: cannot open", path.string()));
+    json doc = json::parse(in, nullptr, false);
+    if (doc.is_discarded()) return fail(Errc::invalid_argument, fmt::format("{}: not JSON", path.string()));
+    const json* p = doc.contains("p_tool_tip_mm") ? &doc["p_tool_tip_mm"] : nullptr;
+    if (p == nullptr || !p->is_array() || p->size() != 3 || !(*p)[0].is_number() || !(*p)[1].is_number() || !(*p)[2].is_number()) {
+      return fail(Errc::invalid_argument, fmt::format("{}: no p_tool_tip_mm [x, y, z] (write it with ignav calibrate pivot -o tip.json)",
+                                                      path.string()));
+    }
+    return Eigen::Vector3d((*p)[0].get<double>(), (*p)[1].get<double>(), (*p)[2].get<double>());
+  }
+  auto matrices = io::read_matrices(path);
+  if (!matrices) return std::unexpected(matrices.error());
+  if (matrices->size() != 1) {
+    return fail(Errc::invalid_argument, fmt::format("{}: {} matrices; the tip is one 4x4 StylusTipToStylus", path.string(), matrices->size()));
+  }
+  return Eigen::Vector3d(matrices->front().block<3, 1>(0, 3));
+}
+
+Result<json> run_points(const PointsCommand& c) {
+  auto fixed = io::read_points(c.fixed);
+  if (!fixed) return std::unexpected(fixed.error());
+  std::vector<Eigen::Vector3d> moving;
+  json dwells = json::array();
+  if (!c.moving.empty() && !c.recording.empty()) {
+    return fail(Errc::invalid_argument, "give --moving or --moving-recording, not both");
+  }
+  if (!c.moving.empty()) {
+    auto m = io::read_points(c.moving);
+    if (!m) return std::unexpected(m.error());
+    moving = std::move(*m);
+  } else if (!c.recording.empty()) {
+    if (c.tip.empty()) return fail(Errc::invalid_argument, "--moving-recording needs --tip (the pointer's tip, from ignav calibrate pivot)");
+    auto tip = read_tip(c.tip);
+    if (!tip) return std::unexpected(tip.error());
+    auto loaded = load_poses(c.recording, c.transform);
+    if (!loaded) return std::unexpected(loaded.error());
+    std::vector<Eigen::Vector3d> tips;
+    for (const auto& T : loaded->poses) tips.push_back(T * *tip);
+    auto found = registration::find_dwells(tips, loaded->timestamps_s, c.dwell);
+    if (!found) return std::unexpected(found.error());
+    for (const auto& d : *found) {
+      moving.push_back(d.mean_mm);
+      dwells.push_back({{"mean_mm", {d.mean_mm.x(), d.mean_mm.y(), d.mean_mm.z()}}, {"start_s", d.start_s}, {"end_s", d.end_s},
+                        {"samples", d.samples}, {"rms_spread_mm", d.rms_spread_mm}});
+    }
+    if (moving.size() != fixed->size()) {
+      return fail(Errc::invalid_argument,
+                  fmt::format("{} dwells (tip still within {} mm for {} s) in {} but {} fixed fiducials; they pair in order, so "
+                              "hold the tip still once on each planned fiducial, in the plan's order",
+                              moving.size(), c.dwell.radius_mm, c.dwell.min_duration_s, c.recording.string(), fixed->size()));
+    }
+  } else {
+    return fail(Errc::invalid_argument, "give --moving POINTS, or --moving-recording REC with --transform and --tip");
+  }
+  auto r = registration::register_paired_points(*fixed, moving);
+  if (!r) return std::unexpected(r.error());
+  std::vector<Eigen::Vector3d> targets;
+  if (!c.targets.empty()) {
+    auto t = io::read_points(c.targets);
+    if (!t) return std::unexpected(t.error());
+    targets = std::move(*t);
+  }
+  if (c.fle_mm < 0 || !std::isfinite(c.fle_mm)) return fail(Errc::invalid_argument, fmt::format("--fle-mm {} must be >= 0", c.fle_mm));
+  const double fle = c.fle_mm > 0 ? c.fle_mm : r->fle_estimate_mm;
+  std::vector<double> predicted;
+  if (!targets.empty()) {
+    auto p = registration::predict_tre_mm(*fixed, targets, fle);
+    if (!p) return std::unexpected(p.error());
+    predicted = std::move(*p);
+  }
+  std::vector<std::string> warnings = r->warnings;
+  if (!targets.empty() && c.fle_mm == 0 && fixed->size() == 3) {
+    warnings.push_back("with 3 fiducials there is no FLE estimate: give --fle-mm to predict TRE");
+  }
+  warnings.push_back("a small FRE does not mean a small TRE: FRE and TRE are uncorrelated; judge by the predicted TRE at the "
+                     "targets and by touching a known point");
+  if (!c.out.empty()) {
+    const auto ext = c.out.extension();
+    if (ext == ".tfm") {
+      if (auto ok = io::write_itk_transform(c.out, r->T_fixed_moving.matrix()); !ok) return std::unexpected(ok.error());
+    } else if (ext == ".json") {
+      if (auto ok = io::write_transforms_json(c.out, {io::NamedMatrix{"MovingToFixed", r->T_fixed_moving.matrix()}}); !ok) {
+        return std::unexpected(ok.error());
+      }
+    } else if (auto ok = io::write_matrices(c.out, {r->T_fixed_moving.matrix()}); !ok) {
+      return std::unexpected(ok.error());
+    }
+  }
+  const auto nan_to_null = [](const std::vector<double>& v) {
+    json a = json::array();
+    for (double x : v) a.push_back(std::isfinite(x) ? json(x) : json(nullptr));
+    return a;
+  };
+  return json{{"T_fixed_moving", to_json_row_major(r->T_fixed_moving.matrix())},
+              {"fre_mm", r->fre_mm},
+              {"residuals_mm", r->residuals_mm},
+              {"leave_one_out_mm", nan_to_null(r->leave_one_out_mm)},
+              {"fle_estimate_mm", r->fle_estimate_mm},
+              {"fle_used_mm", fle},
+              {"predicted_tre_mm", predicted},
+              {"fiducials", fixed->size()},
+              {"dwells", dwells},
+              {"warnings", warnings}};
+}
+
+}  // namespace
+
+void add_register_command(CLI::App& app, int& exit_code) {
+  auto* reg = app.add_subcommand("register", "register patient images to the tracker: paired points");
+  reg->require_subcommand(1);
+  auto* points = reg->add_subcommand("points", "paired-point registration with FRE, leave-one-out, FLE estimate and predicted TRE");
+  auto c = std::make_shared<PointsCommand>();
+  points->add_option("--fixed", c->fixed, "fiducials in image space: .mrk.json, .fcsv or x y z text")->required();
+  points->add_option("--moving", c->moving, "the same fiducials, digitized (same order)");
+  points->add_option("--moving-recording", c->recording, "a pointer recording (PLUS); its dwells are the digitized fiducials");
+  points->add_option("--transform", c->transform, "with a recording: the pointer's pose, e.g. StylusToReference");
+  points->add_option("--tip", c->tip, "with a recording: StylusTipToStylus 4x4 file, or the JSON of ignav calibrate pivot");
+  points->add_option("--targets", c->targets, "targets in image space: predicted TRE at each");
+  points->add_option("--fle-mm", c->fle_mm, "RMS fiducial localisation error for the prediction (default: estimated from FRE)");
+  points->add_option("--dwell-radius-mm", c->dwell.radius_mm, "a dwell: the tip within this radius")->capture_default_str();
+  points->add_option("--dwell-s", c->dwell.min_duration_s, "... for at least this long")->capture_default_str();
+  points->add_option("-o,--output", c->out, "write T_fixed_moving: 4x4 text, .json (MovingToFixed) or ITK .tfm");
+  add_common(*points, c->common);
+  points->footer("Examples:\n  ignav register points --fixed plan.mrk.json --moving touched.fcsv --targets targets.mrk.json\n"
+                 "  ignav register points --fixed plan.mrk.json --moving-recording session.igs.mha --transform StylusToReference "
+                 "--tip tip.json");
+  points->callback([c, &exit_code] {
+    conclude("register points", run_points(*c), c->common, exit_code, [&](const json& r) {
+      fmt::print("FRE {:.3f} mm over {} fiducials; FLE estimate {:.3f} mm\n", r["fre_mm"].get<double>(), r["fiducials"].get<int>(),
+                 r["fle_estimate_mm"].get<double>());
+      const auto& res = r["residuals_mm"];
+      const auto& loo = r["leave_one_out_mm"];
+      for (std::size_t i = 0; i < res.size(); ++i) {
+        fmt::print("  fiducial {:2}: residual {:.3f} mm{}\n", i + 1, res[i].get<double>(),
+                   i < loo.size() && !loo[i].is_null() ? fmt::format(", left out {:.3f} mm", loo[i].get<double>()) : "");
+      }
+      const auto& tre = r["predicted_tre_mm"];
+      for (std::size_t i = 0; i < tre.size(); ++i) {
+        fmt::print("  target {:2}: predicted TRE {:.3f} mm (FLE {:.3f} mm)\n", i + 1, tre[i].get<double>(), r["fle_used_mm"].get<double>());
+      }
+      for (const auto& w : r["warnings"]) fmt::print("note: {}\n", w.get<std::string>());
+      if (!c->out.empty()) fmt::print("wrote {}\n", c->out.string());
+    });
+  });
+}
+
+}  // namespace ignav::cli
