@@ -25,6 +25,8 @@ find_package(nlohmann_json REQUIRED CONFIG)
 find_package(ZLIB REQUIRED)
 find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib3d aruco)
 find_package(Threads REQUIRED)
+find_package(nanoflann REQUIRED CONFIG)
+find_package(TBB REQUIRED CONFIG)
 
 if(IGNAV_BUILD_TESTS)
   enable_testing()

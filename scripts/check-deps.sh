@@ -21,7 +21,10 @@ for module in "${!allowed[@]}"; do
   while IFS= read -r line; do
     file=${line%%:*}
     used=$(sed -E 's|.*#include "ignav/([a-z_]+)/.*|\1|' <<<"$line")
-    if [[ " ${allowed[$module]} " != *" $used "* ]]; then
+    ok=" ${allowed[$module]} "
+    # A module's tests may also read test data (io) and build scenes (sim); its library may not.
+    [[ $file == libs/$module/tests/* ]] && ok+="io sim "
+    if [[ $ok != *" $used "* ]]; then
       echo "dependency: $file includes ignav/$used, but $module may use only: ${allowed[$module]}"
       status=1
     fi

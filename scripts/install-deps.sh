@@ -14,7 +14,7 @@ packages=(
   # cameras, ArUco markers (contrib, the pre-4.7 aruco API), camera calibration
   libopencv-dev libopencv-contrib-dev
   # tests and benchmarks
-  libgtest-dev libgmock-dev libbenchmark-dev
+  libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev libtbb-dev
 )
 
 missing=()

@@ -1,0 +1,233 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/registration/icp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <numeric>
+#include <unordered_map>
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+#include <nanoflann.hpp>
+#include <tbb/blocked_range.h>
+#include <tbb/parallel_for.h>
+
+#include "ignav/core/rigid.hpp"
+
+namespace ignav::registration {
+
+struct SurfaceModel::Impl {
+  std::vector<Eigen::Vector3d> points;
+  std::vector<Eigen::Vector3d> normals;
+  double area_mm2 = 0.0;
+  // nanoflann's dataset interface
+  [[nodiscard]] std::size_t kdtree_get_point_count() const { return points.size(); }
+  [[nodiscard]] double kdtree_get_pt(std::size_t i, std::size_t d) const { return points[i][static_cast<Eigen::Index>(d)]; }
+  template <class Box>
+  bool kdtree_get_bbox(Box&) const {
+    return false;
+  }
+  using Tree = nanoflann::KDTreeSingleIndexAdaptor<nanoflann::L2_Simple_Adaptor<double, Impl>, Impl, 3, std::size_t>;
+  std::unique_ptr<Tree> tree;
+};
+
+Result<SurfaceModel> SurfaceModel::from_mesh(const Mesh& mesh, double spacing_mm) {
+  if (mesh.triangles.empty()) return fail(Errc::invalid_argument, "the model mesh has no triangles (a surface is needed)");
+  if (!(spacing_mm > 0) || !std::isfinite(spacing_mm)) {
+    return fail(Errc::invalid_argument, fmt::format("surface sampling {} mm must be positive", spacing_mm));
+  }
+  auto impl = std::make_shared<Impl>();
+  for (std::size_t f = 0; f < mesh.triangles.size(); ++f) {
+    const auto& tri = mesh.triangles[f];
+    for (auto v : tri) {
+      if (v >= mesh.points.size()) {
+        return fail(Errc::invalid_argument, fmt::format("triangle {} refers to point {} of {}", f, v, mesh.points.size()));
+      }
+    }
+    const Eigen::Vector3d a = mesh.points[tri[0]], b = mesh.points[tri[1]], c = mesh.points[tri[2]];
+    const Eigen::Vector3d cross = (b - a).cross(c - a);
+    const double twice_area = cross.norm();
+    if (!(twice_area > 0) || !std::isfinite(twice_area)) continue;  // degenerate triangle
+    impl->area_mm2 += 0.5 * twice_area;
+    const Eigen::Vector3d n = cross / twice_area;
+    // Barycentric grid fine enough that its steps along the longest edge are at most the spacing.
+    const double longest = std::max({(b - a).norm(), (c - b).norm(), (a - c).norm()});
+    const int steps = std::max(1, static_cast<int>(std::ceil(longest / spacing_mm)));
+    for (int i = 0; i <= steps; ++i) {
+      for (int j = 0; i + j <= steps; ++j) {
+        const double u = static_cast<double>(i) / steps, v = static_cast<double>(j) / steps;
+        impl->points.push_back(a + u * (b - a) + v * (c - a));
+        impl->normals.push_back(n);
+      }
+    }
+  }
+  if (impl->points.empty()) return fail(Errc::invalid_argument, "every triangle of the model mesh is degenerate");
+  impl->tree = std::make_unique<Impl::Tree>(3, *impl, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  return SurfaceModel(std::move(impl));
+}
+
+std::size_t SurfaceModel::size() const { return impl_->points.size(); }
+const Eigen::Vector3d& SurfaceModel::point(std::size_t i) const { return impl_->points[i]; }
+const Eigen::Vector3d& SurfaceModel::normal(std::size_t i) const { return impl_->normals[i]; }
+double SurfaceModel::surface_area_mm2() const { return impl_->area_mm2; }
+
+std::pair<std::size_t, double> SurfaceModel::nearest(const Eigen::Vector3d& p) const {
+  std::size_t index = 0;
+  double d2 = 0;
+  impl_->tree->knnSearch(p.data(), 1, &index, &d2);
+  return {index, d2};
+}
+
+namespace {
+
+/// Rigid increment minimising sum (n_i . (R p_i + t - q_i))^2 about the current pose (small angles).
+Result<Rigid3> point_to_plane_step(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& q,
+                                   const std::vector<Eigen::Vector3d>& n) {
+  Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+  Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    Eigen::Matrix<double, 6, 1> J;
+    J << p[i].cross(n[i]), n[i];
+    const double r = n[i].dot(q[i] - p[i]);
+    A += J * J.transpose();
+    b += J * r;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(A);
+  if (!(eig.eigenvalues()(0) > 1e-9 * eig.eigenvalues()(5))) {
+    return fail(Errc::ill_conditioned, "the paired points lie on a surface patch that does not fix all six degrees of freedom "
+                                       "(a plane, a cylinder or a sphere): trace a part of the surface with more shape");
+  }
+  const Eigen::Matrix<double, 6, 1> x = A.ldlt().solve(b);
+  Rigid3 step = Rigid3::Identity();
+  step.linear() = so3_exp(x.head<3>());
+  step.translation() = x.tail<3>();
+  return step;
+}
+
+Rigid3 point_to_point_step(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& q) {
+  Eigen::Vector3d cp = Eigen::Vector3d::Zero(), cq = Eigen::Vector3d::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) {
+    cp += p[i];
+    cq += q[i];
+  }
+  cp /= static_cast<double>(p.size());
+  cq /= static_cast<double>(p.size());
+  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
+  for (std::size_t i = 0; i < p.size(); ++i) H += (p[i] - cp) * (q[i] - cq).transpose();
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  Rigid3 step = Rigid3::Identity();
+  step.linear() = svd.matrixV() * D * svd.matrixU().transpose();
+  step.translation() = cq - step.linear() * cp;
+  return step;
+}
+
+}  // namespace
+
+Result<IcpResult> icp(const SurfaceModel& model, std::span<const Eigen::Vector3d> points, const IcpOptions& o) {
+  if (points.size() < 6) return fail(Errc::invalid_argument, fmt::format("ICP needs at least 6 points, got {}", points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) return fail(Errc::invalid_argument, fmt::format("point {} is NaN or Inf", i));
+  }
+  if (!(o.trim_fraction >= 0.3 && o.trim_fraction <= 1.0) || o.max_iterations < 1 || !(o.tolerance_mm >= 0) || !(o.max_distance_mm > 0)) {
+    return fail(Errc::invalid_argument, fmt::format("ICP options: trim fraction {} must be 0.3..1, iterations {} >= 1, tolerance "
+                                                    "{} >= 0, max distance {} > 0",
+                                                    o.trim_fraction, o.max_iterations, o.tolerance_mm, o.max_distance_mm));
+  }
+  if (!is_rigid(o.initial.matrix())) return fail(Errc::invalid_argument, "the initial transform is not rigid");
+  IcpResult out;
+  Rigid3 T = o.initial;
+  std::vector<std::size_t> match(points.size());
+  std::vector<double> d2(points.size());
+  std::vector<std::size_t> order(points.size());
+  double previous = std::numeric_limits<double>::infinity();
+  for (int it = 0; it < o.max_iterations; ++it) {
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 256), [&](const tbb::blocked_range<std::size_t>& range) {
+      for (std::size_t i = range.begin(); i < range.end(); ++i) std::tie(match[i], d2[i]) = model.nearest(T * points[i]);
+    });
+    // Trim: the closest fraction of pairs, within the distance limit.
+    std::iota(order.begin(), order.end(), 0);
+    const auto keep = static_cast<std::size_t>(std::ceil(o.trim_fraction * static_cast<double>(points.size())));
+    std::nth_element(order.begin(), order.begin() + static_cast<std::ptrdiff_t>(keep - 1), order.end(),
+                     [&](std::size_t a, std::size_t b) { return d2[a] < d2[b]; });
+    std::vector<Eigen::Vector3d> p, q, n;
+    double sum = 0;
+    for (std::size_t k = 0; k < keep; ++k) {
+      const std::size_t i = order[k];
+      if (d2[i] > o.max_distance_mm * o.max_distance_mm) continue;
+      p.push_back(T * points[i]);
+      q.push_back(model.point(match[i]));
+      n.push_back(model.normal(match[i]));
+      sum += o.metric == IcpMetric::point_to_plane ? std::pow(n.back().dot(q.back() - p.back()), 2) : d2[i];
+    }
+    if (p.size() < 6) {
+      return fail(Errc::ill_conditioned, fmt::format("only {} points lie within {} mm of the model; start closer (an initial "
+                                                     "alignment) or raise the distance limit",
+                                                     p.size(), o.max_distance_mm));
+    }
+    const double rms = std::sqrt(sum / static_cast<double>(p.size()));
+    out.rms_history_mm.push_back(rms);
+    out.rms_mm = rms;
+    out.inlier_fraction = static_cast<double>(p.size()) / static_cast<double>(points.size());
+    out.iterations = it + 1;
+    if (std::abs(previous - rms) < o.tolerance_mm) {
+      out.converged = true;
+      break;
+    }
+    previous = rms;
+    if (o.metric == IcpMetric::point_to_plane) {
+      auto step = point_to_plane_step(p, q, n);
+      if (!step) return std::unexpected(step.error());
+      T = *step * T;
+    } else {
+      T = point_to_point_step(p, q) * T;
+    }
+    T.linear() = orthonormalize(T.linear());
+  }
+  out.T_model_points = T;
+  return out;
+}
+
+Result<std::vector<Eigen::Vector3d>> downsample(std::span<const Eigen::Vector3d> points, double spacing) {
+  if (!(spacing > 0) || !std::isfinite(spacing)) return fail(Errc::invalid_argument, fmt::format("spacing {} mm must be positive", spacing));
+  // A hash grid of cells one spacing wide: only the 27 cells around a point can hold a neighbour.
+  struct Key {
+    long long x, y, z;
+    bool operator==(const Key&) const = default;
+  };
+  struct Hash {
+    std::size_t operator()(const Key& k) const {
+      return static_cast<std::size_t>(k.x * 73856093LL ^ k.y * 19349663LL ^ k.z * 83492791LL);
+    }
+  };
+  std::unordered_map<Key, std::vector<std::size_t>, Hash> grid;
+  std::vector<Eigen::Vector3d> kept;
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    const Eigen::Vector3d& p = points[i];
+    if (!p.allFinite()) return fail(Errc::invalid_argument, fmt::format("point {} is NaN or Inf", i));
+    const Key k{static_cast<long long>(std::floor(p.x() / spacing)), static_cast<long long>(std::floor(p.y() / spacing)),
+                static_cast<long long>(std::floor(p.z() / spacing))};
+    bool near = false;
+    for (long long dx = -1; dx <= 1 && !near; ++dx) {
+      for (long long dy = -1; dy <= 1 && !near; ++dy) {
+        for (long long dz = -1; dz <= 1 && !near; ++dz) {
+          const auto it = grid.find(Key{k.x + dx, k.y + dy, k.z + dz});
+          if (it == grid.end()) continue;
+          for (std::size_t j : it->second) {
+            if ((kept[j] - p).norm() < spacing) {
+              near = true;
+              break;
+            }
+          }
+        }
+      }
+    }
+    if (near) continue;
+    grid[k].push_back(kept.size());
+    kept.push_back(p);
+  }
+  return kept;
+}
+
+}  // namespace ignav::registration
