@@ -12,7 +12,10 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "ignav/core/rigid.hpp"
 #include "ignav/io/camera_io.hpp"
+#include "ignav/io/mesh_io.hpp"
+#include "ignav/io/transform_io.hpp"
 #include "ignav/io/sequence_io.hpp"
 #include "ignav/io/tool_io.hpp"
 #include "ignav/tracking/accuracy_experiment.hpp"
@@ -267,10 +270,55 @@ Result<json> run_rate(const RateCommand& c) {
               {"recording", c.out.string()}};
 }
 
+// ------------------------------------------------------------------------------------------------
+// eval tre-map
+// ------------------------------------------------------------------------------------------------
+
+struct TreMapCommand {
+  std::filesystem::path model;
+  std::filesystem::path estimated;
+  std::filesystem::path truth;
+  std::filesystem::path out;
+  Common common;
+};
+
+Result<Rigid3> read_one_rigid(const std::filesystem::path& path, std::string_view option) {
+  auto m = io::read_matrices(path);
+  if (!m) return std::unexpected(m.error());
+  if (m->size() != 1) return fail(Errc::invalid_argument, fmt::format("{} {}: {} matrices, expected one 4x4", option, path.string(), m->size()));
+  auto rigid = to_rigid(m->front());
+  if (!rigid) return fail(Errc::invalid_argument, fmt::format("{} {}: {}", option, path.string(), rigid.error().message));
+  return *rigid;
+}
+
+Result<json> run_tre_map(const TreMapCommand& c) {
+  auto mesh = io::read_mesh(c.model);
+  if (!mesh) return std::unexpected(mesh.error());
+  if (mesh->points.empty()) return fail(Errc::invalid_argument, fmt::format("{}: the model has no points", c.model.string()));
+  auto estimated = read_one_rigid(c.estimated, "--estimated");
+  if (!estimated) return std::unexpected(estimated.error());
+  auto truth = read_one_rigid(c.truth, "--true");
+  if (!truth) return std::unexpected(truth.error());
+  PointScalars tre{"TRE_mm", {}};
+  double sq = 0, worst = 0;
+  for (const auto& p : mesh->points) {
+    const double e = (*estimated * p - *truth * p).norm();
+    tre.values.push_back(e);
+    sq += e * e;
+    worst = std::max(worst, e);
+  }
+  std::erase_if(mesh->point_scalars, [](const PointScalars& s) { return s.name == "TRE_mm"; });
+  mesh->point_scalars.push_back(std::move(tre));
+  if (c.out.extension() == ".stl") return fail(Errc::invalid_argument, "-o: STL cannot hold the per-vertex TRE; write .vtk or .ply");
+  if (auto ok = io::write_mesh(c.out, *mesh); !ok) return std::unexpected(ok.error());
+  return json{{"rms_mm", std::sqrt(sq / static_cast<double>(mesh->points.size()))}, {"max_mm", worst},
+              {"vertices", mesh->points.size()}, {"output", c.out.string()}, {"scalar", "TRE_mm"}};
+}
+
 }  // namespace
 
 void add_eval_command(CLI::App& app, int& exit_code) {
-  auto* eval = app.add_subcommand("eval", "evaluation protocols: tracking accuracy (the teaching paper's Table I) and rate");
+  auto* eval = app.add_subcommand("eval", "evaluation protocols: tracking accuracy (the teaching paper's Table I), rate, TRE maps");
   eval->require_subcommand(1);
 
   auto* accuracy = eval->add_subcommand("tracking-accuracy", "TRE of two markers 100 mm apart at 27 locations, paper's method vs ignav");
@@ -289,6 +337,20 @@ void add_eval_command(CLI::App& app, int& exit_code) {
       "Example:\n  ignav eval tracking-accuracy            # simulation, seeded\n"
       "  ignav eval tracking-accuracy --camera 0 --intrinsics camera.yml");
   accuracy->callback([a, &exit_code] { conclude("eval tracking-accuracy", run_accuracy(*a), a->common, exit_code, print_accuracy); });
+
+  auto* tre_map = eval->add_subcommand("tre-map", "per-vertex TRE of an estimated registration against the true one, as a heat map");
+  auto m = std::make_shared<TreMapCommand>();
+  tre_map->add_option("--model", m->model, "model mesh (STL, PLY, VTK, OBJ)")->required();
+  tre_map->add_option("--estimated", m->estimated, "estimated T (4x4 text), mapping model points the same way as --true")->required();
+  tre_map->add_option("--true", m->truth, "true T (4x4 text)")->required();
+  tre_map->add_option("-o,--output", m->out, "the mesh with a TRE_mm point scalar (.vtk or .ply)")->required();
+  add_common(*tre_map, m->common);
+  tre_map->callback([m, &exit_code] {
+    conclude("eval tre-map", run_tre_map(*m), m->common, exit_code, [&](const json& r) {
+      fmt::print("TRE over {} vertices: RMS {:.3f} mm, max {:.3f} mm; wrote {} (scalar TRE_mm)\n", r["vertices"].get<std::size_t>(),
+                 r["rms_mm"].get<double>(), r["max_mm"].get<double>(), r["output"].get<std::string>());
+    });
+  });
 
   auto* rate = eval->add_subcommand("tracking-rate", "rate and latency of N tracked transforms of a moving tool");
   auto r = std::make_shared<RateCommand>();

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ignav register points: paired-point registration with error analysis, from point files or from
 // a pointer recording whose dwells are the digitized fiducials.
+#include <chrono>
 #include <cmath>
 #include <fstream>
 
@@ -8,9 +9,12 @@
 #include <fmt/ranges.h>
 
 #include "cli.hpp"
+#include "ignav/core/rigid.hpp"
+#include "ignav/io/mesh_io.hpp"
 #include "ignav/io/point_set_io.hpp"
 #include "ignav/io/transform_io.hpp"
 #include "ignav/registration/dwell.hpp"
+#include "ignav/registration/icp.hpp"
 #include "ignav/registration/paired_point.hpp"
 
 namespace ignav::cli {
@@ -140,10 +144,93 @@ Result<json> run_points(const PointsCommand& c) {
               {"warnings", warnings}};
 }
 
+// ------------------------------------------------------------------------------------------------
+// register surface
+// ------------------------------------------------------------------------------------------------
+
+struct SurfaceCommand {
+  std::filesystem::path model;
+  std::filesystem::path points;
+  std::string method = "icp";
+  std::string metric = "plane";
+  std::filesystem::path initial;
+  double downsample_mm = 2.0;
+  double trim = 1.0;
+  double max_distance_mm = 1e9;
+  int iterations = 100;
+  std::filesystem::path out;
+  Common common;
+};
+
+/// Traced points: x y z text (an optional count line), markups, or the points of a PLY/VTK/STL/OBJ.
+Result<std::vector<Eigen::Vector3d>> read_traced(const std::filesystem::path& path) {
+  if (io::is_point_set_file(path)) return io::read_points(path);
+  auto mesh = io::read_mesh(path);
+  if (!mesh) return std::unexpected(mesh.error());
+  return mesh->points;
+}
+
+Result<json> run_surface(const SurfaceCommand& c) {
+  if (c.method != "icp") {
+    return fail(Errc::invalid_argument, fmt::format("--method '{}': only icp is available (give it a starting pose with --initial, "
+                                                    "e.g. from ignav register points)",
+                                                    c.method));
+  }
+  auto mesh = io::read_mesh(c.model);
+  if (!mesh) return std::unexpected(mesh.error());
+  auto traced = read_traced(c.points);
+  if (!traced) return std::unexpected(traced.error());
+  const std::size_t read = traced->size();
+  if (c.downsample_mm > 0) {
+    auto thinned = registration::downsample(*traced, c.downsample_mm);
+    if (!thinned) return std::unexpected(thinned.error());
+    traced = std::move(*thinned);
+  }
+  registration::IcpOptions options;
+  if (c.metric == "plane") {
+    options.metric = registration::IcpMetric::point_to_plane;
+  } else if (c.metric == "point") {
+    options.metric = registration::IcpMetric::point_to_point;
+  } else {
+    return fail(Errc::invalid_argument, fmt::format("--metric '{}' must be plane or point", c.metric));
+  }
+  options.trim_fraction = c.trim;
+  options.max_distance_mm = c.max_distance_mm;
+  options.max_iterations = c.iterations;
+  if (!c.initial.empty()) {
+    auto m = io::read_matrices(c.initial);
+    if (!m) return std::unexpected(m.error());
+    if (m->size() != 1) return fail(Errc::invalid_argument, fmt::format("{}: {} matrices; --initial is one 4x4", c.initial.string(), m->size()));
+    auto rigid = to_rigid(m->front());
+    if (!rigid) return fail(Errc::invalid_argument, fmt::format("{}: {}", c.initial.string(), rigid.error().message));
+    options.initial = *rigid;
+  }
+  const auto start = std::chrono::steady_clock::now();
+  auto model = registration::SurfaceModel::from_mesh(*mesh, 0.5);
+  if (!model) return std::unexpected(model.error());
+  auto r = registration::icp(*model, *traced, options);
+  if (!r) return std::unexpected(r.error());
+  const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  if (!c.out.empty()) {
+    if (auto ok = io::write_matrices(c.out, {r->T_model_points.matrix()}); !ok) return std::unexpected(ok.error());
+  }
+  return json{{"T_model_points", to_json_row_major(r->T_model_points.matrix())},
+              {"rms_mm", r->rms_mm},
+              {"inlier_fraction", r->inlier_fraction},
+              {"iterations", r->iterations},
+              {"converged", r->converged},
+              {"seconds", seconds},
+              {"points_read", read},
+              {"points_used", traced->size()},
+              {"method", "icp"},
+              {"metric", c.metric},
+              {"model_area_mm2", model->surface_area_mm2()}};
+}
+
 }  // namespace
 
 void add_register_command(CLI::App& app, int& exit_code) {
-  auto* reg = app.add_subcommand("register", "register patient images to the tracker: paired points");
+  auto* reg = app.add_subcommand("register", "register patient images to the tracker: paired points, surfaces");
   reg->require_subcommand(1);
   auto* points = reg->add_subcommand("points", "paired-point registration with FRE, leave-one-out, FLE estimate and predicted TRE");
   auto c = std::make_shared<PointsCommand>();
@@ -177,6 +264,30 @@ void add_register_command(CLI::App& app, int& exit_code) {
       }
       for (const auto& w : r["warnings"]) fmt::print("note: {}\n", w.get<std::string>());
       if (!c->out.empty()) fmt::print("wrote {}\n", c->out.string());
+    });
+  });
+
+  auto* surface = reg->add_subcommand("surface", "register traced points to a model surface (ICP)");
+  auto sc = std::make_shared<SurfaceCommand>();
+  surface->add_option("--model", sc->model, "model surface: STL, PLY, VTK, OBJ")->required();
+  surface->add_option("--points", sc->points, "traced points: x y z text (optional count line), markups, PLY or VTK")->required();
+  surface->add_option("--method", sc->method, "icp")->capture_default_str();
+  surface->add_option("--metric", sc->metric, "plane (point-to-plane) | point")->capture_default_str();
+  surface->add_option("--initial", sc->initial, "starting T_model_points (4x4), e.g. from ignav register points");
+  surface->add_option("--downsample-mm", sc->downsample_mm, "thin the points: none closer than this (0: keep all)")->capture_default_str();
+  surface->add_option("--trim", sc->trim, "keep this fraction of the closest pairs (0.3..1)")->capture_default_str();
+  surface->add_option("--max-distance-mm", sc->max_distance_mm, "ignore pairs further apart");
+  surface->add_option("--iterations", sc->iterations, "at most")->capture_default_str();
+  surface->add_option("-o,--output", sc->out, "write T_model_points (4x4 text)");
+  add_common(*surface, sc->common);
+  surface->footer("Example:\n  ignav register surface --model liver.vtk --points traced.txt --initial T_points.txt --trim 0.9 -o T.txt");
+  surface->callback([sc, &exit_code] {
+    conclude("register surface", run_surface(*sc), sc->common, exit_code, [&](const json& r) {
+      fmt::print("RMS {:.3f} mm over {:.0f} % of {} points ({} of {} after thinning), {} iterations{}, {:.2f} s\n",
+                 r["rms_mm"].get<double>(), 100 * r["inlier_fraction"].get<double>(), r["points_used"].get<std::size_t>(),
+                 r["points_used"].get<std::size_t>(), r["points_read"].get<std::size_t>(), r["iterations"].get<int>(),
+                 r["converged"].get<bool>() ? "" : " (not converged)", r["seconds"].get<double>());
+      if (!sc->out.empty()) fmt::print("wrote {}\n", sc->out.string());
     });
   });
 }

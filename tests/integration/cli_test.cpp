@@ -5,6 +5,7 @@
 #include <unistd.h>
 
 #include <algorithm>
+#include <cmath>
 #include <array>
 #include <chrono>
 #include <cstdio>
@@ -423,6 +424,56 @@ TEST_F(Cli, RegistersPointsFromFilesAndFromADwellRecording) {
   EXPECT_EQ(mismatch.exit_code, 2);
   EXPECT_NE(mismatch.err.find("4 dwells"), std::string::npos) << mismatch.err;
   EXPECT_EQ(ignav("register points --fixed " + at("fixed.txt")).exit_code, 2);
+}
+
+TEST_F(Cli, RegistersATracedSurfaceAndMapsItsTre) {
+  // A bumpy dome (an OBJ written here), traced over part of it and seen displaced by 3 deg, 4 mm.
+  const auto height = [](double x, double y) { return 40 * std::exp(-(x * x + y * y) / 2500.0) + 3 * std::sin(x / 9) * std::cos(y / 11); };
+  std::ofstream obj(dir_ / "dome.obj");
+  const int n = 41;
+  for (int i = 0; i < n; ++i) {
+    for (int j = 0; j < n; ++j) obj << "v " << (i - 20) * 3.0 << " " << (j - 20) * 3.0 << " " << height((i - 20) * 3.0, (j - 20) * 3.0) << "\n";
+  }
+  for (int i = 0; i + 1 < n; ++i) {
+    for (int j = 0; j + 1 < n; ++j) {
+      const int a = i * n + j + 1, b = a + 1, c = a + n, d = c + 1;
+      obj << "f " << a << " " << c << " " << b << "\nf " << b << " " << c << " " << d << "\n";
+    }
+  }
+  obj.close();
+  const Eigen::Matrix3d R = Eigen::AngleAxisd(3.0 * M_PI / 180, Eigen::Vector3d(1, 2, 0.5).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t(2.5, -2.0, 2.2);
+  std::ofstream traced(dir_ / "traced.txt");
+  for (double x = -40; x <= 10; x += 1.3) {
+    for (double y = -30; y <= 30; y += 1.3) {
+      const Eigen::Vector3d q = R.transpose() * (Eigen::Vector3d(x, y, height(x, y)) - t);  // the points, before T_model_points
+      traced << q.x() << " " << q.y() << " " << q.z() << "\n";
+    }
+  }
+  traced.close();
+  const Outcome r = ignav("register surface --model " + at("dome.obj") + " --points " + at("traced.txt") + " --json -o " + at("T.txt"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_TRUE(j["converged"].get<bool>());
+  EXPECT_LT(j["rms_mm"].get<double>(), 0.1);
+  EXPECT_LT(j["points_used"].get<int>(), j["points_read"].get<int>());  // thinned to 2 mm
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 3; ++col) EXPECT_NEAR(j["T_model_points"][row * 4 + col].get<double>(), R(row, col), 2e-3);
+    EXPECT_NEAR(j["T_model_points"][row * 4 + 3].get<double>(), t(row), 0.2);
+  }
+  std::ofstream(dir_ / "T_true.txt") << fmt::format("{} {} {} {}\n{} {} {} {}\n{} {} {} {}\n0 0 0 1\n", R(0, 0), R(0, 1), R(0, 2), t(0),
+                                                    R(1, 0), R(1, 1), R(1, 2), t(1), R(2, 0), R(2, 1), R(2, 2), t(2));
+  const Outcome map = ignav("eval tre-map --model " + at("dome.obj") + " --estimated " + at("T.txt") + " --true " + at("T_true.txt") +
+                            " --json -o " + at("map.vtk"));
+  ASSERT_EQ(map.exit_code, 0) << map.err;
+  const json m = json::parse(map.out);
+  EXPECT_LT(m["rms_mm"].get<double>(), 0.5);
+  EXPECT_GE(m["max_mm"].get<double>(), m["rms_mm"].get<double>());
+  const json info = json::parse(ignav("info --json " + at("map.vtk")).out);
+  EXPECT_NE(info.dump().find("TRE_mm"), std::string::npos);
+  EXPECT_EQ(ignav("register surface --model " + at("dome.obj") + " --points " + at("traced.txt") + " --method goicp").exit_code, 2);
+  EXPECT_EQ(ignav("eval tre-map --model " + at("dome.obj") + " --estimated " + at("T.txt") + " --true " + at("T_true.txt") + " -o " +
+                  at("map.stl")).exit_code, 2);
 }
 
 TEST_F(Cli, PrintsMarkersAndBoardsAtTheirPhysicalSize) {
