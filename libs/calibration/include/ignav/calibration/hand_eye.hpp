@@ -1,0 +1,44 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Hand-eye calibration, AX = XB: the camera (or tracker marker) rigidly mounted on a robot's
+// gripper, from pairs of poses T_base_gripper (the robot) and T_camera_target (the camera seeing a
+// fixed target). Each pair of stations (i, j) gives a motion A = G_j^-1 G_i of the gripper and
+// B = C_j C_i^-1 of the camera, and X = T_gripper_camera satisfies A X = X B for all of them.
+//
+// Six solvers, each written from its paper:
+//  - tsai_lenz: modified Rodrigues vectors, rotation then translation by least squares (1989);
+//  - park_martin: rotation from the logarithms of the motions, closed form on SO(3) (1994);
+//  - horaud_dornaika: unit quaternions, the linear formulation's smallest eigenvector (1995);
+//  - chou_kamel: unit quaternions, the homogeneous system solved by SVD (1991);
+//  - andreff: rotation and translation together as one linear system (Kronecker form, 2001);
+//  - daniilidis: dual quaternions, rotation and translation at once by SVD (1999).
+// The four that solve rotation first share the least-squares translation (R_A - I) t = R_X t_B - t_A.
+// Every solver needs at least two motions with non-parallel rotation axes.
+#pragma once
+
+#include <span>
+#include <string_view>
+#include <vector>
+
+#include "ignav/core/frames.hpp"
+#include "ignav/core/result.hpp"
+
+namespace ignav::calibration {
+
+enum class HandEyeMethod { tsai_lenz, park_martin, horaud_dornaika, chou_kamel, andreff, daniilidis };
+[[nodiscard]] std::string_view to_string(HandEyeMethod method);
+[[nodiscard]] std::vector<HandEyeMethod> all_hand_eye_methods();
+
+struct HandEyeResult {
+  Rigid3 T_gripper_camera = Rigid3::Identity();  ///< X
+  double rotation_rms_deg = 0.0;                  ///< of angle(A X, X B) over the motions
+  double translation_rms_mm = 0.0;                ///< of |t(A X) - t(X B)| over the motions
+  std::size_t motions = 0;
+};
+
+/// Motions are taken between every pair of stations. invalid_argument for fewer than 3 stations,
+/// mismatched counts or bad poses; ill_conditioned when the motions' rotation axes are (nearly)
+/// parallel, so that X is not determined.
+[[nodiscard]] Result<HandEyeResult> calibrate_hand_eye(std::span<const Rigid3> T_base_gripper,
+                                                       std::span<const Rigid3> T_camera_target, HandEyeMethod method);
+
+}  // namespace ignav::calibration

@@ -1,0 +1,287 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/calibration/hand_eye.hpp"
+
+#include <cmath>
+#include <numbers>
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+
+#include "ignav/core/rigid.hpp"
+
+namespace ignav::calibration {
+namespace {
+
+constexpr double kDeg = 180.0 / std::numbers::pi;
+
+struct Motion {
+  Rigid3 A;  ///< gripper
+  Rigid3 B;  ///< camera
+};
+
+Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
+  Eigen::Matrix3d S;
+  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
+  return S;
+}
+
+/// Quaternion (w, x, y, z) as a 4-vector with w >= 0.
+Eigen::Vector4d quat(const Eigen::Matrix3d& R) {
+  Eigen::Quaterniond q(R);
+  q.normalize();
+  Eigen::Vector4d v(q.w(), q.x(), q.y(), q.z());
+  return v(0) < 0 ? Eigen::Vector4d(-v) : v;
+}
+
+/// q * p = left(q) p and p * q = right(q) p, quaternions as (w, x, y, z).
+Eigen::Matrix4d left(const Eigen::Vector4d& q) {
+  Eigen::Matrix4d L;
+  L(0, 0) = q(0);
+  L.block<1, 3>(0, 1) = -q.tail<3>().transpose();
+  L.block<3, 1>(1, 0) = q.tail<3>();
+  L.block<3, 3>(1, 1) = q(0) * Eigen::Matrix3d::Identity() + skew(q.tail<3>());
+  return L;
+}
+Eigen::Matrix4d right(const Eigen::Vector4d& q) {
+  Eigen::Matrix4d R;
+  R(0, 0) = q(0);
+  R.block<1, 3>(0, 1) = -q.tail<3>().transpose();
+  R.block<3, 1>(1, 0) = q.tail<3>();
+  R.block<3, 3>(1, 1) = q(0) * Eigen::Matrix3d::Identity() - skew(q.tail<3>());
+  return R;
+}
+
+Eigen::Matrix3d rotation_of(const Eigen::Vector4d& q) {
+  return Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized().toRotationMatrix();
+}
+
+/// Least-squares translation once the rotation is known: (R_A - I) t = R_X t_B - t_A.
+Eigen::Vector3d translation_lsq(const std::vector<Motion>& motions, const Eigen::Matrix3d& RX) {
+  Eigen::MatrixXd C(3 * motions.size(), 3);
+  Eigen::VectorXd d(3 * motions.size());
+  for (std::size_t k = 0; k < motions.size(); ++k) {
+    const auto r = static_cast<Eigen::Index>(3 * k);
+    C.block<3, 3>(r, 0) = motions[k].A.linear() - Eigen::Matrix3d::Identity();
+    d.segment<3>(r) = RX * motions[k].B.translation() - motions[k].A.translation();
+  }
+  return C.colPivHouseholderQr().solve(d);
+}
+
+Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& M) {
+  Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
+  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
+  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
+  return svd.matrixU() * D * svd.matrixV().transpose();
+}
+
+Eigen::Matrix3d tsai_lenz(const std::vector<Motion>& motions) {
+  // P = 2 sin(theta / 2) n; skew(P_A + P_B) P' = P_B - P_A, then P_X = 2 P' / sqrt(1 + |P'|^2).
+  Eigen::MatrixXd C(3 * motions.size(), 3);
+  Eigen::VectorXd d(3 * motions.size());
+  for (std::size_t k = 0; k < motions.size(); ++k) {
+    const auto modified = [](const Eigen::Matrix3d& R) {
+      const Eigen::Vector3d w = so3_log(R);
+      const double theta = w.norm();
+      return theta < 1e-12 ? Eigen::Vector3d(w) : Eigen::Vector3d(2 * std::sin(theta / 2) * w / theta);
+    };
+    const Eigen::Vector3d pa = modified(motions[k].A.linear()), pb = modified(motions[k].B.linear());
+    const auto r = static_cast<Eigen::Index>(3 * k);
+    C.block<3, 3>(r, 0) = skew(pa + pb);
+    d.segment<3>(r) = pb - pa;
+  }
+  const Eigen::Vector3d p_prime = C.colPivHouseholderQr().solve(d);
+  const Eigen::Vector3d p = 2 * p_prime / std::sqrt(1 + p_prime.squaredNorm());
+  const double n2 = p.squaredNorm();
+  return (1 - n2 / 2) * Eigen::Matrix3d::Identity() + 0.5 * (p * p.transpose() + std::sqrt(std::max(0.0, 4 - n2)) * skew(p));
+}
+
+Eigen::Matrix3d park_martin(const std::vector<Motion>& motions) {
+  // alpha_k = R_X beta_k for the motions' logarithms: R_X = (M^T M)^-1/2 M^T with M = sum beta alpha^T,
+  // i.e. the rotation nearest to M^T.
+  Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+  for (const auto& m : motions) M += so3_log(m.B.linear()) * so3_log(m.A.linear()).transpose();
+  return nearest_rotation(M.transpose());
+}
+
+/// Per motion, the 4x4 block (L(q_A) - R(q_B)) with the two quaternions' signs made consistent
+/// (a motion and its conjugate turn by the same angle, so their scalar parts agree).
+Eigen::Matrix4d quaternion_block(const Motion& m) {
+  Eigen::Vector4d qa = quat(m.A.linear()), qb = quat(m.B.linear());
+  return left(qa) - right(qb);
+}
+
+Eigen::Matrix3d horaud_dornaika(const std::vector<Motion>& motions) {
+  Eigen::Matrix4d S = Eigen::Matrix4d::Zero();
+  for (const auto& m : motions) {
+    const Eigen::Matrix4d C = quaternion_block(m);
+    S += C.transpose() * C;
+  }
+  Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(S);
+  return rotation_of(eig.eigenvectors().col(0));
+}
+
+Eigen::Matrix3d chou_kamel(const std::vector<Motion>& motions) {
+  Eigen::MatrixXd C(4 * motions.size(), 4);
+  for (std::size_t k = 0; k < motions.size(); ++k) C.block<4, 4>(static_cast<Eigen::Index>(4 * k), 0) = quaternion_block(motions[k]);
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(C, Eigen::ComputeFullV);
+  return rotation_of(svd.matrixV().col(3));
+}
+
+Rigid3 andreff(const std::vector<Motion>& motions) {
+  // Unknowns [vec(R_X); t_X; 1] (column-major vec): rotation rows (I (x) R_A - R_B^T (x) I) vec(R_X) = 0,
+  // translation rows (R_A - I) t_X - (t_B^T (x) I) vec(R_X) + t_A = 0. The null vector, scaled so that its
+  // last entry is one; the rotation part projected onto SO(3).
+  Eigen::MatrixXd C = Eigen::MatrixXd::Zero(12 * motions.size(), 13);
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  for (std::size_t k = 0; k < motions.size(); ++k) {
+    const auto r = static_cast<Eigen::Index>(12 * k);
+    const Eigen::Matrix3d& RA = motions[k].A.linear();
+    const Eigen::Matrix3d& RB = motions[k].B.linear();
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) {
+        C.block<3, 3>(r + 3 * a, 3 * b) += (a == b ? 1.0 : 0.0) * RA - RB(b, a) * I;  // I(x)R_A - R_B^T(x)I
+        C.block<3, 3>(r + 9, 3 * b) -= motions[k].B.translation()(b) * (a == 0 ? I : Eigen::Matrix3d::Zero());
+      }
+    }
+    C.block<3, 3>(r + 9, 9) = RA - I;
+    C.block<3, 1>(r + 9, 12) = motions[k].A.translation();
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(C, Eigen::ComputeFullV);
+  Eigen::VectorXd x = svd.matrixV().col(12);
+  x /= x(12);
+  Eigen::Matrix3d R_raw;
+  for (int c = 0; c < 3; ++c) R_raw.col(c) = x.segment<3>(3 * c);
+  Rigid3 X = Rigid3::Identity();
+  X.linear() = nearest_rotation(R_raw);
+  // The projection changed R; the translation that goes with the projected rotation.
+  X.translation() = translation_lsq(motions, X.linear());
+  return X;
+}
+
+Rigid3 daniilidis(const std::vector<Motion>& motions) {
+  // Dual quaternions (q, q') of each motion; per motion a 6x8 block in the unknown (q_X, q'_X).
+  Eigen::MatrixXd T(6 * motions.size(), 8);
+  for (std::size_t k = 0; k < motions.size(); ++k) {
+    const auto dual = [](const Rigid3& M) {
+      const Eigen::Vector4d q = quat(M.linear());
+      const Eigen::Vector4d t(0, M.translation().x(), M.translation().y(), M.translation().z());
+      return std::pair{q, Eigen::Vector4d(0.5 * left(t) * q)};
+    };
+    const auto [qa, qa_d] = dual(motions[k].A);
+    const auto [qb, qb_d] = dual(motions[k].B);
+    const Eigen::Vector3d a = qa.tail<3>(), b = qb.tail<3>(), ad = qa_d.tail<3>(), bd = qb_d.tail<3>();
+    const auto r = static_cast<Eigen::Index>(6 * k);
+    T.block<3, 8>(r, 0).setZero();
+    T.block<3, 8>(r + 3, 0).setZero();
+    T.block<3, 1>(r, 0) = a - b;
+    T.block<3, 3>(r, 1) = skew(a + b);
+    T.block<3, 1>(r + 3, 0) = ad - bd;
+    T.block<3, 3>(r + 3, 1) = skew(ad + bd);
+    T.block<3, 1>(r + 3, 4) = a - b;
+    T.block<3, 3>(r + 3, 5) = skew(a + b);
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(T, Eigen::ComputeFullV);
+  const Eigen::VectorXd v7 = svd.matrixV().col(6), v8 = svd.matrixV().col(7);
+  const Eigen::Vector4d u1 = v7.head<4>(), w1 = v7.tail<4>(), u2 = v8.head<4>(), w2 = v8.tail<4>();
+  // lambda1 v7 + lambda2 v8 with q.q = 1 and q.q' = 0: a quadratic in s = lambda1 / lambda2.
+  const double qa = u1.dot(w1), qb = u1.dot(w2) + u2.dot(w1), qc = u2.dot(w2);
+  std::array<double, 2> roots{};
+  if (std::abs(qa) < 1e-15) {
+    roots = {-qc / qb, -qc / qb};
+  } else {
+    const double disc = std::sqrt(std::max(0.0, qb * qb - 4 * qa * qc));
+    roots = {(-qb + disc) / (2 * qa), (-qb - disc) / (2 * qa)};
+  }
+  double best_value = -1, best_s = roots[0];
+  for (double s : roots) {
+    const double value = s * s * u1.dot(u1) + 2 * s * u1.dot(u2) + u2.dot(u2);
+    if (value > best_value) {
+      best_value = value;
+      best_s = s;
+    }
+  }
+  const double l2 = 1.0 / std::sqrt(best_value), l1 = best_s * l2;
+  const Eigen::Vector4d q = l1 * u1 + l2 * u2, qd = l1 * w1 + l2 * w2;
+  Rigid3 X = Rigid3::Identity();
+  X.linear() = rotation_of(q);
+  // t = 2 q' q*, the vector part.
+  const Eigen::Vector4d q_conj(q(0), -q(1), -q(2), -q(3));
+  X.translation() = (2 * left(qd) * q_conj).tail<3>();
+  return X;
+}
+
+}  // namespace
+
+std::string_view to_string(HandEyeMethod m) {
+  switch (m) {
+    case HandEyeMethod::tsai_lenz: return "tsai_lenz";
+    case HandEyeMethod::park_martin: return "park_martin";
+    case HandEyeMethod::horaud_dornaika: return "horaud_dornaika";
+    case HandEyeMethod::chou_kamel: return "chou_kamel";
+    case HandEyeMethod::andreff: return "andreff";
+    case HandEyeMethod::daniilidis: return "daniilidis";
+  }
+  return "unknown";
+}
+
+std::vector<HandEyeMethod> all_hand_eye_methods() {
+  return {HandEyeMethod::tsai_lenz, HandEyeMethod::park_martin, HandEyeMethod::horaud_dornaika,
+          HandEyeMethod::chou_kamel, HandEyeMethod::andreff, HandEyeMethod::daniilidis};
+}
+
+Result<HandEyeResult> calibrate_hand_eye(std::span<const Rigid3> G, std::span<const Rigid3> C, HandEyeMethod method) {
+  if (G.size() != C.size()) {
+    return fail(Errc::invalid_argument, fmt::format("{} gripper poses but {} camera poses; they pair up", G.size(), C.size()));
+  }
+  if (G.size() < 3) return fail(Errc::invalid_argument, fmt::format("hand-eye calibration needs at least 3 stations, got {}", G.size()));
+  for (std::size_t i = 0; i < G.size(); ++i) {
+    if (!is_rigid(G[i].matrix(), 1e-6) || !is_rigid(C[i].matrix(), 1e-6)) {
+      return fail(Errc::invalid_argument, fmt::format("station {}: a pose is not rigid or not finite", i));
+    }
+  }
+  std::vector<Motion> motions;
+  for (std::size_t i = 0; i < G.size(); ++i) {
+    for (std::size_t j = i + 1; j < G.size(); ++j) motions.push_back({G[j].inverse() * G[i], C[j] * C[i].inverse()});
+  }
+  // At least two motions must turn about clearly different axes.
+  double widest = 0;
+  for (std::size_t a = 0; a < motions.size(); ++a) {
+    const Eigen::Vector3d wa = so3_log(motions[a].A.linear());
+    if (wa.norm() < 1e-3) continue;
+    for (std::size_t b = a + 1; b < motions.size(); ++b) {
+      const Eigen::Vector3d wb = so3_log(motions[b].A.linear());
+      if (wb.norm() < 1e-3) continue;
+      widest = std::max(widest, wa.normalized().cross(wb.normalized()).norm());
+    }
+  }
+  if (widest < std::sin(2.0 / kDeg)) {
+    return fail(Errc::ill_conditioned, fmt::format("the gripper's motions turn about (nearly) one axis (widest angle between "
+                                                   "axes {:.2f} deg); move it about at least two clearly different axes",
+                                                   std::asin(std::min(1.0, widest)) * kDeg));
+  }
+  Rigid3 X = Rigid3::Identity();
+  switch (method) {
+    case HandEyeMethod::tsai_lenz: X.linear() = tsai_lenz(motions); break;
+    case HandEyeMethod::park_martin: X.linear() = park_martin(motions); break;
+    case HandEyeMethod::horaud_dornaika: X.linear() = horaud_dornaika(motions); break;
+    case HandEyeMethod::chou_kamel: X.linear() = chou_kamel(motions); break;
+    case HandEyeMethod::andreff: X = andreff(motions); break;
+    case HandEyeMethod::daniilidis: X = daniilidis(motions); break;
+  }
+  if (method != HandEyeMethod::andreff && method != HandEyeMethod::daniilidis) X.translation() = translation_lsq(motions, X.linear());
+  if (!X.matrix().allFinite()) return fail(Errc::ill_conditioned, fmt::format("{} found no finite solution", to_string(method)));
+  HandEyeResult out;
+  out.T_gripper_camera = X;
+  out.motions = motions.size();
+  double rot = 0, trans = 0;
+  for (const auto& m : motions) {
+    const Rigid3 left_side = m.A * X, right_side = X * m.B;
+    rot += std::pow(rotation_angle_rad(left_side, right_side) * kDeg, 2);
+    trans += (left_side.translation() - right_side.translation()).squaredNorm();
+  }
+  out.rotation_rms_deg = std::sqrt(rot / static_cast<double>(motions.size()));
+  out.translation_rms_mm = std::sqrt(trans / static_cast<double>(motions.size()));
+  return out;
+}
+
+}  // namespace ignav::calibration
