@@ -7,6 +7,8 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <opencv2/calib3d.hpp>
+#include <opencv2/core/eigen.hpp>
 
 #include "ignav/core/rigid.hpp"
 
@@ -52,6 +54,55 @@ TEST(HandEye, EverySolverRecoversXExactlyFromFourStations) {
     EXPECT_LT(r->rotation_rms_deg, 1e-7) << to_string(m);
     EXPECT_EQ(r->motions, 6u);
   }
+}
+
+/// OpenCV 4.6's cv::calibrateHandEye on the same stations: the largest |X_opencv - X| entry.
+double opencv_error(const Stations& s, int method) {
+  std::vector<cv::Mat> Rg, tg, Rc, tc;
+  for (std::size_t i = 0; i < s.G.size(); ++i) {
+    cv::Mat R1, R2;
+    cv::eigen2cv(Eigen::Matrix3d(s.G[i].linear()), R1);
+    cv::eigen2cv(Eigen::Matrix3d(s.C[i].linear()), R2);
+    Rg.push_back(R1);
+    Rc.push_back(R2);
+    tg.push_back((cv::Mat_<double>(3, 1) << s.G[i].translation().x(), s.G[i].translation().y(), s.G[i].translation().z()));
+    tc.push_back((cv::Mat_<double>(3, 1) << s.C[i].translation().x(), s.C[i].translation().y(), s.C[i].translation().z()));
+  }
+  cv::Mat R, t;
+  cv::calibrateHandEye(Rg, tg, Rc, tc, R, t, static_cast<cv::HandEyeCalibrationMethod>(method));
+  Eigen::Matrix4d X = Eigen::Matrix4d::Identity();
+  for (int r = 0; r < 3; ++r) {
+    for (int c = 0; c < 3; ++c) X(r, c) = R.at<double>(r, c);
+    X(r, 3) = t.at<double>(r);
+  }
+  return (X - kX.matrix()).cwiseAbs().maxCoeff();
+}
+
+TEST(HandEye, ExactWhereOpenCv46Fails) {
+  // Four exact stations whose motions turn by more than 90 degrees: a quaternion's scalar part
+  // changes sign between the gripper's and the camera's motion unless the signs are aligned, and
+  // near-half-turns make Tsai's modified Rodrigues vectors ill-conditioned. OpenCV 4.6 (before
+  // opencv/opencv#24897) breaks on such data; every ignav solver recovers X to 1e-9.
+  Stations s;
+  for (const auto& w : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2.6, 0.3, 0.1), Eigen::Vector3d(-0.4, 2.9, 0.2),
+                        Eigen::Vector3d(0.5, -0.3, 3.0)}) {
+    const Rigid3 G = pose(w, Eigen::Vector3d(400 + 40 * w.x(), 30 * w.y(), 300 + 20 * w.z()));
+    s.G.push_back(G);
+    s.C.push_back(kX.inverse() * G.inverse() * kBaseTarget);
+  }
+  for (HandEyeMethod m : all_hand_eye_methods()) {
+    const auto r = calibrate_hand_eye(s.G, s.C, m);
+    ASSERT_TRUE(r) << to_string(m);
+    EXPECT_LT((r->T_gripper_camera.matrix() - kX.matrix()).cwiseAbs().maxCoeff(), 1e-9) << to_string(m);
+  }
+  const char* names[] = {"TSAI", "PARK", "HORAUD", "ANDREFF", "DANIILIDIS"};
+  int broken = 0;
+  for (int m = 0; m < 5; ++m) {
+    const double e = opencv_error(s, m);
+    std::printf("OpenCV %s: largest entry error %.3g\n", names[m], e);
+    broken += e > 1e-3 ? 1 : 0;
+  }
+  EXPECT_GE(broken, 1) << "this case is meant to show where OpenCV 4.6 fails";
 }
 
 TEST(HandEye, NoisyStationsOverASweepOfSeeds) {
