@@ -12,6 +12,7 @@
 
 #include "cli.hpp"
 #include "ignav/calibration/camera_calibration.hpp"
+#include "ignav/calibration/hand_eye.hpp"
 #include "ignav/calibration/pivot.hpp"
 #include "ignav/core/frame_graph.hpp"
 #include "ignav/core/rigid.hpp"
@@ -265,10 +266,70 @@ Result<json> run_axis(const PosesCommand& c) {
   return result;
 }
 
+// ------------------------------------------------------------------------------------------------
+// calibrate hand-eye
+// ------------------------------------------------------------------------------------------------
+
+struct HandEyeCommand {
+  std::filesystem::path robot;
+  std::string robot_transform;
+  std::filesystem::path camera;
+  std::string camera_transform;
+  std::string method = "all";
+  std::filesystem::path out;
+  Common common;
+};
+
+Result<json> run_hand_eye(const HandEyeCommand& c) {
+  auto robot = load_poses(c.robot, c.robot_transform);
+  if (!robot) return std::unexpected(robot.error());
+  auto camera = load_poses(c.camera, c.camera_transform);
+  if (!camera) return std::unexpected(camera.error());
+  if (robot->poses.size() != camera->poses.size()) {
+    return fail(Errc::invalid_argument, fmt::format("{} robot poses but {} camera poses; station i of one pairs with station i of "
+                                                    "the other",
+                                                    robot->poses.size(), camera->poses.size()));
+  }
+  std::vector<calibration::HandEyeMethod> methods;
+  for (auto m : calibration::all_hand_eye_methods()) {
+    if (c.method == "all" || c.method == calibration::to_string(m)) methods.push_back(m);
+  }
+  if (methods.empty()) {
+    std::vector<std::string> names;
+    for (auto m : calibration::all_hand_eye_methods()) names.emplace_back(calibration::to_string(m));
+    return fail(Errc::invalid_argument, fmt::format("--method '{}' must be all or one of {}", c.method, fmt::join(names, ", ")));
+  }
+  json solvers = json::array();
+  std::optional<Rigid3> first;
+  for (auto m : methods) {
+    auto r = calibration::calibrate_hand_eye(robot->poses, camera->poses, m);
+    if (!r) return std::unexpected(r.error());
+    if (!first) first = r->T_gripper_camera;
+    json entry{{"method", calibration::to_string(m)},
+               {"T_gripper_camera", to_json_row_major(r->T_gripper_camera.matrix())},
+               {"rotation_rms_deg", r->rotation_rms_deg},
+               {"translation_rms_mm", r->translation_rms_mm},
+               {"motions", r->motions}};
+    if (robot->poses.size() >= 4) {
+      auto loo = calibration::hand_eye_leave_one_out_mm(robot->poses, camera->poses, m);
+      if (!loo) return std::unexpected(loo.error());
+      std::vector<double> sorted = *loo;
+      std::sort(sorted.begin(), sorted.end());
+      const auto at = [&](double q) { return sorted[static_cast<std::size_t>(std::lround(q * static_cast<double>(sorted.size() - 1)))]; };
+      entry["leave_one_out_mm"] = {{"per_station", *loo}, {"median", at(0.5)}, {"p95", at(0.95)}, {"max", sorted.back()}};
+    }
+    solvers.push_back(std::move(entry));
+  }
+  if (!c.out.empty()) {
+    if (auto ok = io::write_matrices(c.out, {first->matrix()}); !ok) return std::unexpected(ok.error());
+  }
+  return json{{"stations", robot->poses.size()}, {"solvers", solvers}, {"written", c.out.empty() ? "" : calibration::to_string(methods.front())}};
+}
+
 }  // namespace
 
 void add_calibrate_command(CLI::App& app, int& exit_code) {
-  auto* calibrate = app.add_subcommand("calibrate", "calibrate a camera, check it, pivot-calibrate a pointer, find a shaft's axis");
+  auto* calibrate = app.add_subcommand("calibrate", "calibrate a camera, check it, pivot-calibrate a pointer, find a shaft's axis, hand-eye");
   calibrate->require_subcommand(1);
   auto* camera = calibrate->add_subcommand("camera", "camera intrinsics and distortion from checkerboard or ChArUco images (Zhang)");
   auto c = std::make_shared<CameraCommand>();
@@ -332,6 +393,34 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
                  r["point_tool_mm"][0].get<double>(), r["point_tool_mm"][1].get<double>(), r["point_tool_mm"][2].get<double>(),
                  r["rms_mm"].get<double>(), r["rms_axis_deg"].get<double>(), r["rotation_span_deg"].get<double>(),
                  r["poses_used"].get<std::size_t>());
+    });
+  });
+
+  auto* hand_eye = calibrate->add_subcommand("hand-eye", "AX = XB: a camera or marker on a robot's gripper, six solvers compared");
+  auto h = std::make_shared<HandEyeCommand>();
+  hand_eye->add_option("--robot", h->robot, "T_base_gripper per station: 4x4 text, a folder, or a recording")->required();
+  hand_eye->add_option("--robot-transform", h->robot_transform, "recording: e.g. GripperToBase");
+  hand_eye->add_option("--camera", h->camera, "T_camera_target per station, in the same order")->required();
+  hand_eye->add_option("--camera-transform", h->camera_transform, "recording: e.g. TargetToCamera");
+  hand_eye->add_option("--method", h->method, "all | tsai_lenz | park_martin | horaud_dornaika | chou_kamel | andreff | daniilidis")
+      ->capture_default_str();
+  hand_eye->add_option("-o,--output", h->out, "write X = T_gripper_camera of the (first) method as 4x4 text");
+  add_common(*hand_eye, h->common);
+  hand_eye->callback([h, &exit_code] {
+    conclude("calibrate hand-eye", run_hand_eye(*h), h->common, exit_code, [&](const json& r) {
+      fmt::print("{} stations\n", r["stations"].get<std::size_t>());
+      for (const auto& s : r["solvers"]) {
+        const auto& T = s["T_gripper_camera"];
+        fmt::print("  {:<16} t = ({:8.3f}, {:8.3f}, {:8.3f}) mm  residual {:.3f} deg, {:.3f} mm", s["method"].get<std::string>(),
+                   T[3].get<double>(), T[7].get<double>(), T[11].get<double>(), s["rotation_rms_deg"].get<double>(),
+                   s["translation_rms_mm"].get<double>());
+        if (s.contains("leave_one_out_mm")) {
+          fmt::print("  leave-one-out median {:.3f}, p95 {:.3f}, max {:.3f} mm", s["leave_one_out_mm"]["median"].get<double>(),
+                     s["leave_one_out_mm"]["p95"].get<double>(), s["leave_one_out_mm"]["max"].get<double>());
+        }
+        fmt::print("\n");
+      }
+      if (!h->out.empty()) fmt::print("wrote {} ({})\n", h->out.string(), r["written"].get<std::string>());
     });
   });
 

@@ -476,6 +476,36 @@ TEST_F(Cli, RegistersATracedSurfaceAndMapsItsTre) {
                   at("map.stl")).exit_code, 2);
 }
 
+TEST_F(Cli, HandEyeComparesEverySolver) {
+  const auto pose = [](const Eigen::Vector3d& w, const Eigen::Vector3d& t) {
+    Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
+    T.block<3, 3>(0, 0) = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+    T.block<3, 1>(0, 3) = t;
+    return T;
+  };
+  const Eigen::Matrix4d X = pose(Eigen::Vector3d(0.2, -1.0, 0.5), Eigen::Vector3d(30, -10, 80));
+  const Eigen::Matrix4d base_target = pose(Eigen::Vector3d(0.1, 0.1, 0.1), Eigen::Vector3d(500, 0, 0));
+  std::ofstream robot(dir_ / "robot.txt"), camera(dir_ / "camera.txt");
+  for (int i = 0; i < 8; ++i) {
+    const Eigen::Matrix4d G = pose(Eigen::Vector3d(0.3 * std::sin(i), 0.4 * std::cos(1.3 * i), 0.2 + 0.25 * i), Eigen::Vector3d(300 + 10 * i, 20 * i, 200));
+    const Eigen::Matrix4d C = X.inverse() * G.inverse() * base_target;
+    robot << G.format(Eigen::IOFormat(Eigen::FullPrecision)) << "\n";
+    camera << C.format(Eigen::IOFormat(Eigen::FullPrecision)) << "\n";
+  }
+  robot.close();
+  camera.close();
+  const Outcome r = ignav("calibrate hand-eye --robot " + at("robot.txt") + " --camera " + at("camera.txt") + " --json -o " + at("X.txt"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["solvers"].size(), 6u);
+  for (const auto& solver : j["solvers"]) {
+    for (int k = 0; k < 12; ++k) EXPECT_NEAR(solver["T_gripper_camera"][k].get<double>(), X(k / 4, k % 4), 1e-6) << solver["method"];
+    EXPECT_LT(solver["leave_one_out_mm"]["max"].get<double>(), 1e-6);
+  }
+  EXPECT_TRUE(fs::exists(dir_ / "X.txt"));
+  EXPECT_EQ(ignav("calibrate hand-eye --robot " + at("robot.txt") + " --camera " + at("camera.txt") + " --method magic").exit_code, 2);
+}
+
 TEST_F(Cli, PrintsMarkersAndBoardsAtTheirPhysicalSize) {
   const Outcome r = ignav("print marker --dictionary DICT_4X4_50 --id 3 --size-mm 50 --dpi 300 --json -o " + at("m3.png"));
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -284,4 +284,25 @@ Result<HandEyeResult> calibrate_hand_eye(std::span<const Rigid3> G, std::span<co
   return out;
 }
 
+Result<std::vector<double>> hand_eye_leave_one_out_mm(std::span<const Rigid3> G, std::span<const Rigid3> C, HandEyeMethod method) {
+  if (G.size() != C.size() || G.size() < 4) {
+    return fail(Errc::invalid_argument, fmt::format("leave-one-out needs at least 4 paired stations, got {} and {}", G.size(), C.size()));
+  }
+  std::vector<double> out;
+  for (std::size_t i = 0; i < G.size(); ++i) {
+    std::vector<Rigid3> g, c;
+    for (std::size_t k = 0; k < G.size(); ++k) {
+      if (k == i) continue;
+      g.push_back(G[k]);
+      c.push_back(C[k]);
+    }
+    auto r = calibrate_hand_eye(g, c, method);
+    if (!r) return fail(r.error().code, fmt::format("without station {}: {}", i, r.error().message));
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (std::size_t k = 0; k < g.size(); ++k) mean += (g[k] * r->T_gripper_camera * c[k]).translation() / static_cast<double>(g.size());
+    out.push_back(((G[i] * r->T_gripper_camera * C[i]).translation() - mean).norm());
+  }
+  return out;
+}
+
 }  // namespace ignav::calibration

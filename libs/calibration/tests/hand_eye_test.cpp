@@ -3,6 +3,7 @@
 // breaks some of its own solvers), on noisy ones, and refusing a single rotation axis.
 #include "ignav/calibration/hand_eye.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -121,6 +122,18 @@ TEST(HandEye, NoisyStationsOverASweepOfSeeds) {
     }
   }
   std::printf("worst over seeds and solvers: %.3f deg, %.3f mm\n", worst_deg, worst_mm);
+}
+
+TEST(HandEye, LeaveOneOutSpotsTheBadStation) {
+  Stations s = stations(12, 6, 0.05, 0.2);
+  s.C[5].translation() += Eigen::Vector3d(8, 0, 0);  // one station's camera pose is 8 mm off
+  const auto loo = hand_eye_leave_one_out_mm(s.G, s.C, HandEyeMethod::park_martin);
+  ASSERT_TRUE(loo) << loo.error().message;
+  ASSERT_EQ(loo->size(), 12u);
+  const auto worst = std::max_element(loo->begin(), loo->end()) - loo->begin();
+  EXPECT_EQ(worst, 5);
+  EXPECT_GT((*loo)[5], 5.0);
+  EXPECT_FALSE(hand_eye_leave_one_out_mm(std::span(s.G).first(3), std::span(s.C).first(3), HandEyeMethod::park_martin));
 }
 
 TEST(HandEye, RefusesASingleAxisAndBadInput) {

@@ -41,4 +41,10 @@ struct HandEyeResult {
 [[nodiscard]] Result<HandEyeResult> calibrate_hand_eye(std::span<const Rigid3> T_base_gripper,
                                                        std::span<const Rigid3> T_camera_target, HandEyeMethod method);
 
+/// Leave-one-out analysis: for each station, X from the others, and how far the fixed target then
+/// lands from where the other stations put it, |t(G_i X C_i) - mean_k t(G_k X C_k)| (mm), as in
+/// the robot studies' translational error distributions. Needs at least 4 stations.
+[[nodiscard]] Result<std::vector<double>> hand_eye_leave_one_out_mm(std::span<const Rigid3> T_base_gripper,
+                                                                   std::span<const Rigid3> T_camera_target, HandEyeMethod method);
+
 }  // namespace ignav::calibration
