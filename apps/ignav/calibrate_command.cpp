@@ -320,10 +320,20 @@ Result<json> run_hand_eye(const HandEyeCommand& c) {
     }
     solvers.push_back(std::move(entry));
   }
+  // Robot-world and hand-eye together (AX = ZB): X again, and where the target stands in the base frame.
+  auto rw = calibration::calibrate_robot_world_hand_eye(robot->poses, camera->poses);
+  if (!rw) return std::unexpected(rw.error());
+  const json robot_world{{"T_gripper_camera", to_json_row_major(rw->T_gripper_camera.matrix())},
+                         {"T_base_target", to_json_row_major(rw->T_base_target.matrix())},
+                         {"rotation_rms_deg", rw->rotation_rms_deg},
+                         {"translation_rms_mm", rw->translation_rms_mm}};
   if (!c.out.empty()) {
     if (auto ok = io::write_matrices(c.out, {first->matrix()}); !ok) return std::unexpected(ok.error());
   }
-  return json{{"stations", robot->poses.size()}, {"solvers", solvers}, {"written", c.out.empty() ? "" : calibration::to_string(methods.front())}};
+  return json{{"stations", robot->poses.size()},
+              {"solvers", solvers},
+              {"robot_world", robot_world},
+              {"written", c.out.empty() ? "" : calibration::to_string(methods.front())}};
 }
 
 }  // namespace
@@ -396,7 +406,7 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
     });
   });
 
-  auto* hand_eye = calibrate->add_subcommand("hand-eye", "AX = XB: a camera or marker on a robot's gripper, six solvers compared");
+  auto* hand_eye = calibrate->add_subcommand("hand-eye", "AX = XB: a camera or marker on a robot's gripper, six solvers compared, and AX = ZB");
   auto h = std::make_shared<HandEyeCommand>();
   hand_eye->add_option("--robot", h->robot, "T_base_gripper per station: 4x4 text, a folder, or a recording")->required();
   hand_eye->add_option("--robot-transform", h->robot_transform, "recording: e.g. GripperToBase");
@@ -420,6 +430,11 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
         }
         fmt::print("\n");
       }
+      const auto& rw = r["robot_world"];
+      fmt::print("  AX = ZB: X t = ({:.3f}, {:.3f}, {:.3f}) mm, target in the base at ({:.3f}, {:.3f}, {:.3f}) mm; residual {:.3f} deg, {:.3f} mm\n",
+                 rw["T_gripper_camera"][3].get<double>(), rw["T_gripper_camera"][7].get<double>(), rw["T_gripper_camera"][11].get<double>(),
+                 rw["T_base_target"][3].get<double>(), rw["T_base_target"][7].get<double>(), rw["T_base_target"][11].get<double>(),
+                 rw["rotation_rms_deg"].get<double>(), rw["translation_rms_mm"].get<double>());
       if (!h->out.empty()) fmt::print("wrote {} ({})\n", h->out.string(), r["written"].get<std::string>());
     });
   });

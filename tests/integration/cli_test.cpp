@@ -502,6 +502,10 @@ TEST_F(Cli, HandEyeComparesEverySolver) {
     for (int k = 0; k < 12; ++k) EXPECT_NEAR(solver["T_gripper_camera"][k].get<double>(), X(k / 4, k % 4), 1e-6) << solver["method"];
     EXPECT_LT(solver["leave_one_out_mm"]["max"].get<double>(), 1e-6);
   }
+  for (int k = 0; k < 12; ++k) {
+    EXPECT_NEAR(j["robot_world"]["T_gripper_camera"][k].get<double>(), X(k / 4, k % 4), 1e-6);
+    EXPECT_NEAR(j["robot_world"]["T_base_target"][k].get<double>(), base_target(k / 4, k % 4), 1e-6);
+  }
   EXPECT_TRUE(fs::exists(dir_ / "X.txt"));
   EXPECT_EQ(ignav("calibrate hand-eye --robot " + at("robot.txt") + " --camera " + at("camera.txt") + " --method magic").exit_code, 2);
 }

@@ -305,4 +305,80 @@ Result<std::vector<double>> hand_eye_leave_one_out_mm(std::span<const Rigid3> G,
   return out;
 }
 
+Result<RobotWorldHandEye> calibrate_robot_world_hand_eye(std::span<const Rigid3> G, std::span<const Rigid3> C) {
+  if (G.size() != C.size()) {
+    return fail(Errc::invalid_argument, fmt::format("{} gripper poses but {} camera poses; they pair up", G.size(), C.size()));
+  }
+  if (G.size() < 3) return fail(Errc::invalid_argument, fmt::format("AX = ZB needs at least 3 stations, got {}", G.size()));
+  for (std::size_t i = 0; i < G.size(); ++i) {
+    if (!is_rigid(G[i].matrix(), 1e-6) || !is_rigid(C[i].matrix(), 1e-6)) {
+      return fail(Errc::invalid_argument, fmt::format("station {}: a pose is not rigid or not finite", i));
+    }
+  }
+  // The same richness test as AX = XB, on the motions between stations.
+  double widest = 0;
+  for (std::size_t a = 1; a < G.size(); ++a) {
+    const Eigen::Vector3d wa = so3_log(G[0].linear().transpose() * G[a].linear());
+    for (std::size_t b = a + 1; b < G.size(); ++b) {
+      const Eigen::Vector3d wb = so3_log(G[0].linear().transpose() * G[b].linear());
+      if (wa.norm() < 1e-3 || wb.norm() < 1e-3) continue;
+      widest = std::max(widest, wa.normalized().cross(wb.normalized()).norm());
+    }
+  }
+  if (widest < std::sin(2.0 / kDeg)) {
+    return fail(Errc::ill_conditioned, "the gripper turns about (nearly) one axis; move it about at least two clearly different axes");
+  }
+  // (I (x) R_A) vec(R_X) - (R_B^T (x) I) vec(R_Z) = 0 per station, column-major vec.
+  const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+  Eigen::MatrixXd K = Eigen::MatrixXd::Zero(9 * G.size(), 18);
+  for (std::size_t i = 0; i < G.size(); ++i) {
+    const Eigen::Matrix3d RA = G[i].linear();
+    const Eigen::Matrix3d RB = C[i].linear().transpose();
+    const auto r = static_cast<Eigen::Index>(9 * i);
+    for (int a = 0; a < 3; ++a) {
+      for (int b = 0; b < 3; ++b) {
+        if (a == b) K.block<3, 3>(r + 3 * a, 3 * b) = RA;
+        K.block<3, 3>(r + 3 * a, 9 + 3 * b) = -RB(b, a) * I;
+      }
+    }
+  }
+  Eigen::JacobiSVD<Eigen::MatrixXd> svd(K, Eigen::ComputeFullV);
+  const Eigen::VectorXd v = svd.matrixV().col(17);
+  Eigen::Matrix3d RX, RZ;
+  for (int c = 0; c < 3; ++c) {
+    RX.col(c) = v.segment<3>(3 * c);
+    RZ.col(c) = v.segment<3>(9 + 3 * c);
+  }
+  // The null vector's scale and sign: R_X must have determinant +1.
+  const double scale = std::cbrt(RX.determinant());
+  if (!(std::abs(scale) > 1e-12)) return fail(Errc::ill_conditioned, "AX = ZB: the rotation system has no proper solution");
+  RX /= scale;
+  RZ /= scale;
+  RobotWorldHandEye out;
+  out.T_gripper_camera.linear() = nearest_rotation(RX);
+  out.T_base_target.linear() = nearest_rotation(RZ);
+  // [R_A  -I] [t_X; t_Z] = R_Z t_B - t_A.
+  Eigen::MatrixXd T(3 * G.size(), 6);
+  Eigen::VectorXd d(3 * G.size());
+  for (std::size_t i = 0; i < G.size(); ++i) {
+    const Rigid3 B = C[i].inverse();
+    const auto r = static_cast<Eigen::Index>(3 * i);
+    T.block<3, 3>(r, 0) = G[i].linear();
+    T.block<3, 3>(r, 3) = -I;
+    d.segment<3>(r) = out.T_base_target.linear() * B.translation() - G[i].translation();
+  }
+  const Eigen::VectorXd t = T.colPivHouseholderQr().solve(d);
+  out.T_gripper_camera.translation() = t.head<3>();
+  out.T_base_target.translation() = t.tail<3>();
+  double rot = 0, trans = 0;
+  for (std::size_t i = 0; i < G.size(); ++i) {
+    const Rigid3 lhs = G[i] * out.T_gripper_camera, rhs = out.T_base_target * C[i].inverse();
+    rot += std::pow(rotation_angle_rad(lhs, rhs) * kDeg, 2);
+    trans += (lhs.translation() - rhs.translation()).squaredNorm();
+  }
+  out.rotation_rms_deg = std::sqrt(rot / static_cast<double>(G.size()));
+  out.translation_rms_mm = std::sqrt(trans / static_cast<double>(G.size()));
+  return out;
+}
+
 }  // namespace ignav::calibration

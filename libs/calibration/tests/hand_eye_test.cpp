@@ -136,6 +136,24 @@ TEST(HandEye, LeaveOneOutSpotsTheBadStation) {
   EXPECT_FALSE(hand_eye_leave_one_out_mm(std::span(s.G).first(3), std::span(s.C).first(3), HandEyeMethod::park_martin));
 }
 
+TEST(RobotWorldHandEye, RecoversXAndZ) {
+  const Stations exact = stations(5, 3);
+  const auto r = calibrate_robot_world_hand_eye(exact.G, exact.C);
+  ASSERT_TRUE(r) << r.error().message;
+  EXPECT_LT((r->T_gripper_camera.matrix() - kX.matrix()).cwiseAbs().maxCoeff(), 1e-9);
+  EXPECT_LT((r->T_base_target.matrix() - kBaseTarget.matrix()).cwiseAbs().maxCoeff(), 1e-9);
+  // Noisy: 0.1 deg and 0.3 mm on the camera, 15 stations, 10 seeds (worst seen 0.15 deg, 0.7 mm).
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    const Stations s = stations(15, seed, 0.1, 0.3);
+    const auto n = calibrate_robot_world_hand_eye(s.G, s.C);
+    ASSERT_TRUE(n);
+    EXPECT_LT(rotation_angle_rad(n->T_gripper_camera, kX) * 180 / std::numbers::pi, 0.5) << seed;
+    EXPECT_LT(translation_distance_mm(n->T_gripper_camera, kX), 3.0) << seed;
+    EXPECT_LT(translation_distance_mm(n->T_base_target, kBaseTarget), 3.0) << seed;
+  }
+  EXPECT_FALSE(calibrate_robot_world_hand_eye(std::span(exact.G).first(2), std::span(exact.C).first(2)));
+}
+
 TEST(HandEye, RefusesASingleAxisAndBadInput) {
   Stations s;
   for (int i = 0; i < 6; ++i) {

@@ -41,6 +41,21 @@ struct HandEyeResult {
 [[nodiscard]] Result<HandEyeResult> calibrate_hand_eye(std::span<const Rigid3> T_base_gripper,
                                                        std::span<const Rigid3> T_camera_target, HandEyeMethod method);
 
+/// Robot-world and hand-eye together, A_i X = Z B_i, from the stations themselves (no motions):
+/// A_i = T_base_gripper, B_i = T_camera_target^-1, X = T_gripper_camera and Z = T_base_target.
+/// Rotations from the null vector of the stacked Kronecker system (Shah, "Solving the
+/// robot-world/hand-eye calibration problem using the Kronecker product", 2013), projected onto
+/// SO(3); then both translations by one least-squares system.
+struct RobotWorldHandEye {
+  Rigid3 T_gripper_camera = Rigid3::Identity();  ///< X
+  Rigid3 T_base_target = Rigid3::Identity();     ///< Z
+  double rotation_rms_deg = 0.0;                 ///< of angle(A X, Z B)
+  double translation_rms_mm = 0.0;
+};
+/// invalid_argument for fewer than 3 stations or bad poses; ill_conditioned for rotations about one axis.
+[[nodiscard]] Result<RobotWorldHandEye> calibrate_robot_world_hand_eye(std::span<const Rigid3> T_base_gripper,
+                                                                       std::span<const Rigid3> T_camera_target);
+
 /// Leave-one-out analysis: for each station, X from the others, and how far the fixed target then
 /// lands from where the other stations put it, |t(G_i X C_i) - mean_k t(G_k X C_k)| (mm), as in
 /// the robot studies' translational error distributions. Needs at least 4 stations.
