@@ -417,6 +417,13 @@ TEST_F(Cli, RegistersPointsFromFilesAndFromADwellRecording) {
     for (int col = 0; col < 3; ++col) EXPECT_NEAR(b["T_fixed_moving"][row * 4 + col].get<double>(), R(row, col), 0.01);
     EXPECT_NEAR(b["T_fixed_moving"][row * 4 + 3].get<double>(), t(row), 2.0);
   }
+  // The whole workflow: pivot-calibrate the same pointer, then register with the tip it found.
+  ASSERT_EQ(ignav("sim tracker --motion pivot --duration 10 -o " + at("pivot.igs.mha")).exit_code, 0);
+  ASSERT_EQ(ignav("calibrate pivot " + at("pivot.igs.mha") + " --transform StylusToTracker -o " + at("tip.json")).exit_code, 0);
+  const Outcome chained = ignav("register points --fixed " + at("fixed.txt") + " --moving-recording " + at("dwell.igs.mha") +
+                                " --transform StylusToTracker --tip " + at("tip.json") + " --json");
+  ASSERT_EQ(chained.exit_code, 0) << chained.err;
+  EXPECT_LT(json::parse(chained.out)["fre_mm"].get<double>(), 1.0);
   // Fewer fiducials than dwells: refused with both counts.
   std::ofstream(dir_ / "three.txt") << "0 0 0\n10 0 0\n0 10 0\n";
   const Outcome mismatch = ignav("register points --fixed " + at("three.txt") + " --moving-recording " + at("dwell.igs.mha") +
