@@ -53,6 +53,25 @@ TEST(CheckerboardDetection, FindsEveryInnerCorner) {
   EXPECT_EQ(wrong.error().code, Errc::not_found);
 }
 
+TEST(CharucoDetection, FindsThePublishedCornerCount) {
+  // SciKit-Surgery's test-charuco.png: 13x10 squares of 3 mm, 2 mm markers, DICT_4X4_250: all 108
+  // corners, and the same count turned 90 and 180 degrees. (The source also asserts the corners'
+  // order; with OpenCV 4.6's board layout for an even number of rows, ids 0 and 12 of this older
+  // "legacy" print land between other corners, so the order is not asserted here.)
+  const cv::Mat image = load("test-charuco.png");
+  const CharucoBoardSpec spec{13, 10, 3.0, 2.0, "DICT_4X4_250"};
+  const auto seen = detect_charuco(image, spec);
+  ASSERT_TRUE(seen) << seen.error().message;
+  EXPECT_EQ(seen->ids.size(), 108u);
+  for (const auto turn : {cv::ROTATE_90_CLOCKWISE, cv::ROTATE_180}) {
+    cv::Mat turned;
+    cv::rotate(image, turned, turn);
+    const auto again = detect_charuco(turned, spec);
+    ASSERT_TRUE(again);
+    EXPECT_EQ(again->ids.size(), 108u);
+  }
+}
+
 TEST(CharucoDetection, PlacesTheCornersWhereTheyWereRendered) {
   const auto camera = sim::PinholeCamera::webcam();
   auto renderer = sim::CameraRenderer::create(camera, sim::RenderOptions{.defocus_sigma_px = 0.6, .noise_sigma = 2.0, .seed = 5});
