@@ -278,4 +278,22 @@ Result<LoadedPoses> load_poses(const std::filesystem::path& path, const std::str
 }
 
 
+Result<std::pair<int, int>> parse_size(const std::string& text) {
+  int w = 0, h = 0;
+  char x = 0;
+  if (std::sscanf(text.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 16 || h < 16 || w > 8192 || h > 8192) {
+    return fail(Errc::invalid_argument, fmt::format("--size '{}' must be WIDTHxHEIGHT in pixels, e.g. 640x480", text));
+  }
+  return std::pair{w, h};
+}
+
+Result<Rigid3> read_rigid_file(const std::filesystem::path& path, std::string_view option) {
+  auto m = io::read_matrices(path);
+  if (!m) return std::unexpected(m.error());
+  if (m->size() != 1) return fail(Errc::invalid_argument, fmt::format("{} {}: {} matrices, expected one 4x4", option, path.string(), m->size()));
+  auto rigid = to_rigid(m->front());
+  if (!rigid) return fail(Errc::invalid_argument, fmt::format("{} {}: {}", option, path.string(), rigid.error().message));
+  return *rigid;
+}
+
 }  // namespace ignav::cli

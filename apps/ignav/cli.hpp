@@ -103,6 +103,12 @@ struct LoadedPoses {
 };
 [[nodiscard]] Result<LoadedPoses> load_poses(const std::filesystem::path& path, const std::string& transform);
 
+/// "--size WIDTHxHEIGHT" in pixels (16..8192 each); the error names the text.
+[[nodiscard]] Result<std::pair<int, int>> parse_size(const std::string& text);
+
+/// One rigid 4x4 from a matrix file (see io::read_matrices); the error names the option and path.
+[[nodiscard]] Result<Rigid3> read_rigid_file(const std::filesystem::path& path, std::string_view option);
+
 // Commands (one file each).
 void add_info_command(CLI::App& app, int& exit_code);
 void add_convert_command(CLI::App& app, int& exit_code);

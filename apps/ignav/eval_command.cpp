@@ -26,15 +26,6 @@ namespace {
 
 using nlohmann::json;
 
-Result<std::pair<int, int>> parse_size(const std::string& text) {
-  int w = 0, h = 0;
-  char x = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 16 || h < 16 || w > 8192 || h > 8192) {
-    return fail(Errc::invalid_argument, fmt::format("--size '{}' must be WIDTHxHEIGHT in pixels, e.g. 640x480", text));
-  }
-  return std::pair{w, h};
-}
-
 json summary_json(const tracking::AccuracySummary& s) {
   return {{"median_mm", s.median_mm}, {"p95_mm", s.p95_mm}, {"max_mm", s.max_mm}, {"locations_measured", s.measured}};
 }
@@ -282,22 +273,13 @@ struct TreMapCommand {
   Common common;
 };
 
-Result<Rigid3> read_one_rigid(const std::filesystem::path& path, std::string_view option) {
-  auto m = io::read_matrices(path);
-  if (!m) return std::unexpected(m.error());
-  if (m->size() != 1) return fail(Errc::invalid_argument, fmt::format("{} {}: {} matrices, expected one 4x4", option, path.string(), m->size()));
-  auto rigid = to_rigid(m->front());
-  if (!rigid) return fail(Errc::invalid_argument, fmt::format("{} {}: {}", option, path.string(), rigid.error().message));
-  return *rigid;
-}
-
 Result<json> run_tre_map(const TreMapCommand& c) {
   auto mesh = io::read_mesh(c.model);
   if (!mesh) return std::unexpected(mesh.error());
   if (mesh->points.empty()) return fail(Errc::invalid_argument, fmt::format("{}: the model has no points", c.model.string()));
-  auto estimated = read_one_rigid(c.estimated, "--estimated");
+  auto estimated = read_rigid_file(c.estimated, "--estimated");
   if (!estimated) return std::unexpected(estimated.error());
-  auto truth = read_one_rigid(c.truth, "--true");
+  auto truth = read_rigid_file(c.truth, "--true");
   if (!truth) return std::unexpected(truth.error());
   PointScalars tre{"TRE_mm", {}};
   double sq = 0, worst = 0;

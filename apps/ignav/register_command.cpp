@@ -198,12 +198,9 @@ Result<json> run_surface(const SurfaceCommand& c) {
   options.max_distance_mm = c.max_distance_mm;
   options.max_iterations = c.iterations;
   if (!c.initial.empty()) {
-    auto m = io::read_matrices(c.initial);
-    if (!m) return std::unexpected(m.error());
-    if (m->size() != 1) return fail(Errc::invalid_argument, fmt::format("{}: {} matrices; --initial is one 4x4", c.initial.string(), m->size()));
-    auto rigid = to_rigid(m->front());
-    if (!rigid) return fail(Errc::invalid_argument, fmt::format("{}: {}", c.initial.string(), rigid.error().message));
-    options.initial = *rigid;
+    auto initial = read_rigid_file(c.initial, "--initial");
+    if (!initial) return std::unexpected(initial.error());
+    options.initial = *initial;
   }
   const auto start = std::chrono::steady_clock::now();
   auto model = registration::SurfaceModel::from_mesh(*mesh, 0.5);

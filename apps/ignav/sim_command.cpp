@@ -306,10 +306,9 @@ Result<json> run_camera(const CameraCommand& c) {
   const auto spec = parse_board(c.board);
   if (!spec) return std::unexpected(spec.error());
   const int cols = spec->cols, rows = spec->rows;
-  int width = 0, height = 0;
-  if (std::sscanf(c.size.c_str(), "%dx%d", &width, &height) != 2 || width < 16 || height < 16) {
-    return fail(Errc::invalid_argument, fmt::format("--size '{}' must be WIDTHxHEIGHT in pixels", c.size));
-  }
+  auto size = parse_size(c.size);
+  if (!size) return std::unexpected(size.error());
+  const auto [width, height] = *size;
   if (c.views < 1 || c.views > 100000) return fail(Errc::invalid_argument, fmt::format("--views {} must be 1..100000", c.views));
   const sim::PinholeCamera camera = sim::PinholeCamera::webcam(width, height, c.fov_deg);
   if (!c.tools.empty()) {

@@ -75,10 +75,9 @@ Result<json> run_track(const TrackCommand& c) {
   } else {
     tracking::LiveCameraOptions live{intrinsics.image_width, intrinsics.image_height, c.fps};
     if (!c.size.empty()) {
-      char x = 0;
-      if (std::sscanf(c.size.c_str(), "%d%c%d", &live.width, &x, &live.height) != 3 || x != 'x' || live.width < 16 || live.height < 16) {
-        return fail(Errc::invalid_argument, fmt::format("--size '{}' must be WIDTHxHEIGHT in pixels, e.g. 1280x720", c.size));
-      }
+      auto size = parse_size(c.size);
+      if (!size) return std::unexpected(size.error());
+      std::tie(live.width, live.height) = *size;
     }
     if (!(c.fps >= 0) || c.fps > 1000) return fail(Errc::invalid_argument, fmt::format("--fps {} must be 0 (default) to 1000", c.fps));
     source = tracking::video_source(c.camera, live);

@@ -67,13 +67,6 @@ Eigen::Vector3d translation_lsq(const std::vector<Motion>& motions, const Eigen:
   return C.colPivHouseholderQr().solve(d);
 }
 
-Eigen::Matrix3d nearest_rotation(const Eigen::Matrix3d& M) {
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(M, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  D(2, 2) = (svd.matrixU() * svd.matrixV().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  return svd.matrixU() * D * svd.matrixV().transpose();
-}
-
 Eigen::Matrix3d tsai_lenz(const std::vector<Motion>& motions) {
   // P = 2 sin(theta / 2) n; skew(P_A + P_B) P' = P_B - P_A, then P_X = 2 P' / sqrt(1 + |P'|^2).
   Eigen::MatrixXd C(3 * motions.size(), 3);
@@ -100,7 +93,7 @@ Eigen::Matrix3d park_martin(const std::vector<Motion>& motions) {
   // i.e. the rotation nearest to M^T.
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
   for (const auto& m : motions) M += so3_log(m.B.linear()) * so3_log(m.A.linear()).transpose();
-  return nearest_rotation(M.transpose());
+  return orthonormalize(M.transpose());
 }
 
 /// Per motion, the 4x4 block (L(q_A) - R(q_B)) with the two quaternions' signs made consistent
@@ -152,7 +145,7 @@ Rigid3 andreff(const std::vector<Motion>& motions) {
   Eigen::Matrix3d R_raw;
   for (int c = 0; c < 3; ++c) R_raw.col(c) = x.segment<3>(3 * c);
   Rigid3 X = Rigid3::Identity();
-  X.linear() = nearest_rotation(R_raw);
+  X.linear() = orthonormalize(R_raw);
   // The projection changed R; the translation that goes with the projected rotation.
   X.translation() = translation_lsq(motions, X.linear());
   return X;
@@ -355,8 +348,8 @@ Result<RobotWorldHandEye> calibrate_robot_world_hand_eye(std::span<const Rigid3>
   RX /= scale;
   RZ /= scale;
   RobotWorldHandEye out;
-  out.T_gripper_camera.linear() = nearest_rotation(RX);
-  out.T_base_target.linear() = nearest_rotation(RZ);
+  out.T_gripper_camera.linear() = orthonormalize(RX);
+  out.T_base_target.linear() = orthonormalize(RZ);
   // [R_A  -I] [t_X; t_Z] = R_Z t_B - t_A.
   Eigen::MatrixXd T(3 * G.size(), 6);
   Eigen::VectorXd d(3 * G.size());

@@ -13,6 +13,7 @@
 #include <tbb/parallel_for.h>
 
 #include "ignav/core/rigid.hpp"
+#include "ignav/registration/paired_point.hpp"
 
 namespace ignav::registration {
 
@@ -104,25 +105,6 @@ Result<Rigid3> point_to_plane_step(const std::vector<Eigen::Vector3d>& p, const 
   return step;
 }
 
-Rigid3 point_to_point_step(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& q) {
-  Eigen::Vector3d cp = Eigen::Vector3d::Zero(), cq = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < p.size(); ++i) {
-    cp += p[i];
-    cq += q[i];
-  }
-  cp /= static_cast<double>(p.size());
-  cq /= static_cast<double>(p.size());
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < p.size(); ++i) H += (p[i] - cp) * (q[i] - cq).transpose();
-  Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
-  Eigen::Matrix3d D = Eigen::Matrix3d::Identity();
-  D(2, 2) = (svd.matrixV() * svd.matrixU().transpose()).determinant() < 0 ? -1.0 : 1.0;
-  Rigid3 step = Rigid3::Identity();
-  step.linear() = svd.matrixV() * D * svd.matrixU().transpose();
-  step.translation() = cq - step.linear() * cp;
-  return step;
-}
-
 }  // namespace
 
 Result<IcpResult> icp(const SurfaceModel& model, std::span<const Eigen::Vector3d> points, const IcpOptions& o) {
@@ -181,7 +163,7 @@ Result<IcpResult> icp(const SurfaceModel& model, std::span<const Eigen::Vector3d
       if (!step) return std::unexpected(step.error());
       T = *step * T;
     } else {
-      T = point_to_point_step(p, q) * T;
+      T = fit_rigid(q, p) * T;  // the increment taking the current points onto their closest points
     }
     T.linear() = orthonormalize(T.linear());
   }

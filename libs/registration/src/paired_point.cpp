@@ -30,8 +30,17 @@ Moments moments_of(std::span<const Eigen::Vector3d> p) {
   return m;
 }
 
+Result<void> check(std::span<const Eigen::Vector3d> points, std::string_view which) {
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) return fail(Errc::invalid_argument, fmt::format("{} point {} is NaN or Inf", which, i));
+  }
+  return {};
+}
+
+}  // namespace
+
 /// Weighted Arun/Horn/Umeyama solve (weights already validated, sizes equal, N >= 3).
-Rigid3 solve(std::span<const Eigen::Vector3d> fixed, std::span<const Eigen::Vector3d> moving, std::span<const double> w) {
+Rigid3 fit_rigid(std::span<const Eigen::Vector3d> fixed, std::span<const Eigen::Vector3d> moving, std::span<const double> w) {
   double total = 0;
   Eigen::Vector3d cf = Eigen::Vector3d::Zero(), cm = Eigen::Vector3d::Zero();
   for (std::size_t i = 0; i < fixed.size(); ++i) {
@@ -55,15 +64,6 @@ Rigid3 solve(std::span<const Eigen::Vector3d> fixed, std::span<const Eigen::Vect
   T.translation() = cf - T.linear() * cm;
   return T;
 }
-
-Result<void> check(std::span<const Eigen::Vector3d> points, std::string_view which) {
-  for (std::size_t i = 0; i < points.size(); ++i) {
-    if (!points[i].allFinite()) return fail(Errc::invalid_argument, fmt::format("{} point {} is NaN or Inf", which, i));
-  }
-  return {};
-}
-
-}  // namespace
 
 Result<PairedPointRegistration> register_paired_points(std::span<const Eigen::Vector3d> fixed, std::span<const Eigen::Vector3d> moving,
                                                        std::span<const double> weights) {
@@ -98,7 +98,7 @@ Result<PairedPointRegistration> register_paired_points(std::span<const Eigen::Ve
     }
   }
   PairedPointRegistration out;
-  out.T_fixed_moving = solve(fixed, moving, weights);
+  out.T_fixed_moving = fit_rigid(fixed, moving, weights);
   const std::size_t n = fixed.size();
   double sum_sq = 0, sum_w = 0;
   for (std::size_t i = 0; i < n; ++i) {
@@ -128,7 +128,7 @@ Result<PairedPointRegistration> register_paired_points(std::span<const Eigen::Ve
         out.leave_one_out_mm.push_back(std::numeric_limits<double>::quiet_NaN());  // the others alone are collinear
         continue;
       }
-      out.leave_one_out_mm.push_back((solve(f, m, w) * moving[i] - fixed[i]).norm());
+      out.leave_one_out_mm.push_back((fit_rigid(f, m, w) * moving[i] - fixed[i]).norm());
     }
     out.fle_estimate_mm = std::sqrt(out.fre_mm * out.fre_mm / (1.0 - 2.0 / static_cast<double>(n)));
   } else {

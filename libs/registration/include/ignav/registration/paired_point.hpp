@@ -47,6 +47,12 @@ struct PairedPointRegistration {
                                                                      std::span<const Eigen::Vector3d> moving,
                                                                      std::span<const double> weights = {});
 
+/// The weighted least-squares rigid fit alone (no checks, no analysis), for inner loops such as
+/// ICP's: T minimising sum w_i |T m_i - f_i|^2, never a reflection. Sizes must match (>= 3) and
+/// weights be empty or one per pair; degenerate input gives an arbitrary rotation about the line.
+[[nodiscard]] Rigid3 fit_rigid(std::span<const Eigen::Vector3d> fixed, std::span<const Eigen::Vector3d> moving,
+                               std::span<const double> weights = {});
+
 /// Fitzpatrick-West-Maurer prediction of the RMS TRE (mm) at each target, for fiducials `fixed`
 /// (the space the targets are in) and an RMS FLE. invalid_argument for fewer than 3 fiducials or
 /// a non-finite input.
