@@ -19,12 +19,6 @@ struct Motion {
   Rigid3 B;  ///< camera
 };
 
-Eigen::Matrix3d skew(const Eigen::Vector3d& v) {
-  Eigen::Matrix3d S;
-  S << 0, -v.z(), v.y(), v.z(), 0, -v.x(), -v.y(), v.x(), 0;
-  return S;
-}
-
 /// Quaternion (w, x, y, z) as a 4-vector with w >= 0.
 Eigen::Vector4d quat(const Eigen::Matrix3d& R) {
   Eigen::Quaterniond q(R);
@@ -39,7 +33,7 @@ Eigen::Matrix4d left(const Eigen::Vector4d& q) {
   L(0, 0) = q(0);
   L.block<1, 3>(0, 1) = -q.tail<3>().transpose();
   L.block<3, 1>(1, 0) = q.tail<3>();
-  L.block<3, 3>(1, 1) = q(0) * Eigen::Matrix3d::Identity() + skew(q.tail<3>());
+  L.block<3, 3>(1, 1) = q(0) * Eigen::Matrix3d::Identity() + hat(q.tail<3>());
   return L;
 }
 Eigen::Matrix4d right(const Eigen::Vector4d& q) {
@@ -47,7 +41,7 @@ Eigen::Matrix4d right(const Eigen::Vector4d& q) {
   R(0, 0) = q(0);
   R.block<1, 3>(0, 1) = -q.tail<3>().transpose();
   R.block<3, 1>(1, 0) = q.tail<3>();
-  R.block<3, 3>(1, 1) = q(0) * Eigen::Matrix3d::Identity() - skew(q.tail<3>());
+  R.block<3, 3>(1, 1) = q(0) * Eigen::Matrix3d::Identity() - hat(q.tail<3>());
   return R;
 }
 
@@ -68,7 +62,7 @@ Eigen::Vector3d translation_lsq(const std::vector<Motion>& motions, const Eigen:
 }
 
 Eigen::Matrix3d tsai_lenz(const std::vector<Motion>& motions) {
-  // P = 2 sin(theta / 2) n; skew(P_A + P_B) P' = P_B - P_A, then P_X = 2 P' / sqrt(1 + |P'|^2).
+  // P = 2 sin(theta / 2) n; hat(P_A + P_B) P' = P_B - P_A, then P_X = 2 P' / sqrt(1 + |P'|^2).
   Eigen::MatrixXd C(3 * motions.size(), 3);
   Eigen::VectorXd d(3 * motions.size());
   for (std::size_t k = 0; k < motions.size(); ++k) {
@@ -79,13 +73,13 @@ Eigen::Matrix3d tsai_lenz(const std::vector<Motion>& motions) {
     };
     const Eigen::Vector3d pa = modified(motions[k].A.linear()), pb = modified(motions[k].B.linear());
     const auto r = static_cast<Eigen::Index>(3 * k);
-    C.block<3, 3>(r, 0) = skew(pa + pb);
+    C.block<3, 3>(r, 0) = hat(pa + pb);
     d.segment<3>(r) = pb - pa;
   }
   const Eigen::Vector3d p_prime = C.colPivHouseholderQr().solve(d);
   const Eigen::Vector3d p = 2 * p_prime / std::sqrt(1 + p_prime.squaredNorm());
   const double n2 = p.squaredNorm();
-  return (1 - n2 / 2) * Eigen::Matrix3d::Identity() + 0.5 * (p * p.transpose() + std::sqrt(std::max(0.0, 4 - n2)) * skew(p));
+  return (1 - n2 / 2) * Eigen::Matrix3d::Identity() + 0.5 * (p * p.transpose() + std::sqrt(std::max(0.0, 4 - n2)) * hat(p));
 }
 
 Eigen::Matrix3d park_martin(const std::vector<Motion>& motions) {
@@ -167,11 +161,11 @@ Rigid3 daniilidis(const std::vector<Motion>& motions) {
     T.block<3, 8>(r, 0).setZero();
     T.block<3, 8>(r + 3, 0).setZero();
     T.block<3, 1>(r, 0) = a - b;
-    T.block<3, 3>(r, 1) = skew(a + b);
+    T.block<3, 3>(r, 1) = hat(a + b);
     T.block<3, 1>(r + 3, 0) = ad - bd;
-    T.block<3, 3>(r + 3, 1) = skew(ad + bd);
+    T.block<3, 3>(r + 3, 1) = hat(ad + bd);
     T.block<3, 1>(r + 3, 4) = a - b;
-    T.block<3, 3>(r + 3, 5) = skew(a + b);
+    T.block<3, 3>(r + 3, 5) = hat(a + b);
   }
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(T, Eigen::ComputeFullV);
   const Eigen::VectorXd v7 = svd.matrixV().col(6), v8 = svd.matrixV().col(7);
