@@ -124,30 +124,27 @@ Result<void> SimulatedCameraSource::open() {
   start_ = Clock::now();
   loop_.clear();
   if (options_.loop_frames > 0) {
-    const bool realtime = options_.realtime;
-    options_.realtime = false;
     for (int i = 0; i < options_.loop_frames; ++i) {
-      auto shot = render_next(std::chrono::milliseconds(0));
+      auto shot = render_next(std::chrono::milliseconds(0), /*paced=*/false);
       if (!shot) return std::unexpected(shot.error());
       loop_.emplace_back(shot->value, truth_);
     }
-    options_.realtime = realtime;
     frame_ = 0;
   }
   return {};
 }
 
 Result<Stamped<cv::Mat>> SimulatedCameraSource::grab(std::chrono::milliseconds timeout) {
-  if (loop_.empty()) return render_next(timeout);
+  if (loop_.empty()) return render_next(timeout, options_.realtime);
   const auto& [image, truth] = loop_[frame_++ % loop_.size()];
   truth_ = truth;
   return Stamped<cv::Mat>{image, Clock::now()};
 }
 
-Result<Stamped<cv::Mat>> SimulatedCameraSource::render_next(std::chrono::milliseconds timeout) {
+Result<Stamped<cv::Mat>> SimulatedCameraSource::render_next(std::chrono::milliseconds timeout, bool paced) {
   const double t = static_cast<double>(frame_) / options_.rate_hz;
   const auto due = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t));
-  if (options_.realtime) {
+  if (paced) {
     if (auto ok = detail::wait_until(due, timeout); !ok) return std::unexpected(ok.error());
   }
   ++frame_;

@@ -68,7 +68,8 @@ class SimulatedCameraSource final : public CameraSource {
   sim::CameraRenderer renderer_;
   std::vector<io::ToolDefinition> tools_;
   SimulatedSceneOptions options_;
-  [[nodiscard]] Result<Stamped<cv::Mat>> render_next(std::chrono::milliseconds timeout);
+  /// Renders the next frame of the scene; `paced` waits until its time on the wall clock.
+  [[nodiscard]] Result<Stamped<cv::Mat>> render_next(std::chrono::milliseconds timeout, bool paced);
   std::vector<Rigid3> truth_;
   std::vector<std::pair<cv::Mat, std::vector<Rigid3>>> loop_;  ///< pre-rendered frames and their truth
   std::size_t frame_ = 0;
