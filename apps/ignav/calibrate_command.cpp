@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <numbers>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -276,9 +277,16 @@ struct HandEyeCommand {
   std::filesystem::path camera;
   std::string camera_transform;
   std::string method = "all";
+  bool leave_one_out = false;
   std::filesystem::path out;
   Common common;
 };
+
+/// The solver's full name, or its first author's alone (tsai, park, horaud, chou, shiu).
+bool names_method(std::string_view wanted, calibration::HandEyeMethod m) {
+  const std::string_view full = calibration::to_string(m);
+  return wanted == full || (full.starts_with(wanted) && full.size() > wanted.size() && full[wanted.size()] == '_');
+}
 
 Result<json> run_hand_eye(const HandEyeCommand& c) {
   auto robot = load_poses(c.robot, c.robot_transform);
@@ -290,9 +298,12 @@ Result<json> run_hand_eye(const HandEyeCommand& c) {
                                                     "the other",
                                                     robot->poses.size(), camera->poses.size()));
   }
+  if (c.leave_one_out && robot->poses.size() < 4) {
+    return fail(Errc::invalid_argument, fmt::format("--leave-one-out needs at least 4 stations, got {}", robot->poses.size()));
+  }
   std::vector<calibration::HandEyeMethod> methods;
   for (auto m : calibration::all_hand_eye_methods()) {
-    if (c.method == "all" || c.method == calibration::to_string(m)) methods.push_back(m);
+    if (c.method == "all" || names_method(c.method, m)) methods.push_back(m);
   }
   if (methods.empty()) {
     std::vector<std::string> names;
@@ -306,11 +317,14 @@ Result<json> run_hand_eye(const HandEyeCommand& c) {
     if (!r) return std::unexpected(r.error());
     if (!first) first = r->T_gripper_camera;
     json entry{{"method", calibration::to_string(m)},
+               {"X", to_json_row_major(r->T_gripper_camera.matrix())},
                {"T_gripper_camera", to_json_row_major(r->T_gripper_camera.matrix())},
+               {"rotation_residual_rad", r->rotation_rms_deg * std::numbers::pi / 180},
                {"rotation_rms_deg", r->rotation_rms_deg},
+               {"translation_residual_mm", r->translation_rms_mm},
                {"translation_rms_mm", r->translation_rms_mm},
                {"motions", r->motions}};
-    if (robot->poses.size() >= 4) {
+    if (c.leave_one_out) {
       auto loo = calibration::hand_eye_leave_one_out_mm(robot->poses, camera->poses, m);
       if (!loo) return std::unexpected(loo.error());
       std::vector<double> sorted = *loo;
@@ -406,18 +420,21 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
     });
   });
 
-  auto* hand_eye = calibrate->add_subcommand("hand-eye", "AX = XB: a camera or marker on a robot's gripper, six solvers compared, and AX = ZB");
+  auto* hand_eye = calibrate->add_subcommand("handeye", "AX = XB: a camera or marker on a robot's gripper, eight solvers compared, and AX = ZB");
+  hand_eye->alias("hand-eye");
   auto h = std::make_shared<HandEyeCommand>();
-  hand_eye->add_option("--robot", h->robot, "T_base_gripper per station: 4x4 text, a folder, or a recording")->required();
-  hand_eye->add_option("--robot-transform", h->robot_transform, "recording: e.g. GripperToBase");
-  hand_eye->add_option("--camera", h->camera, "T_camera_target per station, in the same order")->required();
-  hand_eye->add_option("--camera-transform", h->camera_transform, "recording: e.g. TargetToCamera");
-  hand_eye->add_option("--method", h->method, "all | tsai_lenz | park_martin | horaud_dornaika | chou_kamel | andreff | daniilidis")
+  hand_eye->add_option("--hand,--robot", h->robot, "T_base_gripper per station: 4x4 text, a folder, or a recording")->required();
+  hand_eye->add_option("--hand-transform,--robot-transform", h->robot_transform, "recording: e.g. GripperToBase");
+  hand_eye->add_option("--eye,--camera", h->camera, "T_camera_target per station, in the same order")->required();
+  hand_eye->add_option("--eye-transform,--camera-transform", h->camera_transform, "recording: e.g. TargetToCamera");
+  hand_eye->add_option("--method", h->method,
+                       "all | tsai | park | horaud | chou | andreff | daniilidis | shiu | wang (or the full names tsai_lenz, ...)")
       ->capture_default_str();
+  hand_eye->add_flag("--leave-one-out", h->leave_one_out, "per solver, X without each station and how far that station then puts the target");
   hand_eye->add_option("-o,--output", h->out, "write X = T_gripper_camera of the (first) method as 4x4 text");
   add_common(*hand_eye, h->common);
   hand_eye->callback([h, &exit_code] {
-    conclude("calibrate hand-eye", run_hand_eye(*h), h->common, exit_code, [&](const json& r) {
+    conclude("calibrate handeye", run_hand_eye(*h), h->common, exit_code, [&](const json& r) {
       fmt::print("{} stations\n", r["stations"].get<std::size_t>());
       for (const auto& s : r["solvers"]) {
         const auto& T = s["T_gripper_camera"];

@@ -501,14 +501,23 @@ TEST_F(Cli, HandEyeComparesEverySolver) {
   }
   robot.close();
   camera.close();
-  const Outcome r = ignav("calibrate hand-eye --robot " + at("robot.txt") + " --camera " + at("camera.txt") + " --json -o " + at("X.txt"));
+  const Outcome r = ignav("calibrate handeye --hand " + at("robot.txt") + " --eye " + at("camera.txt") + " --leave-one-out --json -o " + at("X.txt"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
-  ASSERT_EQ(j["solvers"].size(), 6u);
+  ASSERT_EQ(j["solvers"].size(), 8u);
   for (const auto& solver : j["solvers"]) {
-    for (int k = 0; k < 12; ++k) EXPECT_NEAR(solver["T_gripper_camera"][k].get<double>(), X(k / 4, k % 4), 1e-6) << solver["method"];
+    for (int k = 0; k < 12; ++k) EXPECT_NEAR(solver["X"][k].get<double>(), X(k / 4, k % 4), 1e-6) << solver["method"];
+    EXPECT_LT(solver["rotation_residual_rad"].get<double>(), 1e-8);
+    EXPECT_LT(solver["translation_residual_mm"].get<double>(), 1e-6);
     EXPECT_LT(solver["leave_one_out_mm"]["max"].get<double>(), 1e-6);
   }
+  // The older spelling, one solver by its first author's name, and no leave-one-out unless asked.
+  const Outcome one = ignav("calibrate hand-eye --robot " + at("robot.txt") + " --camera " + at("camera.txt") + " --method wang --json");
+  ASSERT_EQ(one.exit_code, 0) << one.err;
+  const json jo = json::parse(one.out);
+  ASSERT_EQ(jo["solvers"].size(), 1u);
+  EXPECT_EQ(jo["solvers"][0]["method"], "wang");
+  EXPECT_FALSE(jo["solvers"][0].contains("leave_one_out_mm"));
   for (int k = 0; k < 12; ++k) {
     EXPECT_NEAR(j["robot_world"]["T_gripper_camera"][k].get<double>(), X(k / 4, k % 4), 1e-6);
     EXPECT_NEAR(j["robot_world"]["T_base_target"][k].get<double>(), base_target(k / 4, k % 4), 1e-6);

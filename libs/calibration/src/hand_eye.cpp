@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <optional>
 
 #include <Eigen/Dense>
 #include <fmt/format.h>
@@ -61,7 +62,91 @@ Eigen::Vector3d translation_lsq(const std::vector<Motion>& motions, const Eigen:
   return C.colPivHouseholderQr().solve(d);
 }
 
-Eigen::Matrix3d tsai_lenz(const std::vector<Motion>& motions) {
+/// A motion's unit rotation axes (gripper, camera) and angle; motions that barely turn have no axis.
+struct Axes {
+  Eigen::Vector3d a, b;
+  double angle;
+};
+std::vector<Axes> motion_axes(const std::vector<Motion>& motions) {
+  std::vector<Axes> out;
+  for (const auto& m : motions) {
+    const Eigen::Vector3d wa = so3_log(m.A.linear()), wb = so3_log(m.B.linear());
+    if (wa.norm() < 1e-3 || wb.norm() < 1e-3) continue;
+    out.push_back({wa.normalized(), wb.normalized(), wa.norm()});
+  }
+  return out;
+}
+
+/// Near a half turn a rotation's axis is known only up to its sign (R = 2 k k^T - I for k and -k).
+/// Axes of motions that turn by less than 170 degrees are unambiguous; the rest get the sign that
+/// agrees with a first estimate from those.
+constexpr double kAmbiguousAngle = 170.0 / kDeg;
+
+template <class Solve>
+Eigen::Matrix3d with_half_turns_resolved(std::vector<Axes> axes, Solve solve) {
+  std::vector<Axes> clear;
+  for (const auto& x : axes) {
+    if (x.angle < kAmbiguousAngle) clear.push_back(x);
+  }
+  if (clear.size() == axes.size()) return solve(axes);
+  const Eigen::Matrix3d first = solve(clear.size() >= 2 ? clear : axes);
+  for (auto& x : axes) {
+    if (x.angle >= kAmbiguousAngle && x.a.dot(first * x.b) < 0) x.b = -x.b;
+  }
+  return solve(axes);
+}
+
+Eigen::Matrix3d shiu_ahmad(const std::vector<Motion>& motions) {
+  // Shiu and Ahmad (1989): R_A = R_X R_B R_X^T leaves R_X free only by a turn about k_A,
+  // R_X = Rot(k_A, beta) R_0 with R_0 any rotation taking k_B to k_A. Rot(k, beta) R_0 is linear in
+  // (cos beta, sin beta): k k^T R_0 + cos beta (I - k k^T) R_0 + sin beta hat(k) R_0. Their linear
+  // system in the cosines and sines, written for N motions: minimising sum |P_i y_i + q_i - vec R_X|^2
+  // over the y_i = (cos, sin) leaves sum (I - H_i)(vec R_X - q_i) = 0, H_i the projection onto P_i.
+  return with_half_turns_resolved(motion_axes(motions), [](const std::vector<Axes>& axes) {
+    Eigen::Matrix<double, 9, 9> M = Eigen::Matrix<double, 9, 9>::Zero();
+    Eigen::Matrix<double, 9, 1> rhs = Eigen::Matrix<double, 9, 1>::Zero();
+    const Eigen::Matrix3d I = Eigen::Matrix3d::Identity();
+    for (const auto& x : axes) {
+      const Eigen::Matrix3d R0 = Eigen::Quaterniond::FromTwoVectors(x.b, x.a).toRotationMatrix();
+      const Eigen::Matrix3d kk = x.a * x.a.transpose();
+      Eigen::Matrix<double, 9, 2> P;
+      P.col(0) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(Eigen::Matrix3d((I - kk) * R0).data());
+      P.col(1) = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(Eigen::Matrix3d(hat(x.a) * R0).data());
+      const Eigen::Matrix<double, 9, 1> q = Eigen::Map<const Eigen::Matrix<double, 9, 1>>(Eigen::Matrix3d(kk * R0).data());
+      const Eigen::Matrix<double, 9, 9> H = P * (P.transpose() * P).inverse() * P.transpose();
+      const Eigen::Matrix<double, 9, 9> E = Eigen::Matrix<double, 9, 9>::Identity() - H;
+      M += E;
+      rhs += E * q;
+    }
+    const Eigen::Matrix<double, 9, 1> v = M.colPivHouseholderQr().solve(rhs);
+    return orthonormalize(Eigen::Map<const Eigen::Matrix3d>(v.data()));
+  });
+}
+
+Eigen::Matrix3d wang(const std::vector<Motion>& motions) {
+  // Wang (1992): the rotation axes alone fix R_X, k_A = R_X k_B, and so do the cross products of two
+  // motions' axes. Every axis and the cross product of each motion's axis with the next one's,
+  // aligned by the orthogonal Procrustes solution.
+  return with_half_turns_resolved(motion_axes(motions), [](const std::vector<Axes>& axes) {
+    Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
+    for (std::size_t i = 0; i < axes.size(); ++i) {
+      M += axes[i].a * axes[i].b.transpose();
+      const auto& next = axes[(i + 1) % axes.size()];
+      M += axes[i].a.cross(next.a) * axes[i].b.cross(next.b).transpose();
+    }
+    return orthonormalize(M);
+  });
+}
+
+/// Near half turns, a motion's rotation vector (or quaternion) has no sign of its own: the camera's is
+/// turned to agree with the gripper's through a first estimate of R_X, when there is one.
+using Hint = std::optional<Eigen::Matrix3d>;
+Eigen::Vector3d agree(const Eigen::Vector3d& a, Eigen::Vector3d b, const Hint& hint) {
+  if (hint && a.dot(*hint * b) < 0) b = -b;
+  return b;
+}
+
+Eigen::Matrix3d tsai_lenz(const std::vector<Motion>& motions, const Hint& hint) {
   // P = 2 sin(theta / 2) n; hat(P_A + P_B) P' = P_B - P_A, then P_X = 2 P' / sqrt(1 + |P'|^2).
   Eigen::MatrixXd C(3 * motions.size(), 3);
   Eigen::VectorXd d(3 * motions.size());
@@ -71,7 +156,7 @@ Eigen::Matrix3d tsai_lenz(const std::vector<Motion>& motions) {
       const double theta = w.norm();
       return theta < 1e-12 ? Eigen::Vector3d(w) : Eigen::Vector3d(2 * std::sin(theta / 2) * w / theta);
     };
-    const Eigen::Vector3d pa = modified(motions[k].A.linear()), pb = modified(motions[k].B.linear());
+    const Eigen::Vector3d pa = modified(motions[k].A.linear()), pb = agree(pa, modified(motions[k].B.linear()), hint);
     const auto r = static_cast<Eigen::Index>(3 * k);
     C.block<3, 3>(r, 0) = hat(pa + pb);
     d.segment<3>(r) = pb - pa;
@@ -82,34 +167,42 @@ Eigen::Matrix3d tsai_lenz(const std::vector<Motion>& motions) {
   return (1 - n2 / 2) * Eigen::Matrix3d::Identity() + 0.5 * (p * p.transpose() + std::sqrt(std::max(0.0, 4 - n2)) * hat(p));
 }
 
-Eigen::Matrix3d park_martin(const std::vector<Motion>& motions) {
+Eigen::Matrix3d park_martin(const std::vector<Motion>& motions, const Hint& hint) {
   // alpha_k = R_X beta_k for the motions' logarithms: R_X = (M^T M)^-1/2 M^T with M = sum beta alpha^T,
   // i.e. the rotation nearest to M^T.
   Eigen::Matrix3d M = Eigen::Matrix3d::Zero();
-  for (const auto& m : motions) M += so3_log(m.B.linear()) * so3_log(m.A.linear()).transpose();
+  for (const auto& m : motions) {
+    const Eigen::Vector3d alpha = so3_log(m.A.linear());
+    M += agree(alpha, so3_log(m.B.linear()), hint) * alpha.transpose();
+  }
   return orthonormalize(M.transpose());
 }
 
 /// Per motion, the 4x4 block (L(q_A) - R(q_B)) with the two quaternions' signs made consistent
-/// (a motion and its conjugate turn by the same angle, so their scalar parts agree).
-Eigen::Matrix4d quaternion_block(const Motion& m) {
-  Eigen::Vector4d qa = quat(m.A.linear()), qb = quat(m.B.linear());
+/// (a motion and its conjugate turn by the same angle, so their scalar parts agree; at a half turn
+/// both are zero and the vector parts must agree through R_X).
+Eigen::Vector4d agree(const Eigen::Vector4d& qa, Eigen::Vector4d qb, const Hint& hint) {
+  if (hint && qa(0) * qb(0) + qa.tail<3>().dot(*hint * qb.tail<3>()) < 0) qb = -qb;
+  return qb;
+}
+Eigen::Matrix4d quaternion_block(const Motion& m, const Hint& hint) {
+  const Eigen::Vector4d qa = quat(m.A.linear()), qb = agree(qa, quat(m.B.linear()), hint);
   return left(qa) - right(qb);
 }
 
-Eigen::Matrix3d horaud_dornaika(const std::vector<Motion>& motions) {
+Eigen::Matrix3d horaud_dornaika(const std::vector<Motion>& motions, const Hint& hint) {
   Eigen::Matrix4d S = Eigen::Matrix4d::Zero();
   for (const auto& m : motions) {
-    const Eigen::Matrix4d C = quaternion_block(m);
+    const Eigen::Matrix4d C = quaternion_block(m, hint);
     S += C.transpose() * C;
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix4d> eig(S);
   return rotation_of(eig.eigenvectors().col(0));
 }
 
-Eigen::Matrix3d chou_kamel(const std::vector<Motion>& motions) {
+Eigen::Matrix3d chou_kamel(const std::vector<Motion>& motions, const Hint& hint) {
   Eigen::MatrixXd C(4 * motions.size(), 4);
-  for (std::size_t k = 0; k < motions.size(); ++k) C.block<4, 4>(static_cast<Eigen::Index>(4 * k), 0) = quaternion_block(motions[k]);
+  for (std::size_t k = 0; k < motions.size(); ++k) C.block<4, 4>(static_cast<Eigen::Index>(4 * k), 0) = quaternion_block(motions[k], hint);
   Eigen::JacobiSVD<Eigen::MatrixXd> svd(C, Eigen::ComputeFullV);
   return rotation_of(svd.matrixV().col(3));
 }
@@ -145,7 +238,7 @@ Rigid3 andreff(const std::vector<Motion>& motions) {
   return X;
 }
 
-Rigid3 daniilidis(const std::vector<Motion>& motions) {
+Rigid3 daniilidis(const std::vector<Motion>& motions, const Hint& hint) {
   // Dual quaternions (q, q') of each motion; per motion a 6x8 block in the unknown (q_X, q'_X).
   Eigen::MatrixXd T(6 * motions.size(), 8);
   for (std::size_t k = 0; k < motions.size(); ++k) {
@@ -155,7 +248,11 @@ Rigid3 daniilidis(const std::vector<Motion>& motions) {
       return std::pair{q, Eigen::Vector4d(0.5 * left(t) * q)};
     };
     const auto [qa, qa_d] = dual(motions[k].A);
-    const auto [qb, qb_d] = dual(motions[k].B);
+    auto [qb, qb_d] = dual(motions[k].B);
+    if (agree(qa, qb, hint) != qb) {
+      qb = -qb;
+      qb_d = -qb_d;
+    }
     const Eigen::Vector3d a = qa.tail<3>(), b = qb.tail<3>(), ad = qa_d.tail<3>(), bd = qb_d.tail<3>();
     const auto r = static_cast<Eigen::Index>(6 * k);
     T.block<3, 8>(r, 0).setZero();
@@ -207,13 +304,16 @@ std::string_view to_string(HandEyeMethod m) {
     case HandEyeMethod::chou_kamel: return "chou_kamel";
     case HandEyeMethod::andreff: return "andreff";
     case HandEyeMethod::daniilidis: return "daniilidis";
+    case HandEyeMethod::shiu_ahmad: return "shiu_ahmad";
+    case HandEyeMethod::wang: return "wang";
   }
   return "unknown";
 }
 
 std::vector<HandEyeMethod> all_hand_eye_methods() {
   return {HandEyeMethod::tsai_lenz, HandEyeMethod::park_martin, HandEyeMethod::horaud_dornaika,
-          HandEyeMethod::chou_kamel, HandEyeMethod::andreff, HandEyeMethod::daniilidis};
+          HandEyeMethod::chou_kamel, HandEyeMethod::andreff, HandEyeMethod::daniilidis,
+          HandEyeMethod::shiu_ahmad,      HandEyeMethod::wang};
 }
 
 Result<HandEyeResult> calibrate_hand_eye(std::span<const Rigid3> G, std::span<const Rigid3> C, HandEyeMethod method) {
@@ -246,14 +346,24 @@ Result<HandEyeResult> calibrate_hand_eye(std::span<const Rigid3> G, std::span<co
                                                    "axes {:.2f} deg); move it about at least two clearly different axes",
                                                    std::asin(std::min(1.0, widest)) * kDeg));
   }
+  // Half turns need a first R_X to give their rotation vectors and quaternions a sign.
+  Hint hint;
+  for (const auto& m : motions) {
+    if (rotation_angle_rad(m.A.linear()) >= kAmbiguousAngle || rotation_angle_rad(m.B.linear()) >= kAmbiguousAngle) {
+      hint = shiu_ahmad(motions);
+      break;
+    }
+  }
   Rigid3 X = Rigid3::Identity();
   switch (method) {
-    case HandEyeMethod::tsai_lenz: X.linear() = tsai_lenz(motions); break;
-    case HandEyeMethod::park_martin: X.linear() = park_martin(motions); break;
-    case HandEyeMethod::horaud_dornaika: X.linear() = horaud_dornaika(motions); break;
-    case HandEyeMethod::chou_kamel: X.linear() = chou_kamel(motions); break;
+    case HandEyeMethod::tsai_lenz: X.linear() = tsai_lenz(motions, hint); break;
+    case HandEyeMethod::park_martin: X.linear() = park_martin(motions, hint); break;
+    case HandEyeMethod::horaud_dornaika: X.linear() = horaud_dornaika(motions, hint); break;
+    case HandEyeMethod::chou_kamel: X.linear() = chou_kamel(motions, hint); break;
     case HandEyeMethod::andreff: X = andreff(motions); break;
-    case HandEyeMethod::daniilidis: X = daniilidis(motions); break;
+    case HandEyeMethod::daniilidis: X = daniilidis(motions, hint); break;
+    case HandEyeMethod::shiu_ahmad: X.linear() = shiu_ahmad(motions); break;
+    case HandEyeMethod::wang: X.linear() = wang(motions); break;
   }
   if (method != HandEyeMethod::andreff && method != HandEyeMethod::daniilidis) X.translation() = translation_lsq(motions, X.linear());
   if (!X.matrix().allFinite()) return fail(Errc::ill_conditioned, fmt::format("{} found no finite solution", to_string(method)));

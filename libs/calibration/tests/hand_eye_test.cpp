@@ -106,6 +106,24 @@ TEST(HandEye, ExactWhereOpenCv46Fails) {
   EXPECT_GE(broken, 1) << "this case is meant to show where OpenCV 4.6 fails";
 }
 
+TEST(HandEye, ExactHalfTurns) {
+  // Motions of exactly 180 degrees, whose axes have no sign of their own: the axis-based solvers
+  // (Shiu-Ahmad, Wang) take the sign from the other motions; the quaternion ones align signs.
+  Stations s;
+  const double pi = std::numbers::pi;
+  for (const auto& w : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(pi, 0, 0), Eigen::Vector3d(0, pi, 0), Eigen::Vector3d(0.6 * pi, 0.8 * pi, 0),
+                        Eigen::Vector3d(0.3, -0.5, 1.1)}) {
+    const Rigid3 G = pose(w, Eigen::Vector3d(400 + 30 * w.x(), 20 * w.y(), 300 - 10 * w.z()));
+    s.G.push_back(G);
+    s.C.push_back(kX.inverse() * G.inverse() * kBaseTarget);
+  }
+  for (HandEyeMethod m : all_hand_eye_methods()) {
+    const auto r = calibrate_hand_eye(s.G, s.C, m);
+    ASSERT_TRUE(r) << to_string(m);
+    EXPECT_LT((r->T_gripper_camera.matrix() - kX.matrix()).cwiseAbs().maxCoeff(), 1e-9) << to_string(m);
+  }
+}
+
 TEST(HandEye, NoisyStationsOverASweepOfSeeds) {
   // 0.1 deg and 0.3 mm of camera pose noise, 15 stations: over 10 seeds every solver lands within
   // 0.5 deg and 3 mm (sized from this sweep; the worst seen was 0.25 deg and 1.3 mm).

@@ -4,14 +4,17 @@
 // fixed target). Each pair of stations (i, j) gives a motion A = G_j^-1 G_i of the gripper and
 // B = C_j C_i^-1 of the camera, and X = T_gripper_camera satisfies A X = X B for all of them.
 //
-// Six solvers, each written from its paper:
+// Eight solvers, each written from its paper:
 //  - tsai_lenz: modified Rodrigues vectors, rotation then translation by least squares (1989);
 //  - park_martin: rotation from the logarithms of the motions, closed form on SO(3) (1994);
 //  - horaud_dornaika: unit quaternions, the linear formulation's smallest eigenvector (1995);
 //  - chou_kamel: unit quaternions, the homogeneous system solved by SVD (1991);
 //  - andreff: rotation and translation together as one linear system (Kronecker form, 2001);
-//  - daniilidis: dual quaternions, rotation and translation at once by SVD (1999).
-// The four that solve rotation first share the least-squares translation (R_A - I) t = R_X t_B - t_A.
+//  - daniilidis: dual quaternions, rotation and translation at once by SVD (1999);
+//  - shiu_ahmad: each motion leaves R_X free by one angle about the gripper's axis; the angles and
+//    R_X together by linear least squares (1989);
+//  - wang: R_X aligns the camera's motion axes, and their cross products, with the gripper's (1992).
+// The six that solve rotation first share the least-squares translation (R_A - I) t = R_X t_B - t_A.
 // Every solver needs at least two motions with non-parallel rotation axes.
 #pragma once
 
@@ -24,7 +27,7 @@
 
 namespace ignav::calibration {
 
-enum class HandEyeMethod { tsai_lenz, park_martin, horaud_dornaika, chou_kamel, andreff, daniilidis };
+enum class HandEyeMethod { tsai_lenz, park_martin, horaud_dornaika, chou_kamel, andreff, daniilidis, shiu_ahmad, wang };
 [[nodiscard]] std::string_view to_string(HandEyeMethod method);
 [[nodiscard]] std::vector<HandEyeMethod> all_hand_eye_methods();
 
