@@ -27,6 +27,7 @@ find_package(OpenCV 4.6 REQUIRED COMPONENTS core imgproc imgcodecs videoio calib
 find_package(Threads REQUIRED)
 find_package(nanoflann REQUIRED CONFIG)
 find_package(TBB REQUIRED CONFIG)
+find_package(Open3D REQUIRED CONFIG)
 
 if(IGNAV_BUILD_TESTS)
   enable_testing()

@@ -15,6 +15,8 @@ packages=(
   libopencv-dev libopencv-contrib-dev
   # tests and benchmarks
   libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev libtbb-dev
+  # surface reconstruction (ball pivoting) for the tracing coverage check
+  libopen3d-dev
 )
 
 missing=()

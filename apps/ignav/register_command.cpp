@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ignav register points: paired-point registration with error analysis, from point files or from
 // a pointer recording whose dwells are the digitized fiducials.
+#include <algorithm>
 #include <chrono>
 #include <cmath>
+#include <cstdio>
 #include <fstream>
 
 #include <fmt/format.h>
@@ -13,7 +15,9 @@
 #include "ignav/io/mesh_io.hpp"
 #include "ignav/io/point_set_io.hpp"
 #include "ignav/io/transform_io.hpp"
+#include "ignav/registration/coverage.hpp"
 #include "ignav/registration/dwell.hpp"
+#include "ignav/registration/go_icp.hpp"
 #include "ignav/registration/icp.hpp"
 #include "ignav/registration/paired_point.hpp"
 
@@ -158,6 +162,8 @@ struct SurfaceCommand {
   double trim = 1.0;
   double max_distance_mm = 1e9;
   int iterations = 100;
+  double min_coverage = 0.28;
+  double time_limit_s = 60;
   std::filesystem::path out;
   Common common;
 };
@@ -171,10 +177,11 @@ Result<std::vector<Eigen::Vector3d>> read_traced(const std::filesystem::path& pa
 }
 
 Result<json> run_surface(const SurfaceCommand& c) {
-  if (c.method != "icp") {
-    return fail(Errc::invalid_argument, fmt::format("--method '{}': only icp is available (give it a starting pose with --initial, "
-                                                    "e.g. from ignav register points)",
-                                                    c.method));
+  if (c.method != "icp" && c.method != "goicp") {
+    return fail(Errc::invalid_argument, fmt::format("--method '{}' must be icp (from --initial) or goicp (global, no initial pose)", c.method));
+  }
+  if (!(c.min_coverage >= 0 && c.min_coverage <= 1)) {
+    return fail(Errc::invalid_argument, fmt::format("--min-coverage {} must be a fraction 0..1", c.min_coverage));
   }
   auto mesh = io::read_mesh(c.model);
   if (!mesh) return std::unexpected(mesh.error());
@@ -198,6 +205,7 @@ Result<json> run_surface(const SurfaceCommand& c) {
   options.max_distance_mm = c.max_distance_mm;
   options.max_iterations = c.iterations;
   if (!c.initial.empty()) {
+    if (c.method == "goicp") return fail(Errc::invalid_argument, "--initial is for --method icp; Go-ICP needs no starting pose");
     auto initial = read_rigid_file(c.initial, "--initial");
     if (!initial) return std::unexpected(initial.error());
     options.initial = *initial;
@@ -205,23 +213,67 @@ Result<json> run_surface(const SurfaceCommand& c) {
   const auto start = std::chrono::steady_clock::now();
   auto model = registration::SurfaceModel::from_mesh(*mesh, 0.5);
   if (!model) return std::unexpected(model.error());
-  auto r = registration::icp(*model, *traced, options);
-  if (!r) return std::unexpected(r.error());
+  // Enough of the organ traced? The reconstructed area of the tracing against the model's.
+  auto coverage = registration::tracing_coverage(*traced, model->surface_area_mm2());
+  if (!coverage) return std::unexpected(coverage.error());
+  if (coverage->fraction < c.min_coverage) {
+    return fail(Errc::ill_conditioned, fmt::format("the tracing covers {:.0f} % of the model's surface ({:.0f} of {:.0f} mm^2), below the "
+                                                   "{:.0f} % needed (--min-coverage): trace a larger part of the organ, or lower the gate "
+                                                   "knowingly",
+                                                   100 * coverage->fraction, coverage->traced_area_mm2, model->surface_area_mm2(),
+                                                   100 * c.min_coverage));
+  }
+  json result;
+  Rigid3 T = Rigid3::Identity();
+  if (c.method == "icp") {
+    auto r = registration::icp(*model, *traced, options);
+    if (!r) return std::unexpected(r.error());
+    T = r->T_model_points;
+    result = json{{"rms_mm", r->rms_mm}, {"inlier_fraction", r->inlier_fraction}, {"iterations", r->iterations}, {"converged", r->converged}};
+  } else {
+    auto field = registration::DistanceField::build(*model);
+    if (!field) return std::unexpected(field.error());
+    registration::GoIcpOptions go;
+    go.outlier_fraction = std::clamp(1.0 - c.trim, 0.0, 0.5);
+    go.time_limit_s = c.time_limit_s;
+    const bool show = !c.common.json && !c.common.quiet;
+    go.progress = [show](double settled) {
+      if (show) std::fprintf(stderr, "\rGo-ICP: %3.0f %% of rotations settled", 100 * settled);
+      return true;
+    };
+    auto r = registration::go_icp(*model, *field, *traced, go);
+    if (show) std::fprintf(stderr, "\n");
+    if (!r) return std::unexpected(r.error());
+    T = r->T_model_points;
+    result = json{{"rms_mm", r->rms_mm},
+                  {"inlier_fraction", r->inlier_fraction},
+                  {"iterations", r->rotation_cubes},
+                  {"converged", r->optimal},
+                  {"go_icp", {{"optimal", r->optimal},
+                              {"upper_bound_mm2", r->upper_bound_mm2},
+                              {"lower_bound_mm2", r->lower_bound_mm2},
+                              {"rotation_cubes", r->rotation_cubes},
+                              {"translation_cubes", r->translation_cubes},
+                              {"icp_runs", r->icp_runs},
+                              {"field_cell_mm", field->cell_mm()}}}};
+  }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
   if (!c.out.empty()) {
-    if (auto ok = io::write_matrices(c.out, {r->T_model_points.matrix()}); !ok) return std::unexpected(ok.error());
+    if (auto ok = io::write_matrices(c.out, {T.matrix()}); !ok) return std::unexpected(ok.error());
   }
-  return json{{"T_model_points", to_json_row_major(r->T_model_points.matrix())},
-              {"rms_mm", r->rms_mm},
-              {"inlier_fraction", r->inlier_fraction},
-              {"iterations", r->iterations},
-              {"converged", r->converged},
-              {"seconds", seconds},
-              {"points_read", read},
-              {"points_used", traced->size()},
-              {"method", "icp"},
-              {"metric", c.metric},
-              {"model_area_mm2", model->surface_area_mm2()}};
+  result["T_model_points"] = to_json_row_major(T.matrix());
+  result["coverage"] = coverage->fraction;
+  result["coverage_detail"] = {{"traced_area_mm2", coverage->traced_area_mm2},
+                               {"model_area_mm2", model->surface_area_mm2()},
+                               {"min_coverage", c.min_coverage},
+                               {"spacing_mm", coverage->spacing_mm}};
+  result["seconds"] = seconds;
+  result["points_read"] = read;
+  result["points_used"] = traced->size();
+  result["method"] = c.method;
+  result["metric"] = c.metric;
+  result["model_area_mm2"] = model->surface_area_mm2();
+  return result;
 }
 
 }  // namespace
@@ -264,11 +316,14 @@ void add_register_command(CLI::App& app, int& exit_code) {
     });
   });
 
-  auto* surface = reg->add_subcommand("surface", "register traced points to a model surface (ICP)");
+  auto* surface = reg->add_subcommand("surface", "register traced points to a model surface (ICP, Go-ICP), with a coverage gate");
   auto sc = std::make_shared<SurfaceCommand>();
   surface->add_option("--model", sc->model, "model surface: STL, PLY, VTK, OBJ")->required();
   surface->add_option("--points", sc->points, "traced points: x y z text (optional count line), markups, PLY or VTK")->required();
-  surface->add_option("--method", sc->method, "icp")->capture_default_str();
+  surface->add_option("--method", sc->method, "icp (from --initial) | goicp (globally optimal, no initial pose)")->capture_default_str();
+  surface->add_option("--min-coverage", sc->min_coverage, "refuse tracings that cover less of the model's area than this (0: no gate)")
+      ->capture_default_str();
+  surface->add_option("--time-limit-s", sc->time_limit_s, "goicp: stop the search after this long, with the best found")->capture_default_str();
   surface->add_option("--metric", sc->metric, "plane (point-to-plane) | point")->capture_default_str();
   surface->add_option("--initial", sc->initial, "starting T_model_points (4x4), e.g. from ignav register points");
   surface->add_option("--downsample-mm", sc->downsample_mm, "thin the points: none closer than this (0: keep all)")->capture_default_str();
@@ -277,9 +332,11 @@ void add_register_command(CLI::App& app, int& exit_code) {
   surface->add_option("--iterations", sc->iterations, "at most")->capture_default_str();
   surface->add_option("-o,--output", sc->out, "write T_model_points (4x4 text)");
   add_common(*surface, sc->common);
-  surface->footer("Example:\n  ignav register surface --model liver.vtk --points traced.txt --initial T_points.txt --trim 0.9 -o T.txt");
+  surface->footer("Examples:\n  ignav register surface --model liver.vtk --points traced.txt --initial T_points.txt --trim 0.9 -o T.txt\n"
+                  "  ignav register surface --model kidney.vtk --points traced.txt --method goicp --trim 0.9 --json");
   surface->callback([sc, &exit_code] {
     conclude("register surface", run_surface(*sc), sc->common, exit_code, [&](const json& r) {
+      fmt::print("coverage {:.0f} % of the model's surface\n", 100 * r["coverage"].get<double>());
       fmt::print("RMS {:.3f} mm over {:.0f} % of {} points ({} of {} after thinning), {} iterations{}, {:.2f} s\n",
                  r["rms_mm"].get<double>(), 100 * r["inlier_fraction"].get<double>(), r["points_used"].get<std::size_t>(),
                  r["points_used"].get<std::size_t>(), r["points_read"].get<std::size_t>(), r["iterations"].get<int>(),

@@ -458,9 +458,16 @@ TEST_F(Cli, RegistersATracedSurfaceAndMapsItsTre) {
     }
   }
   traced.close();
-  const Outcome r = ignav("register surface --model " + at("dome.obj") + " --points " + at("traced.txt") + " --json -o " + at("T.txt"));
+  // The tracing covers about a fifth of the dome: refused by the default 28 % gate, with the numbers.
+  const Outcome gated = ignav("register surface --model " + at("dome.obj") + " --points " + at("traced.txt"));
+  EXPECT_NE(gated.exit_code, 0);
+  EXPECT_NE(gated.err.find("below the 28 % needed"), std::string::npos) << gated.err;
+  const Outcome r = ignav("register surface --model " + at("dome.obj") + " --points " + at("traced.txt") + " --min-coverage 0.1 --json -o " +
+                          at("T.txt"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
+  EXPECT_GT(j["coverage"].get<double>(), 0.12);
+  EXPECT_LT(j["coverage"].get<double>(), 0.28);
   EXPECT_TRUE(j["converged"].get<bool>());
   EXPECT_LT(j["rms_mm"].get<double>(), 0.1);
   EXPECT_LT(j["points_used"].get<int>(), j["points_read"].get<int>());  // thinned to 2 mm
@@ -478,7 +485,30 @@ TEST_F(Cli, RegistersATracedSurfaceAndMapsItsTre) {
   EXPECT_GE(m["max_mm"].get<double>(), m["rms_mm"].get<double>());
   const json info = json::parse(ignav("info --json " + at("map.vtk")).out);
   EXPECT_NE(info.dump().find("TRE_mm"), std::string::npos);
-  EXPECT_EQ(ignav("register surface --model " + at("dome.obj") + " --points " + at("traced.txt") + " --method goicp").exit_code, 2);
+  // Go-ICP: the same tracing turned by 150 degrees and moved 200 mm, found without an initial pose.
+  const Eigen::Matrix3d R_far = Eigen::AngleAxisd(150.0 * M_PI / 180, Eigen::Vector3d(0.3, -1, 0.4).normalized()).toRotationMatrix();
+  const Eigen::Vector3d t_far(200, -50, 80);
+  std::ofstream far(dir_ / "far.txt");
+  for (double x = -40; x <= 10; x += 1.3) {
+    for (double y = -30; y <= 30; y += 1.3) {
+      const Eigen::Vector3d q = R_far.transpose() * (Eigen::Vector3d(x, y, height(x, y)) - t_far);
+      far << q.x() << " " << q.y() << " " << q.z() << "\n";
+    }
+  }
+  far.close();
+  const Outcome go = ignav("register surface --model " + at("dome.obj") + " --points " + at("far.txt") + " --method goicp --min-coverage 0.1 --time-limit-s 3 --json");
+  ASSERT_EQ(go.exit_code, 0) << go.err;
+  const json g = json::parse(go.out);
+  EXPECT_EQ(g["method"], "goicp");
+  EXPECT_GT(g["go_icp"]["rotation_cubes"].get<int>(), 0);
+  EXPECT_LT(g["rms_mm"].get<double>(), 0.1);
+  for (int row = 0; row < 3; ++row) {
+    for (int col = 0; col < 3; ++col) EXPECT_NEAR(g["T_model_points"][row * 4 + col].get<double>(), R_far(row, col), 2e-3);
+    EXPECT_NEAR(g["T_model_points"][row * 4 + 3].get<double>(), t_far(row), 0.3);
+  }
+  EXPECT_EQ(ignav("register surface --model " + at("dome.obj") + " --points " + at("traced.txt") + " --method magic").exit_code, 2);
+  EXPECT_EQ(ignav("register surface --model " + at("dome.obj") + " --points " + at("traced.txt") + " --method goicp --initial " + at("T.txt")).exit_code,
+            2);
   EXPECT_EQ(ignav("eval tre-map --model " + at("dome.obj") + " --estimated " + at("T.txt") + " --true " + at("T_true.txt") + " -o " +
                   at("map.stl")).exit_code, 2);
 }

@@ -1,0 +1,100 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Globally optimal rigid registration of traced points to a model surface: Go-ICP, written from
+// Yang, Li, Campbell and Jia, "Go-ICP: A Globally Optimal Solution to 3D ICP Point-Set
+// Registration" (IEEE TPAMI 2016). It needs no initial alignment.
+//
+// The error is the (trimmed) sum of squared closest-point distances. Branch and bound searches
+// the rotations, as angle-axis vectors in the cube [-pi, pi]^3, and for each rotation cube the
+// translations, in a cube around the model:
+//  - over a rotation cube of half-side s, a point x moves by at most 2 sin(min(sqrt(3) s / 2, pi/2)) |x|
+//    from where the cube's centre rotation puts it; over a translation cube of half-side s, by at
+//    most sqrt(3) s. Each closest-point distance, less those two radii (not below zero), bounds the
+//    cube's error from below; the error at the centre bounds it from above;
+//  - an inner branch and bound over translations gives each rotation cube its bounds, an outer one
+//    over rotations keeps the cubes whose lower bound is below the best error found;
+//  - whenever the upper bound improves, ICP from there improves it further, so most cubes are
+//    discarded early;
+//  - trimming: the error is over the closest (1 - outlier_fraction) of the points, for tracings
+//    that stray off the surface.
+// Closest-point distances come from a distance field over the model (a grid, built once per model,
+// exact Euclidean distance transform of the sampled surface); the field's cells make the search
+// accurate to about a cell, and the result is polished by point-to-plane ICP on the exact surface.
+#pragma once
+
+#include <cstdint>
+#include <functional>
+#include <memory>
+#include <span>
+
+#include <Eigen/Core>
+
+#include "ignav/core/frames.hpp"
+#include "ignav/core/result.hpp"
+#include "ignav/registration/icp.hpp"
+
+namespace ignav::registration {
+
+/// Distance to the model surface at any point, from a grid: built once per model.
+class DistanceField {
+ public:
+  /// A grid of cells of cell_mm (0: the model's longest side / 100) over the model's bounding box
+  /// grown by margin_fraction of its longest side on every side. invalid_argument for a bad size
+  /// or more than 4e8 cells.
+  [[nodiscard]] static Result<DistanceField> build(const SurfaceModel& model, double cell_mm = 0.0, double margin_fraction = 0.5);
+  /// Distance (mm) from p to the nearest model sample, to within about a cell; outside the grid,
+  /// the distance at the nearest cell plus the distance to the grid.
+  [[nodiscard]] float distance(const Eigen::Vector3d& p) const;
+  /// The distance and the index of the model sample nearest p's cell (a closest-point transform).
+  [[nodiscard]] std::pair<float, std::uint32_t> lookup(const Eigen::Vector3d& p) const;
+  [[nodiscard]] double cell_mm() const;
+  /// The grid itself, for inner loops: cell (x, y, z) at origin + cell_mm (x, y, z), index
+  /// x + nx (y + ny z).
+  struct Grid {
+    const float* distance_mm;
+    const std::uint32_t* nearest;
+    Eigen::Vector3d origin;
+    double cell_mm;
+    int nx, ny, nz;
+  };
+  [[nodiscard]] Grid grid() const;
+  [[nodiscard]] Eigen::Vector3d lower() const;  ///< the model's bounding box
+  [[nodiscard]] Eigen::Vector3d upper() const;
+
+ private:
+  struct Impl;
+  explicit DistanceField(std::shared_ptr<const Impl> impl) : impl_(std::move(impl)) {}
+  std::shared_ptr<const Impl> impl_;
+};
+
+struct GoIcpOptions {
+  double outlier_fraction = 0.1;  ///< points left out of the error as outliers (0 .. 0.5)
+  /// Stop when the best error found and the lowest bound left differ by less than this per kept
+  /// point, in mm^2 (the paper's MSE threshold).
+  double tolerance_mm2 = 0.05;
+  /// The bounds are computed on this many of the points, spread over the tracing (farthest-point
+  /// sampling); the final polish uses them all.
+  std::size_t search_points = 50;
+  double time_limit_s = 60.0;  ///< then the best found so far is returned, with optimal = false
+  /// Called now and then with the fraction of rotation space settled (0..1); return false to stop.
+  std::function<bool(double)> progress;
+};
+
+struct GoIcpResult {
+  Rigid3 T_model_points = Rigid3::Identity();  ///< maps the points into model space
+  double rms_mm = 0.0;                          ///< trimmed RMS distance after the final polish (exact surface)
+  double inlier_fraction = 0.0;
+  double upper_bound_mm2 = 0.0;                 ///< best trimmed sum of squared distances (field)
+  double lower_bound_mm2 = 0.0;                 ///< lowest bound left when the search stopped
+  bool optimal = false;                         ///< the bounds met within the tolerance
+  std::size_t rotation_cubes = 0;               ///< cubes bounded in the outer search
+  std::size_t translation_cubes = 0;            ///< cubes bounded in all inner searches
+  int icp_runs = 0;                             ///< local refinements started from improved bounds
+  double seconds = 0.0;
+};
+
+/// invalid_argument for fewer than 6 points, non-finite points or bad options. The distance field
+/// must have been built from `model`.
+[[nodiscard]] Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field, std::span<const Eigen::Vector3d> points,
+                                         const GoIcpOptions& options = {});
+
+}  // namespace ignav::registration

@@ -1,0 +1,497 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/registration/go_icp.hpp"
+
+#include <algorithm>
+#include <chrono>
+#include <memory>
+#include <cmath>
+#include <numbers>
+#include <numeric>
+#include <queue>
+#include <vector>
+
+#include <Eigen/Dense>
+#include <fmt/format.h>
+
+#include "ignav/core/rigid.hpp"
+#include "ignav/registration/paired_point.hpp"
+
+namespace ignav::registration {
+
+// ------------------------------------------------------------------------------------------------
+// Distance field
+// ------------------------------------------------------------------------------------------------
+
+struct DistanceField::Impl {
+  Eigen::Vector3d origin;  ///< centre of cell (0, 0, 0)
+  double h = 1.0;
+  int nx = 0, ny = 0, nz = 0;
+  std::vector<float> d;                ///< mm, x fastest
+  std::vector<std::uint32_t> nearest;  ///< the model sample nearest each cell's centre
+  Eigen::Vector3d lower, upper;
+};
+
+namespace {
+
+/// Squared distance transform of a sampled function along one line (Felzenszwalb and Huttenlocher,
+/// "Distance Transforms of Sampled Functions", 2012): out[q] = min_p (q - p)^2 + f[p].
+/// `from` carries, per position, the index of the sample its value came from.
+void squared_edt_1d(const double* f, const std::uint32_t* from_in, double* out, std::uint32_t* from_out, int n, std::vector<int>& v,
+                    std::vector<double>& z) {
+  v.resize(static_cast<std::size_t>(n));
+  z.resize(static_cast<std::size_t>(n) + 1);
+  int k = 0;
+  v[0] = 0;
+  z[0] = -std::numeric_limits<double>::infinity();
+  z[1] = std::numeric_limits<double>::infinity();
+  const auto intersect = [&](int q, int p) {
+    return ((f[q] + static_cast<double>(q) * q) - (f[p] + static_cast<double>(p) * p)) / (2.0 * (q - p));
+  };
+  for (int q = 1; q < n; ++q) {
+    double s = intersect(q, v[static_cast<std::size_t>(k)]);
+    while (s <= z[static_cast<std::size_t>(k)]) {
+      --k;
+      s = intersect(q, v[static_cast<std::size_t>(k)]);
+    }
+    ++k;
+    v[static_cast<std::size_t>(k)] = q;
+    z[static_cast<std::size_t>(k)] = s;
+    z[static_cast<std::size_t>(k) + 1] = std::numeric_limits<double>::infinity();
+  }
+  k = 0;
+  for (int q = 0; q < n; ++q) {
+    while (z[static_cast<std::size_t>(k) + 1] < q) ++k;
+    const int p = v[static_cast<std::size_t>(k)];
+    out[q] = static_cast<double>(q - p) * (q - p) + f[p];
+    from_out[q] = from_in[p];
+  }
+}
+
+}  // namespace
+
+Result<DistanceField> DistanceField::build(const SurfaceModel& model, double cell_mm, double margin_fraction) {
+  if (model.size() == 0) return fail(Errc::invalid_argument, "the model has no surface samples");
+  if (!(cell_mm >= 0) || !std::isfinite(cell_mm) || !(margin_fraction >= 0) || !std::isfinite(margin_fraction)) {
+    return fail(Errc::invalid_argument, fmt::format("distance field: cell {} mm and margin {} must be finite and >= 0", cell_mm, margin_fraction));
+  }
+  auto impl = std::make_shared<Impl>();
+  impl->lower = impl->upper = model.point(0);
+  for (std::size_t i = 1; i < model.size(); ++i) {
+    impl->lower = impl->lower.cwiseMin(model.point(i));
+    impl->upper = impl->upper.cwiseMax(model.point(i));
+  }
+  const double longest = (impl->upper - impl->lower).maxCoeff();
+  if (!(longest > 0)) return fail(Errc::invalid_argument, "the model is a single point");
+  impl->h = cell_mm > 0 ? cell_mm : longest / 100.0;
+  const double margin = margin_fraction * longest;
+  const Eigen::Vector3d lo = impl->lower.array() - margin, hi = impl->upper.array() + margin;
+  const Eigen::Vector3d cells = ((hi - lo) / impl->h).array().ceil() + 1;
+  if (cells.prod() > 4.0e8) {
+    return fail(Errc::invalid_argument, fmt::format("distance field of {:.0f} x {:.0f} x {:.0f} cells is too large; use a larger cell than {} mm",
+                                                    cells.x(), cells.y(), cells.z(), impl->h));
+  }
+  impl->nx = static_cast<int>(cells.x());
+  impl->ny = static_cast<int>(cells.y());
+  impl->nz = static_cast<int>(cells.z());
+  impl->origin = lo;
+  const std::size_t n = static_cast<std::size_t>(impl->nx) * static_cast<std::size_t>(impl->ny) * static_cast<std::size_t>(impl->nz);
+  constexpr double kFar = 1e20;
+  std::vector<double> f(n, kFar);
+  std::vector<std::uint32_t> from(n, 0);
+  const auto index = [&](int x, int y, int z) {
+    return static_cast<std::size_t>(x) + static_cast<std::size_t>(impl->nx) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(impl->ny) * static_cast<std::size_t>(z));
+  };
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const Eigen::Vector3d c = ((model.point(i) - impl->origin) / impl->h).array().round();
+    const std::size_t cell = index(static_cast<int>(c.x()), static_cast<int>(c.y()), static_cast<int>(c.z()));
+    f[cell] = 0.0;
+    from[cell] = static_cast<std::uint32_t>(i);
+  }
+  // Separable: along x, then y, then z, each line through a scratch buffer.
+  std::vector<int> v;
+  std::vector<double> z, line_in, line_out;
+  std::vector<std::uint32_t> from_in, from_out;
+  const auto pass = [&](int length, int lines_a, int lines_b, auto at) {
+    const auto len = static_cast<std::size_t>(length);
+    line_in.resize(len);
+    line_out.resize(len);
+    from_in.resize(len);
+    from_out.resize(len);
+    for (int b = 0; b < lines_b; ++b) {
+      for (int a = 0; a < lines_a; ++a) {
+        for (int q = 0; q < length; ++q) {
+          line_in[static_cast<std::size_t>(q)] = f[at(q, a, b)];
+          from_in[static_cast<std::size_t>(q)] = from[at(q, a, b)];
+        }
+        squared_edt_1d(line_in.data(), from_in.data(), line_out.data(), from_out.data(), length, v, z);
+        for (int q = 0; q < length; ++q) {
+          f[at(q, a, b)] = line_out[static_cast<std::size_t>(q)];
+          from[at(q, a, b)] = from_out[static_cast<std::size_t>(q)];
+        }
+      }
+    }
+  };
+  pass(impl->nx, impl->ny, impl->nz, [&](int q, int a, int b) { return index(q, a, b); });
+  pass(impl->ny, impl->nx, impl->nz, [&](int q, int a, int b) { return index(a, q, b); });
+  pass(impl->nz, impl->nx, impl->ny, [&](int q, int a, int b) { return index(a, b, q); });
+  impl->d.resize(n);
+  for (std::size_t i = 0; i < n; ++i) impl->d[i] = static_cast<float>(std::sqrt(f[i]) * impl->h);
+  impl->nearest = std::move(from);
+  return DistanceField(std::move(impl));
+}
+
+float DistanceField::distance(const Eigen::Vector3d& p) const { return lookup(p).first; }
+
+std::pair<float, std::uint32_t> DistanceField::lookup(const Eigen::Vector3d& p) const {
+  const Impl& m = *impl_;
+  const Eigen::Vector3d c = (p - m.origin) / m.h;
+  const double x = std::clamp(std::round(c.x()), 0.0, static_cast<double>(m.nx - 1));
+  const double y = std::clamp(std::round(c.y()), 0.0, static_cast<double>(m.ny - 1));
+  const double z = std::clamp(std::round(c.z()), 0.0, static_cast<double>(m.nz - 1));
+  const std::size_t i = static_cast<std::size_t>(x) + static_cast<std::size_t>(m.nx) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(m.ny) * static_cast<std::size_t>(z));
+  float d = m.d[i];
+  const Eigen::Vector3d inside = m.origin + m.h * Eigen::Vector3d(x, y, z);
+  const Eigen::Vector3d out = (c - Eigen::Vector3d(x, y, z)).cwiseAbs();
+  if (out.maxCoeff() > 0.5) d += static_cast<float>((p - inside).norm());  // outside the grid
+  return {d, m.nearest[i]};
+}
+
+double DistanceField::cell_mm() const { return impl_->h; }
+DistanceField::Grid DistanceField::grid() const {
+  return Grid{impl_->d.data(), impl_->nearest.data(), impl_->origin, impl_->h, impl_->nx, impl_->ny, impl_->nz};
+}
+Eigen::Vector3d DistanceField::lower() const { return impl_->lower; }
+Eigen::Vector3d DistanceField::upper() const { return impl_->upper; }
+
+// ------------------------------------------------------------------------------------------------
+// Go-ICP
+// ------------------------------------------------------------------------------------------------
+
+namespace {
+
+struct Cube {
+  Eigen::Vector3d centre;
+  double half = 0;
+  double lower = 0;  ///< bound on the trimmed error over the cube
+  bool operator>(const Cube& o) const { return lower > o.lower; }
+};
+/// A rotation cube, with the translation cubes its inner search left open. Lowest bound first;
+/// among equal bounds (all zero while the cubes are large), the one whose centre fits best.
+struct RotationCube {
+  Cube cube;
+  double centre_error = 0;
+  std::shared_ptr<const std::vector<Cube>> translations;
+  bool operator>(const RotationCube& o) const {
+    return cube.lower > o.cube.lower || (cube.lower == o.cube.lower && centre_error > o.centre_error);
+  }
+};
+using CubeQueue = std::priority_queue<Cube, std::vector<Cube>, std::greater<>>;
+
+Eigen::Vector3d corner(int k) { return Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1); }
+
+/// Farthest-point sampling: `count` of the points spread over the tracing, deterministic.
+std::vector<Eigen::Vector3d> spread_subset(std::span<const Eigen::Vector3d> points, std::size_t count) {
+  if (points.size() <= count) return {points.begin(), points.end()};
+  std::vector<double> gap(points.size(), std::numeric_limits<double>::infinity());
+  std::vector<Eigen::Vector3d> out;
+  std::size_t next = 0;
+  for (std::size_t k = 0; k < count; ++k) {
+    out.push_back(points[next]);
+    std::size_t far = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      gap[i] = std::min(gap[i], (points[i] - points[next]).squaredNorm());
+      if (gap[i] > gap[far]) far = i;
+    }
+    next = far;
+  }
+  return out;
+}
+
+/// The bounds of the nested branch and bound, over points centred at their centroid.
+class Search {
+ public:
+  Search(const SurfaceModel& model, const DistanceField& field, std::vector<Eigen::Vector3d> centred, std::size_t keep)
+      : model_(model), field_(field), grid_(field.grid()), x_(std::move(centred)), keep_(keep), ub_(x_.size()), lb_(x_.size()),
+        y_(x_.size()), radius_(x_.size()) {
+    norms_.reserve(x_.size());
+    for (const auto& p : x_) norms_.push_back(p.norm());
+    inv_h_ = 1.0 / grid_.cell_mm;
+  }
+
+  /// The field's distance at p: the nearest cell's, plus the distance to the grid when outside it.
+  [[nodiscard]] double distance(const Eigen::Vector3d& p) const {
+    const Eigen::Vector3d c = (p - grid_.origin) * inv_h_;
+    const double cx = std::clamp(c.x(), 0.0, grid_.nx - 1.0), cy = std::clamp(c.y(), 0.0, grid_.ny - 1.0), cz = std::clamp(c.z(), 0.0, grid_.nz - 1.0);
+    const auto i = static_cast<std::size_t>(static_cast<int>(cx + 0.5)) +
+                   static_cast<std::size_t>(grid_.nx) * (static_cast<std::size_t>(static_cast<int>(cy + 0.5)) +
+                                                         static_cast<std::size_t>(grid_.ny) * static_cast<std::size_t>(static_cast<int>(cz + 0.5)));
+    const double d = grid_.distance_mm[i];
+    if (cx == c.x() && cy == c.y() && cz == c.z()) return d;
+    return d + grid_.cell_mm * std::sqrt((cx - c.x()) * (cx - c.x()) + (cy - c.y()) * (cy - c.y()) + (cz - c.z()) * (cz - c.z()));
+  }
+
+  /// Trimmed error of (R, t): the sum of the `keep` smallest squared distances.
+  double error(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
+    for (std::size_t i = 0; i < x_.size(); ++i) {
+      const double d = distance(R * x_[i] + t);
+      ub_[i] = d * d;
+    }
+    return trimmed(ub_);
+  }
+
+  /// Trimmed point-to-point ICP with closest points from the field's closest-point transform
+  /// (cheap enough to run from every improved bound); returns the refined (R, t) and its error.
+  double local_icp(Eigen::Matrix3d& R, Eigen::Vector3d& t) {
+    std::vector<std::pair<double, std::size_t>> order(x_.size());
+    std::vector<Eigen::Vector3d> fixed(keep_), moving(keep_);
+    double previous = std::numeric_limits<double>::infinity();
+    for (int it = 0; it < 50; ++it) {
+      for (std::size_t i = 0; i < x_.size(); ++i) {
+        const auto [d, nearest] = field_.lookup(R * x_[i] + t);
+        order[i] = {static_cast<double>(d) * d, nearest};
+        y_[i] = model_.point(nearest);
+      }
+      std::vector<std::size_t> idx(x_.size());
+      std::iota(idx.begin(), idx.end(), 0);
+      std::nth_element(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(keep_ - 1), idx.end(),
+                       [&](std::size_t a, std::size_t b) { return order[a].first < order[b].first; });
+      double e = 0;
+      for (std::size_t k = 0; k < keep_; ++k) {
+        fixed[k] = y_[idx[k]];
+        moving[k] = x_[idx[k]];
+        e += order[idx[k]].first;
+      }
+      if (previous - e < 1e-6 * std::max(1.0, e)) break;
+      previous = e;
+      const Rigid3 T = fit_rigid(fixed, moving);
+      R = T.linear();
+      t = T.translation();
+    }
+    return error(R, t);
+  }
+
+  struct Inner {
+    double lower = 0;              ///< no translation does better than this (relaxed by the rotation radius)
+    std::vector<Cube> frontier;    ///< translation cubes still open: where the children start
+  };
+
+  /// Inner branch and bound over translations, the points rotated by R and each allowed to move
+  /// by `rotation_radius` times its distance from the centroid. It stops as soon as some
+  /// translation does better than `limit` (the rotation cube must then be split), or when none can
+  /// (lower = limit: the cube is discarded). It starts from `start`, the parent rotation cube's open
+  /// translation cubes (whatever the parent ruled out holds for its children too), or from the
+  /// whole domain. t_best: the translation of the smallest relaxed error seen.
+  Inner translations(const Eigen::Matrix3d& R, double rotation_radius, double limit, double tolerance, Eigen::Vector3d& t_best,
+                     const std::vector<Cube>* start) {
+    for (std::size_t i = 0; i < x_.size(); ++i) {
+      y_[i] = R * x_[i];
+      radius_[i] = rotation_radius * norms_[i];
+    }
+    double best = limit;
+    CubeQueue queue;
+    std::vector<Cube> leaves;  // too small to split further, still open
+    const double min_half = 0.25 * field_.cell_mm();
+    const auto bound = [&](const Eigen::Vector3d& c, double h, double parent_lower) {
+      const double gamma_t = std::sqrt(3.0) * h;
+      for (std::size_t i = 0; i < x_.size(); ++i) {
+        const double d = distance(y_[i] + c);
+        const double u = std::max(d - radius_[i], 0.0), l = std::max(d - radius_[i] - gamma_t, 0.0);
+        ub_[i] = u * u;
+        lb_[i] = l * l;
+      }
+      ++translation_cubes;
+      const double upper = trimmed(ub_);
+      if (upper < best) {
+        best = upper;
+        t_best = c;
+      }
+      const double lower = std::max(parent_lower, trimmed(lb_));
+      if (lower < limit - tolerance) (h > min_half ? queue.push(Cube{c, h, lower}) : leaves.push_back(Cube{c, h, lower}));
+    };
+    if (start) {
+      for (const Cube& c : *start) bound(c.centre, c.half, c.lower);
+    } else {
+      bound(t_centre_, t_half_, 0.0);
+    }
+    while (!queue.empty() && best >= limit - tolerance) {
+      const Cube cube = queue.top();
+      if (cube.lower >= limit - tolerance) break;
+      queue.pop();
+      for (int k = 0; k < 8; ++k) bound(cube.centre + cube.half / 2 * corner(k), cube.half / 2, cube.lower);
+    }
+    Inner out;
+    out.lower = best;
+    const auto keep_open = [&](const Cube& c) {
+      if (c.lower >= limit - tolerance) return;
+      out.lower = std::min(out.lower, c.lower);
+      out.frontier.push_back(c);
+    };
+    for (; !queue.empty(); queue.pop()) keep_open(queue.top());
+    for (const Cube& c : leaves) keep_open(c);
+    if (out.frontier.size() > kMaxFrontier) out.frontier.clear();  // children then start from the whole domain
+    return out;
+  }
+
+  static constexpr std::size_t kMaxFrontier = 2048;
+
+  void set_translation_domain(const Eigen::Vector3d& centre, double half) {
+    t_centre_ = centre;
+    t_half_ = half;
+  }
+  [[nodiscard]] double largest_norm() const { return *std::max_element(norms_.begin(), norms_.end()); }
+
+  std::size_t translation_cubes = 0;
+
+ private:
+  /// The sum of the `keep` smallest: all of them less the few largest, kept in a small sorted list.
+  double trimmed(const std::vector<double>& v) {
+    double s = 0;
+    for (double x : v) s += x;
+    const std::size_t drop = v.size() - keep_;
+    if (drop == 0) return s;
+    largest_.assign(drop, -1.0);  // ascending
+    for (double x : v) {
+      if (x <= largest_[0]) continue;
+      std::size_t k = 0;
+      while (k + 1 < drop && largest_[k + 1] < x) {
+        largest_[k] = largest_[k + 1];
+        ++k;
+      }
+      largest_[k] = x;
+    }
+    for (double x : largest_) s -= x;
+    return s;
+  }
+  std::vector<double> largest_;
+  double inv_h_ = 1.0;
+
+  const SurfaceModel& model_;
+  const DistanceField& field_;
+  DistanceField::Grid grid_;
+  std::vector<Eigen::Vector3d> x_;
+  std::vector<double> norms_;
+  std::size_t keep_;
+  std::vector<double> ub_, lb_;
+  std::vector<Eigen::Vector3d> y_;
+  std::vector<double> radius_;
+  Eigen::Vector3d t_centre_ = Eigen::Vector3d::Zero();
+  double t_half_ = 1.0;
+};
+
+}  // namespace
+
+Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field, std::span<const Eigen::Vector3d> points,
+                           const GoIcpOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  if (points.size() < 6) return fail(Errc::invalid_argument, fmt::format("Go-ICP needs at least 6 points, got {}", points.size()));
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) return fail(Errc::invalid_argument, fmt::format("point {} is NaN or Inf", i));
+  }
+  if (!(o.outlier_fraction >= 0 && o.outlier_fraction <= 0.5) || !(o.tolerance_mm2 > 0) || !(o.time_limit_s > 0) || o.search_points < 6) {
+    return fail(Errc::invalid_argument, fmt::format("Go-ICP options: outlier fraction {} must be 0..0.5, tolerance {} mm^2 and time "
+                                                    "limit {} s positive, search points {} >= 6",
+                                                    o.outlier_fraction, o.tolerance_mm2, o.time_limit_s, o.search_points));
+  }
+  // The search runs on a spread subset of the points, centred at their centroid.
+  const std::vector<Eigen::Vector3d> subset = spread_subset(points, o.search_points);
+  const std::size_t n = subset.size();
+  const std::size_t keep = std::max<std::size_t>(6, n - static_cast<std::size_t>(std::floor(o.outlier_fraction * static_cast<double>(n))));
+  Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
+  for (const auto& p : subset) centroid += p / static_cast<double>(n);
+  std::vector<Eigen::Vector3d> centred;
+  for (const auto& p : subset) centred.push_back(p - centroid);
+  Search search(model, field, std::move(centred), keep);
+  // The traced points' centroid lies on or near the model: translations over its bounding box.
+  const Eigen::Vector3d box_centre = 0.5 * (field.lower() + field.upper());
+  search.set_translation_domain(box_centre, 0.5 * (field.upper() - field.lower()).maxCoeff() + field.cell_mm());
+  const double tolerance = o.tolerance_mm2 * static_cast<double>(keep);
+
+  GoIcpResult out;
+  Eigen::Matrix3d best_R = Eigen::Matrix3d::Identity();
+  Eigen::Vector3d best_t = box_centre;
+  double best = search.error(best_R, best_t);
+  // Local ICP from (R, t): kept when it lowers the best error.
+  const auto refine = [&](Eigen::Matrix3d R, Eigen::Vector3d t) {
+    ++out.icp_runs;
+    const double e = search.local_icp(R, t);
+    if (e < best) {
+      best = e;
+      best_R = R;
+      best_t = t;
+    }
+  };
+  const double pi = std::numbers::pi;
+  // A first upper bound: ICP from the identity and from the centres of a coarse grid of rotations.
+  refine(best_R, best_t);
+  constexpr int kStarts = 8;  // per axis: rotation vectors 45 degrees apart
+  for (int a = 0; a < kStarts * kStarts * kStarts; ++a) {
+    const Eigen::Vector3d cell(a % kStarts, (a / kStarts) % kStarts, a / (kStarts * kStarts));
+    const Eigen::Vector3d r = pi * ((cell.array() + 0.5) * (2.0 / kStarts) - 1.0).matrix();
+    if (r.norm() < pi) refine(so3_exp(r), box_centre);
+  }
+
+  std::priority_queue<RotationCube, std::vector<RotationCube>, std::greater<>> queue;
+  for (int k = 0; k < 8; ++k) queue.push(RotationCube{Cube{0.5 * pi * corner(k), 0.5 * pi, 0.0}, 0.0, nullptr});
+  const double total_volume = std::pow(2 * pi, 3);
+  double settled_volume = 0;
+  const double finest_radius = 0.25 * field.cell_mm();  // below this, rotating further moves no point by a cell
+  bool stopped = false;
+  while (!queue.empty()) {
+    const RotationCube parent = queue.top();
+    const Cube& cube = parent.cube;
+    if (best - cube.lower <= tolerance) break;
+    const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+    if (elapsed > o.time_limit_s || (o.progress && out.rotation_cubes % 64 == 0 && !o.progress(settled_volume / total_volume))) {
+      stopped = true;
+      break;
+    }
+    queue.pop();
+    const double half = cube.half / 2;
+    const double radius = 2 * std::sin(std::min(std::sqrt(3.0) * half / 2, pi / 2));
+    for (int k = 0; k < 8; ++k) {
+      const Eigen::Vector3d r = cube.centre + half * corner(k);
+      // Cubes wholly outside the ball of rotation vectors (|r| <= pi) hold no rotation.
+      if ((r.cwiseAbs().array() - half).max(0.0).matrix().norm() > pi) {
+        settled_volume += std::pow(2 * half, 3);
+        continue;
+      }
+      ++out.rotation_cubes;
+      const Eigen::Matrix3d R = so3_exp(r);
+      Eigen::Vector3d t = box_centre;
+      auto inner = search.translations(R, radius, best, tolerance, t, parent.translations.get());
+      // The centre rotation at the most promising translation: an upper bound, refined by ICP.
+      const double centre_error = search.error(R, t);
+      if (centre_error < best) refine(R, t);
+      if (inner.lower < best - tolerance && radius * search.largest_norm() > finest_radius) {
+        queue.push(RotationCube{Cube{r, half, inner.lower}, centre_error, std::make_shared<const std::vector<Cube>>(std::move(inner.frontier))});
+      } else {
+        settled_volume += std::pow(2 * half, 3);
+      }
+    }
+  }
+  out.upper_bound_mm2 = best;
+  out.lower_bound_mm2 = queue.empty() ? best : std::min(best, queue.top().cube.lower);
+  out.optimal = !stopped;
+  out.translation_cubes = search.translation_cubes;
+  Rigid3 best_T = Rigid3::Identity();
+  best_T.linear() = best_R;
+  best_T.translation() = best_t - best_R * centroid;
+  // Polish on the exact surface, with every point.
+  IcpOptions polish;
+  polish.initial = best_T;
+  polish.trim_fraction = std::max(0.3, 1.0 - o.outlier_fraction);
+  auto final_fit = icp(model, points, polish);
+  if (final_fit) {
+    out.T_model_points = final_fit->T_model_points;
+    out.rms_mm = final_fit->rms_mm;
+    out.inlier_fraction = final_fit->inlier_fraction;
+  } else {
+    out.T_model_points = best_T;
+    out.rms_mm = std::sqrt(best / static_cast<double>(keep));
+    out.inlier_fraction = static_cast<double>(keep) / static_cast<double>(n);
+  }
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  return out;
+}
+
+}  // namespace ignav::registration

@@ -1,0 +1,140 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Go-ICP on the real kidney surface (SciKit-Surgery's model): a traced patch turned and moved far
+// from the model, found again without an initial alignment, where plain ICP from identity fails.
+#include "ignav/registration/go_icp.hpp"
+
+#include <algorithm>
+#include <cmath>
+#include <filesystem>
+#include <random>
+
+#include <gtest/gtest.h>
+
+#include "ignav/core/rigid.hpp"
+#include "ignav/io/mesh_io.hpp"
+
+namespace ignav::registration {
+namespace {
+
+const std::filesystem::path kKidney = std::filesystem::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk";
+
+struct Scene {
+  Mesh mesh;
+  SurfaceModel model;
+  DistanceField field;
+  std::vector<Eigen::Vector3d> patch;  ///< model-space points of a traced region
+};
+
+const Scene& kidney() {
+  static const Scene scene = [] {
+    auto mesh = io::read_mesh(kKidney);
+    EXPECT_TRUE(mesh) << mesh.error().message;
+    auto model = SurfaceModel::from_mesh(*mesh, 1.0);
+    EXPECT_TRUE(model) << model.error().message;
+    auto field = DistanceField::build(*model);
+    EXPECT_TRUE(field) << field.error().message;
+    Eigen::Vector3d lo = mesh->points[0], hi = mesh->points[0];
+    for (const auto& p : mesh->points) {
+      lo = lo.cwiseMin(p);
+      hi = hi.cwiseMax(p);
+    }
+    // A tracing over the lower half of the kidney (in y), thinned to 4 mm: 540 points.
+    std::vector<Eigen::Vector3d> side;
+    for (const auto& p : mesh->points) {
+      if (p.y() < lo.y() + 0.55 * (hi.y() - lo.y())) side.push_back(p);
+    }
+    auto patch = downsample(side, 4.0);
+    EXPECT_TRUE(patch);
+    return Scene{*mesh, *model, *field, *patch};
+  }();
+  return scene;
+}
+
+/// TRE over the whole organ: where the estimate puts each model vertex, seen in the tracker's space.
+double tre_rms(const Rigid3& T_est, const Rigid3& T_true, const Mesh& mesh) {
+  double sq = 0;
+  for (const auto& p : mesh.points) {
+    const Eigen::Vector3d q = T_true.inverse() * p;
+    sq += (T_est * q - p).squaredNorm();
+  }
+  return std::sqrt(sq / static_cast<double>(mesh.points.size()));
+}
+
+TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
+  const Scene& s = kidney();
+  std::printf("kidney: %zu samples, field cell %.2f mm, patch %zu points\n", s.model.size(), s.field.cell_mm(), s.patch.size());
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0.0, 0.3);
+  Rigid3 T_points_model = Rigid3::Identity();  // where the tracker sees the organ
+  T_points_model.linear() = so3_exp(Eigen::Vector3d(0.4, -1.0, 0.7).normalized() * 2.2);
+  T_points_model.translation() = Eigen::Vector3d(150, -80, 40);
+  std::vector<Eigen::Vector3d> traced;
+  for (const auto& p : s.patch) traced.push_back(T_points_model * p + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  const Rigid3 T_true = T_points_model.inverse();
+
+  // Plain ICP from identity either gives up (its pairs collapse onto a patch) or lands far off.
+  auto plain = icp(s.model, traced);
+  if (plain) {
+    std::printf("plain ICP from identity: TRE %.1f mm\n", tre_rms(plain->T_model_points, T_true, s.mesh));
+    EXPECT_GT(tre_rms(plain->T_model_points, T_true, s.mesh), 10.0);
+  }
+
+  const auto r = go_icp(s.model, s.field, traced);
+  ASSERT_TRUE(r) << r.error().message;
+  std::printf("Go-ICP: %.3f s, %zu rotation and %zu translation cubes, %d ICP runs, bounds %.1f / %.1f mm^2, optimal %d, RMS %.3f mm, TRE %.3f mm\n",
+              r->seconds, r->rotation_cubes, r->translation_cubes, r->icp_runs, r->lower_bound_mm2, r->upper_bound_mm2, r->optimal, r->rms_mm,
+              tre_rms(r->T_model_points, T_true, s.mesh));
+  const auto energy = [&](const Rigid3& T) {
+    std::vector<double> d;
+    for (const auto& p : traced) d.push_back(std::pow(s.field.distance(T * p), 2));
+    std::sort(d.begin(), d.end());
+    double e = 0;
+    for (std::size_t i = 0; i < d.size() * 9 / 10; ++i) e += d[i];
+    return e / static_cast<double>(d.size() * 9 / 10);
+  };
+  std::printf("MSE at truth %.3f, at the result %.3f mm^2\n", energy(T_true), energy(r->T_model_points));
+  // The bounds met, the search proved its answer, and it is the true pose (sized from the run:
+  // TRE 0.57 mm, RMS 0.16 mm over the kept points).
+  EXPECT_TRUE(r->optimal);
+  EXPECT_LE(r->upper_bound_mm2 - r->lower_bound_mm2, GoIcpOptions{}.tolerance_mm2 * 45 + 1e-9);
+  EXPECT_GT(r->rotation_cubes, 100u) << "the tolerance is meant to need a real search, not the first bound";
+  EXPECT_LT(tre_rms(r->T_model_points, T_true, s.mesh), 1.0);
+  EXPECT_LT(r->rms_mm, 0.6);
+  EXPECT_NEAR(r->inlier_fraction, 0.9, 0.01);
+}
+
+TEST(GoIcp, DistanceFieldAgreesWithTheKdTree) {
+  const Scene& s = kidney();
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> u(0.0, 1.0);
+  const Eigen::Vector3d lo = s.field.lower(), hi = s.field.upper();
+  double worst = 0;
+  for (int k = 0; k < 2000; ++k) {
+    const Eigen::Vector3d p = lo + (hi - lo).cwiseProduct(Eigen::Vector3d(u(rng), u(rng), u(rng)));
+    const double exact = std::sqrt(s.model.nearest(p).second);
+    worst = std::max(worst, std::abs(s.field.distance(p) - exact));
+    const auto [d, nearest] = s.field.lookup(p);
+    EXPECT_LE((s.model.point(nearest) - p).norm(), exact + 2 * s.field.cell_mm());
+  }
+  std::printf("field vs k-d tree: worst %.3f mm (cell %.3f mm)\n", worst, s.field.cell_mm());
+  EXPECT_LT(worst, std::sqrt(3.0) * s.field.cell_mm());
+  // Outside the grid the distance still grows with the distance from the model.
+  EXPECT_GT(s.field.distance(hi + Eigen::Vector3d(500, 0, 0)), 400.0);
+}
+
+TEST(GoIcp, BadInput) {
+  const Scene& s = kidney();
+  std::vector<Eigen::Vector3d> few(5, Eigen::Vector3d(1, 2, 3));
+  EXPECT_EQ(go_icp(s.model, s.field, few).error().code, Errc::invalid_argument);
+  std::vector<Eigen::Vector3d> nan = s.patch;
+  nan[3].y() = std::nan("");
+  EXPECT_EQ(go_icp(s.model, s.field, nan).error().code, Errc::invalid_argument);
+  GoIcpOptions bad;
+  bad.outlier_fraction = 0.7;
+  EXPECT_EQ(go_icp(s.model, s.field, s.patch, bad).error().code, Errc::invalid_argument);
+  EXPECT_EQ(DistanceField::build(s.model, -1.0).error().code, Errc::invalid_argument);
+  EXPECT_EQ(DistanceField::build(s.model, 1e-3).error().code, Errc::invalid_argument);  // far too many cells
+}
+
+}  // namespace
+}  // namespace ignav::registration
