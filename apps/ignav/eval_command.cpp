@@ -2,14 +2,23 @@
 // ignav eval: the seed's evaluation protocols, runnable by anyone.
 //   tracking-accuracy  the teaching paper's 27-location TRE experiment (paper's method vs ignav's)
 //   tracking-rate      N transforms of a moving tool, timestamped in memory, written at the end
+//   tre-map            per-vertex TRE of a registration, as a heat map
+//   registration-mc    the touch-based study's cross-validation of paired-point registration
+#include <unistd.h>
+
 #include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
 #include <iostream>
+#include <limits>
+#include <random>
+#include <fstream>
 #include <string>
 
 #include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "cli.hpp"
 #include "ignav/core/rigid.hpp"
@@ -18,6 +27,7 @@
 #include "ignav/io/transform_io.hpp"
 #include "ignav/io/sequence_io.hpp"
 #include "ignav/io/tool_io.hpp"
+#include "ignav/registration/monte_carlo.hpp"
 #include "ignav/tracking/accuracy_experiment.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
 
@@ -297,10 +307,169 @@ Result<json> run_tre_map(const TreMapCommand& c) {
               {"vertices", mesh->points.size()}, {"output", c.out.string()}, {"scalar", "TRE_mm"}};
 }
 
+// ------------------------------------------------------------------------------------------------
+// eval registration-mc
+// ------------------------------------------------------------------------------------------------
+
+struct McCommand {
+  std::filesystem::path model;
+  std::size_t candidates = 40;
+  std::size_t min_points = 5, max_points = 20, repetitions = 1000;
+  double fle_mm = 0.5;
+  std::uint32_t seed = 1;
+  std::filesystem::path plot;
+  std::filesystem::path csv;
+  Common common;
+};
+
+/// The candidate pool: `count` vertices of the model spread by farthest-point sampling, or points
+/// on an organ-sized ellipsoid (80 x 60 x 40 mm semi-axes) without a model.
+Result<std::vector<Eigen::Vector3d>> candidate_pool(const McCommand& c) {
+  std::vector<Eigen::Vector3d> source;
+  if (!c.model.empty()) {
+    auto mesh = io::read_mesh(c.model);
+    if (!mesh) return std::unexpected(mesh.error());
+    source = std::move(mesh->points);
+  } else {
+    std::mt19937 rng(c.seed);
+    std::normal_distribution<double> g;
+    for (int i = 0; i < 4000; ++i) {
+      const Eigen::Vector3d u = Eigen::Vector3d(g(rng), g(rng), g(rng)).normalized();
+      source.emplace_back(80 * u.x(), 60 * u.y(), 40 * u.z());
+    }
+  }
+  if (source.size() < c.candidates) {
+    return fail(Errc::invalid_argument, fmt::format("the model has {} vertices; {} candidates were asked for", source.size(), c.candidates));
+  }
+  std::vector<Eigen::Vector3d> pool;
+  std::vector<double> gap(source.size(), std::numeric_limits<double>::infinity());
+  std::size_t next = 0;
+  while (pool.size() < c.candidates) {
+    pool.push_back(source[next]);
+    std::size_t far = 0;
+    for (std::size_t i = 0; i < source.size(); ++i) {
+      gap[i] = std::min(gap[i], (source[i] - source[next]).squaredNorm());
+      if (gap[i] > gap[far]) far = i;
+    }
+    next = far;
+  }
+  return pool;
+}
+
+/// TRE (measured and predicted), FRE and the FLE estimate against N, as a PNG.
+Result<void> write_mc_plot(const std::filesystem::path& path, const std::vector<registration::MonteCarloRow>& rows, double fle_mm) {
+  const int W = 900, H = 600, left = 80, right = 220, top = 40, bottom = 70;
+  cv::Mat img(H, W, CV_8UC3, cv::Scalar(255, 255, 255));
+  double ymax = fle_mm;
+  for (const auto& r : rows) ymax = std::max({ymax, r.tre_p95_mm, r.fre_rms_mm, r.fle_estimate_rms_mm});
+  ymax *= 1.1;
+  const double nmin = static_cast<double>(rows.front().points), nmax = static_cast<double>(rows.back().points);
+  const auto X = [&](double n) { return left + static_cast<int>((n - nmin) / std::max(1.0, nmax - nmin) * (W - left - right)); };
+  const auto Y = [&](double v) { return H - bottom - static_cast<int>(v / ymax * (H - top - bottom)); };
+  const cv::Scalar axis(60, 60, 60);
+  cv::line(img, {left, H - bottom}, {W - right, H - bottom}, axis, 1, cv::LINE_AA);
+  cv::line(img, {left, H - bottom}, {left, top}, axis, 1, cv::LINE_AA);
+  for (const auto& r : rows) {
+    const int x = X(static_cast<double>(r.points));
+    cv::line(img, {x, H - bottom}, {x, H - bottom + 5}, axis);
+    cv::putText(img, std::to_string(r.points), {x - 8, H - bottom + 22}, cv::FONT_HERSHEY_SIMPLEX, 0.45, axis, 1, cv::LINE_AA);
+  }
+  for (int k = 0; k <= 5; ++k) {
+    const double v = ymax * k / 5;
+    cv::line(img, {left - 5, Y(v)}, {left, Y(v)}, axis);
+    cv::putText(img, fmt::format("{:.2f}", v), {left - 60, Y(v) + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, axis, 1, cv::LINE_AA);
+  }
+  cv::putText(img, "registration points N", {(W - right) / 2 - 60, H - 25}, cv::FONT_HERSHEY_SIMPLEX, 0.55, axis, 1, cv::LINE_AA);
+  cv::putText(img, "mm", {left - 30, top - 15}, cv::FONT_HERSHEY_SIMPLEX, 0.55, axis, 1, cv::LINE_AA);
+  struct Series {
+    const char* name;
+    cv::Scalar colour;
+    double (*value)(const registration::MonteCarloRow&);
+  };
+  const Series series[] = {
+      {"TRE (measured RMS)", {200, 60, 30}, [](const registration::MonteCarloRow& r) { return r.tre_rms_mm; }},
+      {"TRE (predicted, FWM)", {230, 160, 90}, [](const registration::MonteCarloRow& r) { return r.predicted_tre_rms_mm; }},
+      {"TRE p95", {150, 110, 110}, [](const registration::MonteCarloRow& r) { return r.tre_p95_mm; }},
+      {"FRE (RMS)", {30, 120, 230}, [](const registration::MonteCarloRow& r) { return r.fre_rms_mm; }},
+      {"FLE estimate", {40, 170, 40}, [](const registration::MonteCarloRow& r) { return r.fle_estimate_rms_mm; }},
+  };
+  int legend_y = top + 10;
+  for (const auto& s : series) {
+    for (std::size_t k = 0; k + 1 < rows.size(); ++k) {
+      cv::line(img, {X(static_cast<double>(rows[k].points)), Y(s.value(rows[k]))}, {X(static_cast<double>(rows[k + 1].points)), Y(s.value(rows[k + 1]))},
+               s.colour, 2, cv::LINE_AA);
+    }
+    cv::line(img, {W - right + 15, legend_y}, {W - right + 45, legend_y}, s.colour, 2, cv::LINE_AA);
+    cv::putText(img, s.name, {W - right + 52, legend_y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, axis, 1, cv::LINE_AA);
+    legend_y += 24;
+  }
+  cv::line(img, {left, Y(fle_mm)}, {W - right, Y(fle_mm)}, {40, 170, 40}, 1, cv::LINE_AA);
+  cv::putText(img, fmt::format("true FLE {:.2f} mm", fle_mm), {W - right + 15, legend_y + 5}, cv::FONT_HERSHEY_SIMPLEX, 0.45, axis, 1, cv::LINE_AA);
+  try {
+    if (!cv::imwrite(path.string(), img)) return fail(Errc::io, fmt::format("{}: could not write the plot", path.string()));
+  } catch (const cv::Exception& e) {
+    return fail(Errc::io, fmt::format("{}: {}", path.string(), e.what()));
+  }
+  return {};
+}
+
+Result<json> run_mc(const McCommand& c) {
+  auto pool = candidate_pool(c);
+  if (!pool) return std::unexpected(pool.error());
+  registration::MonteCarloOptions o;
+  o.min_points = c.min_points;
+  o.max_points = c.max_points;
+  o.repetitions = c.repetitions;
+  o.fle_mm = c.fle_mm;
+  o.seed = c.seed;
+  const bool show = !c.common.json && !c.common.quiet && isatty(fileno(stderr));
+  o.progress = [show](double f) {
+    if (show) {
+      const int filled = static_cast<int>(f * 40);
+      std::fprintf(stderr, "\r[%s%s] %3.0f %%", std::string(static_cast<std::size_t>(filled), '#').c_str(),
+                   std::string(static_cast<std::size_t>(40 - filled), ' ').c_str(), 100 * f);
+    }
+    return true;
+  };
+  const auto start = std::chrono::steady_clock::now();
+  auto rows = registration::registration_monte_carlo(*pool, o);
+  if (show) std::fprintf(stderr, "\n");
+  if (!rows) return std::unexpected(rows.error());
+  json table = json::array();
+  std::string csv = "points,fre_rms_mm,fle_estimate_rms_mm,tre_rms_mm,tre_p95_mm,predicted_tre_rms_mm,fre_tre_correlation\n";
+  for (const auto& r : *rows) {
+    table.push_back({{"points", r.points},
+                     {"fre_rms_mm", r.fre_rms_mm},
+                     {"fle_estimate_rms_mm", r.fle_estimate_rms_mm},
+                     {"tre_rms_mm", r.tre_rms_mm},
+                     {"tre_p95_mm", r.tre_p95_mm},
+                     {"predicted_tre_rms_mm", r.predicted_tre_rms_mm},
+                     {"fre_tre_correlation", r.fre_tre_correlation}});
+    csv += fmt::format("{},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f},{:.6f}\n", r.points, r.fre_rms_mm, r.fle_estimate_rms_mm, r.tre_rms_mm, r.tre_p95_mm,
+                       r.predicted_tre_rms_mm, r.fre_tre_correlation);
+  }
+  if (!c.plot.empty()) {
+    if (auto ok = write_mc_plot(c.plot, *rows, c.fle_mm); !ok) return std::unexpected(ok.error());
+  }
+  if (!c.csv.empty()) {
+    std::ofstream out(c.csv);
+    out << csv;
+    if (!out) return fail(Errc::io, fmt::format("{}: could not write the table", c.csv.string()));
+  }
+  return json{{"rows", table},
+              {"candidates", pool->size()},
+              {"repetitions", c.repetitions},
+              {"fle_mm", c.fle_mm},
+              {"model", c.model.empty() ? "ellipsoid 80 x 60 x 40 mm" : c.model.string()},
+              {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
+              {"plot", c.plot.string()},
+              {"csv", c.csv.string()}};
+}
+
 }  // namespace
 
 void add_eval_command(CLI::App& app, int& exit_code) {
-  auto* eval = app.add_subcommand("eval", "evaluation protocols: tracking accuracy (the teaching paper's Table I), rate, TRE maps");
+  auto* eval = app.add_subcommand("eval", "evaluation protocols: tracking accuracy (the teaching paper's Table I), rate, TRE maps, registration Monte Carlo");
   eval->require_subcommand(1);
 
   auto* accuracy = eval->add_subcommand("tracking-accuracy", "TRE of two markers 100 mm apart at 27 locations, paper's method vs ignav");
@@ -331,6 +500,36 @@ void add_eval_command(CLI::App& app, int& exit_code) {
     conclude("eval tre-map", run_tre_map(*m), m->common, exit_code, [&](const json& r) {
       fmt::print("TRE over {} vertices: RMS {:.3f} mm, max {:.3f} mm; wrote {} (scalar TRE_mm)\n", r["vertices"].get<std::size_t>(),
                  r["rms_mm"].get<double>(), r["max_mm"].get<double>(), r["output"].get<std::string>());
+    });
+  });
+
+  auto* mc = eval->add_subcommand("registration-mc", "paired-point registration's errors against the number of points, by Monte Carlo");
+  auto q = std::make_shared<McCommand>();
+  mc->add_option("--model", q->model, "candidate points from this mesh's vertices (default: an organ-sized ellipsoid)");
+  mc->add_option("--candidates", q->candidates, "candidate points, spread over the model")->capture_default_str();
+  mc->add_option("--min-points", q->min_points, "fewest registration points")->capture_default_str();
+  mc->add_option("--max-points", q->max_points, "most registration points")->capture_default_str();
+  mc->add_option("--repetitions", q->repetitions, "per N")->capture_default_str();
+  mc->add_option("--fle-mm", q->fle_mm, "RMS fiducial localisation error")->capture_default_str();
+  mc->add_option("--seed", q->seed, "")->capture_default_str();
+  mc->add_option("--plot", q->plot, "write the errors against N as a PNG");
+  mc->add_option("-o,--output", q->csv, "write the table as CSV");
+  add_common(*mc, q->common);
+  mc->footer("Each repetition draws N of the candidates as fiducials, localises them with noise, registers, and measures TRE at\n"
+             "the candidates left out (cross-validation). Example:\n  ignav eval registration-mc --fle-mm 0.5 --plot mc.png -o mc.csv");
+  mc->callback([q, &exit_code] {
+    conclude("eval registration-mc", run_mc(*q), q->common, exit_code, [&](const json& x) {
+      fmt::print("{} candidates, {} repetitions per N, FLE {:.2f} mm ({:.1f} s)\n", x["candidates"].get<std::size_t>(),
+                 x["repetitions"].get<std::size_t>(), x["fle_mm"].get<double>(), x["seconds"].get<double>());
+      fmt::print("   N    FRE   FLE est   TRE rms   TRE p95   TRE pred   corr(FRE,TRE)\n");
+      for (const auto& row : x["rows"]) {
+        fmt::print("  {:2}  {:5.3f}    {:5.3f}     {:5.3f}     {:5.3f}      {:5.3f}        {:+.2f}\n", row["points"].get<std::size_t>(),
+                   row["fre_rms_mm"].get<double>(), row["fle_estimate_rms_mm"].get<double>(), row["tre_rms_mm"].get<double>(),
+                   row["tre_p95_mm"].get<double>(), row["predicted_tre_rms_mm"].get<double>(), row["fre_tre_correlation"].get<double>());
+      }
+      fmt::print("FRE and TRE are uncorrelated: a small FRE does not mean a small TRE.\n");
+      if (!x["plot"].get<std::string>().empty()) fmt::print("wrote {}\n", x["plot"].get<std::string>());
+      if (!x["csv"].get<std::string>().empty()) fmt::print("wrote {}\n", x["csv"].get<std::string>());
     });
   });
 

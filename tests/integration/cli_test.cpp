@@ -556,6 +556,24 @@ TEST_F(Cli, HandEyeComparesEverySolver) {
   EXPECT_EQ(ignav("calibrate hand-eye --robot " + at("robot.txt") + " --camera " + at("camera.txt") + " --method magic").exit_code, 2);
 }
 
+TEST_F(Cli, RunsTheRegistrationMonteCarlo) {
+  const Outcome r = ignav("eval registration-mc --repetitions 200 --fle-mm 1.0 --json --plot " + at("mc.png") + " -o " + at("mc.csv"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["rows"].size(), 16u);  // N = 5..20
+  for (const auto& row : j["rows"]) {
+    EXPECT_NEAR(row["fle_estimate_rms_mm"].get<double>(), 1.0, 0.1);
+    EXPECT_NEAR(row["tre_rms_mm"].get<double>(), row["predicted_tre_rms_mm"].get<double>(), 0.12 * row["predicted_tre_rms_mm"].get<double>());
+  }
+  const cv::Mat plot = cv::imread((dir_ / "mc.png").string());
+  EXPECT_EQ(plot.cols, 900);
+  std::ifstream csv(dir_ / "mc.csv");
+  std::string header;
+  std::getline(csv, header);
+  EXPECT_EQ(header.rfind("points,fre_rms_mm", 0), 0u);
+  EXPECT_EQ(ignav("eval registration-mc --candidates 10").exit_code, 2);  // 20 drawn from 10
+}
+
 TEST_F(Cli, PrintsMarkersAndBoardsAtTheirPhysicalSize) {
   const Outcome r = ignav("print marker --dictionary DICT_4X4_50 --id 3 --size-mm 50 --dpi 300 --json -o " + at("m3.png"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
