@@ -46,6 +46,15 @@ Eigen::Matrix4d right(const Eigen::Vector4d& q) {
   return R;
 }
 
+/// The right singular vectors of a tall matrix, smallest singular value last: through its QR
+/// factor (C = QR, so C and R share them), which keeps the SVD small and as accurate as C's own.
+Eigen::MatrixXd right_singular_vectors(const Eigen::MatrixXd& C) {
+  const Eigen::HouseholderQR<Eigen::MatrixXd> qr(C);
+  const Eigen::Index n = C.cols();
+  const Eigen::MatrixXd R = qr.matrixQR().topRows(n).triangularView<Eigen::Upper>();
+  return Eigen::JacobiSVD<Eigen::MatrixXd>(R, Eigen::ComputeFullV).matrixV();
+}
+
 Eigen::Matrix3d rotation_of(const Eigen::Vector4d& q) {
   return Eigen::Quaterniond(q(0), q(1), q(2), q(3)).normalized().toRotationMatrix();
 }
@@ -203,8 +212,7 @@ Eigen::Matrix3d horaud_dornaika(const std::vector<Motion>& motions, const Hint& 
 Eigen::Matrix3d chou_kamel(const std::vector<Motion>& motions, const Hint& hint) {
   Eigen::MatrixXd C(4 * motions.size(), 4);
   for (std::size_t k = 0; k < motions.size(); ++k) C.block<4, 4>(static_cast<Eigen::Index>(4 * k), 0) = quaternion_block(motions[k], hint);
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(C, Eigen::ComputeFullV);
-  return rotation_of(svd.matrixV().col(3));
+  return rotation_of(right_singular_vectors(C).col(3));
 }
 
 Rigid3 andreff(const std::vector<Motion>& motions) {
@@ -226,8 +234,7 @@ Rigid3 andreff(const std::vector<Motion>& motions) {
     C.block<3, 3>(r + 9, 9) = RA - I;
     C.block<3, 1>(r + 9, 12) = motions[k].A.translation();
   }
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(C, Eigen::ComputeFullV);
-  Eigen::VectorXd x = svd.matrixV().col(12);
+  Eigen::VectorXd x = right_singular_vectors(C).col(12);
   x /= x(12);
   Eigen::Matrix3d R_raw;
   for (int c = 0; c < 3; ++c) R_raw.col(c) = x.segment<3>(3 * c);
@@ -264,8 +271,8 @@ Rigid3 daniilidis(const std::vector<Motion>& motions, const Hint& hint) {
     T.block<3, 1>(r + 3, 4) = a - b;
     T.block<3, 3>(r + 3, 5) = hat(a + b);
   }
-  Eigen::JacobiSVD<Eigen::MatrixXd> svd(T, Eigen::ComputeFullV);
-  const Eigen::VectorXd v7 = svd.matrixV().col(6), v8 = svd.matrixV().col(7);
+  const Eigen::MatrixXd V = right_singular_vectors(T);
+  const Eigen::VectorXd v7 = V.col(6), v8 = V.col(7);
   const Eigen::Vector4d u1 = v7.head<4>(), w1 = v7.tail<4>(), u2 = v8.head<4>(), w2 = v8.tail<4>();
   // lambda1 v7 + lambda2 v8 with q.q = 1 and q.q' = 0: a quadratic in s = lambda1 / lambda2.
   const double qa = u1.dot(w1), qb = u1.dot(w2) + u2.dot(w1), qc = u2.dot(w2);
@@ -330,16 +337,20 @@ Result<HandEyeResult> calibrate_hand_eye(std::span<const Rigid3> G, std::span<co
   for (std::size_t i = 0; i < G.size(); ++i) {
     for (std::size_t j = i + 1; j < G.size(); ++j) motions.push_back({G[j].inverse() * G[i], C[j] * C[i].inverse()});
   }
-  // At least two motions must turn about clearly different axes.
+  // At least two motions must turn about clearly different axes: the widest angle between the
+  // largest motion's axis and any other's (if every axis is within e of that one, no two axes are
+  // more than 2e apart).
+  std::vector<Eigen::Vector3d> axes;
+  Eigen::Vector3d reference = Eigen::Vector3d::Zero();
+  for (const auto& m : motions) {
+    const Eigen::Vector3d w = so3_log(m.A.linear());
+    if (w.norm() < 1e-3) continue;
+    if (w.norm() > reference.norm()) reference = w;
+    axes.push_back(w.normalized());
+  }
   double widest = 0;
-  for (std::size_t a = 0; a < motions.size(); ++a) {
-    const Eigen::Vector3d wa = so3_log(motions[a].A.linear());
-    if (wa.norm() < 1e-3) continue;
-    for (std::size_t b = a + 1; b < motions.size(); ++b) {
-      const Eigen::Vector3d wb = so3_log(motions[b].A.linear());
-      if (wb.norm() < 1e-3) continue;
-      widest = std::max(widest, wa.normalized().cross(wb.normalized()).norm());
-    }
+  if (!axes.empty()) {
+    for (const auto& a : axes) widest = std::max(widest, reference.normalized().cross(a).norm());
   }
   if (widest < std::sin(2.0 / kDeg)) {
     return fail(Errc::ill_conditioned, fmt::format("the gripper's motions turn about (nearly) one axis (widest angle between "
