@@ -3,8 +3,10 @@
 //  - paired points: fit_rigid against Eigen::umeyama, 10 to 1000 pairs;
 //  - ICP: 300 traced points against the kidney surface sampled to about 175,000 points, point to
 //    point from a 4 degree / 4 mm offset, against PCL (its k-d tree reused) and Open3D (which
-//    builds its tree per call). One thread for ours (PCL is single-threaded). Each reports the
-//    final RMS over every traced point to its closest model point, measured the same way for all.
+//    builds its tree per call), 50 iterations each; ours as shipped (point-to-plane, stopping when
+//    the RMS settles), and point-to-point with the peers' budget beside it. One thread for ours
+//    (PCL is single-threaded). Each reports the final RMS over every traced point to its closest
+//    model point, measured the same way for all, and its rotation error.
 #include <cmath>
 #include <filesystem>
 #include <random>
@@ -84,6 +86,8 @@ BENCHMARK(BM_PairedPointAnalysis_Only)->Arg(10)->Arg(100);
 // ICP
 // ------------------------------------------------------------------------------------------------
 
+constexpr double kSpacing = 0.87;  // about 175,000 samples of the kidney's surface
+
 struct IcpScene {
   Mesh mesh;
   std::unique_ptr<registration::SurfaceModel> model;
@@ -98,7 +102,7 @@ const IcpScene& scene() {
     auto mesh = io::read_mesh(std::filesystem::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk");
     if (!mesh) std::abort();
     out.mesh = *mesh;
-    auto model = registration::SurfaceModel::from_mesh(*mesh, 0.9);
+    auto model = registration::SurfaceModel::from_mesh(*mesh, kSpacing);
     if (!model) std::abort();
     out.model = std::make_unique<registration::SurfaceModel>(std::move(*model));
     for (std::size_t i = 0; i < out.model->size(); ++i) out.samples.push_back(out.model->point(i));
@@ -143,18 +147,22 @@ void report(benchmark::State& state, const Eigen::Matrix4d& T) {
   state.counters["model_points"] = static_cast<double>(scene().samples.size());
 }
 
-Eigen::Matrix4d ours_once() {
-  registration::IcpOptions o;
-  o.metric = registration::IcpMetric::point_to_point;
-  o.max_iterations = kIterations;
-  o.tolerance_mm = 1e-6;
-  return registration::icp(*scene().model, scene().traced, o)->T_model_points.matrix();
+/// Ours as a user runs it: the default point-to-plane metric, which reaches the same fit in far
+/// fewer iterations than point-to-point, stopping when the RMS settles within 1e-4 mm.
+Eigen::Matrix4d ours_once(benchmark::State& state) {
+  const auto r = registration::icp(*scene().model, scene().traced, {});
+  if (!r) {
+    state.SkipWithError(r.error().message.c_str());
+    return Eigen::Matrix4d::Identity();
+  }
+  state.counters["iterations"] = r->iterations;
+  return r->T_model_points.matrix();
 }
 
 void BM_IcpVsPcl_Ours(benchmark::State& state) {
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   Eigen::Matrix4d T;
-  for (auto _ : state) T = ours_once();
+  for (auto _ : state) T = ours_once(state);
   report(state, T);
 }
 void BM_IcpVsPcl_Pcl(benchmark::State& state) {
@@ -166,7 +174,7 @@ void BM_IcpVsPcl_Pcl(benchmark::State& state) {
 void BM_IcpVsOpen3d_Ours(benchmark::State& state) {
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   Eigen::Matrix4d T;
-  for (auto _ : state) T = ours_once();
+  for (auto _ : state) T = ours_once(state);
   report(state, T);
 }
 void BM_IcpVsOpen3d_Open3d(benchmark::State& state) {
@@ -175,17 +183,26 @@ void BM_IcpVsOpen3d_Open3d(benchmark::State& state) {
   for (auto _ : state) r = o3d.align(scene().traced, kIterations);
   report(state, r.T);
 }
+// Ours with the peers' metric and budget (point to point, 50 iterations), for comparison.
+void BM_IcpPointToPoint_Only(benchmark::State& state) {
+  tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
+  Eigen::Matrix4d T;
+  for (auto _ : state) {
+    registration::IcpOptions o;
+    o.metric = registration::IcpMetric::point_to_point;
+    o.max_iterations = kIterations;
+    o.tolerance_mm = 1e-6;
+    T = registration::icp(*scene().model, scene().traced, o)->T_model_points.matrix();
+  }
+  report(state, T);
+}
 // Cold: the model sampled and its tree built inside the timing, as a first registration would.
 void BM_IcpCold_Only(benchmark::State& state) {
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   Eigen::Matrix4d T;
   for (auto _ : state) {
-    auto model = registration::SurfaceModel::from_mesh(scene().mesh, 0.9);
-    registration::IcpOptions o;
-    o.metric = registration::IcpMetric::point_to_point;
-    o.max_iterations = kIterations;
-    o.tolerance_mm = 1e-6;
-    T = registration::icp(*model, scene().traced, o)->T_model_points.matrix();
+    auto model = registration::SurfaceModel::from_mesh(scene().mesh, kSpacing);
+    T = registration::icp(*model, scene().traced, {})->T_model_points.matrix();
   }
   report(state, T);
 }
@@ -193,6 +210,7 @@ BENCHMARK(BM_IcpVsPcl_Ours)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IcpVsPcl_Pcl)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IcpVsOpen3d_Ours)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IcpVsOpen3d_Open3d)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IcpPointToPoint_Only)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IcpCold_Only)->Unit(benchmark::kMillisecond);
 
 }  // namespace

@@ -72,6 +72,31 @@ const Eigen::Vector3d& SurfaceModel::point(std::size_t i) const { return impl_->
 const Eigen::Vector3d& SurfaceModel::normal(std::size_t i) const { return impl_->normals[i]; }
 double SurfaceModel::surface_area_mm2() const { return impl_->area_mm2; }
 
+namespace {
+/// nanoflann result set for the single nearest sample, started from a known candidate: the search
+/// then prunes every branch further than it (ICP's points move little between iterations).
+struct BoundedNearest {
+  double best;
+  std::size_t index;
+  [[nodiscard]] bool full() const { return true; }
+  bool addPoint(double d, std::size_t i) {
+    if (d < best) {
+      best = d;
+      index = i;
+    }
+    return true;
+  }
+  [[nodiscard]] double worstDist() const { return best; }
+};
+}  // namespace
+
+std::pair<std::size_t, double> SurfaceModel::nearest(const Eigen::Vector3d& p, std::size_t hint) const {
+  if (hint >= impl_->points.size()) return nearest(p);
+  BoundedNearest result{(p - impl_->points[hint]).squaredNorm(), hint};
+  impl_->tree->findNeighbors(result, p.data(), nanoflann::SearchParams());
+  return {result.index, result.best};
+}
+
 std::pair<std::size_t, double> SurfaceModel::nearest(const Eigen::Vector3d& p) const {
   std::size_t index = 0;
   double d2 = 0;
@@ -82,26 +107,35 @@ std::pair<std::size_t, double> SurfaceModel::nearest(const Eigen::Vector3d& p) c
 namespace {
 
 /// Rigid increment minimising sum (n_i . (R p_i + t - q_i))^2 about the current pose (small angles).
+/// Linearised about the points' centroid c, with the rotation scaled by their RMS radius rho, so
+/// that the six unknowns share a unit (mm) and the conditioning test means the same for any
+/// placement and size of the patch.
 Result<Rigid3> point_to_plane_step(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& q,
                                    const std::vector<Eigen::Vector3d>& n) {
+  Eigen::Vector3d c = Eigen::Vector3d::Zero();
+  for (const auto& x : p) c += x / static_cast<double>(p.size());
+  double rho = 0;
+  for (const auto& x : p) rho += (x - c).squaredNorm() / static_cast<double>(p.size());
+  rho = std::max(std::sqrt(rho), 1e-9);
   Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
   Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
   for (std::size_t i = 0; i < p.size(); ++i) {
     Eigen::Matrix<double, 6, 1> J;
-    J << p[i].cross(n[i]), n[i];
+    J << (p[i] - c).cross(n[i]) / rho, n[i];
     const double r = n[i].dot(q[i] - p[i]);
     A += J * J.transpose();
     b += J * r;
   }
   Eigen::SelfAdjointEigenSolver<Eigen::Matrix<double, 6, 6>> eig(A);
-  if (!(eig.eigenvalues()(0) > 1e-9 * eig.eigenvalues()(5))) {
+  if (!(eig.eigenvalues()(0) > 1e-6 * eig.eigenvalues()(5))) {
     return fail(Errc::ill_conditioned, "the paired points lie on a surface patch that does not fix all six degrees of freedom "
                                        "(a plane, a cylinder or a sphere): trace a part of the surface with more shape");
   }
   const Eigen::Matrix<double, 6, 1> x = A.ldlt().solve(b);
+  // x -> R (x - c) + c + v
   Rigid3 step = Rigid3::Identity();
-  step.linear() = so3_exp(x.head<3>());
-  step.translation() = x.tail<3>();
+  step.linear() = so3_exp(x.head<3>() / rho);
+  step.translation() = c + x.tail<3>() - step.linear() * c;
   return step;
 }
 
@@ -126,7 +160,9 @@ Result<IcpResult> icp(const SurfaceModel& model, std::span<const Eigen::Vector3d
   double previous = std::numeric_limits<double>::infinity();
   for (int it = 0; it < o.max_iterations; ++it) {
     tbb::parallel_for(tbb::blocked_range<std::size_t>(0, points.size(), 256), [&](const tbb::blocked_range<std::size_t>& range) {
-      for (std::size_t i = range.begin(); i < range.end(); ++i) std::tie(match[i], d2[i]) = model.nearest(T * points[i]);
+      for (std::size_t i = range.begin(); i < range.end(); ++i) {
+        std::tie(match[i], d2[i]) = it == 0 ? model.nearest(T * points[i]) : model.nearest(T * points[i], match[i]);
+      }
     });
     // Trim: the closest fraction of pairs, within the distance limit.
     std::iota(order.begin(), order.end(), 0);

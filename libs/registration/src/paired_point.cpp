@@ -41,20 +41,21 @@ Result<void> check(std::span<const Eigen::Vector3d> points, std::string_view whi
 
 /// Weighted Arun/Horn/Umeyama solve (weights already validated, sizes equal, N >= 3).
 Rigid3 fit_rigid(std::span<const Eigen::Vector3d> fixed, std::span<const Eigen::Vector3d> moving, std::span<const double> w) {
-  double total = 0;
-  Eigen::Vector3d cf = Eigen::Vector3d::Zero(), cm = Eigen::Vector3d::Zero();
-  for (std::size_t i = 0; i < fixed.size(); ++i) {
-    const double wi = w.empty() ? 1.0 : w[i];
-    total += wi;
-    cf += wi * fixed[i];
-    cm += wi * moving[i];
-  }
-  cf /= total;
-  cm /= total;
-  Eigen::Matrix3d H = Eigen::Matrix3d::Zero();
-  for (std::size_t i = 0; i < fixed.size(); ++i) {
-    const double wi = w.empty() ? 1.0 : w[i];
-    H += wi * (moving[i] - cm) * (fixed[i] - cf).transpose();
+  // The points as 3 x N matrices (Vector3d is three packed doubles), so that the sums vectorise.
+  const auto n = static_cast<Eigen::Index>(fixed.size());
+  const Eigen::Map<const Eigen::Matrix3Xd> F(fixed.data()->data(), 3, n), M(moving.data()->data(), 3, n);
+  Eigen::Vector3d cf, cm;
+  Eigen::Matrix3d H;
+  if (w.empty()) {
+    cf = F.rowwise().mean();
+    cm = M.rowwise().mean();
+    H = (M.colwise() - cm) * (F.colwise() - cf).transpose();
+  } else {
+    const Eigen::Map<const Eigen::VectorXd> W(w.data(), n);
+    const double total = W.sum();
+    cf = F * W / total;
+    cm = M * W / total;
+    H = (M.colwise() - cm) * W.asDiagonal() * (F.colwise() - cf).transpose();
   }
   Eigen::JacobiSVD<Eigen::Matrix3d> svd(H, Eigen::ComputeFullU | Eigen::ComputeFullV);
   Eigen::Matrix3d D = Eigen::Matrix3d::Identity();

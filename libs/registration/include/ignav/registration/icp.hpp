@@ -31,6 +31,8 @@ class SurfaceModel {
   [[nodiscard]] std::size_t size() const;
   /// Index of the sample nearest p, and its squared distance.
   std::pair<std::size_t, double> nearest(const Eigen::Vector3d& p) const;
+  /// The same, faster when sample `hint` is already close to p (e.g. p's match a moment ago).
+  std::pair<std::size_t, double> nearest(const Eigen::Vector3d& p, std::size_t hint) const;
   [[nodiscard]] const Eigen::Vector3d& point(std::size_t i) const;
   [[nodiscard]] const Eigen::Vector3d& normal(std::size_t i) const;
   [[nodiscard]] double surface_area_mm2() const;
