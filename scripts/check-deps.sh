@@ -22,8 +22,8 @@ for module in "${!allowed[@]}"; do
     file=${line%%:*}
     used=$(sed -E 's|.*#include "ignav/([a-z_]+)/.*|\1|' <<<"$line")
     ok=" ${allowed[$module]} "
-    # A module's tests may also read test data (io) and build scenes (sim); its library may not.
-    [[ $file == libs/$module/tests/* ]] && ok+="io sim "
+    # A module's tests and benchmarks may also read test data (io) and build scenes (sim); its library may not.
+    [[ $file == libs/$module/tests/* || $file == libs/$module/bench/* ]] && ok+="io sim "
     if [[ $ok != *" $used "* ]]; then
       echo "dependency: $file includes ignav/$used, but $module may use only: ${allowed[$module]}"
       status=1
