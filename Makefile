@@ -17,7 +17,8 @@ test: build
 demo: build
 	./scripts/demo.sh build
 
-bench: deps
+bench:
+	@./scripts/install-deps.sh --bench
 	cmake --preset bench
 	cmake --build --preset bench -j $(JOBS)
 	./scripts/bench.sh build-bench

@@ -2,6 +2,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Installs the Debian 12 packages that ignav's build, tests and demo need.
 # Idempotent: it runs `apt-get update` and `apt-get install` only when a package is missing.
+# With --bench it also installs the benchmarks' peer libraries.
 set -euo pipefail
 
 packages=(
@@ -18,6 +19,11 @@ packages=(
   # surface reconstruction (ball pivoting) for the tracing coverage check
   libopen3d-dev
 )
+
+# make bench: the peers timed against ours in the same binaries (PCL's ICP).
+if [[ ${1:-} == --bench ]]; then
+  packages+=(libpcl-dev)
+fi
 
 missing=()
 for p in "${packages[@]}"; do

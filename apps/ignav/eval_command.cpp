@@ -27,6 +27,7 @@
 #include "ignav/io/transform_io.hpp"
 #include "ignav/io/sequence_io.hpp"
 #include "ignav/io/tool_io.hpp"
+#include "ignav/registration/icp.hpp"
 #include "ignav/registration/monte_carlo.hpp"
 #include "ignav/tracking/accuracy_experiment.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
@@ -341,18 +342,7 @@ Result<std::vector<Eigen::Vector3d>> candidate_pool(const McCommand& c) {
   if (source.size() < c.candidates) {
     return fail(Errc::invalid_argument, fmt::format("the model has {} vertices; {} candidates were asked for", source.size(), c.candidates));
   }
-  std::vector<Eigen::Vector3d> pool;
-  std::vector<double> gap(source.size(), std::numeric_limits<double>::infinity());
-  std::size_t next = 0;
-  while (pool.size() < c.candidates) {
-    pool.push_back(source[next]);
-    std::size_t far = 0;
-    for (std::size_t i = 0; i < source.size(); ++i) {
-      gap[i] = std::min(gap[i], (source[i] - source[next]).squaredNorm());
-      if (gap[i] > gap[far]) far = i;
-    }
-    next = far;
-  }
+  std::vector<Eigen::Vector3d> pool = registration::farthest_point_sample(source, c.candidates);
   return pool;
 }
 

@@ -163,7 +163,7 @@ struct SurfaceCommand {
   double max_distance_mm = 1e9;
   int iterations = 100;
   double min_coverage = 0.28;
-  double time_limit_s = 60;
+  double time_limit_s = 10;
   std::filesystem::path out;
   Common common;
 };
@@ -255,6 +255,7 @@ Result<json> run_surface(const SurfaceCommand& c) {
                               {"rotation_cubes", r->rotation_cubes},
                               {"translation_cubes", r->translation_cubes},
                               {"icp_runs", r->icp_runs},
+                              {"seconds_to_best", r->seconds_to_best},
                               {"field_cell_mm", field->cell_mm()}}}};
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();

@@ -189,24 +189,6 @@ using CubeQueue = std::priority_queue<Cube, std::vector<Cube>, std::greater<>>;
 
 Eigen::Vector3d corner(int k) { return Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1 : -1, k & 4 ? 1 : -1); }
 
-/// Farthest-point sampling: `count` of the points spread over the tracing, deterministic.
-std::vector<Eigen::Vector3d> spread_subset(std::span<const Eigen::Vector3d> points, std::size_t count) {
-  if (points.size() <= count) return {points.begin(), points.end()};
-  std::vector<double> gap(points.size(), std::numeric_limits<double>::infinity());
-  std::vector<Eigen::Vector3d> out;
-  std::size_t next = 0;
-  for (std::size_t k = 0; k < count; ++k) {
-    out.push_back(points[next]);
-    std::size_t far = 0;
-    for (std::size_t i = 0; i < points.size(); ++i) {
-      gap[i] = std::min(gap[i], (points[i] - points[next]).squaredNorm());
-      if (gap[i] > gap[far]) far = i;
-    }
-    next = far;
-  }
-  return out;
-}
-
 /// The bounds of the nested branch and bound, over points centred at their centroid.
 class Search {
  public:
@@ -393,7 +375,7 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
                                                     o.outlier_fraction, o.tolerance_mm2, o.time_limit_s, o.search_points));
   }
   // The search runs on a spread subset of the points, centred at their centroid.
-  const std::vector<Eigen::Vector3d> subset = spread_subset(points, o.search_points);
+  const std::vector<Eigen::Vector3d> subset = farthest_point_sample(points, o.search_points);
   const std::size_t n = subset.size();
   const std::size_t keep = std::max<std::size_t>(6, n - static_cast<std::size_t>(std::floor(o.outlier_fraction * static_cast<double>(n))));
   Eigen::Vector3d centroid = Eigen::Vector3d::Zero();
@@ -418,12 +400,13 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
       best = e;
       best_R = R;
       best_t = t;
+      out.seconds_to_best = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
   };
   const double pi = std::numbers::pi;
   // A first upper bound: ICP from the identity and from the centres of a coarse grid of rotations.
   refine(best_R, best_t);
-  constexpr int kStarts = 8;  // per axis: rotation vectors 45 degrees apart
+  constexpr int kStarts = 12;  // per axis: rotation vectors 30 degrees apart, about 900 starts in the ball
   for (int a = 0; a < kStarts * kStarts * kStarts; ++a) {
     const Eigen::Vector3d cell(a % kStarts, (a / kStarts) % kStarts, a / (kStarts * kStarts));
     const Eigen::Vector3d r = pi * ((cell.array() + 0.5) * (2.0 / kStarts) - 1.0).matrix();

@@ -248,4 +248,21 @@ Result<std::vector<Eigen::Vector3d>> downsample(std::span<const Eigen::Vector3d>
   return kept;
 }
 
+std::vector<Eigen::Vector3d> farthest_point_sample(std::span<const Eigen::Vector3d> points, std::size_t count) {
+  if (points.size() <= count) return {points.begin(), points.end()};
+  std::vector<double> gap(points.size(), std::numeric_limits<double>::infinity());
+  std::vector<Eigen::Vector3d> out;
+  std::size_t next = 0;
+  while (out.size() < count) {
+    out.push_back(points[next]);
+    std::size_t far = 0;
+    for (std::size_t i = 0; i < points.size(); ++i) {
+      gap[i] = std::min(gap[i], (points[i] - points[next]).squaredNorm());
+      if (gap[i] > gap[far]) far = i;
+    }
+    next = far;
+  }
+  return out;
+}
+
 }  // namespace ignav::registration

@@ -94,7 +94,7 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
   };
   std::printf("MSE at truth %.3f, at the result %.3f mm^2\n", energy(T_true), energy(r->T_model_points));
   // The bounds met, the search proved its answer, and it is the true pose (sized from the run:
-  // TRE 0.57 mm, RMS 0.16 mm over the kept points).
+  // TRE 0.1 mm, RMS 0.25 mm over the kept points).
   EXPECT_TRUE(r->optimal);
   EXPECT_LE(r->upper_bound_mm2 - r->lower_bound_mm2, GoIcpOptions{}.tolerance_mm2 * 45 + 1e-9);
   EXPECT_GT(r->rotation_cubes, 100u) << "the tolerance is meant to need a real search, not the first bound";

@@ -148,3 +148,30 @@ TEST(Downsample, NoTwoKeptPointsAreCloserThanTheSpacing) {
 
 }  // namespace
 }  // namespace ignav::registration
+
+namespace ignav::registration {
+namespace {
+
+TEST(FarthestPointSample, SpreadsTheSamplesAndKeepsSmallSets) {
+  std::mt19937 rng(3);
+  std::uniform_real_distribution<double> u(0, 100);
+  std::vector<Eigen::Vector3d> points;
+  for (int i = 0; i < 2000; ++i) points.emplace_back(u(rng), u(rng), u(rng));
+  const auto closest_pair = [](const std::vector<Eigen::Vector3d>& s) {
+    double best = 1e9;
+    for (std::size_t i = 0; i < s.size(); ++i) {
+      for (std::size_t j = i + 1; j < s.size(); ++j) best = std::min(best, (s[i] - s[j]).norm());
+    }
+    return best;
+  };
+  const auto sample = farthest_point_sample(points, 20);
+  ASSERT_EQ(sample.size(), 20u);
+  EXPECT_EQ(sample.front(), points.front());
+  // Twenty points spread through a 100 mm cube stand far apart; the first twenty drawn do not.
+  EXPECT_GT(closest_pair(sample), 25.0);
+  EXPECT_GT(closest_pair(sample), 2 * closest_pair({points.begin(), points.begin() + 20}));
+  EXPECT_EQ(farthest_point_sample(std::span(points).first(5), 20).size(), 5u);
+}
+
+}  // namespace
+}  // namespace ignav::registration

@@ -90,6 +90,7 @@ struct GoIcpResult {
   std::size_t translation_cubes = 0;            ///< cubes bounded in all inner searches
   int icp_runs = 0;                             ///< local refinements started from improved bounds
   double seconds = 0.0;
+  double seconds_to_best = 0.0;                 ///< when the pose finally returned was found (the rest proves it)
 };
 
 /// invalid_argument for fewer than 6 points, non-finite points or bad options. The distance field

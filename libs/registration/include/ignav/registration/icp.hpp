@@ -67,6 +67,10 @@ struct IcpResult {
 /// the pairs left cannot fix a rigid transform (fewer than 6, or all in a line).
 [[nodiscard]] Result<IcpResult> icp(const SurfaceModel& model, std::span<const Eigen::Vector3d> points, const IcpOptions& options = {});
 
+/// `count` of the points spread over them by farthest-point sampling (deterministic: it starts
+/// from the first point); all of them when there are no more than `count`.
+[[nodiscard]] std::vector<Eigen::Vector3d> farthest_point_sample(std::span<const Eigen::Vector3d> points, std::size_t count);
+
 /// Points thinned in order: a point is kept when no kept point lies within spacing_mm.
 /// invalid_argument for a non-positive spacing or a non-finite point.
 [[nodiscard]] Result<std::vector<Eigen::Vector3d>> downsample(std::span<const Eigen::Vector3d> points, double spacing_mm);

@@ -1,0 +1,169 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// ignav bench: measurements too long for a Google Benchmark loop.
+//   goicp   Go-ICP from random poses against plain ICP, on one core: success rates and times
+#include <algorithm>
+#include <chrono>
+#include <cmath>
+#include <numbers>
+#include <random>
+
+#include <fmt/format.h>
+#include <tbb/global_control.h>
+
+#include "cli.hpp"
+#include "ignav/core/rigid.hpp"
+#include "ignav/io/mesh_io.hpp"
+#include "ignav/registration/go_icp.hpp"
+#include "ignav/registration/icp.hpp"
+
+namespace ignav::cli {
+namespace {
+
+using nlohmann::json;
+
+struct GoIcpBench {
+  std::filesystem::path model;
+  std::size_t model_points = 175000;
+  std::size_t points = 300;
+  int trials = 20;
+  double noise_mm = 0.3;
+  double success_mm = 2.0;
+  double time_limit_s = 30;
+  int threads = 1;
+  std::uint32_t seed = 1;
+  Common common;
+};
+
+double percentile(std::vector<double> v, double q) {
+  if (v.empty()) return 0.0;
+  std::sort(v.begin(), v.end());
+  return v[static_cast<std::size_t>(std::lround(q * static_cast<double>(v.size() - 1)))];
+}
+
+Result<json> run_goicp_bench(const GoIcpBench& c) {
+  if (c.trials < 1 || c.points < 10 || c.threads < 1) return fail(Errc::invalid_argument, "--trials >= 1, --points >= 10 and --threads >= 1");
+  tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(c.threads));
+  auto mesh = io::read_mesh(c.model);
+  if (!mesh) return std::unexpected(mesh.error());
+  // The model sampled to about the asked number of points.
+  double area = 0;
+  for (const auto& t : mesh->triangles) area += 0.5 * (mesh->points[t[1]] - mesh->points[t[0]]).cross(mesh->points[t[2]] - mesh->points[t[0]]).norm();
+  if (!(area > 0)) return fail(Errc::invalid_argument, fmt::format("{}: the mesh has no surface area", c.model.string()));
+  double spacing = std::sqrt(area / static_cast<double>(c.model_points));
+  auto model = registration::SurfaceModel::from_mesh(*mesh, spacing);
+  if (!model) return std::unexpected(model.error());
+  for (int refine = 0; refine < 3; ++refine) {
+    spacing *= std::sqrt(static_cast<double>(model->size()) / static_cast<double>(c.model_points));
+    model = registration::SurfaceModel::from_mesh(*mesh, spacing);
+    if (!model) return std::unexpected(model.error());
+  }
+  const auto field_start = std::chrono::steady_clock::now();
+  auto field = registration::DistanceField::build(*model);
+  if (!field) return std::unexpected(field.error());
+  const double field_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - field_start).count();
+  // The traced region: the 55 % of the model below a plane across its second-longest extent,
+  // thinned until about `points` remain.
+  Eigen::Vector3d lo = mesh->points[0], hi = mesh->points[0];
+  for (const auto& p : mesh->points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  const Eigen::Vector3d extent = hi - lo;
+  int axis = 0;
+  for (int a = 0; a < 3; ++a) {
+    if (extent[a] < extent.maxCoeff() && (extent[axis] == extent.maxCoeff() || extent[a] > extent[axis])) axis = a;
+  }
+  std::vector<Eigen::Vector3d> side;
+  for (const auto& p : mesh->points) {
+    if (p[axis] < lo[axis] + 0.55 * extent[axis]) side.push_back(p);
+  }
+  std::vector<Eigen::Vector3d> patch;
+  for (double s = 1.0; patch.empty() || patch.size() > c.points; s *= 1.03) patch = *registration::downsample(side, s);
+  std::mt19937 rng(c.seed);
+  std::normal_distribution<double> g(0.0, 1.0);
+  std::uniform_real_distribution<double> u(-100, 100);
+  std::vector<double> go_s, icp_s, found_s;
+  int go_ok = 0, icp_ok = 0, optimal = 0;
+  json trials = json::array();
+  for (int k = 0; k < c.trials; ++k) {
+    // A uniformly random rotation (a normalised Gaussian quaternion) and a translation within 100 mm.
+    Rigid3 T_points_model = Rigid3::Identity();
+    T_points_model.linear() = Eigen::Quaterniond(g(rng), g(rng), g(rng), g(rng)).normalized().toRotationMatrix();
+    T_points_model.translation() = Eigen::Vector3d(u(rng), u(rng), u(rng));
+    std::vector<Eigen::Vector3d> traced;
+    for (const auto& p : patch) traced.push_back(T_points_model * p + c.noise_mm * Eigen::Vector3d(g(rng), g(rng), g(rng)));
+    const auto tre = [&](const Rigid3& T) {
+      double sq = 0;
+      for (const auto& p : mesh->points) sq += (T * (T_points_model * p) - p).squaredNorm();
+      return std::sqrt(sq / static_cast<double>(mesh->points.size()));
+    };
+    registration::GoIcpOptions options;
+    options.time_limit_s = c.time_limit_s;
+    auto go = registration::go_icp(*model, *field, traced, options);
+    if (!go) return std::unexpected(go.error());
+    const double go_tre = tre(go->T_model_points);
+    go_s.push_back(go->seconds);
+    found_s.push_back(go->seconds_to_best);
+    go_ok += go_tre < c.success_mm ? 1 : 0;
+    optimal += go->optimal ? 1 : 0;
+    const auto icp_start = std::chrono::steady_clock::now();
+    auto plain = registration::icp(*model, traced);
+    icp_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - icp_start).count());
+    const double icp_tre = plain ? tre(plain->T_model_points) : std::numeric_limits<double>::infinity();
+    icp_ok += icp_tre < c.success_mm ? 1 : 0;
+    trials.push_back({{"goicp_tre_mm", go_tre}, {"goicp_s", go->seconds}, {"goicp_found_s", go->seconds_to_best}, {"goicp_optimal", go->optimal}, {"icp_tre_mm", plain ? json(icp_tre) : json(nullptr)}});
+    if (!c.common.json && !c.common.quiet) {
+      fmt::print(stderr, "trial {:3}: Go-ICP {:6.2f} s (answer found at {:.2f} s), TRE {:8.3f} mm{}; ICP from identity TRE {}\n", k + 1,
+                 go->seconds, go->seconds_to_best, go_tre,
+                 go->optimal ? "" : " (time limit)", plain ? fmt::format("{:.1f} mm", icp_tre) : "failed");
+    }
+  }
+  const double n = c.trials;
+  return json{{"model_points", model->size()},
+              {"points", patch.size()},
+              {"trials", c.trials},
+              {"threads", c.threads},
+              {"field_build_s", field_s},
+              {"field_cell_mm", field->cell_mm()},
+              {"goicp", {{"success_rate", go_ok / n}, {"optimal_rate", optimal / n}, {"median_s", percentile(go_s, 0.5)},
+                         {"p95_s", percentile(go_s, 0.95)}, {"max_s", percentile(go_s, 1.0)},
+                         {"found_median_s", percentile(found_s, 0.5)}, {"found_p95_s", percentile(found_s, 0.95)}}},
+              {"icp_from_identity", {{"success_rate", icp_ok / n}, {"median_s", percentile(icp_s, 0.5)}}},
+              {"success_tre_mm", c.success_mm},
+              {"per_trial", trials}};
+}
+
+}  // namespace
+
+void add_bench_command(CLI::App& app, int& exit_code) {
+  auto* bench = app.add_subcommand("bench", "measurements against a baseline that are too long for the benchmark binaries");
+  bench->require_subcommand(1);
+  auto* go = bench->add_subcommand("goicp", "Go-ICP from random poses against plain ICP from the identity: success rates and times");
+  auto c = std::make_shared<GoIcpBench>();
+  go->add_option("--model", c->model, "model surface (e.g. tests/data/organ_meshes/Kidney_kidney.vtk)")->required();
+  go->add_option("--model-points", c->model_points, "sample the surface to about this many points")->capture_default_str();
+  go->add_option("--points", c->points, "traced points (at most)")->capture_default_str();
+  go->add_option("--trials", c->trials, "random initial poses")->capture_default_str();
+  go->add_option("--noise-mm", c->noise_mm, "per-axis noise on the traced points")->capture_default_str();
+  go->add_option("--success-mm", c->success_mm, "a trial succeeds when the TRE over the organ is below this")->capture_default_str();
+  go->add_option("--time-limit-s", c->time_limit_s, "per Go-ICP run")->capture_default_str();
+  go->add_option("--threads", c->threads, "worker threads (1: one core, as the target is stated)")->capture_default_str();
+  go->add_option("--seed", c->seed, "")->capture_default_str();
+  add_common(*go, c->common);
+  go->callback([c, &exit_code] {
+    conclude("bench goicp", run_goicp_bench(*c), c->common, exit_code, [&](const json& r) {
+      fmt::print("{} traced points against {} model points, {} trials, {} thread(s); distance field built in {:.2f} s\n",
+                 r["points"].get<std::size_t>(), r["model_points"].get<std::size_t>(), r["trials"].get<int>(), r["threads"].get<int>(),
+                 r["field_build_s"].get<double>());
+      const auto& g = r["goicp"];
+      fmt::print("Go-ICP: success {:.0f} %, bounds met {:.0f} %, time median {:.2f} s, p95 {:.2f} s, max {:.2f} s; the answer returned "
+                 "was found after a median {:.2f} s (p95 {:.2f} s)\n",
+                 100 * g["success_rate"].get<double>(), 100 * g["optimal_rate"].get<double>(), g["median_s"].get<double>(),
+                 g["p95_s"].get<double>(), g["max_s"].get<double>(), g["found_median_s"].get<double>(), g["found_p95_s"].get<double>());
+      fmt::print("ICP from the identity: success {:.0f} %, median {:.3f} s\n", 100 * r["icp_from_identity"]["success_rate"].get<double>(),
+                 r["icp_from_identity"]["median_s"].get<double>());
+    });
+  });
+}
+
+}  // namespace ignav::cli
