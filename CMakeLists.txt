@@ -39,7 +39,7 @@ if(IGNAV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)
 endif()
 
-foreach(module core io sim tracking calibration registration)
+foreach(module core io sim tracking calibration registration streaming)
   add_subdirectory(libs/${module})
 endforeach()
 

@@ -15,6 +15,7 @@ declare -A allowed=(
   [tracking]="core io sim tracking"
   [calibration]="core calibration"
   [registration]="core registration"
+  [streaming]="core streaming"
 )
 for module in "${!allowed[@]}"; do
   [ -d "libs/$module" ] || continue
