@@ -28,6 +28,7 @@ find_package(Threads REQUIRED)
 find_package(nanoflann REQUIRED CONFIG)
 find_package(TBB REQUIRED CONFIG)
 find_package(Open3D REQUIRED CONFIG)
+find_package(Boost 1.74 REQUIRED)
 
 if(IGNAV_BUILD_TESTS)
   enable_testing()

@@ -18,8 +18,8 @@ packages=(
   libgtest-dev libgmock-dev libbenchmark-dev libnanoflann-dev libtbb-dev
   # surface reconstruction (ball pivoting) for the tracing coverage check
   libopen3d-dev
-  # OpenIGTLink's reference library, for the codec's interoperability tests
-  libopenigtlink-dev
+  # OpenIGTLink: Boost.Asio for the server and client; the reference library for interop tests
+  libboost-dev libopenigtlink-dev
 )
 
 # make bench: the peers timed against ours in the same binaries (PCL's ICP).

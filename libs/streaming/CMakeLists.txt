@@ -1,6 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# Streaming: OpenIGTLink as pure functions on bytes (the reference library only in the tests).
+# Streaming: OpenIGTLink as pure functions on bytes, and its server and client (Boost.Asio).
+# The reference library is used by the tests alone, for interop.
 ignav_add_module(streaming
-  SOURCES src/igtl.cpp
+  SOURCES src/igtl.cpp src/igtl_server.cpp
   PUBLIC_DEPS ignav::core Eigen3::Eigen
-  PRIVATE_DEPS fmt::fmt)
+  PRIVATE_DEPS fmt::fmt Boost::headers Threads::Threads)

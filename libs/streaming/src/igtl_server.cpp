@@ -1,0 +1,340 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/streaming/igtl_server.hpp"
+
+#include <atomic>
+#include <deque>
+#include <map>
+#include <mutex>
+#include <thread>
+
+#include <boost/asio.hpp>
+#include <fmt/format.h>
+
+namespace ignav::streaming::igtl {
+namespace {
+
+namespace asio = boost::asio;
+using tcp = asio::ip::tcp;
+
+/// One TCP connection: reads and checks messages, writes from a bounded queue. Used by the server
+/// (one per client) and by the client.
+class Connection : public std::enable_shared_from_this<Connection> {
+ public:
+  struct Settings {
+    std::size_t queue_messages = 1024;
+    DecodeLimits limits;
+    bool accept_unknown_types = false;
+    int send_buffer_bytes = 0;
+  };
+
+  Connection(tcp::socket socket, std::uint64_t id, Settings settings, EventHandler handler, std::function<void(std::uint64_t)> on_closed)
+      : socket_(std::move(socket)), id_(id), settings_(settings), handler_(std::move(handler)), on_closed_(std::move(on_closed)) {
+    boost::system::error_code ec;
+    const auto remote = socket_.remote_endpoint(ec);
+    peer_ = ec ? std::string("?") : fmt::format("{}:{}", remote.address().to_string(), remote.port());
+    socket_.set_option(tcp::no_delay(true), ec);  // small tracking messages must not wait for Nagle
+    if (settings_.send_buffer_bytes > 0) socket_.set_option(asio::socket_base::send_buffer_size(settings_.send_buffer_bytes), ec);
+  }
+
+  void start() {
+    emit({ConnectionEvent::Kind::connected, id_, peer_, {}, {}});
+    read_header();
+  }
+
+  /// Thread-safe; never blocks on the network.
+  bool enqueue(std::shared_ptr<const Bytes> message) {
+    std::lock_guard lock(mutex_);
+    if (closed_) return false;
+    if (queue_.size() - in_flight_ >= settings_.queue_messages) {
+      queue_.erase(queue_.begin() + static_cast<std::ptrdiff_t>(in_flight_));  // the oldest not yet on the wire
+      ++dropped_;
+    }
+    queue_.push_back(std::move(message));
+    if (!writing_) {
+      writing_ = true;
+      asio::post(socket_.get_executor(), [self = shared_from_this()] { self->write_next(); });
+    }
+    return true;
+  }
+
+  /// From any thread: closes on the I/O thread.
+  void close(std::string reason) {
+    asio::post(socket_.get_executor(), [self = shared_from_this(), reason = std::move(reason)] { self->shut(reason); });
+  }
+
+  [[nodiscard]] ClientStats stats() const {
+    std::lock_guard lock(mutex_);
+    return {id_, peer_, sent_, dropped_, queue_.size()};
+  }
+  [[nodiscard]] bool is_open() const {
+    std::lock_guard lock(mutex_);
+    return !closed_;
+  }
+
+ private:
+  void emit(const ConnectionEvent& e) const {
+    if (handler_) handler_(e);
+  }
+
+  void read_header() {
+    asio::async_read(socket_, asio::buffer(header_), [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
+      if (ec) {
+        if (n == 0 && (ec == asio::error::eof || ec == asio::error::connection_reset)) return self->shut("closed by the peer");
+        if (ec == asio::error::operation_aborted) return;
+        return self->shut(n > 0 ? fmt::format("truncated header: the connection ended after {} of {} header bytes", n, kHeaderSize)
+                                : ec.message());
+      }
+      self->on_header();
+    });
+  }
+
+  void on_header() {
+    auto header = decode_header(header_);
+    if (!header) return shut(header.error().message);
+    if (auto ok = check_body_size(*header, settings_.limits); !ok) return shut(ok.error().message);
+    if (!settings_.accept_unknown_types && !is_known_type(header->type)) return shut(fmt::format("unknown message type '{}'", header->type));
+    pending_ = *header;
+    body_.resize(static_cast<std::size_t>(header->body_size));
+    asio::async_read(socket_, asio::buffer(body_), [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
+      if (ec) {
+        if (ec == asio::error::operation_aborted) return;
+        return self->shut(fmt::format("the connection ended mid-message: {} of {} body bytes of {}", n, self->body_.size(), self->pending_.type));
+      }
+      auto message = decode_body(self->pending_, self->body_, self->settings_.limits);
+      if (!message) return self->shut(message.error().message);
+      self->emit({ConnectionEvent::Kind::message, self->id_, self->peer_, {}, std::move(*message)});
+      self->read_header();
+    });
+  }
+
+  void write_next() {
+    std::vector<asio::const_buffer> buffers;
+    {
+      std::lock_guard lock(mutex_);
+      if (closed_ || queue_.empty()) {
+        writing_ = false;
+        return;
+      }
+      in_flight_ = std::min<std::size_t>(queue_.size(), 64);  // gathered into one write
+      for (std::size_t i = 0; i < in_flight_; ++i) buffers.push_back(asio::buffer(*queue_[i]));
+    }
+    asio::async_write(socket_, buffers, [self = shared_from_this()](const boost::system::error_code& ec, std::size_t) {
+      {
+        std::lock_guard lock(self->mutex_);
+        self->queue_.erase(self->queue_.begin(), self->queue_.begin() + static_cast<std::ptrdiff_t>(self->in_flight_));
+        if (!ec) self->sent_ += self->in_flight_;
+        self->in_flight_ = 0;
+      }
+      if (ec) {
+        if (ec != asio::error::operation_aborted) self->shut(fmt::format("write failed: {}", ec.message()));
+        return;
+      }
+      self->write_next();
+    });
+  }
+
+  void shut(const std::string& reason) {
+    {
+      std::lock_guard lock(mutex_);
+      if (closed_) return;
+      closed_ = true;
+    }
+    boost::system::error_code ignored;
+    socket_.shutdown(tcp::socket::shutdown_both, ignored);
+    socket_.close(ignored);
+    if (on_closed_) on_closed_(id_);  // first, so that whoever hears the event sees it closed
+    emit({ConnectionEvent::Kind::closed, id_, peer_, reason, {}});
+  }
+
+  tcp::socket socket_;
+  std::uint64_t id_;
+  Settings settings_;
+  EventHandler handler_;
+  std::function<void(std::uint64_t)> on_closed_;
+  std::string peer_;
+  std::array<std::uint8_t, kHeaderSize> header_{};
+  Header pending_;
+  Bytes body_;
+  mutable std::mutex mutex_;
+  std::deque<std::shared_ptr<const Bytes>> queue_;
+  std::size_t in_flight_ = 0;
+  bool writing_ = false;
+  bool closed_ = false;
+  std::uint64_t sent_ = 0, dropped_ = 0;
+};
+
+}  // namespace
+
+// ------------------------------------------------------------------------------------------------
+// Server
+// ------------------------------------------------------------------------------------------------
+
+struct Server::Impl {
+  ServerOptions options;
+  EventHandler handler;
+  asio::io_context io;
+  tcp::acceptor acceptor{io};
+  std::thread thread;
+  mutable std::mutex mutex;
+  std::map<std::uint64_t, std::shared_ptr<Connection>> connections;
+  std::uint64_t next_id = 1;
+  std::atomic<bool> stopped{false};
+
+  void accept() {
+    acceptor.async_accept([this](const boost::system::error_code& ec, tcp::socket socket) {
+      if (ec) {
+        if (ec != asio::error::operation_aborted && !stopped) accept();
+        return;
+      }
+      std::shared_ptr<Connection> c;
+      {
+        std::lock_guard lock(mutex);
+        if (connections.size() >= options.max_clients) {
+          boost::system::error_code ignored;
+          socket.close(ignored);
+          if (handler) handler({ConnectionEvent::Kind::closed, 0, "", fmt::format("refused: already {} clients", options.max_clients), {}});
+          accept();
+          return;
+        }
+        const std::uint64_t id = next_id++;
+        c = std::make_shared<Connection>(std::move(socket), id,
+                                         Connection::Settings{options.queue_messages, options.limits, options.accept_unknown_types, options.send_buffer_bytes}, handler,
+                                         [this](std::uint64_t gone) {
+                                           std::lock_guard inner(mutex);
+                                           connections.erase(gone);
+                                         });
+        connections[id] = c;
+      }
+      c->start();
+      accept();
+    });
+  }
+};
+
+Server::Server(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Server::~Server() { stop(); }
+
+Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options, EventHandler on_event) {
+  auto impl = std::make_unique<Impl>();
+  impl->options = options;
+  impl->handler = std::move(on_event);
+  boost::system::error_code ec;
+  const auto address = asio::ip::make_address(options.bind_address, ec);
+  if (ec) return fail(Errc::invalid_argument, fmt::format("bind address '{}': {}", options.bind_address, ec.message()));
+  const tcp::endpoint endpoint(address, options.port);
+  impl->acceptor.open(endpoint.protocol(), ec);
+  if (!ec) impl->acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
+  if (!ec) impl->acceptor.bind(endpoint, ec);
+  if (!ec) impl->acceptor.listen(asio::socket_base::max_listen_connections, ec);
+  if (ec) return fail(Errc::device, fmt::format("cannot serve OpenIGTLink on {}:{}: {}", options.bind_address, options.port, ec.message()));
+  Impl* raw = impl.get();
+  raw->accept();
+  raw->thread = std::thread([raw] { raw->io.run(); });
+  return std::unique_ptr<Server>(new Server(std::move(impl)));
+}
+
+std::uint16_t Server::port() const {
+  boost::system::error_code ec;
+  const auto endpoint = impl_->acceptor.local_endpoint(ec);
+  return ec ? 0 : endpoint.port();
+}
+
+void Server::broadcast(std::shared_ptr<const Bytes> message) {
+  std::vector<std::shared_ptr<Connection>> targets;
+  {
+    std::lock_guard lock(impl_->mutex);
+    for (const auto& [id, c] : impl_->connections) targets.push_back(c);
+  }
+  for (const auto& c : targets) c->enqueue(message);
+}
+
+bool Server::send(std::uint64_t client, std::shared_ptr<const Bytes> message) {
+  std::shared_ptr<Connection> c;
+  {
+    std::lock_guard lock(impl_->mutex);
+    const auto it = impl_->connections.find(client);
+    if (it == impl_->connections.end()) return false;
+    c = it->second;
+  }
+  return c->enqueue(std::move(message));
+}
+
+std::vector<ClientStats> Server::clients() const {
+  std::vector<ClientStats> out;
+  std::lock_guard lock(impl_->mutex);
+  for (const auto& [id, c] : impl_->connections) out.push_back(c->stats());
+  return out;
+}
+
+void Server::stop() {
+  if (!impl_ || impl_->stopped.exchange(true)) return;
+  asio::post(impl_->io, [impl = impl_.get()] {
+    boost::system::error_code ignored;
+    impl->acceptor.close(ignored);
+    std::vector<std::shared_ptr<Connection>> all;
+    {
+      std::lock_guard lock(impl->mutex);
+      for (const auto& [id, c] : impl->connections) all.push_back(c);
+    }
+    for (const auto& c : all) c->close("the server stopped");
+  });
+  // Let the closes run, then end the loop.
+  asio::post(impl_->io, [impl = impl_.get()] { asio::post(impl->io, [impl] { impl->io.stop(); }); });
+  if (impl_->thread.joinable()) impl_->thread.join();
+}
+
+// ------------------------------------------------------------------------------------------------
+// Client
+// ------------------------------------------------------------------------------------------------
+
+struct Client::Impl {
+  asio::io_context io;
+  std::thread thread;
+  std::shared_ptr<Connection> connection;
+  std::atomic<bool> open{false};
+};
+
+Client::Client(std::unique_ptr<Impl> impl) : impl_(std::move(impl)) {}
+Client::~Client() { close(); }
+
+Result<std::unique_ptr<Client>> Client::connect(const std::string& host, std::uint16_t port, EventHandler on_event,
+                                                std::chrono::milliseconds timeout, const DecodeLimits& limits) {
+  auto impl = std::make_unique<Impl>();
+  tcp::resolver resolver(impl->io);
+  boost::system::error_code ec;
+  const auto endpoints = resolver.resolve(host, std::to_string(port), ec);
+  if (ec) return fail(Errc::device, fmt::format("cannot resolve '{}': {}", host, ec.message()));
+  tcp::socket socket(impl->io);
+  bool done = false;
+  boost::system::error_code connect_ec = asio::error::timed_out;
+  asio::async_connect(socket, endpoints, [&](const boost::system::error_code& e, const tcp::endpoint&) {
+    connect_ec = e;
+    done = true;
+  });
+  impl->io.run_for(timeout);
+  if (!done) return fail(Errc::timeout, fmt::format("no connection to {}:{} within {} ms", host, port, timeout.count()));
+  if (connect_ec) return fail(Errc::device, fmt::format("cannot connect to {}:{}: {}", host, port, connect_ec.message()));
+  impl->io.restart();
+  Impl* raw = impl.get();
+  raw->open = true;
+  raw->connection = std::make_shared<Connection>(std::move(socket), 0, Connection::Settings{1024, limits, true, 0},
+                                                 std::move(on_event), [raw](std::uint64_t) { raw->open = false; });
+  raw->connection->start();
+  raw->thread = std::thread([raw] {
+    auto guard = asio::make_work_guard(raw->io);
+    raw->io.run();
+  });
+  return std::unique_ptr<Client>(new Client(std::move(impl)));
+}
+
+bool Client::send(std::shared_ptr<const Bytes> message) { return impl_->open && impl_->connection->enqueue(std::move(message)); }
+bool Client::connected() const { return impl_->open; }
+
+void Client::close() {
+  if (!impl_ || !impl_->thread.joinable()) return;
+  impl_->connection->close("closed by this side");
+  asio::post(impl_->io, [impl = impl_.get()] { asio::post(impl->io, [impl] { impl->io.stop(); }); });
+  impl_->thread.join();
+}
+
+}  // namespace ignav::streaming::igtl
