@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 find_package(CLI11 REQUIRED CONFIG)
 add_executable(ignav main.cpp cli.cpp info_command.cpp convert_command.cpp sim_command.cpp calibrate_command.cpp track_command.cpp print_command.cpp eval_command.cpp register_command.cpp bench_command.cpp)
-target_link_libraries(ignav PRIVATE ignav::io ignav::sim ignav::tracking ignav::calibration ignav::registration opencv_imgcodecs opencv_imgproc CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json TBB::tbb
+target_link_libraries(ignav PRIVATE ignav::io ignav::sim ignav::tracking ignav::calibration ignav::registration ignav::streaming opencv_imgcodecs opencv_imgproc CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json TBB::tbb
                                     $<BUILD_INTERFACE:ignav_warnings>)
 if(IGNAV_INSTALL)
   install(TARGETS ignav)

@@ -11,6 +11,8 @@
 #include "ignav/io/camera_io.hpp"
 #include "ignav/io/sequence_io.hpp"
 #include "ignav/io/tool_io.hpp"
+#include "ignav/streaming/igtl_server.hpp"
+#include "ignav/streaming/tracking_messages.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
 
 namespace ignav::cli {
@@ -30,6 +32,9 @@ struct TrackCommand {
   std::string size;  // live camera: WIDTHxHEIGHT to ask for (default: the intrinsics' size)
   double fps = 0;    // live camera: frame rate to ask for (0: the camera's default)
   bool filter = false;
+  int igtl_port = -1;  // -1: no OpenIGTLink server
+  std::string igtl_bind = "127.0.0.1";
+  int igtl_version = 2;
   Common common;
 };
 
@@ -92,6 +97,23 @@ Result<json> run_track(const TrackCommand& c) {
     if (!w) return std::unexpected(w.error());
     writer.emplace(std::move(*w));
   }
+  // Stream every frame out over OpenIGTLink (PLUS names: StylusToReference, ...).
+  std::unique_ptr<streaming::igtl::Server> server;
+  if (c.igtl_port >= 0) {
+    if (c.igtl_port > 65535 || (c.igtl_version != 1 && c.igtl_version != 2)) {
+      return fail(Errc::invalid_argument, fmt::format("--igtl-port {} must be 0..65535 and --igtl-version 1 or 2", c.igtl_port));
+    }
+    streaming::igtl::ServerOptions so;
+    so.port = static_cast<std::uint16_t>(c.igtl_port);
+    so.bind_address = c.igtl_bind;
+    auto started = streaming::igtl::Server::start(so, [](const streaming::igtl::ConnectionEvent& e) {
+      if (e.kind == streaming::igtl::ConnectionEvent::Kind::connected) fmt::print(stderr, "OpenIGTLink: {} connected\n", e.peer);
+      if (e.kind == streaming::igtl::ConnectionEvent::Kind::closed) fmt::print(stderr, "OpenIGTLink: {} closed: {}\n", e.peer, e.reason);
+    });
+    if (!started) return std::unexpected(started.error());
+    server = std::move(*started);
+    fmt::print(stderr, "OpenIGTLink server on {}:{}\n", c.igtl_bind, server->port());
+  }
   std::signal(SIGINT, [](int) { g_stop = 1; });
   std::vector<std::size_t> ok_frames(tracker.tools().size(), 0);
   std::size_t frames = 0;
@@ -106,6 +128,13 @@ Result<json> run_track(const TrackCommand& c) {
       break;
     }
     if (!first) first = frame->stamp;
+    if (server) {
+      const double wall = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
+                          std::chrono::duration<double>(Clock::now() - frame->stamp).count();
+      auto messages = streaming::igtl::tracking_messages(*frame, {.header_version = static_cast<std::uint16_t>(c.igtl_version), .wall_time_s = wall});
+      if (!messages) return std::unexpected(messages.error());
+      for (auto& m : *messages) server->broadcast(std::make_shared<const streaming::igtl::Bytes>(std::move(m)));
+    }
     const double t = std::chrono::duration<double>(frame->stamp - *first).count();
     if (writer) {
       if (auto ok = writer->append(io::to_sequence_frame(*frame, t)); !ok) return std::unexpected(ok.error());
@@ -166,6 +195,9 @@ void add_track_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--size", c->size, "live camera: WIDTHxHEIGHT to ask for (default: the size in --intrinsics)");
   cmd->add_option("--fps", c->fps, "live camera: frame rate to ask for (default: the camera's)");
   cmd->add_flag("--filter", c->filter, "smooth poses with the one-euro filter (adds lag; see docs/benchmarks.md)");
+  cmd->add_option("--igtl-port", c->igtl_port, "serve the poses over OpenIGTLink on this port (18944 is the standard; 0: any)");
+  cmd->add_option("--igtl-bind", c->igtl_bind, "address to serve on (default loopback; 0.0.0.0 for other machines)")->capture_default_str();
+  cmd->add_option("--igtl-version", c->igtl_version, "OpenIGTLink header version: 2 (TransformStatus metadata) or 1")->capture_default_str();
   add_common(*cmd, c->common);
   cmd->footer("Examples:\n  ignav track --camera 0 --intrinsics camera.yml --tools tools.json --reference Reference --json-lines\n"
               "  ignav track --camera sim --tools tools.json --reference Reference --frames 100 --record session.igs.mha");

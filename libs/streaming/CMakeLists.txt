@@ -2,6 +2,6 @@
 # Streaming: OpenIGTLink as pure functions on bytes, and its server and client (Boost.Asio).
 # The reference library is used by the tests alone, for interop.
 ignav_add_module(streaming
-  SOURCES src/igtl.cpp src/igtl_server.cpp
+  SOURCES src/igtl.cpp src/igtl_server.cpp src/tracking_messages.cpp
   PUBLIC_DEPS ignav::core Eigen3::Eigen
   PRIVATE_DEPS fmt::fmt Boost::headers Threads::Threads)

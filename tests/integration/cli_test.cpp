@@ -11,6 +11,8 @@
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <atomic>
+#include <mutex>
 #include <sstream>
 #include <string>
 #include <thread>
@@ -20,6 +22,8 @@
 #include <gtest/gtest.h>
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
+
+#include "ignav/streaming/igtl_server.hpp"
 
 namespace {
 
@@ -554,6 +558,47 @@ TEST_F(Cli, HandEyeComparesEverySolver) {
   }
   EXPECT_TRUE(fs::exists(dir_ / "X.txt"));
   EXPECT_EQ(ignav("calibrate hand-eye --robot " + at("robot.txt") + " --camera " + at("camera.txt") + " --method magic").exit_code, 2);
+}
+
+TEST_F(Cli, StreamsTrackingOverOpenIgtLink) {
+  std::ofstream(dir_ / "tools.json") << R"({"tools": [
+    {"name": "Reference", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 60}]},
+    {"name": "Stylus", "dictionary": "DICT_4X4_50", "markers": [{"id": 5, "size_mm": 40},
+      {"id": 6, "size_mm": 40, "T_tool_marker": [1,0,0,60, 0,1,0,0, 0,0,1,0, 0,0,0,1]}]}]})";
+  const int port = 20000 + static_cast<int>(getpid() % 30000);
+  Outcome r;
+  std::thread run([&] {
+    r = ignav(fmt::format("track --camera sim --tools {} --reference Reference --frames 90 --realtime --igtl-port {}", at("tools.json"), port));
+  });
+  std::mutex mutex;
+  std::vector<ignav::streaming::igtl::Message> received;
+  std::atomic<bool> closed{false};
+  std::unique_ptr<ignav::streaming::igtl::Client> client;
+  for (int attempt = 0; attempt < 250 && !client; ++attempt) {
+    auto c = ignav::streaming::igtl::Client::connect("127.0.0.1", static_cast<std::uint16_t>(port), [&](const ignav::streaming::igtl::ConnectionEvent& e) {
+      std::lock_guard lock(mutex);
+      if (e.kind == ignav::streaming::igtl::ConnectionEvent::Kind::message) received.push_back(e.message);
+      if (e.kind == ignav::streaming::igtl::ConnectionEvent::Kind::closed) closed = true;
+    }, std::chrono::milliseconds(200));
+    if (c) {
+      client = std::move(*c);
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(20));
+    }
+  }
+  run.join();
+  ASSERT_TRUE(client) << "could not connect to ignav track's server: " << r.err;
+  EXPECT_EQ(r.exit_code, 0) << r.err;
+  for (int k = 0; k < 100 && !closed; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  std::lock_guard lock(mutex);
+  ASSERT_GE(received.size(), 10u) << r.err;
+  for (const auto& m : received) {
+    EXPECT_EQ(m.header.type, "TRANSFORM");
+    EXPECT_EQ(m.header.device_name, "StylusToReference");
+    ASSERT_EQ(m.metadata.size(), 1u);
+    EXPECT_EQ(m.metadata[0].key, "TransformStatus");
+  }
+  EXPECT_NE(r.err.find("OpenIGTLink server on 127.0.0.1:" + std::to_string(port)), std::string::npos) << r.err;
 }
 
 TEST_F(Cli, RunsTheRegistrationMonteCarlo) {
