@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ignav bench: measurements too long for a Google Benchmark loop.
 //   goicp   Go-ICP from random poses against plain ICP, on one core: success rates and times
+//   igtl    OpenIGTLink latency, throughput and many clients, against the reference library
 #include <algorithm>
 #include <chrono>
 #include <cmath>
@@ -10,6 +11,7 @@
 #include <fmt/format.h>
 #include <tbb/global_control.h>
 
+#include "bench_igtl.hpp"
 #include "cli.hpp"
 #include "ignav/core/rigid.hpp"
 #include "ignav/io/mesh_io.hpp"
@@ -138,6 +140,41 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
 void add_bench_command(CLI::App& app, int& exit_code) {
   auto* bench = app.add_subcommand("bench", "measurements against a baseline that are too long for the benchmark binaries");
   bench->require_subcommand(1);
+  auto* igtl = bench->add_subcommand("igtl", "OpenIGTLink on loopback: tracking frame to message latency, flood throughput, many clients");
+  auto io = std::make_shared<IgtlBenchOptions>();
+  auto icommon = std::make_shared<Common>();
+  igtl->add_option("--messages", io->messages, "latency: messages at --rate-hz")->capture_default_str();
+  igtl->add_option("--rate-hz", io->rate_hz, "latency: send rate")->capture_default_str();
+  igtl->add_option("--flood", io->flood, "throughput: messages sent as fast as possible")->capture_default_str();
+  igtl->add_option("--clients", io->clients, "many clients: how many")->capture_default_str();
+  igtl->add_option("--clients-rate-hz", io->clients_rate_hz, "many clients: send rate")->capture_default_str();
+  igtl->add_option("--clients-seconds", io->clients_seconds, "many clients: for how long")->capture_default_str();
+  add_common(*igtl, *icommon);
+  igtl->callback([io, icommon, &exit_code] {
+    conclude("bench igtl", run_igtl_bench(*io), *icommon, exit_code, [&](const json& r) {
+      const auto& l = r["ours"]["latency_us"];
+      fmt::print("tracking frame to message received, {} at {:.0f} Hz on loopback:\n", io->messages, io->rate_hz);
+      fmt::print("  ours       p50 {:7.1f} us  p99 {:7.1f} us  max {:8.1f} us  ({} received)\n", l["p50"].get<double>(), l["p99"].get<double>(),
+                 l["max"].get<double>(), l["received"].get<std::size_t>());
+      if (r["reference"].contains("latency_us")) {
+        const auto& p = r["reference"]["latency_us"];
+        fmt::print("  reference  p50 {:7.1f} us  p99 {:7.1f} us  max {:8.1f} us  ({} received)   ours/reference p99 {:.3f}\n",
+                   p["p50"].get<double>(), p["p99"].get<double>(), p["max"].get<double>(), p["received"].get<std::size_t>(),
+                   r["p99_ratio"].get<double>());
+      }
+      fmt::print("flood to one client: ours {:.0f} messages/s", r["ours"]["flood_messages_per_s"].get<double>());
+      if (r.contains("flood_ratio")) {
+        fmt::print(", reference {:.0f} messages/s, ours/reference {:.3f}", r["reference"]["flood_messages_per_s"].get<double>(),
+                   r["flood_ratio"].get<double>());
+      }
+      fmt::print("\n");
+      const auto& c = r["ours"]["clients"];
+      fmt::print("{} clients at {:.0f} Hz: each received at least {} of {}, worst p99 {:.1f} us, longest send call {:.1f} us\n",
+                 c["clients"].get<int>(), c["rate_hz"].get<double>(), c["least_received"].get<std::size_t>(), c["sent"].get<std::size_t>(),
+                 c["worst_p99_us"].get<double>(), c["longest_send_call_us"].get<double>());
+    });
+  });
+
   auto* go = bench->add_subcommand("goicp", "Go-ICP from random poses against plain ICP from the identity: success rates and times");
   auto c = std::make_shared<GoIcpBench>();
   go->add_option("--model", c->model, "model surface (e.g. tests/data/organ_meshes/Kidney_kidney.vtk)")->required();
