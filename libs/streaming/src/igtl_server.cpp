@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/streaming/igtl_server.hpp"
 
+#include <sys/socket.h>
+
 #include <atomic>
 #include <deque>
 #include <map>
@@ -41,12 +43,32 @@ class Connection : public std::enable_shared_from_this<Connection> {
     read_header();
   }
 
-  /// Thread-safe; never blocks on the network.
+  /// Thread-safe; never blocks on the network. When nothing is queued or being written, the
+  /// message goes straight to the kernel from the caller's thread (a non-blocking send on the
+  /// socket's descriptor, serialised with the I/O thread's writes by the mutex): no thread hop for
+  /// the common case of a client that keeps up. What the kernel does not take is queued.
   bool enqueue(std::shared_ptr<const Bytes> message) {
     std::lock_guard lock(mutex_);
     if (closed_) return false;
-    if (queue_.size() - in_flight_ >= settings_.queue_messages) {
-      queue_.erase(queue_.begin() + static_cast<std::ptrdiff_t>(in_flight_));  // the oldest not yet on the wire
+    // Straight to the kernel at tracking rates; at flood rates (the last direct send under 50 us
+    // ago) through the queue, whose writes gather many messages into few segments.
+    const auto now = std::chrono::steady_clock::now();
+    const bool flooding = now - last_direct_ < std::chrono::microseconds(50);
+    if (!writing_ && queue_.empty() && !flooding) {
+      last_direct_ = now;
+      const ssize_t n = ::send(socket_.native_handle(), message->data(), message->size(), MSG_DONTWAIT | MSG_NOSIGNAL);
+      if (n == static_cast<ssize_t>(message->size())) {
+        ++sent_;
+        return true;
+      }
+      if (n > 0) {  // the kernel took part: the rest goes first, through the I/O thread (and is counted then)
+        message = std::make_shared<const Bytes>(message->begin() + n, message->end());
+        tail_queued_ = true;  // never dropped: the peer has its head
+      }
+    }
+    const std::size_t keep = std::max<std::size_t>(in_flight_, tail_queued_ ? 1 : 0);  // on the wire, or half-sent
+    if (queue_.size() >= keep + settings_.queue_messages) {
+      queue_.erase(queue_.begin() + static_cast<std::ptrdiff_t>(keep));  // the oldest not yet on the wire
       ++dropped_;
     }
     queue_.push_back(std::move(message));
@@ -122,6 +144,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
       {
         std::lock_guard lock(self->mutex_);
         self->queue_.erase(self->queue_.begin(), self->queue_.begin() + static_cast<std::ptrdiff_t>(self->in_flight_));
+        self->tail_queued_ = false;  // a half-sent message is always the first written
         if (!ec) self->sent_ += self->in_flight_;
         self->in_flight_ = 0;
       }
@@ -160,6 +183,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
   std::size_t in_flight_ = 0;
   bool writing_ = false;
   bool closed_ = false;
+  std::chrono::steady_clock::time_point last_direct_{};
+  bool tail_queued_ = false;  ///< the queue's front is the rest of a message partly sent directly
   std::uint64_t sent_ = 0, dropped_ = 0;
 };
 
@@ -240,12 +265,10 @@ std::uint16_t Server::port() const {
 }
 
 void Server::broadcast(std::shared_ptr<const Bytes> message) {
-  std::vector<std::shared_ptr<Connection>> targets;
-  {
-    std::lock_guard lock(impl_->mutex);
-    for (const auto& [id, c] : impl_->connections) targets.push_back(c);
-  }
-  for (const auto& c : targets) c->enqueue(message);
+  // Under the map's lock (enqueue never takes it, and a closing connection leaves the map only
+  // after releasing its own): no copy of the list per message.
+  std::lock_guard lock(impl_->mutex);
+  for (const auto& [id, c] : impl_->connections) c->enqueue(message);
 }
 
 bool Server::send(std::uint64_t client, std::shared_ptr<const Bytes> message) {
