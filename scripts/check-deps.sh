@@ -15,7 +15,7 @@ declare -A allowed=(
   [tracking]="core io sim tracking"
   [calibration]="core calibration"
   [registration]="core registration"
-  [streaming]="core streaming"
+  [streaming]="core tracking streaming"
 )
 for module in "${!allowed[@]}"; do
   [ -d "libs/$module" ] || continue
