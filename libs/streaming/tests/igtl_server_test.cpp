@@ -161,7 +161,8 @@ TEST(IgtlServer, AThousandMalformedMessagesEachCloseOnlyTheirConnection) {
   auto good = Client::connect("127.0.0.1", (*server)->port(), good_inbox.handler());
   ASSERT_TRUE(good);
   const Bytes valid = *transform_message("StylusTipToReference", 1);
-  // Four kinds: bad CRC, oversized body, unknown type, truncated header (then the peer closes).
+  // Five kinds: bad CRC, oversized body, unknown type, truncated header and a body cut short (the
+  // peer closes after those two).
   std::vector<Bytes> kinds;
   Bytes crc = valid;
   crc[70] ^= 0xFF;
@@ -176,13 +177,14 @@ TEST(IgtlServer, AThousandMalformedMessagesEachCloseOnlyTheirConnection) {
   odd.header.type = "NOT_A_TYPE";
   kinds.push_back(*encode_message(odd));
   kinds.push_back(Bytes(valid.begin(), valid.begin() + 30));
-  const std::string expected[] = {"CRC", "exceeds the limit", "unknown message type", "truncated header"};
+  kinds.push_back(Bytes(valid.begin(), valid.begin() + kHeaderSize + 20));  // then the peer goes, mid-body
+  const std::string expected[] = {"CRC", "exceeds the limit", "unknown message type", "truncated header", "mid-message"};
   boost::asio::io_context io;
   for (int k = 0; k < 1000; ++k) {
     boost::asio::ip::tcp::socket s(io);
     s.connect({boost::asio::ip::make_address("127.0.0.1"), (*server)->port()});
-    boost::asio::write(s, boost::asio::buffer(kinds[static_cast<std::size_t>(k % 4)]));
-    if (k % 4 == 3) s.shutdown(boost::asio::ip::tcp::socket::shutdown_send);
+    boost::asio::write(s, boost::asio::buffer(kinds[static_cast<std::size_t>(k % 5)]));
+    if (k % 5 >= 3) s.shutdown(boost::asio::ip::tcp::socket::shutdown_send);
     // The server closes its side: reading gives EOF (or a reset) soon.
     std::array<char, 16> sink;
     boost::system::error_code ec;
@@ -192,15 +194,15 @@ TEST(IgtlServer, AThousandMalformedMessagesEachCloseOnlyTheirConnection) {
   ASSERT_TRUE(events.wait([](const auto& ev) {
     return std::count_if(ev.begin(), ev.end(), [](const auto& e) { return e.kind == ConnectionEvent::Kind::closed; }) >= 1000;
   }));
-  int matched[4] = {0, 0, 0, 0};
+  int matched[5] = {0, 0, 0, 0, 0};
   {
     std::lock_guard lock(events.mutex);
     for (const auto& e : events.events) {
       if (e.kind != ConnectionEvent::Kind::closed) continue;
-      for (int i = 0; i < 4; ++i) matched[i] += e.reason.find(expected[i]) != std::string::npos ? 1 : 0;
+      for (int i = 0; i < 5; ++i) matched[i] += e.reason.find(expected[i]) != std::string::npos ? 1 : 0;
     }
   }
-  for (int i = 0; i < 4; ++i) EXPECT_EQ(matched[i], 250) << expected[i];
+  for (int i = 0; i < 5; ++i) EXPECT_EQ(matched[i], 200) << expected[i];
   // The well-behaved client was never disturbed and still receives.
   EXPECT_TRUE((*good)->connected());
   (*server)->broadcast(transform_message("StylusTipToReference", 2));
