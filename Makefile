@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Every target works on a fresh Debian 12 machine as root: it installs what is missing first.
-.PHONY: deps build test demo bench test-asan clean
+.PHONY: deps build test demo bench test-asan fuzz clean
 
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 
@@ -28,5 +28,15 @@ test-asan: deps
 	cmake --build --preset asan -j $(JOBS)
 	ctest --preset asan -j $(JOBS)
 
+# The OpenIGTLink decoder under libFuzzer (clang 16, ASan, UBSan), seeded with the reference
+# messages, for FUZZ_SECONDS (60 by default); a crash leaves its input in build-fuzz/.
+FUZZ_SECONDS ?= 60
+fuzz:
+	@./scripts/install-deps.sh --fuzz
+	cmake -S libs/streaming/fuzz -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++-16
+	cmake --build build-fuzz
+	mkdir -p build-fuzz/corpus && cp tests/data/openigtlink/*.bin build-fuzz/corpus/
+	cd build-fuzz && ./igtl_decode_fuzz corpus -max_total_time=$(FUZZ_SECONDS) -max_len=65536
+
 clean:
-	rm -rf build build-asan build-bench
+	rm -rf build build-asan build-bench build-fuzz

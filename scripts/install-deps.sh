@@ -2,7 +2,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Installs the Debian 12 packages that ignav's build, tests and demo need.
 # Idempotent: it runs `apt-get update` and `apt-get install` only when a package is missing.
-# With --bench it also installs the benchmarks' peer libraries.
+# With --bench it also installs the benchmarks' peer libraries; with --fuzz, clang for the fuzzers.
 set -euo pipefail
 
 packages=(
@@ -25,6 +25,10 @@ packages=(
 # make bench: the peers timed against ours in the same binaries (PCL's ICP).
 if [[ ${1:-} == --bench ]]; then
   packages+=(libpcl-dev)
+fi
+# make fuzz: clang and its libFuzzer runtime.
+if [[ ${1:-} == --fuzz ]]; then
+  packages+=(clang-16 libclang-rt-16-dev)
 fi
 
 missing=()
