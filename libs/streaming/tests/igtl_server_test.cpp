@@ -111,7 +111,7 @@ TEST(IgtlServer, EveryClientReceivesEveryMessageInOrder) {
 TEST(IgtlServer, AStalledClientDelaysNeitherTheSenderNorTheOthers) {
   ServerOptions o;
   o.port = 0;
-  o.queue_messages = 256;
+  o.queue_messages = 8192;  // room for a fast client to lag under sanitizers; far too little for a stalled one
   o.send_buffer_bytes = 16384;
   auto server = Server::start(o);
   ASSERT_TRUE(server);
@@ -146,8 +146,8 @@ TEST(IgtlServer, AStalledClientDelaysNeitherTheSenderNorTheOthers) {
     if (s.sent >= static_cast<std::uint64_t>(kMessages)) fast_dropped += s.dropped;
   }
   EXPECT_EQ(fast_dropped, 0u);
-  EXPECT_GT(dropped, 10000u) << "the stalled client's oldest messages are dropped, not piled up";
-  for (const auto& s : (*server)->clients()) EXPECT_LE(s.queued, 256u + 64u);
+  EXPECT_GT(dropped, 10000u) << "the stalled client's oldest messages are dropped, not piled up";  // 20,000 - 8,192 - what the kernel took
+  for (const auto& s : (*server)->clients()) EXPECT_LE(s.queued, 8192u + 64u);
 }
 
 TEST(IgtlServer, AThousandMalformedMessagesEachCloseOnlyTheirConnection) {
