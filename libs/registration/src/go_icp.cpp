@@ -67,6 +67,22 @@ void squared_edt_1d(const double* f, const std::uint32_t* from_in, double* out, 
   }
 }
 
+/// The grid cell nearest p, and how far p lies outside the grid (0 inside): the field's value at p
+/// is the cell's plus that distance.
+struct Cell {
+  std::size_t index;
+  double outside_mm;
+};
+inline Cell cell_of(const DistanceField::Grid& g, double inv_h, const Eigen::Vector3d& p) {
+  const Eigen::Vector3d c = (p - g.origin) * inv_h;
+  const double x = std::clamp(c.x(), 0.0, g.nx - 1.0), y = std::clamp(c.y(), 0.0, g.ny - 1.0), z = std::clamp(c.z(), 0.0, g.nz - 1.0);
+  const auto index = static_cast<std::size_t>(static_cast<int>(x + 0.5)) +
+                     static_cast<std::size_t>(g.nx) * (static_cast<std::size_t>(static_cast<int>(y + 0.5)) +
+                                                       static_cast<std::size_t>(g.ny) * static_cast<std::size_t>(static_cast<int>(z + 0.5)));
+  if (x == c.x() && y == c.y() && z == c.z()) return {index, 0.0};
+  return {index, g.cell_mm * std::sqrt((x - c.x()) * (x - c.x()) + (y - c.y()) * (y - c.y()) + (z - c.z()) * (z - c.z()))};
+}
+
 }  // namespace
 
 Result<DistanceField> DistanceField::build(const SurfaceModel& model, double cell_mm, double margin_fraction) {
@@ -143,17 +159,8 @@ Result<DistanceField> DistanceField::build(const SurfaceModel& model, double cel
 float DistanceField::distance(const Eigen::Vector3d& p) const { return lookup(p).first; }
 
 std::pair<float, std::uint32_t> DistanceField::lookup(const Eigen::Vector3d& p) const {
-  const Impl& m = *impl_;
-  const Eigen::Vector3d c = (p - m.origin) / m.h;
-  const double x = std::clamp(std::round(c.x()), 0.0, static_cast<double>(m.nx - 1));
-  const double y = std::clamp(std::round(c.y()), 0.0, static_cast<double>(m.ny - 1));
-  const double z = std::clamp(std::round(c.z()), 0.0, static_cast<double>(m.nz - 1));
-  const std::size_t i = static_cast<std::size_t>(x) + static_cast<std::size_t>(m.nx) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(m.ny) * static_cast<std::size_t>(z));
-  float d = m.d[i];
-  const Eigen::Vector3d inside = m.origin + m.h * Eigen::Vector3d(x, y, z);
-  const Eigen::Vector3d out = (c - Eigen::Vector3d(x, y, z)).cwiseAbs();
-  if (out.maxCoeff() > 0.5) d += static_cast<float>((p - inside).norm());  // outside the grid
-  return {d, m.nearest[i]};
+  const Cell c = cell_of(grid(), 1.0 / impl_->h, p);
+  return {static_cast<float>(impl_->d[c.index] + c.outside_mm), impl_->nearest[c.index]};
 }
 
 double DistanceField::cell_mm() const { return impl_->h; }
@@ -200,16 +207,10 @@ class Search {
     inv_h_ = 1.0 / grid_.cell_mm;
   }
 
-  /// The field's distance at p: the nearest cell's, plus the distance to the grid when outside it.
+  /// The field's distance at p (DistanceField::distance, inlined for the inner loops).
   [[nodiscard]] double distance(const Eigen::Vector3d& p) const {
-    const Eigen::Vector3d c = (p - grid_.origin) * inv_h_;
-    const double cx = std::clamp(c.x(), 0.0, grid_.nx - 1.0), cy = std::clamp(c.y(), 0.0, grid_.ny - 1.0), cz = std::clamp(c.z(), 0.0, grid_.nz - 1.0);
-    const auto i = static_cast<std::size_t>(static_cast<int>(cx + 0.5)) +
-                   static_cast<std::size_t>(grid_.nx) * (static_cast<std::size_t>(static_cast<int>(cy + 0.5)) +
-                                                         static_cast<std::size_t>(grid_.ny) * static_cast<std::size_t>(static_cast<int>(cz + 0.5)));
-    const double d = grid_.distance_mm[i];
-    if (cx == c.x() && cy == c.y() && cz == c.z()) return d;
-    return d + grid_.cell_mm * std::sqrt((cx - c.x()) * (cx - c.x()) + (cy - c.y()) * (cy - c.y()) + (cz - c.z()) * (cz - c.z()));
+    const Cell c = cell_of(grid_, inv_h_, p);
+    return grid_.distance_mm[c.index] + c.outside_mm;
   }
 
   /// Trimmed error of (R, t): the sum of the `keep` smallest squared distances.
@@ -226,6 +227,7 @@ class Search {
   double local_icp(Eigen::Matrix3d& R, Eigen::Vector3d& t) {
     std::vector<std::pair<double, std::size_t>> order(x_.size());
     std::vector<Eigen::Vector3d> fixed(keep_), moving(keep_);
+    std::vector<std::size_t> idx(x_.size());
     double previous = std::numeric_limits<double>::infinity();
     for (int it = 0; it < 50; ++it) {
       for (std::size_t i = 0; i < x_.size(); ++i) {
@@ -233,7 +235,6 @@ class Search {
         order[i] = {static_cast<double>(d) * d, nearest};
         y_[i] = model_.point(nearest);
       }
-      std::vector<std::size_t> idx(x_.size());
       std::iota(idx.begin(), idx.end(), 0);
       std::nth_element(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(keep_ - 1), idx.end(),
                        [&](std::size_t a, std::size_t b) { return order[a].first < order[b].first; });
