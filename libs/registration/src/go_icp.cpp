@@ -256,6 +256,7 @@ class Search {
   struct Inner {
     double lower = 0;              ///< no translation does better than this (relaxed by the rotation radius)
     std::vector<Cube> frontier;    ///< translation cubes still open: where the children start
+    bool frontier_usable = false;  ///< false: the children start from the whole domain
   };
 
   /// Inner branch and bound over translations, the points rotated by R and each allowed to move
@@ -311,11 +312,14 @@ class Search {
     };
     for (; !queue.empty(); queue.pop()) keep_open(queue.top());
     for (const Cube& c : leaves) keep_open(c);
-    if (out.frontier.size() > kMaxFrontier) out.frontier.clear();  // children then start from the whole domain
+    // Too many to carry, or none (the best translation was a leaf too small to split): the
+    // children then search the whole domain again. An empty list would rule everything out.
+    out.frontier_usable = !out.frontier.empty() && out.frontier.size() <= max_open_;
+    if (!out.frontier_usable) out.frontier.clear();
     return out;
   }
 
-  static constexpr std::size_t kMaxFrontier = 2048;
+  void set_max_open(std::size_t n) { max_open_ = n; }
 
   void set_translation_domain(const Eigen::Vector3d& centre, double half) {
     t_centre_ = centre;
@@ -359,6 +363,7 @@ class Search {
   std::vector<double> radius_;
   Eigen::Vector3d t_centre_ = Eigen::Vector3d::Zero();
   double t_half_ = 1.0;
+  std::size_t max_open_ = 2048;
 };
 
 }  // namespace
@@ -388,6 +393,7 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   const Eigen::Vector3d box_centre = 0.5 * (field.lower() + field.upper());
   search.set_translation_domain(box_centre, 0.5 * (field.upper() - field.lower()).maxCoeff() + field.cell_mm());
   const double tolerance = o.tolerance_mm2 * static_cast<double>(keep);
+  search.set_max_open(o.max_open_translations);
 
   GoIcpResult out;
   Eigen::Matrix3d best_R = Eigen::Matrix3d::Identity();
@@ -447,7 +453,8 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
       const double centre_error = search.error(R, t);
       if (centre_error < best) refine(R, t);
       if (inner.lower < best - tolerance && radius * search.largest_norm() > finest_radius) {
-        queue.push(RotationCube{Cube{r, half, inner.lower}, centre_error, std::make_shared<const std::vector<Cube>>(std::move(inner.frontier))});
+        auto open = inner.frontier_usable ? std::make_shared<const std::vector<Cube>>(std::move(inner.frontier)) : nullptr;
+        queue.push(RotationCube{Cube{r, half, inner.lower}, centre_error, std::move(open)});
       } else {
         settled_volume += std::pow(2 * half, 3);
       }

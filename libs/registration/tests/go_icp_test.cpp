@@ -101,6 +101,17 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
   EXPECT_LT(tre_rms(r->T_model_points, T_true, s.mesh), 1.0);
   EXPECT_LT(r->rms_mm, 0.6);
   EXPECT_NEAR(r->inlier_fraction, 0.9, 0.01);
+
+  // Without handing open translations to the children (the paper's plain nested search) the same
+  // answer, from at least as much search: inheriting may only save work, never rule out more.
+  GoIcpOptions plain_nested;
+  plain_nested.max_open_translations = 0;
+  const auto p = go_icp(s.model, s.field, traced, plain_nested);
+  ASSERT_TRUE(p);
+  EXPECT_TRUE(p->optimal);
+  EXPECT_LT(tre_rms(p->T_model_points, T_true, s.mesh), 1.0);
+  EXPECT_GE(static_cast<double>(p->rotation_cubes), 0.9 * static_cast<double>(r->rotation_cubes));
+  std::printf("plain nested search: %.3f s, %zu rotation and %zu translation cubes\n", p->seconds, p->rotation_cubes, p->translation_cubes);
 }
 
 TEST(GoIcp, DistanceFieldAgreesWithTheKdTree) {

@@ -74,7 +74,10 @@ struct GoIcpOptions {
   /// The bounds are computed on this many of the points, spread over the tracing (farthest-point
   /// sampling); the final polish uses them all.
   std::size_t search_points = 50;
-  double time_limit_s = 60.0;  ///< then the best found so far is returned, with optimal = false
+  /// A rotation cube's children start from the translation cubes it left open, up to this many
+  /// (0: every inner search starts from the whole domain, as in the paper).
+  std::size_t max_open_translations = 2048;
+  double time_limit_s = 30.0;  ///< then the best found so far is returned, with optimal = false
   /// Called now and then with the fraction of rotation space settled (0..1); return false to stop.
   std::function<bool(double)> progress;
 };
