@@ -327,10 +327,8 @@ Result<json> run_hand_eye(const HandEyeCommand& c) {
     if (c.leave_one_out) {
       auto loo = calibration::hand_eye_leave_one_out_mm(robot->poses, camera->poses, m);
       if (!loo) return std::unexpected(loo.error());
-      std::vector<double> sorted = *loo;
-      std::sort(sorted.begin(), sorted.end());
-      const auto at = [&](double q) { return sorted[static_cast<std::size_t>(std::lround(q * static_cast<double>(sorted.size() - 1)))]; };
-      entry["leave_one_out_mm"] = {{"per_station", *loo}, {"median", at(0.5)}, {"p95", at(0.95)}, {"max", sorted.back()}};
+      entry["leave_one_out_mm"] = {
+          {"per_station", *loo}, {"median", percentile(*loo, 0.5)}, {"p95", percentile(*loo, 0.95)}, {"max", percentile(*loo, 1.0)}};
     }
     solvers.push_back(std::move(entry));
   }

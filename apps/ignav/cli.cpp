@@ -296,4 +296,10 @@ Result<Rigid3> read_rigid_file(const std::filesystem::path& path, std::string_vi
   return *rigid;
 }
 
+double percentile(std::vector<double> values, double q) {
+  if (values.empty()) return 0.0;
+  std::sort(values.begin(), values.end());
+  return values[static_cast<std::size_t>(std::lround(q * static_cast<double>(values.size() - 1)))];
+}
+
 }  // namespace ignav::cli

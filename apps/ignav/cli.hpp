@@ -106,6 +106,9 @@ struct LoadedPoses {
 /// "--size WIDTHxHEIGHT" in pixels (16..8192 each); the error names the text.
 [[nodiscard]] Result<std::pair<int, int>> parse_size(const std::string& text);
 
+/// The q-quantile (0..1) of the values, the nearest rank; 0 for none.
+[[nodiscard]] double percentile(std::vector<double> values, double q);
+
 /// One rigid 4x4 from a matrix file (see io::read_matrices); the error names the option and path.
 [[nodiscard]] Result<Rigid3> read_rigid_file(const std::filesystem::path& path, std::string_view option);
 
