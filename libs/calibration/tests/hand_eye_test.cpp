@@ -79,23 +79,34 @@ double opencv_error(const Stations& s, int method) {
   return (X - kX.matrix()).cwiseAbs().maxCoeff();
 }
 
-TEST(HandEye, ExactWhereOpenCv46Fails) {
-  // Four exact stations whose motions turn by more than 90 degrees: a quaternion's scalar part
-  // changes sign between the gripper's and the camera's motion unless the signs are aligned, and
-  // near-half-turns make Tsai's modified Rodrigues vectors ill-conditioned. OpenCV 4.6 (before
-  // opencv/opencv#24897) breaks on such data; every ignav solver recovers X to 1e-9.
+/// Exact stations with the given rotation vectors, the gripper at (400, 0, 300) + lever . w.
+Stations exact_stations(const std::vector<Eigen::Vector3d>& rotations, const Eigen::Vector3d& lever) {
   Stations s;
-  for (const auto& w : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2.6, 0.3, 0.1), Eigen::Vector3d(-0.4, 2.9, 0.2),
-                        Eigen::Vector3d(0.5, -0.3, 3.0)}) {
-    const Rigid3 G = pose(w, Eigen::Vector3d(400 + 40 * w.x(), 30 * w.y(), 300 + 20 * w.z()));
+  for (const auto& w : rotations) {
+    const Rigid3 G = pose(w, Eigen::Vector3d(400, 0, 300) + lever.cwiseProduct(w));
     s.G.push_back(G);
     s.C.push_back(kX.inverse() * G.inverse() * kBaseTarget);
   }
+  return s;
+}
+
+void expect_every_solver_exact(const Stations& s) {
   for (HandEyeMethod m : all_hand_eye_methods()) {
     const auto r = calibrate_hand_eye(s.G, s.C, m);
     ASSERT_TRUE(r) << to_string(m);
     EXPECT_LT((r->T_gripper_camera.matrix() - kX.matrix()).cwiseAbs().maxCoeff(), 1e-9) << to_string(m);
   }
+}
+
+TEST(HandEye, ExactWhereOpenCv46Fails) {
+  // Four exact stations whose motions turn by more than 90 degrees: a quaternion's scalar part
+  // changes sign between the gripper's and the camera's motion unless the signs are aligned, and
+  // near-half-turns make Tsai's modified Rodrigues vectors ill-conditioned. OpenCV 4.6 (before
+  // opencv/opencv#24897) breaks on such data; every ignav solver recovers X to 1e-9.
+  const Stations s = exact_stations({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2.6, 0.3, 0.1), Eigen::Vector3d(-0.4, 2.9, 0.2),
+                                     Eigen::Vector3d(0.5, -0.3, 3.0)},
+                                    Eigen::Vector3d(40, 30, 20));
+  expect_every_solver_exact(s);
   const char* names[] = {"TSAI", "PARK", "HORAUD", "ANDREFF", "DANIILIDIS"};
   int broken = 0;
   for (int m = 0; m < 5; ++m) {
@@ -109,19 +120,10 @@ TEST(HandEye, ExactWhereOpenCv46Fails) {
 TEST(HandEye, ExactHalfTurns) {
   // Motions of exactly 180 degrees, whose axes have no sign of their own: the axis-based solvers
   // (Shiu-Ahmad, Wang) take the sign from the other motions; the quaternion ones align signs.
-  Stations s;
   const double pi = std::numbers::pi;
-  for (const auto& w : {Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(pi, 0, 0), Eigen::Vector3d(0, pi, 0), Eigen::Vector3d(0.6 * pi, 0.8 * pi, 0),
-                        Eigen::Vector3d(0.3, -0.5, 1.1)}) {
-    const Rigid3 G = pose(w, Eigen::Vector3d(400 + 30 * w.x(), 20 * w.y(), 300 - 10 * w.z()));
-    s.G.push_back(G);
-    s.C.push_back(kX.inverse() * G.inverse() * kBaseTarget);
-  }
-  for (HandEyeMethod m : all_hand_eye_methods()) {
-    const auto r = calibrate_hand_eye(s.G, s.C, m);
-    ASSERT_TRUE(r) << to_string(m);
-    EXPECT_LT((r->T_gripper_camera.matrix() - kX.matrix()).cwiseAbs().maxCoeff(), 1e-9) << to_string(m);
-  }
+  expect_every_solver_exact(exact_stations({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(pi, 0, 0), Eigen::Vector3d(0, pi, 0),
+                                            Eigen::Vector3d(0.6 * pi, 0.8 * pi, 0), Eigen::Vector3d(0.3, -0.5, 1.1)},
+                                           Eigen::Vector3d(30, 20, -10)));
 }
 
 TEST(HandEye, NoisyStationsOverASweepOfSeeds) {
