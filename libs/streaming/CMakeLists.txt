@@ -1,8 +1,8 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Streaming: OpenIGTLink as pure functions on bytes, its server and client (Boost.Asio), and a
-# Tracker fed by a remote server (PLUS, another ignav).
+# Tracker fed by a remote server (PLUS, another ignav); the viewer's HTTP and WebSocket server (Beast).
 # The reference library is used by the tests alone, for interop.
 ignav_add_module(streaming
-  SOURCES src/igtl.cpp src/igtl_server.cpp src/tracking_messages.cpp src/igtl_tracker.cpp
+  SOURCES src/igtl.cpp src/igtl_server.cpp src/tracking_messages.cpp src/igtl_tracker.cpp src/web_server.cpp
   PUBLIC_DEPS ignav::core ignav::tracking Eigen3::Eigen
   PRIVATE_DEPS fmt::fmt Boost::headers Threads::Threads)
