@@ -169,5 +169,41 @@ TEST(VolumeIo, RefusesNanVoxelsAndInconsistentSizes) {
   EXPECT_EQ(write_volume(dir / "v.png", oblique_volume(ScalarType::int16)).error().code, Errc::invalid_argument);
 }
 
+
+// The in-memory NIfTI that the viewer gets: ITK's reader must place it exactly where the volume is,
+// for right- and left-handed grids, and the stored type must survive.
+TEST(VolumeIo, EncodedNiftiReadsBackWithTheSameGeometry) {
+  testing::TempDir dir;
+  for (const ScalarType type : {ScalarType::int16, ScalarType::uint8, ScalarType::float32}) {
+    for (const bool left_handed : {false, true}) {
+      Volume v = oblique_volume(type);
+      if (type == ScalarType::uint8)
+        for (float& x : v.voxels) x = std::fabs(std::fmod(x, 200.0f));
+      if (left_handed) v.direction.col(2) *= -1.0;
+      const auto bytes = encode_nifti1(v);
+      ASSERT_TRUE(bytes) << bytes.error().message;
+      const auto path = dir / "encoded.nii";
+      testing::write_text(path, *bytes);
+      const auto back = read_volume(path);
+      ASSERT_TRUE(back) << back.error().message;
+      EXPECT_EQ(back->dimensions, v.dimensions);
+      EXPECT_EQ(back->stored_type, type);
+      EXPECT_LT((back->spacing_mm - v.spacing_mm).norm(), 1e-5);
+      EXPECT_LT((back->origin_lps_mm - v.origin_lps_mm).norm(), 1e-4) << left_handed;
+      EXPECT_LT((back->direction - v.direction).norm(), 1e-5) << left_handed << "\n" << back->direction;
+      EXPECT_EQ(back->voxels, v.voxels);
+    }
+  }
+}
+
+TEST(VolumeIo, EncodingNiftiRefusesAnEmptyOrInconsistentVolume) {
+  Volume empty;
+  EXPECT_EQ(encode_nifti1(empty).error().code, Errc::invalid_argument);
+  Volume v = oblique_volume(ScalarType::int16);
+  v.voxels.pop_back();
+  const auto bad = encode_nifti1(v);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("voxels for"), std::string::npos);
+}
 }  // namespace
 }  // namespace ignav::io

@@ -31,3 +31,14 @@ struct VolumeWriteOptions {
 [[nodiscard]] bool is_volume_file(const std::filesystem::path& path);
 
 }  // namespace ignav::io
+
+namespace ignav::io {
+
+/// The volume as an uncompressed single-file NIfTI-1 (.nii) in memory, for the browser viewer:
+/// the sform (and qform) hold the RAS mapping that NIfTI defines, so a NIfTI reader places every
+/// voxel where read_volume places it in LPS. Voxels are stored as volume.stored_type, rounded and
+/// clamped to its range (float64 is stored as float32). invalid_argument for an empty volume or
+/// sizes that do not match.
+[[nodiscard]] Result<std::string> encode_nifti1(const Volume& volume);
+
+}  // namespace ignav::io
