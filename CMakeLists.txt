@@ -46,6 +46,7 @@ endforeach()
 
 if(IGNAV_BUILD_APPS)
   add_subdirectory(apps/ignav)
+  add_subdirectory(web)
 endif()
 
 if(IGNAV_BUILD_TESTS)

@@ -20,7 +20,14 @@ packages=(
   libopen3d-dev
   # OpenIGTLink: Boost.Asio for the server and client; the reference library for interop tests
   libboost-dev libopenigtlink-dev
+  # the browser viewer's end-to-end tests (headless, driven by playwright-core from npm)
+  chromium
 )
+# The viewer is bundled with Node.js and npm (its packages pinned by web/package-lock.json); a
+# machine that has them already (another packaging) keeps its own.
+if ! command -v node >/dev/null || ! command -v npm >/dev/null; then
+  packages+=(nodejs npm)
+fi
 
 # make bench: the peers timed against ours in the same binaries (PCL's ICP).
 if [[ ${1:-} == --bench ]]; then

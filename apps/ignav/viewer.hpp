@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// What `ignav plan` and `ignav navigate` share: where the bundled page lives, the options of the
+// viewer's server, the CT as the page loads it, and waiting for Ctrl-C or --exit-after.
+#pragma once
+
+#include <chrono>
+#include <cstdint>
+#include <filesystem>
+#include <functional>
+#include <memory>
+#include <string>
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+
+#include "ignav/core/result.hpp"
+#include "ignav/core/volume.hpp"
+#include "ignav/streaming/web_server.hpp"
+
+namespace ignav::cli {
+
+struct ViewerOptions {
+  std::uint16_t port = 8090;
+  std::string bind_address = "127.0.0.1";
+  std::filesystem::path web_dir;  ///< empty: IGNAV_WEB_DIR, then <exe>/../share/ignav/web
+  double exit_after_s = 0;        ///< 0: serve until Ctrl-C
+  std::size_t max_view_voxels = 32u << 20;  ///< the page gets a volume halved in-plane beyond this
+};
+
+void add_viewer_options(CLI::App& command, ViewerOptions& options);
+
+/// The folder of the bundled page: the option, else $IGNAV_WEB_DIR, else share/ignav/web beside the
+/// executable's bin/ (the build tree and an install both). not_found says how to build it.
+[[nodiscard]] Result<std::filesystem::path> find_web_dir(const std::filesystem::path& option);
+
+/// The CT for the page: encoded once as NIfTI, with the JSON that describes it (name, dimensions,
+/// spacing, origin, the URL it is served at, a suggested window).
+struct ServedVolume {
+  std::shared_ptr<const std::string> nifti;
+  nlohmann::json description;
+};
+[[nodiscard]] Result<ServedVolume> serve_volume(const Volume& volume, const std::string& name, std::size_t max_voxels);
+
+/// The volume as the page gets it: halved in-plane (2 x 2 means) until it holds at most max_voxels,
+/// so software WebGL keeps up; the same patient geometry. The full volume stays with the server.
+[[nodiscard]] Volume viewer_volume(const Volume& volume, std::size_t max_voxels);
+
+/// Blocks until Ctrl-C (SIGINT or SIGTERM) or until exit_after_s have passed (when > 0), calling
+/// `tick` about every `period` meanwhile.
+void run_until_stopped(double exit_after_s, std::chrono::milliseconds period = std::chrono::milliseconds(50),
+                       const std::function<void()>& tick = {});
+
+/// Logs the server's events that a user should see (a page came or went, a bad request) on stderr.
+void log_web_event(const streaming::web::WebEvent& event, bool quiet);
+
+}  // namespace ignav::cli

@@ -1,0 +1,145 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The CT in NiiVue: axial, coronal and sagittal slices and a 3D view (volume rendering) in one
+// canvas, window/level, and named meshes (plan markers, tools) drawn in every view.
+import { DRAG_MODE, MULTIPLANAR_TYPE, NVMesh, Niivue, SHOW_RENDER, SLICE_TYPE } from '@niivue/niivue';
+import type { CtDescription } from './api';
+import { type MeshBuilder, type Vec3, lpsToRas, rasToLps } from './geometry';
+
+export type ViewKind = 'axial' | 'coronal' | 'sagittal' | 'render';
+
+const KIND_OF: Record<number, ViewKind> = {
+  [SLICE_TYPE.AXIAL]: 'axial',
+  [SLICE_TYPE.CORONAL]: 'coronal',
+  [SLICE_TYPE.SAGITTAL]: 'sagittal',
+  [SLICE_TYPE.RENDER]: 'render',
+};
+
+export interface ViewerOptions {
+  /** How far (mm) from a slice a mesh still shows on it; Infinity shows whole meshes. */
+  meshThicknessOn2D: number;
+}
+
+export class Viewer {
+  readonly nv: Niivue;
+  readonly canvas: HTMLCanvasElement;
+  readonly ct: CtDescription;
+  private meshes = new Map<string, NVMesh>();
+
+  private constructor(nv: Niivue, canvas: HTMLCanvasElement, ct: CtDescription) {
+    this.nv = nv;
+    this.canvas = canvas;
+    this.ct = ct;
+  }
+
+  static async create(canvas: HTMLCanvasElement, ct: CtDescription, options: ViewerOptions): Promise<Viewer> {
+    const nv = new Niivue({
+      backColor: [0.05, 0.06, 0.07, 1],
+      show3Dcrosshair: true,
+      multiplanarShowRender: SHOW_RENDER.ALWAYS,
+      multiplanarLayout: MULTIPLANAR_TYPE.GRID,
+      dragMode: DRAG_MODE.contrast,
+      meshThicknessOn2D: options.meshThicknessOn2D,
+      isOrientCube: true,
+      dragAndDropEnabled: false,
+      logLevel: 'warn',
+      loadingText: `loading ${ct.name} ...`,
+    });
+    await nv.attachToCanvas(canvas);
+    nv.setSliceType(SLICE_TYPE.MULTIPLANAR);
+    await nv.loadVolumes([{ url: ct.url, name: 'ct.nii', colormap: 'gray', cal_min: ct.window.min, cal_max: ct.window.max }]);
+    nv.setCrosshairColor([1, 0.85, 0.1, 0.9]);
+    return new Viewer(nv, canvas, ct);
+  }
+
+  get volume() {
+    return this.nv.volumes[0];
+  }
+
+  window(): { min: number; max: number } {
+    return { min: this.volume.cal_min ?? 0, max: this.volume.cal_max ?? 0 };
+  }
+
+  setWindow(min: number, max: number): void {
+    if (!(max > min)) return;
+    this.volume.cal_min = min;
+    this.volume.cal_max = max;
+    this.nv.updateGLVolume();
+  }
+
+  /** The crosshair (where the three slices cross), patient LPS mm. */
+  crosshairLps(): Vec3 {
+    return rasToLps(this.nv.frac2mm(this.nv.scene.crosshairPos));
+  }
+
+  setCrosshairLps(p: Vec3): void {
+    const frac = this.nv.mm2frac(lpsToRas(p));
+    const clamped = [0, 1, 2].map((i) => Math.min(1, Math.max(0, frac[i])));
+    this.nv.scene.crosshairPos = clamped as unknown as typeof this.nv.scene.crosshairPos;
+    this.nv.drawScene();
+  }
+
+  /** The voxel indices (i, j, k) of the slices shown. */
+  sliceVoxels(): Vec3 {
+    const f = this.nv.scene.crosshairPos;
+    const d = this.ct.dimensions;
+    return [0, 1, 2].map((i) => Math.round(f[i] * (d[i] - 1))) as Vec3;
+  }
+
+  /** Replaces the mesh of that name (built in RAS by a MeshBuilder), or hides it when empty. */
+  setMesh(name: string, mesh: MeshBuilder, rgba: [number, number, number, number]): void {
+    const old = this.meshes.get(name);
+    if (mesh.tris.length === 0) {
+      if (old) old.visible = false;
+      this.nv.drawScene();
+      return;
+    }
+    const gl = this.nv.gl as WebGL2RenderingContext;
+    if (old && old.pts.length === mesh.pts.length && old.tris && old.tris.length === mesh.tris.length) {
+      // Same topology (a tool that moved): new positions only.
+      old.pts = new Float32Array(mesh.pts);
+      old.rgba255 = new Uint8Array(rgba);
+      old.visible = true;
+      old.updateMesh(gl);
+      this.nv.drawScene();
+      return;
+    }
+    if (old) this.nv.removeMesh(old);
+    const created = new NVMesh(new Float32Array(mesh.pts), new Uint32Array(mesh.tris), name, new Uint8Array(rgba), rgba[3] / 255, true, gl);
+    this.meshes.set(name, created);
+    this.nv.addMesh(created);
+  }
+
+  /** The patient point (LPS mm) under a point of the page (client pixels) on a slice view, or null. */
+  pointAt(clientX: number, clientY: number): Vec3 | null {
+    const box = this.canvas.getBoundingClientRect();
+    const x = ((clientX - box.left) * this.canvas.width) / box.width;
+    const y = ((clientY - box.top) * this.canvas.height) / box.height;
+    const frac = this.nv.canvasPos2frac([x, y]);
+    if (!frac || frac[0] < 0) return null;
+    return rasToLps(this.nv.frac2mm(frac));
+  }
+
+  /** The view under a point of the page (client pixels), or null. */
+  viewAt(clientX: number, clientY: number): ViewKind | null {
+    for (const tile of this.tiles()) {
+      const r = tile.rect;
+      if (clientX >= r.left && clientX < r.left + r.width && clientY >= r.top && clientY < r.top + r.height) return tile.kind;
+    }
+    return null;
+  }
+
+  /** Each view's rectangle in client pixels (what a test clicks on or crops a screenshot to). */
+  tiles(): Array<{ kind: ViewKind; rect: { left: number; top: number; width: number; height: number } }> {
+    const box = this.canvas.getBoundingClientRect();
+    const sx = box.width / this.canvas.width;
+    const sy = box.height / this.canvas.height;
+    const out: Array<{ kind: ViewKind; rect: { left: number; top: number; width: number; height: number } }> = [];
+    for (const s of this.nv.screenSlices) {
+      const kind = KIND_OF[s.axCorSag];
+      if (!kind) continue;
+      const [l, t, w, h] = s.leftTopWidthHeight;
+      out.push({ kind, rect: { left: box.left + l * sx, top: box.top + t * sy, width: w * sx, height: h * sy } });
+    }
+    return out;
+  }
+}

@@ -1,0 +1,87 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// What the end-to-end tests share: start an ignav command that serves the viewer, open it in
+// headless Chromium (Debian's, through playwright-core), and check things with clear messages.
+import { spawn } from 'node:child_process';
+import { mkdirSync } from 'node:fs';
+import { join } from 'node:path';
+import { chromium } from 'playwright-core';
+
+export const env = (name) => {
+  const value = process.env[name];
+  if (!value) throw new Error(`set ${name} (ctest does)`);
+  return value;
+};
+
+export const artifacts = () => {
+  const dir = process.env.ARTIFACTS ?? '/tmp/ignav-web-artifacts';
+  mkdirSync(dir, { recursive: true });
+  return dir;
+};
+
+/** Runs `ignav ARGS --json --port 0`, resolves with the URL it prints, and the process. */
+export function serve(args) {
+  return new Promise((resolve, reject) => {
+    const child = spawn(env('IGNAV'), [...args, '--json', '--port', '0', '--web-dir', env('IGNAV_WEB_DIR')], { stdio: ['ignore', 'pipe', 'pipe'] });
+    let out = '';
+    let err = '';
+    child.stderr.on('data', (d) => {
+      err += d;
+      process.stderr.write(`[ignav] ${d}`);
+    });
+    child.stdout.on('data', (d) => {
+      out += d;
+      // The first thing on stdout is one JSON object (printed indented); it is whole at its closing brace.
+      const end = out.indexOf('\n}');
+      if (end >= 0) resolve({ child, info: JSON.parse(out.slice(0, end + 2)), stderr: () => err });
+    });
+    child.on('exit', (code) => reject(new Error(`ignav ${args[0]} exited (${code}) before serving: ${err}`)));
+  });
+}
+
+export async function openBrowser() {
+  return chromium.launch({
+    executablePath: env('CHROMIUM'),
+    args: ['--no-sandbox', '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-background-networking',
+           '--disable-component-update', '--disable-sync', '--no-first-run'],
+  });
+}
+
+/** A page at the URL, waited on until the viewer says it is ready (or failed). */
+export async function openViewer(browser, url) {
+  const page = await browser.newPage({ viewport: { width: 1024, height: 640 } });
+  page.on('pageerror', (e) => console.error(`page error: ${e.message}`));
+  await page.goto(url);
+  await page.waitForFunction(() => window.ignav && (window.ignav.ready || window.ignav.error), null, { timeout: 90_000 });
+  const error = await page.evaluate(() => window.ignav.error);
+  if (error) throw new Error(`the viewer failed: ${error}`);
+  return page;
+}
+
+let failures = 0;
+export function check(ok, message) {
+  if (ok) {
+    console.log(`ok   ${message}`);
+  } else {
+    failures++;
+    console.error(`FAIL ${message}`);
+  }
+}
+export const near = (a, b, tol) => a.length === b.length && a.every((v, i) => Math.abs(v - b[i]) <= tol);
+
+/** Counts an exception as a failure, with its message, so `finish` reports it. */
+export function failed(error) {
+  failures++;
+  console.error(`FAIL ${error.stack ?? error}`);
+}
+
+export async function finish(browser, child, name) {
+  await browser?.close();
+  child?.kill('SIGINT');
+  if (failures > 0) {
+    console.error(`${name}: ${failures} check(s) failed; screenshots in ${artifacts()}`);
+    process.exit(1);
+  }
+  console.log(`${name}: all checks passed`);
+}
+
+export const shot = (page, name) => page.screenshot({ path: join(artifacts(), `${name}.png`) });
