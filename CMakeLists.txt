@@ -40,7 +40,7 @@ if(IGNAV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)
 endif()
 
-foreach(module core io sim tracking calibration registration streaming)
+foreach(module core io sim tracking calibration registration streaming navigation)
   add_subdirectory(libs/${module})
 endforeach()
 
