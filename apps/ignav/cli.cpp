@@ -302,4 +302,25 @@ double percentile(std::vector<double> values, double q) {
   return values[static_cast<std::size_t>(std::lround(q * static_cast<double>(values.size() - 1)))];
 }
 
+Result<Eigen::Vector3d> read_tip(const std::filesystem::path& path) {
+  if (path.extension() == ".json") {
+    std::ifstream in(path);
+    if (!in) return fail(Errc::not_found, fmt::format("{}: cannot open", path.string()));
+    nlohmann::json doc = nlohmann::json::parse(in, nullptr, false);
+    if (doc.is_discarded()) return fail(Errc::invalid_argument, fmt::format("{}: not JSON", path.string()));
+    const nlohmann::json* p = doc.contains("p_tool_tip_mm") ? &doc["p_tool_tip_mm"] : nullptr;
+    if (p == nullptr || !p->is_array() || p->size() != 3 || !(*p)[0].is_number() || !(*p)[1].is_number() || !(*p)[2].is_number()) {
+      return fail(Errc::invalid_argument, fmt::format("{}: no p_tool_tip_mm [x, y, z] (write it with ignav calibrate pivot -o tip.json)",
+                                                      path.string()));
+    }
+    return Eigen::Vector3d((*p)[0].get<double>(), (*p)[1].get<double>(), (*p)[2].get<double>());
+  }
+  auto matrices = io::read_matrices(path);
+  if (!matrices) return std::unexpected(matrices.error());
+  if (matrices->size() != 1) {
+    return fail(Errc::invalid_argument, fmt::format("{}: {} matrices; the tip is one 4x4 StylusTipToStylus", path.string(), matrices->size()));
+  }
+  return Eigen::Vector3d(matrices->front().block<3, 1>(0, 3));
+}
+
 }  // namespace ignav::cli

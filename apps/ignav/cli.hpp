@@ -14,6 +14,7 @@
 
 #include "ignav/core/frames.hpp"
 #include "ignav/core/result.hpp"
+#include "ignav/tracking/camera_tracker.hpp"
 
 namespace ignav::cli {
 
@@ -111,6 +112,23 @@ struct LoadedPoses {
 
 /// One rigid 4x4 from a matrix file (see io::read_matrices); the error names the option and path.
 [[nodiscard]] Result<Rigid3> read_rigid_file(const std::filesystem::path& path, std::string_view option);
+
+/// A camera tracker as `ignav track` and `ignav navigate` open it: camera is INDEX, DEVICE,
+/// VIDEO, 'GLOB', a folder, or sim (the simulated webcam); intrinsics may be empty with sim.
+struct CameraTrackerArgs {
+  std::string camera;
+  std::filesystem::path intrinsics;
+  std::filesystem::path tools;
+  std::string reference;
+  bool realtime = false;
+  std::string size;
+  double fps = 0;
+  bool filter = false;
+};
+[[nodiscard]] Result<std::unique_ptr<tracking::CameraTracker>> make_camera_tracker(const CameraTrackerArgs& args);
+
+/// The tip in the tool frame: a 4x4 StylusTipToStylus matrix file, or the JSON of ignav calibrate pivot.
+[[nodiscard]] Result<Eigen::Vector3d> read_tip(const std::filesystem::path& path);
 
 // Commands (one file each).
 void add_info_command(CLI::App& app, int& exit_code);

@@ -13,6 +13,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "cli.hpp"
+#include "sim_tools.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
 #include "ignav/core/rigid.hpp"
 #include "ignav/io/point_set_io.hpp"
@@ -125,10 +126,6 @@ struct TrackerCommand {
   Common common;
 };
 
-// A passive four-sphere pointer and reference (tool frame, mm): not symmetric, so poses are unique.
-const std::vector<Eigen::Vector3d> kStylusMarkers{{0, 0, 0}, {0, 50, 0}, {35, 85, 0}, {-25, 115, 0}};
-const std::vector<Eigen::Vector3d> kReferenceMarkers{{0, 0, 0}, {60, 0, 0}, {0, 45, 0}, {80, 70, 0}};
-const Eigen::Vector3d kStylusTip{0, -160, 0};  // 160 mm down the shaft from the first sphere
 
 Result<json> run_tracker(const TrackerCommand& c) {
   sim::SimulatedTrackerOptions o;

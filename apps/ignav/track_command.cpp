@@ -40,7 +40,9 @@ struct TrackCommand {
 
 volatile std::sig_atomic_t g_stop = 0;
 
-Result<json> run_track(const TrackCommand& c) {
+}  // namespace
+
+Result<std::unique_ptr<tracking::CameraTracker>> make_camera_tracker(const CameraTrackerArgs& c) {
   auto tools = io::read_tool_definitions(c.tools);
   if (!tools) return std::unexpected(tools.error());
   io::CameraIntrinsics intrinsics;
@@ -87,7 +89,15 @@ Result<json> run_track(const TrackCommand& c) {
     if (!(c.fps >= 0) || c.fps > 1000) return fail(Errc::invalid_argument, fmt::format("--fps {} must be 0 (default) to 1000", c.fps));
     source = tracking::video_source(c.camera, live);
   }
-  tracking::CameraTracker tracker(std::move(source), std::move(*marker_tracker));
+  return std::make_unique<tracking::CameraTracker>(std::move(source), std::move(*marker_tracker));
+}
+
+namespace {
+
+Result<json> run_track(const TrackCommand& c) {
+  auto made = make_camera_tracker({c.camera, c.intrinsics, c.tools, c.reference, c.realtime, c.size, c.fps, c.filter});
+  if (!made) return std::unexpected(made.error());
+  tracking::CameraTracker& tracker = **made;
   if (auto ok = tracker.connect(); !ok) return std::unexpected(ok.error());
   if (auto ok = tracker.start_tracking(); !ok) return std::unexpected(ok.error());
 

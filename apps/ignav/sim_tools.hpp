@@ -1,0 +1,17 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The simulated optical tracker's tools, shared by `ignav sim tracker` and `ignav navigate
+// --tracker sim`: a passive four-sphere pointer and reference (tool frame, mm), not symmetric, so
+// every pose is unique.
+#pragma once
+
+#include <vector>
+
+#include <Eigen/Core>
+
+namespace ignav::cli {
+
+inline const std::vector<Eigen::Vector3d> kStylusMarkers{{0, 0, 0}, {0, 50, 0}, {35, 85, 0}, {-25, 115, 0}};
+inline const std::vector<Eigen::Vector3d> kReferenceMarkers{{0, 0, 0}, {60, 0, 0}, {0, 45, 0}, {80, 70, 0}};
+inline const Eigen::Vector3d kStylusTip{0, -160, 0};  ///< 160 mm down the shaft from the first sphere
+
+}  // namespace ignav::cli
