@@ -33,5 +33,7 @@ if(IGNAV_BUILD_TESTS)
            IGNAV_TEST_DATA_DIR=${IGNAV_TEST_DATA_DIR} ARTIFACTS=${PROJECT_BINARY_DIR}/web-test-artifacts)
   add_test(NAME web_planner_e2e COMMAND ${CMAKE_COMMAND} -E env ${_env} ${IGNAV_NODE} tests/planner.e2e.mjs
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-  set_tests_properties(web_planner_e2e PROPERTIES TIMEOUT 300 RESOURCE_LOCK browser)
+  add_test(NAME web_navigate_e2e COMMAND ${CMAKE_COMMAND} -E env ${_env} ${IGNAV_NODE} tests/navigate.e2e.mjs
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(web_planner_e2e web_navigate_e2e PROPERTIES TIMEOUT 300 RESOURCE_LOCK browser)
 endif()

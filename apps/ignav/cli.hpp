@@ -141,5 +141,6 @@ void add_eval_command(CLI::App& app, int& exit_code);
 void add_register_command(CLI::App& app, int& exit_code);
 void add_bench_command(CLI::App& app, int& exit_code);
 void add_plan_command(CLI::App& app, int& exit_code);
+void add_navigate_command(CLI::App& app, int& exit_code);
 
 }  // namespace ignav::cli

@@ -102,6 +102,9 @@ Result<ServedVolume> serve_volume(const Volume& full, const std::string& name, s
                         {"dimensions", {volume.dimensions[0], volume.dimensions[1], volume.dimensions[2]}},
                         {"spacing_mm", {volume.spacing_mm.x(), volume.spacing_mm.y(), volume.spacing_mm.z()}},
                         {"origin_lps_mm", {volume.origin_lps_mm.x(), volume.origin_lps_mm.y(), volume.origin_lps_mm.z()}},
+                        {"direction", {volume.direction(0, 0), volume.direction(0, 1), volume.direction(0, 2), volume.direction(1, 0),
+                                       volume.direction(1, 1), volume.direction(1, 2), volume.direction(2, 0), volume.direction(2, 1),
+                                       volume.direction(2, 2)}},
                         {"window", {{"min", low}, {"max", high}}},
                         {"range", {{"min", floor}, {"max", ceiling}}}};
   return served;

@@ -8,6 +8,8 @@ export interface CtDescription {
   dimensions: Vec3;
   spacing_mm: Vec3;
   origin_lps_mm: Vec3;
+  /** Row-major 3x3: its columns are the i, j, k axes in LPS. */
+  direction: number[];
   window: { min: number; max: number };
   range: { min: number; max: number };
 }

@@ -2,6 +2,7 @@
 // The page's entry: ask the server what this session is (planning or navigation), load the CT,
 // and start that mode. `window.ignav` exposes the live state to end-to-end tests.
 import { type Session, getJson } from './api';
+import { startNavigator } from './navigator';
 import { startPlanner } from './planner';
 import { setStatus } from './ui';
 import { Viewer } from './viewer';
@@ -21,7 +22,7 @@ async function main(): Promise<void> {
   setStatus(`loading ${session.ct.name} ...`);
   const viewer = await Viewer.create(canvas, session.ct, { meshThicknessOn2D: session.mode === 'plan' ? 3 : Infinity });
   window.ignav.viewer = viewer;
-  if (session.mode === 'plan') window.ignav.mode = startPlanner(viewer, session);
+  window.ignav.mode = session.mode === 'plan' ? startPlanner(viewer, session) : startNavigator(viewer, session);
   window.ignav.ready = true;
 }
 

@@ -71,26 +71,30 @@ export class Viewer {
     return rasToLps(this.nv.frac2mm(this.nv.scene.crosshairPos));
   }
 
-  setCrosshairLps(p: Vec3): void {
+  /** Moves the three slices to cross at p (clamped to the volume); draws unless told not to. */
+  setCrosshairLps(p: Vec3, draw = true): void {
     const frac = this.nv.mm2frac(lpsToRas(p));
     const clamped = [0, 1, 2].map((i) => Math.min(1, Math.max(0, frac[i])));
     this.nv.scene.crosshairPos = clamped as unknown as typeof this.nv.scene.crosshairPos;
-    this.nv.drawScene();
+    if (draw) this.nv.drawScene();
   }
 
-  /** The voxel indices (i, j, k) of the slices shown. */
+  /** The voxel indices (i, j, k) of the slices shown, in the volume as served (its own grid,
+   * from the patient position: NiiVue's fractions run along its RAS-reoriented copy). */
   sliceVoxels(): Vec3 {
-    const f = this.nv.scene.crosshairPos;
-    const d = this.ct.dimensions;
-    return [0, 1, 2].map((i) => Math.round(f[i] * (d[i] - 1))) as Vec3;
+    const p = this.crosshairLps();
+    const { origin_lps_mm: o, spacing_mm: s, direction: d } = this.ct;
+    const r: Vec3 = [p[0] - o[0], p[1] - o[1], p[2] - o[2]];
+    // direction is row-major with the i, j, k axes as columns: index = D^T r / spacing.
+    return [0, 1, 2].map((c) => Math.round((d[c] * r[0] + d[3 + c] * r[1] + d[6 + c] * r[2]) / s[c])) as Vec3;
   }
 
   /** Replaces the mesh of that name (built in RAS by a MeshBuilder), or hides it when empty. */
-  setMesh(name: string, mesh: MeshBuilder, rgba: [number, number, number, number]): void {
+  setMesh(name: string, mesh: MeshBuilder, rgba: [number, number, number, number], draw = true): void {
     const old = this.meshes.get(name);
     if (mesh.tris.length === 0) {
       if (old) old.visible = false;
-      this.nv.drawScene();
+      if (draw) this.nv.drawScene();
       return;
     }
     const gl = this.nv.gl as WebGL2RenderingContext;
@@ -100,7 +104,7 @@ export class Viewer {
       old.rgba255 = new Uint8Array(rgba);
       old.visible = true;
       old.updateMesh(gl);
-      this.nv.drawScene();
+      if (draw) this.nv.drawScene();
       return;
     }
     if (old) this.nv.removeMesh(old);

@@ -1,0 +1,487 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// `ignav navigate`: live navigation in the browser. A tracker (simulated, a camera, a replayed
+// recording, or an OpenIGTLink server such as PLUS) feeds one thread that records every frame and
+// streams it out over OpenIGTLink; the view loop judges, with its own clock, whether the pointer can
+// be shown as current and sends the page its tip in the image, with guidance to the plan.
+#include <atomic>
+#include <cmath>
+#include <mutex>
+#include <numbers>
+#include <optional>
+#include <thread>
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+
+#include "cli.hpp"
+#include "ignav/core/rigid.hpp"
+#include "ignav/io/sequence_io.hpp"
+#include "ignav/io/transform_io.hpp"
+#include "ignav/io/volume_io.hpp"
+#include "ignav/navigation/guidance.hpp"
+#include "ignav/sim/simulated_tracker.hpp"
+#include "ignav/streaming/igtl_server.hpp"
+#include "ignav/streaming/igtl_tracker.hpp"
+#include "ignav/streaming/tracking_messages.hpp"
+#include "ignav/tracking/replay_tracker.hpp"
+#include "plan.hpp"
+#include "sim_tools.hpp"
+#include "viewer.hpp"
+
+namespace ignav::cli {
+namespace {
+
+using nlohmann::json;
+namespace nav = navigation;
+
+struct NavigateArgs {
+  std::filesystem::path ct;
+  std::filesystem::path plan;
+  std::string tracker = "sim";
+  std::filesystem::path replay;
+  std::filesystem::path tools;
+  std::filesystem::path intrinsics;
+  std::string pointer = "Stylus";
+  std::string reference = "Reference";
+  std::filesystem::path tip;
+  std::filesystem::path registration;
+  int validity_ms = 250;
+  double state_hz = 60;
+  int igtl_port = 18944;  // -1: none
+  std::string igtl_bind = "127.0.0.1";
+  std::filesystem::path record;
+  double sim_dropout = 0.0;
+  double sim_rate_hz = 120.0;
+  ViewerOptions viewer;
+  Common common;
+};
+
+/// A motion played again and again (the simulated pointer's tour never ends).
+class LoopedMotion final : public sim::Motion {
+ public:
+  explicit LoopedMotion(std::shared_ptr<const sim::Motion> inner) : inner_(std::move(inner)) {}
+  [[nodiscard]] Rigid3 T_tracker_tool(double t_s) const override {
+    const double d = inner_->duration_s();
+    return inner_->T_tracker_tool(d > 0 ? std::fmod(std::max(0.0, t_s), d) : 0.0);
+  }
+  [[nodiscard]] double duration_s() const override { return 1e9; }
+
+ private:
+  std::shared_ptr<const sim::Motion> inner_;
+};
+
+/// What the tracker is, with what the navigation needs from it.
+struct Source {
+  std::unique_ptr<tracking::Tracker> tracker;
+  nav::PointerSetup setup;
+  std::string description;
+  std::string registration_source;  ///< where T_image_reference came from
+  bool simulated = false;
+};
+
+/// The simulated world: the CT's centre 1 m in front of the tracker, its superior side facing it,
+/// the reference clamped beside the region of interest, and the pointer touring the targets and
+/// fiducials of the plan (or the CT's centre) with hand tremor.
+Result<Source> simulated_source(const Volume& ct, const Plan& plan, const NavigateArgs& args) {
+  const Eigen::Vector3d size = ct.direction * (ct.spacing_mm.array() * (Eigen::Array3d(ct.dimensions[0], ct.dimensions[1], ct.dimensions[2]) - 1)).matrix();
+  const Eigen::Vector3d centre = ct.origin_lps_mm + 0.5 * size;
+  Rigid3 T_tracker_image = Rigid3::Identity();
+  T_tracker_image.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi, 0, 0));
+  T_tracker_image.translation() = Eigen::Vector3d(0, 0, 1000) - T_tracker_image.linear() * centre;
+  Rigid3 T_image_reference = Rigid3::Identity();
+  T_image_reference.translation() = centre + Eigen::Vector3d(-70, -60, 40);
+  const Rigid3 T_tracker_reference = T_tracker_image * T_image_reference;
+
+  std::vector<Eigen::Vector3d> stops;
+  for (const auto& t : plan.targets) stops.push_back(t.p_lps_mm);
+  for (const auto& t : plan.trajectories) stops.push_back(t.target_lps_mm);
+  for (const auto& f : plan.fiducials) stops.push_back(f.p_lps_mm);
+  if (stops.empty()) stops = {centre, centre + Eigen::Vector3d(20, 0, 0), centre + Eigen::Vector3d(0, 20, 10)};
+  sim::DwellMotionOptions d;
+  for (const auto& p : stops) d.points_tracker.push_back(T_tracker_image * p);
+  d.p_tool_tip = kStylusTip;
+  d.axis_tracker = Eigen::Vector3d(0.25, 0.1, -1).normalized();  // leaning a little, handle towards the tracker
+  d.dwell_s = 3.0;
+  d.transit_s = 2.0;
+  auto tour = sim::dwell_motion(d);
+  if (!tour) return std::unexpected(tour.error());
+  std::shared_ptr<const sim::Motion> looped = std::make_shared<LoopedMotion>(std::shared_ptr<const sim::Motion>(std::move(*tour)));
+
+  sim::SimulatedTrackerOptions o;
+  o.rate_hz = args.sim_rate_hz;
+  o.fle = sim::FleModel{Eigen::Vector3d(0.1, 0.1, 0.25)};
+  o.dropout_probability = args.sim_dropout;
+  Source s;
+  s.tracker = std::make_unique<tracking::SimulatedTrackerSource>(
+      std::vector<sim::SimulatedTool>{{FrameId{args.pointer}, kStylusMarkers, looped},
+                                      {FrameId{args.reference}, kReferenceMarkers, sim::static_motion(T_tracker_reference, 1e9)}},
+      o, tracking::SimulatedSourceOptions{.realtime = true, .end_after_s = std::nullopt});
+  s.setup.p_pointer_tip = kStylusTip;
+  s.setup.T_image_reference = T_image_reference;
+  s.description = fmt::format("simulated optical tracker ({:g} Hz, FLE 0.1/0.1/0.25 mm)", args.sim_rate_hz);
+  s.registration_source = "simulation truth";
+  s.simulated = true;
+  return s;
+}
+
+Result<Source> replay_source(const std::filesystem::path& path, const NavigateArgs& args) {
+  auto recording = io::read_sequence(path);
+  if (!recording) return std::unexpected(recording.error());
+  Source s;
+  // What a navigate recording carries besides the tools: the tip and the registration.
+  for (const auto& frame : recording->frames) {
+    if (auto it = frame.transforms.find(args.pointer + "TipTo" + args.pointer); it != frame.transforms.end())
+      s.setup.p_pointer_tip = it->second.T.block<3, 1>(0, 3);
+    if (auto it = frame.transforms.find(args.reference + "ToImage"); it != frame.transforms.end()) {
+      s.setup.T_image_reference.matrix() = it->second.T;
+      s.registration_source = fmt::format("{} (recorded)", path.filename().string());
+    }
+    if (!s.registration_source.empty()) break;
+  }
+  // Tools against the tracker (the reference among them), or already relative to the reference.
+  const auto names = recording->transform_names();
+  const bool relative = std::find(names.begin(), names.end(), args.reference + "ToTracker") == names.end() &&
+                        std::find(names.begin(), names.end(), args.pointer + "To" + args.reference) != names.end();
+  tracking::ReplayOptions o;
+  o.realtime = true;
+  if (relative) {
+    o.tracker = FrameId{args.reference};
+    s.setup.reference = FrameId{""};
+  }
+  auto replay = tracking::ReplayTracker::create(std::move(*recording), o);
+  if (!replay) return std::unexpected(replay.error());
+  s.tracker = std::move(*replay);
+  s.description = fmt::format("replay of {}", path.string());
+  return s;
+}
+
+Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArgs& args) {
+  const std::string& t = args.tracker;
+  Result<Source> s = fail(Errc::invalid_argument, fmt::format("--tracker '{}' must be sim, camera[:DEVICE], replay:FILE or igtl:HOST:PORT", t));
+  if (!args.replay.empty() || t.starts_with("replay:")) {
+    s = replay_source(args.replay.empty() ? std::filesystem::path(t.substr(7)) : args.replay, args);
+  } else if (t == "sim") {
+    s = simulated_source(ct, plan, args);
+  } else if (t.starts_with("igtl:")) {
+    const auto colon = t.rfind(':');
+    const std::string host = colon > 5 ? t.substr(5, colon - 5) : "127.0.0.1";
+    int port = 0;
+    try {
+      port = std::stoi(t.substr(colon + 1));
+    } catch (...) {
+      port = -1;
+    }
+    if (colon <= 4 || port <= 0 || port > 65535) return fail(Errc::invalid_argument, fmt::format("--tracker '{}': give igtl:HOST:PORT, e.g. igtl:127.0.0.1:18944", t));
+    streaming::igtl::IgtlTrackerOptions o;
+    o.host = host;
+    o.port = static_cast<std::uint16_t>(port);
+    o.frame = FrameId{args.reference};  // PLUS sends StylusToReference
+    o.tools = {FrameId{args.pointer}};
+    o.validity = std::chrono::milliseconds(args.validity_ms);
+    Source src;
+    src.tracker = std::make_unique<streaming::igtl::IgtlTracker>(o);
+    src.setup.reference = FrameId{""};
+    src.description = fmt::format("OpenIGTLink from {}:{} ({}To{})", host, port, args.pointer, args.reference);
+    s = std::move(src);
+  } else if (t == "camera" || t.starts_with("camera:")) {
+    if (args.tools.empty()) return fail(Errc::invalid_argument, "--tracker camera needs --tools (the marker tool definitions)");
+    const std::string device = t == "camera" ? "0" : t.substr(7);
+    auto camera = make_camera_tracker({device, args.intrinsics, args.tools, args.reference, device == "sim", "", 0, false});
+    if (!camera) return std::unexpected(camera.error());
+    Source src;
+    src.tracker = std::move(*camera);
+    src.setup.reference = FrameId{""};  // the camera tracker reports poses relative to the reference
+    src.description = fmt::format("camera {}", device);
+    s = std::move(src);
+  }
+  if (!s) return s;
+  s->setup.pointer = FrameId{args.pointer};
+  if (!s->setup.reference.name.empty()) s->setup.reference = FrameId{args.reference};  // empty: poses arrive relative to it
+  s->setup.validity = std::chrono::milliseconds(args.validity_ms);
+  if (!args.tip.empty()) {
+    auto tip = read_tip(args.tip);
+    if (!tip) return std::unexpected(tip.error());
+    s->setup.p_pointer_tip = *tip;
+  }
+  if (!args.registration.empty()) {
+    auto T = read_rigid_file(args.registration, "--registration");
+    if (!T) return std::unexpected(T.error());
+    s->setup.T_image_reference = *T;
+    s->registration_source = args.registration.string();
+  }
+  if (s->registration_source.empty()) s->registration_source = "none (identity): register first, or pass --registration";
+  return s;
+}
+
+json xyz(const Eigen::Vector3d& p) { return json::array({p.x(), p.y(), p.z()}); }
+
+/// The page's state: the pointer as it can be shown now, and guidance to every target and path.
+json view_state(const nav::PointerView& view, const std::optional<TrackingFrame>& latest, const Plan& plan, std::uint64_t seq,
+                tracking::TrackerState tracker_state, const std::string& tracker_error) {
+  json s{{"type", "state"}, {"seq", seq}, {"visibility", std::string(nav::to_string(view.visibility))},
+         {"age_ms", std::chrono::duration<double, std::milli>(view.age).count()}, {"tracker", std::string(tracking::to_string(tracker_state))}};
+  if (!tracker_error.empty()) s["tracker_error"] = tracker_error;
+  if (latest) {
+    const auto wall = std::chrono::system_clock::now() - std::chrono::duration_cast<std::chrono::system_clock::duration>(Clock::now() - latest->stamp);
+    s["frame_wall_ms"] = std::chrono::duration<double, std::milli>(wall.time_since_epoch()).count();
+    json tools = json::array();
+    for (const auto& t : latest->tools) tools.push_back({{"name", t.tool.name}, {"status", std::string(to_string(t.status))}});
+    s["tools"] = tools;
+  }
+  if (view.visibility != nav::Visibility::ok) return s;  // nothing to show as current
+  s["tip_lps_mm"] = xyz(view.tip_image);
+  s["pointing_lps"] = xyz(view.pointing_image);
+  json targets = json::array();
+  for (const auto& t : plan.targets) {
+    const auto g = nav::guide_to_point(view.tip_image, t.p_lps_mm);
+    targets.push_back({{"label", t.label}, {"distance_mm", g.distance_mm}, {"tip_to_target_lps", xyz(g.tip_to_target)}});
+  }
+  s["targets"] = targets;
+  json paths = json::array();
+  for (const auto& t : plan.trajectories) {
+    const auto g = nav::guide_along(view.tip_image, view.pointing_image, t.entry_lps_mm, t.target_lps_mm);
+    paths.push_back({{"label", t.label}, {"distance_mm", g.distance_to_target_mm}, {"depth_mm", g.depth_to_target_mm}, {"lateral_mm", g.lateral_mm},
+                     {"angle_deg", g.angle_rad * 180 / std::numbers::pi}, {"tip_to_line_lps", xyz(g.tip_to_line)}});
+  }
+  s["trajectories"] = paths;
+  return s;
+}
+
+/// The frame as PLUS names it for Slicer: <Pointer>To<Reference>, <Reference>ToTracker,
+/// <Pointer>TipTo<Reference>, and the tip in image space as <Pointer>TipToRas (RAS, as Slicer's
+/// scene is). A tool that is not seen goes out as INVALID (header v2), never as its last pose.
+Result<std::vector<streaming::igtl::Bytes>> outgoing_messages(const TrackingFrame& frame, const nav::PointerView& view, const nav::PointerSetup& setup,
+                                                             double wall_time_s) {
+  std::vector<streaming::igtl::Bytes> out;
+  const streaming::igtl::TrackingMessageOptions options{.header_version = 2, .wall_time_s = wall_time_s};
+  const bool seen = view.visibility == nav::Visibility::ok || view.visibility == nav::Visibility::stale;
+  Rigid3 tip_offset = Rigid3::Identity();
+  tip_offset.translation() = setup.p_pointer_tip;
+  const FrameId reference = setup.reference.name.empty() ? frame.tracker : setup.reference;
+  TrackingFrame relative{frame.stamp, reference, {}};
+  relative.tools.push_back({setup.pointer, view.T_reference_pointer, seen ? ToolStatus::ok : ToolStatus::missing, 0});
+  relative.tools.push_back({FrameId{setup.pointer.name + "Tip"}, view.T_reference_pointer * tip_offset, seen ? ToolStatus::ok : ToolStatus::missing, 0});
+  TrackingFrame image{frame.stamp, FrameId{"Ras"}, {}};
+  Rigid3 ras_from_lps = Rigid3::Identity();
+  ras_from_lps.linear() = Eigen::Vector3d(-1, -1, 1).asDiagonal();
+  image.tools.push_back({FrameId{setup.pointer.name + "Tip"}, ras_from_lps * view.T_image_pointer * tip_offset, seen ? ToolStatus::ok : ToolStatus::missing, 0});
+  TrackingFrame tracker{frame.stamp, frame.tracker, {}};
+  for (const auto& t : frame.tools)
+    if (t.tool == setup.reference) tracker.tools.push_back(t);
+  for (const TrackingFrame* f : {&relative, &image, &tracker}) {
+    if (f->tools.empty()) continue;
+    auto m = streaming::igtl::tracking_messages(*f, options);
+    if (!m) return std::unexpected(m.error());
+    for (auto& b : *m) out.push_back(std::move(b));
+  }
+  return out;
+}
+
+int run_navigate(const NavigateArgs& args) {
+  const auto web_dir = find_web_dir(args.viewer.web_dir);
+  if (!web_dir) return report("navigate", web_dir.error());
+  if (args.ct.empty()) return report("navigate", {Errc::invalid_argument, "--ct is required (a DICOM folder, NRRD, NIfTI or MHA)"});
+  if (!(args.state_hz >= 1 && args.state_hz <= 240))
+    return report("navigate", {Errc::invalid_argument, fmt::format("--state-hz {} must be 1 to 240", args.state_hz)});
+  if (args.validity_ms < 1) return report("navigate", {Errc::invalid_argument, fmt::format("--validity-ms {} must be positive", args.validity_ms)});
+  auto volume = io::read_volume(args.ct);
+  if (!volume) return report("navigate", volume.error());
+  Plan plan;
+  if (!args.plan.empty()) {
+    if (!std::filesystem::exists(args.plan)) return report("navigate", {Errc::not_found, fmt::format("--plan {}: no such file", args.plan.string())});
+    auto read = read_plan(args.plan);
+    if (!read) return report("navigate", read.error());
+    plan = std::move(*read);
+  }
+  auto source = make_source(*volume, plan, args);
+  if (!source) return report("navigate", source.error());
+  auto served = serve_volume(*volume, args.ct.filename().string(), args.viewer.max_view_voxels);
+  if (!served) return report("navigate", served.error());
+
+  std::optional<io::SequenceWriter> writer;
+  if (!args.record.empty()) {
+    auto w = io::SequenceWriter::open(args.record);
+    if (!w) return report("navigate", w.error());
+    writer.emplace(std::move(*w));
+  }
+  std::unique_ptr<streaming::igtl::Server> igtl;
+  if (args.igtl_port >= 0) {
+    streaming::igtl::ServerOptions so;
+    so.port = static_cast<std::uint16_t>(args.igtl_port);
+    so.bind_address = args.igtl_bind;
+    const bool quiet = args.common.quiet;
+    auto started = streaming::igtl::Server::start(so, [quiet](const streaming::igtl::ConnectionEvent& e) {
+      if (quiet) return;
+      if (e.kind == streaming::igtl::ConnectionEvent::Kind::connected) fmt::print(stderr, "OpenIGTLink: {} connected\n", e.peer);
+      if (e.kind == streaming::igtl::ConnectionEvent::Kind::closed) fmt::print(stderr, "OpenIGTLink: {} closed: {}\n", e.peer, e.reason);
+    });
+    if (!started) return report("navigate", started.error());
+    igtl = std::move(*started);
+  }
+
+  tracking::Tracker& tracker = *source->tracker;
+  if (auto ok = tracker.connect(); !ok) return report("navigate", ok.error());
+  if (auto ok = tracker.start_tracking(); !ok) return report("navigate", ok.error());
+  const nav::PointerSetup setup = source->setup;
+
+  // Shared between the tracking thread, the view loop and the page's commands.
+  std::mutex mutex;
+  std::optional<TrackingFrame> latest;
+  std::string tracker_error;
+  std::size_t recorded = 0;
+  std::atomic<bool> stop{false};
+  std::atomic<std::int64_t> occluded_until_ns{0};  // sim: the pointer's markers covered until then
+  std::atomic<std::int64_t> frozen_until_ns{0};    // sim: the tracker stalls until then
+  const auto first_stamp = std::make_shared<std::optional<Clock::time_point>>();
+
+  std::thread tracking_thread([&] {
+    while (!stop) {
+      const auto now_ns = Clock::now().time_since_epoch().count();
+      if (now_ns < frozen_until_ns) {
+        std::this_thread::sleep_for(std::chrono::milliseconds(5));
+        continue;
+      }
+      auto frame = tracker.next_frame(std::chrono::milliseconds(100));
+      if (!frame) {
+        if (frame.error().code == Errc::timeout) continue;
+        std::lock_guard lock(mutex);
+        tracker_error = frame.error().message;
+        break;  // end of stream or a device failure: the view shows it; what was recorded stays
+      }
+      if (Clock::now().time_since_epoch().count() < occluded_until_ns)
+        for (auto& t : frame->tools)
+          if (t.tool == setup.pointer) t.status = ToolStatus::missing;
+      if (!*first_stamp) *first_stamp = frame->stamp;
+      const nav::PointerView view = nav::locate_pointer(*frame, frame->stamp, setup);
+      if (writer) {
+        auto f = io::to_sequence_frame(*frame, std::chrono::duration<double>(frame->stamp - **first_stamp).count());
+        Eigen::Matrix4d tip = Eigen::Matrix4d::Identity();
+        tip.block<3, 1>(0, 3) = setup.p_pointer_tip;
+        f.transforms[setup.pointer.name + "TipTo" + setup.pointer.name] = {tip, ToolStatus::ok};
+        f.transforms[(setup.reference.name.empty() ? frame->tracker.name : setup.reference.name) + "ToImage"] = {setup.T_image_reference.matrix(),
+                                                                                                               ToolStatus::ok};
+        if (auto ok = writer->append(f); !ok) {
+          std::lock_guard lock(mutex);
+          tracker_error = fmt::format("recording stopped: {}", ok.error().message);
+          writer.reset();
+        } else {
+          std::lock_guard lock(mutex);
+          ++recorded;
+        }
+      }
+      if (igtl) {
+        const double wall = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
+                            std::chrono::duration<double>(Clock::now() - frame->stamp).count();
+        if (auto messages = outgoing_messages(*frame, view, setup, wall))
+          for (auto& m : *messages) igtl->broadcast(std::make_shared<const streaming::igtl::Bytes>(std::move(m)));
+      }
+      std::lock_guard lock(mutex);
+      latest = std::move(*frame);
+    }
+  });
+
+  using streaming::web::Request;
+  using streaming::web::Response;
+  const json plan_json = plan_to_json(plan);
+  json session = {{"mode", "navigate"},
+                  {"ct", served->description},
+                  {"plan", plan_json},
+                  {"tracker", source->description},
+                  {"simulated", source->simulated},
+                  {"pointer", args.pointer},
+                  {"reference", setup.reference.name.empty() ? args.reference : setup.reference.name},
+                  {"p_pointer_tip_mm", xyz(setup.p_pointer_tip)},
+                  {"registration", source->registration_source},
+                  {"validity_ms", args.validity_ms},
+                  {"igtl_port", igtl ? igtl->port() : 0},
+                  {"recording", args.record.string()}};
+  std::vector<streaming::web::Route> routes;
+  routes.push_back({"GET", "/api/session", [&](const Request&) { return Response::json(session.dump()); }});
+  routes.push_back({"GET", "/api/volume.nii", [&](const Request&) { return Response::bytes(served->nifti, "application/octet-stream"); }});
+  const bool quiet = args.common.quiet;
+  const bool simulated = source->simulated;
+  auto on_event = [&, quiet, simulated](const streaming::web::WebEvent& e) {
+    log_web_event(e, quiet);
+    if (e.kind != streaming::web::WebEvent::Kind::message) return;
+    const auto command = json::parse(e.text, nullptr, false);
+    if (command.is_discarded() || !command.contains("command")) return;
+    const std::string name = command.value("command", "");
+    const double seconds = std::clamp(command.value("seconds", 2.0), 0.0, 60.0);
+    const auto until = (Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds))).time_since_epoch().count();
+    if (simulated && name == "sim.occlude") occluded_until_ns = until;
+    if (simulated && name == "sim.freeze") frozen_until_ns = until;
+  };
+  streaming::web::WebServerOptions wo;
+  wo.bind_address = args.viewer.bind_address;
+  wo.port = args.viewer.port;
+  wo.static_root = *web_dir;
+  auto server = streaming::web::WebServer::start(wo, std::move(routes), on_event);
+  if (!server) {
+    stop = true;
+    tracking_thread.join();
+    return report("navigate", server.error());
+  }
+  const std::string host = args.viewer.bind_address == "0.0.0.0" ? "127.0.0.1" : args.viewer.bind_address;
+  const std::string url = fmt::format("http://{}:{}/", host, (*server)->port());
+  if (args.common.json) {
+    print_json({{"url", url}, {"port", (*server)->port()}, {"igtl_port", igtl ? igtl->port() : 0}, {"tracker", source->description}});
+  } else {
+    fmt::print("navigation: {}\n  tracker: {}\n  registration: {}\n", url, source->description, source->registration_source);
+    if (igtl) fmt::print("  OpenIGTLink: {}:{} ({}To{}, {}TipToRas, ...)\n", args.igtl_bind, igtl->port(), args.pointer, args.reference, args.pointer);
+    if (!args.record.empty()) fmt::print("  recording: {}\n", args.record.string());
+    fmt::print("Press Ctrl-C to stop.\n");
+  }
+  std::fflush(stdout);
+
+  std::uint64_t seq = 0;
+  const auto period = std::chrono::milliseconds(static_cast<int>(std::lround(1000.0 / args.state_hz)));
+  run_until_stopped(args.viewer.exit_after_s, period, [&] {
+    std::optional<TrackingFrame> frame;
+    std::string error;
+    {
+      std::lock_guard lock(mutex);
+      frame = latest;
+      error = tracker_error;
+    }
+    const auto view = nav::locate_pointer(frame, Clock::now(), setup);
+    (*server)->broadcast(std::make_shared<const std::string>(view_state(view, frame, plan, ++seq, tracker.state(), error).dump()));
+  });
+  stop = true;
+  tracking_thread.join();
+  (*server)->stop();
+  if (igtl) igtl->stop();
+  if (writer) {
+    if (auto ok = writer->close(); !ok) return report("navigate", ok.error());
+  }
+  if (!args.common.quiet && !args.record.empty()) fmt::print(stderr, "navigate: recorded {} frames to {}\n", recorded, args.record.string());
+  return kOk;
+}
+
+}  // namespace
+
+void add_navigate_command(CLI::App& app, int& exit_code) {
+  auto a = std::make_shared<NavigateArgs>();
+  auto* cmd = app.add_subcommand("navigate", "navigate in the browser: the pointer's tip on three planes and in 3D, with guidance to the plan");
+  cmd->add_option("--ct", a->ct, "the CT: a DICOM folder, NRRD, NIfTI or MHA");
+  cmd->add_option("--plan", a->plan, "the plan (.mrk.json from ignav plan): fiducials, targets, trajectories");
+  cmd->add_option("--tracker", a->tracker, "sim | camera[:DEVICE|:sim] | replay:FILE | igtl:HOST:PORT (PLUS, another ignav)")->capture_default_str();
+  cmd->add_option("--replay", a->replay, "watch a recorded session again (same as --tracker replay:FILE)");
+  cmd->add_option("--tools", a->tools, "marker tool definitions (JSON), for --tracker camera");
+  cmd->add_option("--intrinsics", a->intrinsics, "camera.yml from ignav calibrate camera, for --tracker camera");
+  cmd->add_option("--pointer", a->pointer, "the pointer tool's name")->capture_default_str();
+  cmd->add_option("--reference", a->reference, "the reference tool's name (the dynamic reference frame)")->capture_default_str();
+  cmd->add_option("--tip", a->tip, "the pointer's tip: a 4x4 StylusTipToStylus file, or the JSON of ignav calibrate pivot");
+  cmd->add_option("--registration", a->registration, "T_image_reference (ReferenceToImage, LPS), a 4x4 file from ignav register");
+  cmd->add_option("--validity-ms", a->validity_ms, "poses older than this are shown as stale, never as current")->capture_default_str();
+  cmd->add_option("--state-hz", a->state_hz, "how often the page gets the pointer's state")->capture_default_str();
+  cmd->add_option("--igtl-port", a->igtl_port, "stream to 3D Slicer over OpenIGTLink on this port (-1: off, 0: any)")->capture_default_str();
+  cmd->add_option("--igtl-bind", a->igtl_bind, "the address to stream on (0.0.0.0 for other machines)")->capture_default_str();
+  cmd->add_option("--record", a->record, "record the session as a PLUS sequence file (.igs.mha), frame by frame");
+  cmd->add_option("--sim-dropout", a->sim_dropout, "sim: the chance per frame that a tool's markers drop out")->check(CLI::Range(0.0, 1.0));
+  cmd->add_option("--sim-rate-hz", a->sim_rate_hz, "sim: the tracker's frame rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
+  add_viewer_options(*cmd, a->viewer);
+  add_common(*cmd, a->common);
+  cmd->callback([a, &exit_code] { exit_code = run_navigate(*a); });
+}
+
+}  // namespace ignav::cli

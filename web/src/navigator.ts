@@ -1,0 +1,255 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The navigator: the server streams the pointer's state over a WebSocket; the three slices cross
+// at its tip, the pointer is drawn in every view, and the selected target or trajectory gets its
+// distance and direction. A pointer that cannot be shown as current is never drawn: the views say
+// so, in red, over everything.
+import type { Session } from './api';
+import { MeshBuilder, type Vec3, add, lpsToRas, scale } from './geometry';
+import { drawPlan } from './planner';
+import { el, fmtXyz, setStatus, windowControls } from './ui';
+import type { Viewer } from './viewer';
+
+interface TargetGuidance {
+  label: string;
+  distance_mm: number;
+  tip_to_target_lps: Vec3;
+}
+interface PathGuidance {
+  label: string;
+  distance_mm: number;
+  depth_mm: number;
+  lateral_mm: number;
+  angle_deg: number;
+  tip_to_line_lps: Vec3;
+}
+export interface NavState {
+  type: 'state';
+  seq: number;
+  visibility: 'ok' | 'pointer_not_seen' | 'reference_not_seen' | 'stale' | 'no_data';
+  age_ms: number;
+  tracker: string;
+  tracker_error?: string;
+  frame_wall_ms?: number;
+  tools?: Array<{ name: string; status: string }>;
+  tip_lps_mm?: Vec3;
+  pointing_lps?: Vec3;
+  targets?: TargetGuidance[];
+  trajectories?: PathGuidance[];
+}
+
+export interface NavigatorStats {
+  states: number;
+  draws: number;
+  fps: number;
+  latency_ms: { p50: number; p95: number; max: number; samples: number };
+}
+
+export interface NavigatorMode {
+  state: NavState | null;
+  shown: { visible: boolean; tip_lps_mm: Vec3 | null; slices: Vec3 | null; banner: string };
+  selected: string;
+  stats: NavigatorStats;
+  connected: boolean;
+  send: (command: object) => void;
+}
+
+const BANNERS: Record<string, string> = {
+  pointer_not_seen: 'POINTER NOT SEEN',
+  reference_not_seen: 'REFERENCE NOT SEEN',
+  stale: 'TRACKING STALE',
+  no_data: 'NO TRACKING DATA',
+};
+
+/** "3.1 mm L, 0.4 mm P, 12.0 mm S": which way to move, in the patient's words (LPS components). */
+export function directionWords(v: Vec3): string {
+  const axes: Array<[string, string]> = [
+    ['L', 'R'],
+    ['P', 'A'],
+    ['S', 'I'],
+  ];
+  return v.map((c, i) => `${Math.abs(c).toFixed(1)} mm ${c >= 0 ? axes[i][0] : axes[i][1]}`).join(', ');
+}
+
+function pointerMesh(tip: Vec3, pointing: Vec3): MeshBuilder {
+  const tipRas = lpsToRas(tip);
+  const dir = lpsToRas(pointing); // a direction converts like a point here (a reflection of x and y)
+  const coneBase = add(tipRas, scale(dir, -12));
+  const handle = add(tipRas, scale(dir, -140));
+  return new MeshBuilder().frustum(tipRas, coneBase, 0.2, 1.6).frustum(coneBase, handle, 1.6, 2.2);
+}
+
+function percentile(values: number[], q: number): number {
+  if (values.length === 0) return 0;
+  const sorted = [...values].sort((a, b) => a - b);
+  return sorted[Math.min(sorted.length - 1, Math.floor(q * sorted.length))];
+}
+
+export function startNavigator(viewer: Viewer, session: Session): NavigatorMode {
+  const panel = document.getElementById('panel')!;
+  const banner = document.getElementById('banner')!;
+  document.getElementById('mode-title')!.textContent = `Navigating on ${session.ct.name}`;
+  drawPlan(viewer, session.plan);
+
+  const mode: NavigatorMode = {
+    state: null,
+    shown: { visible: false, tip_lps_mm: null, slices: null, banner: 'NO TRACKING DATA' },
+    selected: session.plan.targets[0]?.label ?? session.plan.trajectories[0]?.label ?? '',
+    stats: { states: 0, draws: 0, fps: 0, latency_ms: { p50: 0, p95: 0, max: 0, samples: 0 } },
+    connected: false,
+    send: () => {},
+  };
+
+  // The panel: what is tracked, the readout, the choice of target, the window, and for the
+  // simulated tracker the faults a real one has.
+  const readout = el('div', { className: 'readout', id: 'readout', textContent: '—' });
+  const detail = el('div', { className: 'note', id: 'readout-detail' });
+  const toolList = el('div', { className: 'note', id: 'tools' });
+  const stats = el('div', { className: 'note', id: 'stats' });
+  const choose = el('fieldset', {}, el('legend', { textContent: 'Guide to' }));
+  const choice = (label: string, kind: string) => {
+    const radio = el('input', { type: 'radio', name: 'target', value: label, checked: label === mode.selected, id: `goto-${label}` });
+    radio.onchange = () => {
+      mode.selected = label;
+      schedule();
+    };
+    choose.append(el('label', {}, radio, ` ${label} (${kind})`));
+  };
+  session.plan.targets.forEach((t) => choice(t.label, 'target'));
+  session.plan.trajectories.forEach((t) => choice(t.label, 'trajectory'));
+  if (!mode.selected) choose.append(el('div', { className: 'note', textContent: 'The plan has no targets; plan some with ignav plan.' }));
+
+  const sim = el('fieldset', {}, el('legend', { textContent: 'Simulated tracker' }));
+  if (session.simulated) {
+    sim.append(
+      el('button', { id: 'sim-occlude', textContent: 'Cover the pointer 3 s', onclick: () => mode.send({ command: 'sim.occlude', seconds: 3 }) }),
+      ' ',
+      el('button', { id: 'sim-freeze', textContent: 'Stall the tracker 2 s', onclick: () => mode.send({ command: 'sim.freeze', seconds: 2 }) }),
+    );
+  }
+  panel.replaceChildren(
+    el('h2', { textContent: 'Tip' }),
+    readout,
+    detail,
+    choose,
+    windowControls(viewer),
+    ...(session.simulated ? [sim] : []),
+    el('h2', { textContent: 'Tracking' }),
+    el('div', { className: 'note', textContent: `${session.tracker}` }),
+    el('div', { className: 'note', textContent: `Registration: ${session.registration}` }),
+    el('div', { className: 'note', textContent: `Tip offset ${fmtXyz(session.p_pointer_tip_mm as Vec3)} mm; stale after ${session.validity_ms} ms` }),
+    el('div', {
+      className: 'note',
+      textContent: session.igtl_port ? `OpenIGTLink on port ${session.igtl_port}` : 'OpenIGTLink off',
+    }),
+    toolList,
+    stats,
+  );
+
+  // Drawing: the newest state wins; one draw per display frame at most.
+  let scheduled = false;
+  const latencies: number[] = [];
+  const drawTimes: number[] = [];
+  const schedule = () => {
+    if (scheduled) return;
+    scheduled = true;
+    requestAnimationFrame(apply);
+  };
+
+  const apply = () => {
+    scheduled = false;
+    const now = performance.now();
+    const s = mode.state;
+    const ok = mode.connected && s !== null && s.visibility === 'ok' && s.tip_lps_mm !== undefined && s.pointing_lps !== undefined;
+    if (ok) {
+      viewer.setCrosshairLps(s.tip_lps_mm!, false);
+      viewer.nv.setCrosshairWidth(1);
+      viewer.nv.opts.show3Dcrosshair = true;
+      viewer.setMesh('pointer', pointerMesh(s.tip_lps_mm!, s.pointing_lps!), [255, 215, 40, 255], false);
+      banner.hidden = true;
+      mode.shown = { visible: true, tip_lps_mm: s.tip_lps_mm!, slices: viewer.sliceVoxels(), banner: '' };
+    } else {
+      // Never the last position as if current: no pointer, no crosshair, a red banner.
+      viewer.setMesh('pointer', new MeshBuilder(), [0, 0, 0, 0], false);
+      viewer.nv.setCrosshairWidth(0);
+      viewer.nv.opts.show3Dcrosshair = false;
+      let text = !mode.connected ? 'NO CONNECTION TO IGNAV' : (BANNERS[s?.visibility ?? 'no_data'] ?? 'NOT TRACKED');
+      if (mode.connected && s?.visibility === 'stale') text += ` (${(s.age_ms / 1000).toFixed(1)} s old)`;
+      if (mode.connected && s?.tracker_error) text = `TRACKER STOPPED: ${s.tracker_error}`;
+      banner.textContent = text;
+      banner.hidden = false;
+      mode.shown = { visible: false, tip_lps_mm: null, slices: viewer.sliceVoxels(), banner: text };
+    }
+    viewer.nv.drawScene();
+    mode.stats.draws++;
+    drawTimes.push(now);
+    while (drawTimes.length > 0 && now - drawTimes[0] > 1000) drawTimes.shift();
+    mode.stats.fps = drawTimes.length;
+    updateReadout(s, ok);
+    // Frame to screen: from the tracker's measurement (wall clock, same machine) to the next
+    // display frame after the draw, when what was drawn is on screen.
+    const measured = ok ? s!.frame_wall_ms : undefined;
+    if (measured !== undefined) {
+      requestAnimationFrame(() => {
+        latencies.push(Date.now() - measured); // the wall clock, as the server stamps it
+        if (latencies.length > 600) latencies.shift();
+        mode.stats.latency_ms = {
+          p50: percentile(latencies, 0.5),
+          p95: percentile(latencies, 0.95),
+          max: Math.max(...latencies),
+          samples: latencies.length,
+        };
+      });
+    }
+  };
+
+  const updateReadout = (s: NavState | null, ok: boolean) => {
+    readout.classList.toggle('stale', !ok);
+    if (!ok || !s) {
+      readout.textContent = '—';
+      detail.textContent = banner.textContent ?? '';
+    } else {
+      const target = s.targets?.find((t) => t.label === mode.selected);
+      const path = s.trajectories?.find((t) => t.label === mode.selected);
+      if (target) {
+        readout.textContent = `${target.distance_mm.toFixed(1)} mm to ${target.label}`;
+        detail.textContent = `move ${directionWords(target.tip_to_target_lps)}`;
+      } else if (path) {
+        readout.textContent = `${path.depth_mm.toFixed(1)} mm to go along ${path.label}`;
+        detail.textContent = `${path.lateral_mm.toFixed(1)} mm off the path (${directionWords(path.tip_to_line_lps)}), ${path.angle_deg.toFixed(0)}° off its direction`;
+      } else {
+        readout.textContent = `tip at ${fmtXyz(s.tip_lps_mm!)}`;
+        detail.textContent = 'LPS mm';
+      }
+    }
+    toolList.textContent = (s?.tools ?? []).map((t) => `${t.name}: ${t.status}`).join(' · ');
+    const st = mode.stats;
+    stats.textContent = `${st.fps} fps · frame to screen ${st.latency_ms.p50.toFixed(0)} ms (p95 ${st.latency_ms.p95.toFixed(0)}) · ${st.states} states`;
+  };
+
+  // The connection, kept up: a server restart or a dropped link shows as such, then reconnects.
+  const connect = () => {
+    const ws = new WebSocket(`ws://${location.host}/ws`);
+    ws.onopen = () => {
+      mode.connected = true;
+      mode.send = (command) => ws.readyState === WebSocket.OPEN && ws.send(JSON.stringify(command));
+      setStatus('connected');
+    };
+    ws.onmessage = (event) => {
+      const message = JSON.parse(event.data as string);
+      if (message.type !== 'state') return;
+      mode.state = message as NavState;
+      mode.stats.states++;
+      schedule();
+    };
+    ws.onclose = () => {
+      mode.connected = false;
+      mode.send = () => {};
+      setStatus('connection lost; retrying', true);
+      schedule();
+      setTimeout(connect, 1000);
+    };
+  };
+  connect();
+  schedule();
+  return mode;
+}

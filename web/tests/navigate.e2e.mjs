@@ -1,0 +1,94 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// Navigation end to end on the real LEGO CT with the simulated tracker: every view follows the
+// tip (the slices shown change as the pointer moves, on the state and on screenshots), and a
+// covered pointer or a stalled tracker is shown as such, never at its last position.
+import { mkdtempSync, writeFileSync } from 'node:fs';
+import { tmpdir } from 'node:os';
+import { join } from 'node:path';
+import { artifacts, check, env, failed, finish, openBrowser, openViewer, serve, shot } from './harness.mjs';
+
+// A plan with two targets far apart in all three axes, so that each slice has to move.
+const dir = mkdtempSync(join(tmpdir(), 'ignav-nav-'));
+const planPath = join(dir, 'plan.mrk.json');
+const targets = [
+  ['T-1', [25, -20, -190]],
+  ['T-2', [-25, 20, -150]],
+];
+writeFileSync(
+  planPath,
+  JSON.stringify({
+    '@schema': 'https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/Resources/Schema/markups-schema-v1.0.3.json#',
+    markups: [{ type: 'Fiducial', name: 'Targets', coordinateSystem: 'LPS', controlPoints: targets.map(([label, position]) => ({ label, position, positionStatus: 'defined' })) }],
+  }),
+);
+
+const { child, info } = await serve([
+  'navigate', '--ct', join(env('IGNAV_TEST_DATA_DIR'), 'lego_phantom_ct'), '--plan', planPath, '--tracker', 'sim',
+  '--igtl-port', '-1', '--exit-after', '240', '--max-view-voxels', '8000000',
+]);
+const browser = await openBrowser();
+try {
+  const page = await openViewer(browser, info.url);
+  const shown = () => page.evaluate(() => window.ignav.mode.shown);
+  await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 60_000 });
+  const ct = await page.evaluate(() => window.ignav.session.ct);
+  const voxelOf = (p) => [0, 1, 2].map((i) => Math.round((p[i] - ct.origin_lps_mm[i]) / ct.spacing_mm[i]));
+  const tiles = await page.evaluate(() => window.ignav.viewer.tiles());
+  const crops = async () => {
+    const out = {};
+    for (const t of tiles) out[t.kind] = await page.screenshot({ clip: { x: t.rect.left, y: t.rect.top, width: t.rect.width, height: t.rect.height } });
+    return out;
+  };
+
+  // The slices cross at the tip: the voxel shown is the tip's (in the grid the page was served).
+  const a = await shown();
+  const expected = voxelOf(a.tip_lps_mm);
+  check(a.slices.every((s, i) => Math.abs(s - expected[i]) <= 1), `the slices (${a.slices}) cross at the tip (voxel ${expected})`);
+  const before = await crops();
+  await shot(page, 'navigate-first');
+
+  // Wait until the pointer has gone to the other target (the tour dwells 3 s, moves 2 s).
+  await page.waitForFunction(
+    (p0) => {
+      const s = window.ignav.mode.shown;
+      return s.visible && s.tip_lps_mm && Math.hypot(...s.tip_lps_mm.map((v, i) => v - p0[i])) > 40;
+    },
+    a.tip_lps_mm,
+    { timeout: 30_000 },
+  );
+  await page.waitForTimeout(500);
+  const b = await shown();
+  const after = await crops();
+  await shot(page, 'navigate-moved');
+  const names = ['sagittal (i)', 'coronal (j)', 'axial (k)'];
+  for (let i = 0; i < 3; i++) check(b.slices[i] !== a.slices[i], `the ${names[i]} slice moved with the tip: ${a.slices[i]} -> ${b.slices[i]}`);
+  for (const kind of ['axial', 'coronal', 'sagittal']) check(!before[kind].equals(after[kind]), `the ${kind} view shows another picture after the move`);
+
+  // Covered markers: the pointer is shown as not seen, and is not drawn anywhere.
+  await page.click('#sim-occlude');
+  await page.waitForFunction(() => !window.ignav.mode.shown.visible, null, { timeout: 10_000 });
+  const hidden = await shown();
+  const bannerText = await page.locator('#banner').innerText();
+  check(hidden.banner === 'POINTER NOT SEEN' && (await page.locator('#banner').isVisible()), `a covered pointer shows "${bannerText}"`);
+  check(hidden.tip_lps_mm === null, 'and no position is shown as current');
+  check((await page.locator('#readout').innerText()) === '—', 'the readout shows no distance');
+  await shot(page, 'navigate-not-seen');
+  await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 10_000 });
+  check(true, 'the pointer comes back when uncovered');
+
+  // A stalled tracker goes stale on the page's side: the server's clock decides.
+  await page.click('#sim-freeze');
+  await page.waitForFunction(() => window.ignav.mode.shown.banner.startsWith('TRACKING STALE'), null, { timeout: 10_000 });
+  check(true, `a stalled tracker shows "${(await shown()).banner}"`);
+  await shot(page, 'navigate-stale');
+  await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 10_000 });
+
+  const stats = await page.evaluate(() => window.ignav.mode.stats);
+  console.log(`browser (software WebGL): ${stats.fps} fps, frame to screen p50 ${stats.latency_ms.p50.toFixed(0)} ms, p95 ${stats.latency_ms.p95.toFixed(0)} ms over ${stats.latency_ms.samples} frames`);
+  check(stats.states > 100, `the page received the state stream (${stats.states} states)`);
+} catch (e) {
+  failed(e);
+} finally {
+  await finish(browser, child, 'navigate e2e');
+}
+console.log(`artifacts: ${artifacts()}`);
