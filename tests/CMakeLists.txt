@@ -4,6 +4,15 @@ if(IGNAV_BUILD_APPS)
   ignav_add_test(cli_tests SOURCES integration/cli_test.cpp LIBS nlohmann_json::nlohmann_json fmt::fmt opencv_imgcodecs Eigen3::Eigen ignav::streaming)
   add_dependencies(cli_tests ignav)
   target_compile_definitions(cli_tests PRIVATE IGNAV_CLI="$<TARGET_FILE:ignav>")
+
+  # ignav navigate without a browser: read by the reference OpenIGTLink library, recorded, killed, replayed.
+  find_package(OpenIGTLink REQUIRED CONFIG PATHS /usr/lib/openigtlink)
+  ignav_add_test(navigate_cli_tests SOURCES integration/navigate_test.cpp LIBS nlohmann_json::nlohmann_json fmt::fmt ignav::streaming)
+  add_dependencies(navigate_cli_tests ignav ignav_web)
+  target_compile_definitions(navigate_cli_tests PRIVATE IGNAV_CLI="$<TARGET_FILE:ignav>" IGNAV_WEB_DIR="${IGNAV_WEB_DIR}")
+  target_include_directories(navigate_cli_tests SYSTEM PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
+  target_link_directories(navigate_cli_tests PRIVATE ${OpenIGTLink_LIBRARY_DIRS})
+  target_link_libraries(navigate_cli_tests PRIVATE ${OpenIGTLink_LIBRARIES})
 endif()
 
 add_test(NAME dependency_graph COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-deps.sh ${PROJECT_SOURCE_DIR})

@@ -49,6 +49,7 @@ struct NavigateArgs {
   double state_hz = 60;
   int igtl_port = 18944;  // -1: none
   std::string igtl_bind = "127.0.0.1";
+  int igtl_version = 2;
   std::filesystem::path record;
   double sim_dropout = 0.0;
   double sim_rate_hz = 120.0;
@@ -251,9 +252,9 @@ json view_state(const nav::PointerView& view, const std::optional<TrackingFrame>
 /// <Pointer>TipTo<Reference>, and the tip in image space as <Pointer>TipToRas (RAS, as Slicer's
 /// scene is). A tool that is not seen goes out as INVALID (header v2), never as its last pose.
 Result<std::vector<streaming::igtl::Bytes>> outgoing_messages(const TrackingFrame& frame, const nav::PointerView& view, const nav::PointerSetup& setup,
-                                                             double wall_time_s) {
+                                                             std::uint16_t header_version, double wall_time_s) {
   std::vector<streaming::igtl::Bytes> out;
-  const streaming::igtl::TrackingMessageOptions options{.header_version = 2, .wall_time_s = wall_time_s};
+  const streaming::igtl::TrackingMessageOptions options{.header_version = header_version, .wall_time_s = wall_time_s};
   const bool seen = view.visibility == nav::Visibility::ok || view.visibility == nav::Visibility::stale;
   Rigid3 tip_offset = Rigid3::Identity();
   tip_offset.translation() = setup.p_pointer_tip;
@@ -283,6 +284,9 @@ int run_navigate(const NavigateArgs& args) {
   if (args.ct.empty()) return report("navigate", {Errc::invalid_argument, "--ct is required (a DICOM folder, NRRD, NIfTI or MHA)"});
   if (!(args.state_hz >= 1 && args.state_hz <= 240))
     return report("navigate", {Errc::invalid_argument, fmt::format("--state-hz {} must be 1 to 240", args.state_hz)});
+  if (args.igtl_version != 1 && args.igtl_version != 2)
+    return report("navigate", {Errc::invalid_argument, fmt::format("--igtl-version {} must be 1 or 2", args.igtl_version)});
+  if (args.igtl_port > 65535) return report("navigate", {Errc::invalid_argument, fmt::format("--igtl-port {} must be -1 to 65535", args.igtl_port)});
   if (args.validity_ms < 1) return report("navigate", {Errc::invalid_argument, fmt::format("--validity-ms {} must be positive", args.validity_ms)});
   auto volume = io::read_volume(args.ct);
   if (!volume) return report("navigate", volume.error());
@@ -372,7 +376,7 @@ int run_navigate(const NavigateArgs& args) {
       if (igtl) {
         const double wall = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
                             std::chrono::duration<double>(Clock::now() - frame->stamp).count();
-        if (auto messages = outgoing_messages(*frame, view, setup, wall))
+        if (auto messages = outgoing_messages(*frame, view, setup, static_cast<std::uint16_t>(args.igtl_version), wall))
           for (auto& m : *messages) igtl->broadcast(std::make_shared<const streaming::igtl::Bytes>(std::move(m)));
       }
       std::lock_guard lock(mutex);
@@ -476,6 +480,7 @@ void add_navigate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--state-hz", a->state_hz, "how often the page gets the pointer's state")->capture_default_str();
   cmd->add_option("--igtl-port", a->igtl_port, "stream to 3D Slicer over OpenIGTLink on this port (-1: off, 0: any)")->capture_default_str();
   cmd->add_option("--igtl-bind", a->igtl_bind, "the address to stream on (0.0.0.0 for other machines)")->capture_default_str();
+  cmd->add_option("--igtl-version", a->igtl_version, "OpenIGTLink header version: 2 (TransformStatus metadata) or 1")->capture_default_str();
   cmd->add_option("--record", a->record, "record the session as a PLUS sequence file (.igs.mha), frame by frame");
   cmd->add_option("--sim-dropout", a->sim_dropout, "sim: the chance per frame that a tool's markers drop out")->check(CLI::Range(0.0, 1.0));
   cmd->add_option("--sim-rate-hz", a->sim_rate_hz, "sim: the tracker's frame rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();

@@ -1,0 +1,215 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// `ignav navigate` run as a user runs it, without a browser: what it streams to 3D Slicer (read by
+// the reference OpenIGTLink library), what it records, that a recording killed mid-session keeps
+// its frames, and that a replay streams the session again and survives its end of stream.
+#include <fcntl.h>
+#include <signal.h>
+#include <spawn.h>
+#include <sys/wait.h>
+#include <unistd.h>
+
+#include <chrono>
+#include <filesystem>
+#include <fstream>
+#include <map>
+#include <mutex>
+#include <string>
+#include <thread>
+#include <vector>
+
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+#include <igtlClientSocket.h>
+#include <igtlMessageHeader.h>
+#include <igtlTransformMessage.h>
+#include <nlohmann/json.hpp>
+
+#include "ignav/streaming/igtl_server.hpp"
+
+extern char** environ;
+
+namespace {
+
+namespace fs = std::filesystem;
+using nlohmann::json;
+using namespace std::chrono_literals;
+
+const fs::path kLegoCt = fs::path(IGNAV_TEST_DATA_DIR) / "lego_phantom_ct";
+
+/// An ignav process in the background, its stdout and stderr in files.
+class Process {
+ public:
+  Process(const std::vector<std::string>& args, const fs::path& dir) : out_(dir / "stdout.txt"), err_(dir / "stderr.txt") {
+    std::vector<std::string> all{IGNAV_CLI};
+    all.insert(all.end(), args.begin(), args.end());
+    std::vector<char*> argv;
+    for (auto& a : all) argv.push_back(a.data());
+    argv.push_back(nullptr);
+    posix_spawn_file_actions_t actions;
+    posix_spawn_file_actions_init(&actions);
+    posix_spawn_file_actions_addopen(&actions, 1, out_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    posix_spawn_file_actions_addopen(&actions, 2, err_.c_str(), O_WRONLY | O_CREAT | O_TRUNC, 0644);
+    if (posix_spawn(&pid_, IGNAV_CLI, &actions, nullptr, argv.data(), environ) != 0) pid_ = -1;
+    posix_spawn_file_actions_destroy(&actions);
+  }
+  ~Process() {
+    if (pid_ > 0) {
+      kill(pid_, SIGKILL);
+      waitpid(pid_, nullptr, 0);
+    }
+  }
+  /// The JSON object the command prints first (--json), once it is whole.
+  json info(std::chrono::milliseconds timeout = 60s) const {
+    const auto end = std::chrono::steady_clock::now() + timeout;
+    while (std::chrono::steady_clock::now() < end) {
+      std::ifstream in(out_);
+      const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+      if (const auto close = text.find("\n}"); close != std::string::npos) return json::parse(text.substr(0, close + 2));
+      std::this_thread::sleep_for(20ms);
+    }
+    return {};
+  }
+  int wait() {
+    int status = 0;
+    waitpid(pid_, &status, 0);
+    pid_ = -1;
+    return WIFEXITED(status) ? WEXITSTATUS(status) : -1;
+  }
+  void kill_now() {
+    kill(pid_, SIGKILL);
+    waitpid(pid_, nullptr, 0);
+    pid_ = -1;
+  }
+  [[nodiscard]] std::string stderr_text() const {
+    std::ifstream in(err_);
+    return {(std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>()};
+  }
+
+ private:
+  fs::path out_, err_;
+  pid_t pid_ = -1;
+};
+
+class Navigate : public ::testing::Test {
+ protected:
+  void SetUp() override {
+    dir_ = fs::path(::testing::TempDir()) / fmt::format("ignav_nav_{}", ::testing::UnitTest::GetInstance()->current_test_info()->name());
+    fs::remove_all(dir_);
+    fs::create_directories(dir_);
+    std::ofstream(dir_ / "plan.mrk.json") << R"({"@schema": "https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/Resources/Schema/markups-schema-v1.0.3.json#",
+      "markups": [{"type": "Fiducial", "name": "Targets", "coordinateSystem": "LPS", "controlPoints": [
+        {"label": "T-1", "position": [25, -20, -190], "positionStatus": "defined"},
+        {"label": "T-2", "position": [-25, 20, -150], "positionStatus": "defined"}]}]})";
+  }
+  void TearDown() override { fs::remove_all(dir_); }
+  [[nodiscard]] std::vector<std::string> navigate(std::vector<std::string> extra) const {
+    std::vector<std::string> args{"navigate", "--ct", kLegoCt.string(), "--plan", (dir_ / "plan.mrk.json").string(), "--port", "0", "--json",
+                                  "--web-dir", IGNAV_WEB_DIR, "--max-view-voxels", "4000000"};
+    args.insert(args.end(), extra.begin(), extra.end());
+    return args;
+  }
+  fs::path dir_;
+};
+
+struct Received {
+  std::string name;
+  igtl::Matrix4x4 m;
+  double timestamp = 0;
+};
+
+/// Reads TRANSFORM messages with the reference library for `duration`.
+std::vector<Received> receive_with_reference_library(std::uint16_t port, std::chrono::milliseconds duration) {
+  std::vector<Received> out;
+  auto socket = igtl::ClientSocket::New();
+  for (int attempt = 0; attempt < 200 && socket->ConnectToServer("127.0.0.1", port) != 0; ++attempt) std::this_thread::sleep_for(25ms);
+  socket->SetReceiveTimeout(1000);
+  const auto end = std::chrono::steady_clock::now() + duration;
+  while (std::chrono::steady_clock::now() < end) {
+    auto header = igtl::MessageHeader::New();
+    header->InitPack();
+    if (socket->Receive(header->GetPackPointer(), header->GetPackSize()) != header->GetPackSize()) break;
+    header->Unpack();
+    auto t = igtl::TransformMessage::New();
+    t->SetMessageHeader(header);
+    t->AllocatePack();
+    if (socket->Receive(t->GetPackBodyPointer(), t->GetPackBodySize()) != t->GetPackBodySize()) break;
+    if (!(t->Unpack(1) & igtl::MessageHeader::UNPACK_BODY)) continue;
+    Received r;
+    r.name = header->GetDeviceName();
+    t->GetMatrix(r.m);
+    igtlUint32 sec = 0, nsec = 0;
+    header->GetTimeStamp(&sec, &nsec);
+    r.timestamp = sec + nsec * 1e-9;
+    out.push_back(r);
+  }
+  socket->CloseSocket();
+  return out;
+}
+
+TEST_F(Navigate, StreamsPlusNamedTransformsThatTheReferenceLibraryReads) {
+  Process p(navigate({"--tracker", "sim", "--sim-rate-hz", "120", "--igtl-port", "0", "--igtl-version", "1", "--exit-after", "30"}), dir_);
+  const json info = p.info();
+  ASSERT_TRUE(info.contains("igtl_port")) << p.stderr_text();
+  const auto received = receive_with_reference_library(info["igtl_port"].get<std::uint16_t>(), 3s);
+  std::map<std::string, std::vector<const Received*>> by_name;
+  for (const auto& r : received) by_name[r.name].push_back(&r);
+  for (const char* name : {"StylusToReference", "StylusTipToReference", "StylusTipToRas", "ReferenceToTracker"})
+    EXPECT_GT(by_name[name].size(), 100u) << name << " (" << received.size() << " messages in all)";
+  // The tracker's rate, from the measurement stamps the messages carry: 120 Hz, not thinned.
+  const auto& poses = by_name["StylusToReference"];
+  ASSERT_GT(poses.size(), 10u);
+  const double span = poses.back()->timestamp - poses.front()->timestamp;
+  EXPECT_NEAR((poses.size() - 1) / span, 120.0, 6.0);
+  // StylusTipToReference is StylusToReference with the tip offset (0, -160, 0) applied.
+  for (std::size_t k = 0; k < std::min(by_name["StylusTipToReference"].size(), poses.size()); ++k) {
+    const auto& a = poses[k]->m;
+    const auto& b = by_name["StylusTipToReference"][k]->m;
+    for (int r = 0; r < 3; ++r) EXPECT_NEAR(b[r][3], a[r][3] - 160.0f * a[r][1], 0.02) << "message " << k << " row " << r;
+  }
+  p.kill_now();
+}
+
+TEST_F(Navigate, AKilledRecordingKeepsItsFramesAndReplaysThroughItsEnd) {
+  const fs::path recording = dir_ / "session.igs.mha";
+  {
+    Process p(navigate({"--tracker", "sim", "--igtl-port", "-1", "--record", recording.string(), "--exit-after", "60"}), dir_);
+    ASSERT_TRUE(p.info().contains("url")) << p.stderr_text();
+    std::this_thread::sleep_for(2s);
+    p.kill_now();  // no close(): the header's frame count was never written
+  }
+  Process info_run({"info", "--json", recording.string()}, dir_);
+  ASSERT_EQ(info_run.wait(), 0) << info_run.stderr_text();
+  const json rec = info_run.info();
+  EXPECT_FALSE(rec["complete"].get<bool>());
+  const auto frames = rec["frames"].get<int>();
+  EXPECT_GT(frames, 100) << "about 2 s at 120 Hz were flushed frame by frame";
+  std::map<std::string, int> ok;
+  for (const auto& t : rec["transforms"]) ok[t["name"]] = t["frames_ok"];
+  EXPECT_EQ(ok["StylusTipToStylus"], frames);
+  EXPECT_EQ(ok["ReferenceToImage"], frames);
+  EXPECT_EQ(ok["ReferenceToTracker"], frames);
+
+  // The replay streams the recorded poses again, with the recorded tip, and keeps serving after
+  // the recording ends (the page shows the tracker stopped; nothing crashes).
+  Process replay(navigate({"--replay", recording.string(), "--igtl-port", "0", "--igtl-version", "1", "--exit-after", "5"}), dir_);
+  const json started = replay.info();
+  ASSERT_TRUE(started.contains("igtl_port")) << replay.stderr_text();
+  EXPECT_NE(started["tracker"].get<std::string>().find("replay"), std::string::npos);
+  const auto received = receive_with_reference_library(started["igtl_port"].get<std::uint16_t>(), 3500ms);
+  int tips = 0;
+  for (const auto& r : received) tips += r.name == "StylusTipToReference";
+  EXPECT_GT(tips, frames / 2) << "most of the recording is streamed again";
+  EXPECT_LE(tips, frames);
+  EXPECT_EQ(replay.wait(), 0) << replay.stderr_text();
+}
+
+TEST_F(Navigate, RefusesBadOptionsWithOneLine) {
+  for (const std::vector<std::string>& bad : {std::vector<std::string>{"--tracker", "magic"}, {"--tracker", "igtl:nowhere"}, {"--igtl-version", "3"},
+                                              {"--tracker", "camera"}, {"--replay", "/no/such/file.igs.mha"}}) {
+    Process p(navigate(bad), dir_);
+    EXPECT_EQ(p.wait(), 2) << bad[0] << " " << bad[1];
+    EXPECT_NE(p.stderr_text().find("ignav navigate:"), std::string::npos) << p.stderr_text();
+  }
+}
+
+}  // namespace
