@@ -1,6 +1,6 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Every target works on a fresh Debian 12 machine as root: it installs what is missing first.
-.PHONY: deps build test demo bench test-asan fuzz clean
+.PHONY: deps build test demo tour bench test-asan fuzz clean
 
 JOBS ?= $(shell nproc 2>/dev/null || echo 2)
 
@@ -14,8 +14,15 @@ build: deps
 test: build
 	ctest --preset default -j $(JOBS)
 
+# The navigation demo: the LEGO phantom's CT and plan, the simulated tracker and a scripted session
+# (pivot calibration, registration, then a tour of the targets), served at http://127.0.0.1:8090/
+# with OpenIGTLink on 18944, until Ctrl-C. DEMO_ARGS passes options on (e.g. --exit-after 60).
 demo: build
-	./scripts/demo.sh build
+	./build/bin/ignav navigate --demo $(DEMO_ARGS)
+
+# A tour of the toolkit's commands on the simulated world (CTs, recordings, camera calibration).
+tour: build
+	./scripts/tour.sh build
 
 bench:
 	@./scripts/install-deps.sh --bench

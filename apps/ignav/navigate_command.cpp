@@ -24,6 +24,7 @@
 #include "ignav/streaming/igtl_tracker.hpp"
 #include "ignav/streaming/tracking_messages.hpp"
 #include "ignav/tracking/replay_tracker.hpp"
+#include "demo_session.hpp"
 #include "plan.hpp"
 #include "sim_tools.hpp"
 #include "viewer.hpp"
@@ -53,6 +54,7 @@ struct NavigateArgs {
   std::filesystem::path record;
   double sim_dropout = 0.0;
   double sim_rate_hz = 120.0;
+  bool demo = false;
   ViewerOptions viewer;
   Common common;
 };
@@ -78,6 +80,8 @@ struct Source {
   std::string description;
   std::string registration_source;  ///< where T_image_reference came from
   bool simulated = false;
+  std::optional<DemoTimeline> demo;  ///< --demo: the scripted session calibrates and registers
+  Rigid3 truth_T_image_reference = Rigid3::Identity();
 };
 
 /// The simulated world: the CT's centre 1 m in front of the tracker, its superior side facing it,
@@ -107,6 +111,13 @@ Result<Source> simulated_source(const Volume& ct, const Plan& plan, const Naviga
   auto tour = sim::dwell_motion(d);
   if (!tour) return std::unexpected(tour.error());
   std::shared_ptr<const sim::Motion> looped = std::make_shared<LoopedMotion>(std::shared_ptr<const sim::Motion>(std::move(*tour)));
+  std::optional<DemoTimeline> timeline;
+  if (args.demo) {
+    auto session = demo_motion(plan, T_tracker_image, kStylusTip);
+    if (!session) return std::unexpected(session.error());
+    looped = session->motion;
+    timeline = session->timeline;
+  }
 
   sim::SimulatedTrackerOptions o;
   o.rate_hz = args.sim_rate_hz;
@@ -122,6 +133,14 @@ Result<Source> simulated_source(const Volume& ct, const Plan& plan, const Naviga
   s.description = fmt::format("simulated optical tracker ({:g} Hz, FLE 0.1/0.1/0.25 mm)", args.sim_rate_hz);
   s.registration_source = "simulation truth";
   s.simulated = true;
+  s.truth_T_image_reference = T_image_reference;
+  if (timeline) {
+    // The scripted session learns the tip and the registration itself; until then, nothing is shown.
+    s.setup.p_pointer_tip = Eigen::Vector3d::Zero();
+    s.setup.T_image_reference = Rigid3::Identity();
+    s.registration_source = "pivot calibration, then paired-point registration on the planned fiducials (scripted session)";
+    s.demo = timeline;
+  }
   return s;
 }
 
@@ -129,15 +148,17 @@ Result<Source> replay_source(const std::filesystem::path& path, const NavigateAr
   auto recording = io::read_sequence(path);
   if (!recording) return std::unexpected(recording.error());
   Source s;
-  // What a navigate recording carries besides the tools: the tip and the registration.
-  for (const auto& frame : recording->frames) {
-    if (auto it = frame.transforms.find(args.pointer + "TipTo" + args.pointer); it != frame.transforms.end())
-      s.setup.p_pointer_tip = it->second.T.block<3, 1>(0, 3);
-    if (auto it = frame.transforms.find(args.reference + "ToImage"); it != frame.transforms.end()) {
-      s.setup.T_image_reference.matrix() = it->second.T;
-      s.registration_source = fmt::format("{} (recorded)", path.filename().string());
-    }
-    if (!s.registration_source.empty()) break;
+  // What a navigate recording carries besides the tools: the tip and the registration, as they
+  // were last valid (a session learns them as it goes).
+  for (auto frame = recording->frames.rbegin(); frame != recording->frames.rend(); ++frame) {
+    const auto tip = frame->transforms.find(args.pointer + "TipTo" + args.pointer);
+    const auto reg = frame->transforms.find(args.reference + "ToImage");
+    if (tip == frame->transforms.end() || reg == frame->transforms.end() || tip->second.status != ToolStatus::ok || reg->second.status != ToolStatus::ok)
+      continue;
+    s.setup.p_pointer_tip = tip->second.T.block<3, 1>(0, 3);
+    s.setup.T_image_reference.matrix() = reg->second.T;
+    s.registration_source = fmt::format("{} (recorded)", path.filename().string());
+    break;
   }
   // Tools against the tracker (the reference among them), or already relative to the reference.
   const auto names = recording->transform_names();
@@ -251,8 +272,9 @@ json view_state(const nav::PointerView& view, const std::optional<TrackingFrame>
 /// The frame as PLUS names it for Slicer: <Pointer>To<Reference>, <Reference>ToTracker,
 /// <Pointer>TipTo<Reference>, and the tip in image space as <Pointer>TipToRas (RAS, as Slicer's
 /// scene is). A tool that is not seen goes out as INVALID (header v2), never as its last pose.
+/// Before the pointer is calibrated and registered only the first two go out.
 Result<std::vector<streaming::igtl::Bytes>> outgoing_messages(const TrackingFrame& frame, const nav::PointerView& view, const nav::PointerSetup& setup,
-                                                             std::uint16_t header_version, double wall_time_s) {
+                                                             bool registered, std::uint16_t header_version, double wall_time_s) {
   std::vector<streaming::igtl::Bytes> out;
   const streaming::igtl::TrackingMessageOptions options{.header_version = header_version, .wall_time_s = wall_time_s};
   const bool seen = view.visibility == nav::Visibility::ok || view.visibility == nav::Visibility::stale;
@@ -269,6 +291,10 @@ Result<std::vector<streaming::igtl::Bytes>> outgoing_messages(const TrackingFram
   TrackingFrame tracker{frame.stamp, frame.tracker, {}};
   for (const auto& t : frame.tools)
     if (t.tool == setup.reference) tracker.tools.push_back(t);
+  if (!registered) {  // no tip and no image space yet: the tools alone
+    relative.tools.resize(1);
+    image.tools.clear();
+  }
   for (const TrackingFrame* f : {&relative, &image, &tracker}) {
     if (f->tools.empty()) continue;
     auto m = streaming::igtl::tracking_messages(*f, options);
@@ -278,9 +304,18 @@ Result<std::vector<streaming::igtl::Bytes>> outgoing_messages(const TrackingFram
   return out;
 }
 
-int run_navigate(const NavigateArgs& args) {
+int run_navigate(const NavigateArgs& args_in) {
+  NavigateArgs args = args_in;
   const auto web_dir = find_web_dir(args.viewer.web_dir);
   if (!web_dir) return report("navigate", web_dir.error());
+  if (args_in.demo) {
+    if (args.ct.empty()) args.ct = IGNAV_DEMO_CT;
+    if (args.plan.empty()) args.plan = IGNAV_DEMO_PLAN;
+    if (args.tracker != "sim" || !args.replay.empty())
+      return report("navigate", {Errc::invalid_argument, "--demo runs on the simulated tracker; leave out --tracker and --replay"});
+    if (!std::filesystem::exists(args.ct))
+      return report("navigate", {Errc::not_found, fmt::format("the demo's CT {} is not there: build with tests on (make build extracts it)", args.ct.string())});
+  }
   if (args.ct.empty()) return report("navigate", {Errc::invalid_argument, "--ct is required (a DICOM folder, NRRD, NIfTI or MHA)"});
   if (!(args.state_hz >= 1 && args.state_hz <= 240))
     return report("navigate", {Errc::invalid_argument, fmt::format("--state-hz {} must be 1 to 240", args.state_hz)});
@@ -326,7 +361,9 @@ int run_navigate(const NavigateArgs& args) {
   tracking::Tracker& tracker = *source->tracker;
   if (auto ok = tracker.connect(); !ok) return report("navigate", ok.error());
   if (auto ok = tracker.start_tracking(); !ok) return report("navigate", ok.error());
-  const nav::PointerSetup setup = source->setup;
+  auto shared = std::make_shared<SharedSetup>(source->setup, !source->demo.has_value());
+  std::shared_ptr<DemoScript> script;
+  if (source->demo) script = std::make_shared<DemoScript>(plan, *source->demo, shared, source->truth_T_image_reference, kStylusTip);
 
   // Shared between the tracking thread, the view loop and the page's commands.
   std::mutex mutex;
@@ -354,16 +391,19 @@ int run_navigate(const NavigateArgs& args) {
       }
       if (Clock::now().time_since_epoch().count() < occluded_until_ns)
         for (auto& t : frame->tools)
-          if (t.tool == setup.pointer) t.status = ToolStatus::missing;
+          if (t.tool == source->setup.pointer) t.status = ToolStatus::missing;
       if (!*first_stamp) *first_stamp = frame->stamp;
+      if (script) script->observe(*frame, std::chrono::duration<double>(frame->stamp - **first_stamp).count());
+      const auto [setup, ready] = shared->get();
       const nav::PointerView view = nav::locate_pointer(*frame, frame->stamp, setup);
       if (writer) {
         auto f = io::to_sequence_frame(*frame, std::chrono::duration<double>(frame->stamp - **first_stamp).count());
         Eigen::Matrix4d tip = Eigen::Matrix4d::Identity();
         tip.block<3, 1>(0, 3) = setup.p_pointer_tip;
-        f.transforms[setup.pointer.name + "TipTo" + setup.pointer.name] = {tip, ToolStatus::ok};
-        f.transforms[(setup.reference.name.empty() ? frame->tracker.name : setup.reference.name) + "ToImage"] = {setup.T_image_reference.matrix(),
-                                                                                                               ToolStatus::ok};
+        // INVALID until the session has calibrated and registered (a replay takes the last valid ones).
+        const ToolStatus learned = ready ? ToolStatus::ok : ToolStatus::invalid;
+        f.transforms[setup.pointer.name + "TipTo" + setup.pointer.name] = {tip, learned};
+        f.transforms[(setup.reference.name.empty() ? frame->tracker.name : setup.reference.name) + "ToImage"] = {setup.T_image_reference.matrix(), learned};
         if (auto ok = writer->append(f); !ok) {
           std::lock_guard lock(mutex);
           tracker_error = fmt::format("recording stopped: {}", ok.error().message);
@@ -376,7 +416,7 @@ int run_navigate(const NavigateArgs& args) {
       if (igtl) {
         const double wall = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
                             std::chrono::duration<double>(Clock::now() - frame->stamp).count();
-        if (auto messages = outgoing_messages(*frame, view, setup, static_cast<std::uint16_t>(args.igtl_version), wall))
+        if (auto messages = outgoing_messages(*frame, view, setup, ready, static_cast<std::uint16_t>(args.igtl_version), wall))
           for (auto& m : *messages) igtl->broadcast(std::make_shared<const streaming::igtl::Bytes>(std::move(m)));
       }
       std::lock_guard lock(mutex);
@@ -393,8 +433,9 @@ int run_navigate(const NavigateArgs& args) {
                   {"tracker", source->description},
                   {"simulated", source->simulated},
                   {"pointer", args.pointer},
-                  {"reference", setup.reference.name.empty() ? args.reference : setup.reference.name},
-                  {"p_pointer_tip_mm", xyz(setup.p_pointer_tip)},
+                  {"reference", source->setup.reference.name.empty() ? args.reference : source->setup.reference.name},
+                  {"p_pointer_tip_mm", xyz(source->setup.p_pointer_tip)},
+                  {"demo", source->demo.has_value()},
                   {"registration", source->registration_source},
                   {"validity_ms", args.validity_ms},
                   {"igtl_port", igtl ? igtl->port() : 0},
@@ -447,8 +488,15 @@ int run_navigate(const NavigateArgs& args) {
       frame = latest;
       error = tracker_error;
     }
+    const auto [setup, ready] = shared->get();
     const auto view = nav::locate_pointer(frame, Clock::now(), setup);
-    (*server)->broadcast(std::make_shared<const std::string>(view_state(view, frame, plan, ++seq, tracker.state(), error).dump()));
+    json state = view_state(view, frame, plan, ++seq, tracker.state(), error);
+    if (!ready && view.visibility == nav::Visibility::ok) {
+      state["visibility"] = "unregistered";  // seen, but not yet calibrated and registered: nothing to show
+      for (const char* key : {"tip_lps_mm", "pointing_lps", "targets", "trajectories"}) state.erase(key);
+    }
+    if (script) state["session"] = script->status();
+    (*server)->broadcast(std::make_shared<const std::string>(state.dump()));
   });
   stop = true;
   tracking_thread.join();
@@ -483,6 +531,8 @@ void add_navigate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--igtl-version", a->igtl_version, "OpenIGTLink header version: 2 (TransformStatus metadata) or 1")->capture_default_str();
   cmd->add_option("--record", a->record, "record the session as a PLUS sequence file (.igs.mha), frame by frame");
   cmd->add_option("--sim-dropout", a->sim_dropout, "sim: the chance per frame that a tool's markers drop out")->check(CLI::Range(0.0, 1.0));
+  cmd->add_flag("--demo", a->demo, "the demo: the LEGO phantom's CT and plan, the simulated tracker, and a scripted session that "
+                                   "pivot-calibrates the pointer, registers on the fiducials and tours the targets");
   cmd->add_option("--sim-rate-hz", a->sim_rate_hz, "sim: the tracker's frame rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   add_viewer_options(*cmd, a->viewer);
   add_common(*cmd, a->common);

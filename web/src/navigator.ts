@@ -25,7 +25,7 @@ interface PathGuidance {
 export interface NavState {
   type: 'state';
   seq: number;
-  visibility: 'ok' | 'pointer_not_seen' | 'reference_not_seen' | 'stale' | 'no_data';
+  visibility: 'ok' | 'pointer_not_seen' | 'reference_not_seen' | 'stale' | 'no_data' | 'unregistered';
   age_ms: number;
   tracker: string;
   tracker_error?: string;
@@ -35,6 +35,23 @@ export interface NavState {
   pointing_lps?: Vec3;
   targets?: TargetGuidance[];
   trajectories?: PathGuidance[];
+  session?: SessionStatus;
+}
+
+/** The demo's scripted session, as the server reports it. */
+interface SessionStatus {
+  phase: 'pivot' | 'registration' | 'navigation' | 'failed';
+  pivot: { state: string; poses?: number; p_tool_tip_mm?: Vec3; rms_mm?: number; poses_used?: number; rotation_span_deg?: number; true_tip_error_mm?: number; text?: string };
+  registration: {
+    state: string;
+    fiducials?: number;
+    fre_mm?: number;
+    fle_estimate_mm?: number;
+    residuals?: Array<{ label: string; residual_mm: number }>;
+    targets?: Array<{ label: string; predicted_tre_mm: number; true_tre_mm: number }>;
+    warnings?: string[];
+    text?: string;
+  };
 }
 
 export interface NavigatorStats {
@@ -54,6 +71,7 @@ export interface NavigatorMode {
 }
 
 const BANNERS: Record<string, string> = {
+  unregistered: 'NOT CALIBRATED AND REGISTERED YET',
   pointer_not_seen: 'POINTER NOT SEEN',
   reference_not_seen: 'REFERENCE NOT SEEN',
   stale: 'TRACKING STALE',
@@ -118,6 +136,56 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
   session.plan.trajectories.forEach((t) => choice(t.label, 'trajectory'));
   if (!mode.selected) choose.append(el('div', { className: 'note', textContent: 'The plan has no targets; plan some with ignav plan.' }));
 
+  const workflow = el('fieldset', { id: 'workflow' }, el('legend', { textContent: 'Session' }));
+  let lastSession = '';
+  const renderSession = (status: SessionStatus | undefined) => {
+    const key = JSON.stringify(status ?? null);
+    if (!status || key === lastSession) return;
+    lastSession = key;
+    const p = status.pivot;
+    const r = status.registration;
+    const mm = (v?: number, d = 2) => (v === undefined ? '?' : `${v.toFixed(d)} mm`);
+    const pivotText =
+      p.state === 'done'
+        ? `tip ${fmtXyz(p.p_tool_tip_mm!)} mm, RMS ${mm(p.rms_mm)} over ${p.poses_used} poses, ${p.rotation_span_deg!.toFixed(0)}° of rotation (true tip error ${mm(p.true_tip_error_mm)})`
+        : p.state === 'running'
+          ? `pivot the pointer in the divot: ${p.poses} poses so far`
+          : p.state === 'failed'
+            ? p.text!
+            : 'waiting';
+    const regText =
+      r.state === 'done'
+        ? `FRE ${mm(r.fre_mm)} (FLE estimate ${mm(r.fle_estimate_mm)})`
+        : r.state === 'running'
+          ? `touch each of the ${r.fiducials} fiducials and hold still`
+          : r.state === 'failed'
+            ? r.text!
+            : 'waiting';
+    const step = (name: string, state: string, text: string) =>
+      el('div', { className: `step ${state}` }, el('strong', { textContent: `${state === 'done' ? '✓' : state === 'failed' ? '✗' : state === 'running' ? '…' : '·'} ${name}: ` }), text);
+    const parts: Array<Node> = [el('legend', { textContent: 'Session' }), step('Pivot calibration', p.state, pivotText), step('Registration', r.state, regText)];
+    if (r.state === 'done') {
+      const table = el('table', { className: 'points', id: 'registration-table' });
+      for (const f of r.residuals ?? []) table.append(el('tr', {}, el('td', { textContent: f.label }), el('td', { className: 'xyz', textContent: `residual ${mm(f.residual_mm)}` })));
+      for (const t of r.targets ?? [])
+        table.append(
+          el('tr', {}, el('td', { textContent: t.label }), el('td', { className: 'xyz', textContent: `predicted TRE ${mm(t.predicted_tre_mm)} · true (simulation) ${mm(t.true_tre_mm)}` })),
+        );
+      parts.push(
+        table,
+        el('div', {
+          className: 'note',
+          textContent:
+            'A small FRE does not mean a small TRE: FRE measures how well the fiducials fit each other, not how far the targets are off. ' +
+            'Errors that move every fiducial alike (a miscalibrated tip, a shifted reference) leave FRE small and move every target.',
+        }),
+      );
+      for (const w of r.warnings ?? []) parts.push(el('div', { className: 'note', textContent: `warning: ${w}` }));
+    }
+    parts.push(step('Navigation', status.phase === 'navigation' ? 'running' : 'pending', status.phase === 'navigation' ? 'the pointer tours the targets' : 'after registration'));
+    workflow.replaceChildren(...parts);
+  };
+
   const sim = el('fieldset', {}, el('legend', { textContent: 'Simulated tracker' }));
   if (session.simulated) {
     sim.append(
@@ -131,6 +199,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     readout,
     detail,
     choose,
+    ...(session.demo ? [workflow] : []),
     windowControls(viewer),
     ...(session.simulated ? [sim] : []),
     el('h2', { textContent: 'Tracking' }),
@@ -173,6 +242,9 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
       viewer.nv.setCrosshairWidth(0);
       viewer.nv.opts.show3Dcrosshair = false;
       let text = !mode.connected ? 'NO CONNECTION TO IGNAV' : (BANNERS[s?.visibility ?? 'no_data'] ?? 'NOT TRACKED');
+      if (mode.connected && s?.visibility === 'unregistered' && s.session?.phase === 'pivot') text = 'PIVOT CALIBRATION IN PROGRESS';
+      if (mode.connected && s?.visibility === 'unregistered' && s.session?.phase === 'registration') text = 'REGISTRATION IN PROGRESS';
+      if (mode.connected && s?.session?.phase === 'failed') text = 'SESSION STOPPED: SEE THE PANEL';
       if (mode.connected && s?.visibility === 'stale') text += ` (${(s.age_ms / 1000).toFixed(1)} s old)`;
       if (mode.connected && s?.tracker_error) text = `TRACKER STOPPED: ${s.tracker_error}`;
       banner.textContent = text;
@@ -185,6 +257,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     while (drawTimes.length > 0 && now - drawTimes[0] > 1000) drawTimes.shift();
     mode.stats.fps = drawTimes.length;
     updateReadout(s, ok);
+    renderSession(s?.session);
     // Frame to screen: from the tracker's measurement (wall clock, same machine) to the next
     // display frame after the draw, when what was drawn is on screen.
     const measured = ok ? s!.frame_wall_ms : undefined;

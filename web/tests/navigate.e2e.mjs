@@ -1,36 +1,25 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Navigation end to end on the real LEGO CT with the simulated tracker: every view follows the
-// tip (the slices shown change as the pointer moves, on the state and on screenshots), and a
-// covered pointer or a stalled tracker is shown as such, never at its last position.
-import { mkdtempSync, writeFileSync } from 'node:fs';
-import { tmpdir } from 'node:os';
-import { join } from 'node:path';
-import { artifacts, check, env, failed, finish, openBrowser, openViewer, serve, shot } from './harness.mjs';
+// The demo's navigation end to end (the real LEGO CT, the simulated tracker): nothing is shown
+// until the scripted session has calibrated and registered; then every view follows the tip (the
+// slices shown change as the pointer moves, on the state and on screenshots), and a covered
+// pointer or a stalled tracker is shown as such, never at its last position.
+import { artifacts, check, failed, finish, openBrowser, openViewer, serve, shot } from './harness.mjs';
 
-// A plan with two targets far apart in all three axes, so that each slice has to move.
-const dir = mkdtempSync(join(tmpdir(), 'ignav-nav-'));
-const planPath = join(dir, 'plan.mrk.json');
-const targets = [
-  ['T-1', [25, -20, -190]],
-  ['T-2', [-25, 20, -150]],
-];
-writeFileSync(
-  planPath,
-  JSON.stringify({
-    '@schema': 'https://raw.githubusercontent.com/slicer/slicer/master/Modules/Loadable/Markups/Resources/Schema/markups-schema-v1.0.3.json#',
-    markups: [{ type: 'Fiducial', name: 'Targets', coordinateSystem: 'LPS', controlPoints: targets.map(([label, position]) => ({ label, position, positionStatus: 'defined' })) }],
-  }),
-);
-
-const { child, info } = await serve([
-  'navigate', '--ct', join(env('IGNAV_TEST_DATA_DIR'), 'lego_phantom_ct'), '--plan', planPath, '--tracker', 'sim',
-  '--igtl-port', '-1', '--exit-after', '240', '--max-view-voxels', '8000000',
-]);
+// The demo: the LEGO CT and its plan, the simulated tracker, and the scripted session that
+// pivot-calibrates the pointer and registers before the pointer is shown.
+const { child, info } = await serve(['navigate', '--demo', '--igtl-port', '0', '--exit-after', '280', '--max-view-voxels', '8000000']);
 const browser = await openBrowser();
 try {
   const page = await openViewer(browser, info.url);
   const shown = () => page.evaluate(() => window.ignav.mode.shown);
-  await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 60_000 });
+  const early = await shown();
+  check(!early.visible && /CALIBRATION|REGISTRATION|NO TRACKING/.test(early.banner), `before registration the pointer is not shown: "${early.banner}"`);
+  await shot(page, 'navigate-before-registration');
+  await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 120_000 });
+  const workflow = await page.locator('#workflow').innerText();
+  check(/Pivot calibration: tip .* RMS .* mm/.test(workflow), 'the session panel shows the pivot calibration with its RMS');
+  check(/FRE .* mm/.test(workflow) && /predicted TRE/.test(workflow) && /small FRE does not mean a small TRE/.test(workflow),
+        'and the registration with FRE, per-fiducial residuals, predicted TRE and the warning about FRE');
   const ct = await page.evaluate(() => window.ignav.session.ct);
   const voxelOf = (p) => [0, 1, 2].map((i) => Math.round((p[i] - ct.origin_lps_mm[i]) / ct.spacing_mm[i]));
   const tiles = await page.evaluate(() => window.ignav.viewer.tiles());

@@ -1,6 +1,7 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
-# The demo until the navigation application lands: the simulated world and the real LEGO CT.
+# A tour of the toolkit's commands on the simulated world and the real LEGO CT (`make tour`);
+# `make demo` is the navigation application itself.
 #   1. the real LEGO phantom CT (DICOM, read by ImagePositionPatient) and a conversion to NRRD;
 #   2. the three simulated scans of the same kind of phantom, with ground truth and markups;
 #   3. a simulated tracker recording of a pointer being pivoted, as a PLUS sequence file;
