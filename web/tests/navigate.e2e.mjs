@@ -12,6 +12,8 @@ const browser = await openBrowser();
 try {
   const page = await openViewer(browser, info.url);
   const shown = () => page.evaluate(() => window.ignav.mode.shown);
+  await page.waitForFunction(() => window.ignav.mode.connected && window.ignav.mode.state && window.ignav.mode.shown.banner !== 'NO CONNECTION TO IGNAV',
+                             null, { timeout: 30_000 });
   const early = await shown();
   check(!early.visible && /CALIBRATION|REGISTRATION|NO TRACKING/.test(early.banner), `before registration the pointer is not shown: "${early.banner}"`);
   await shot(page, 'navigate-before-registration');
