@@ -9,4 +9,11 @@ for b in "$build"/bin/*_bench; do
   echo "== $(basename "$b")"
   "$b" --benchmark_repetitions="${BENCH_REPETITIONS:-10}" --benchmark_report_aggregates_only=true || status=1
 done
+# The browser viewer: fps and frame-to-screen latency in headless Chromium.
+if [[ -x "$build/bin/ignav" && -f "$build/share/ignav/web/index.html" ]] && command -v chromium >/dev/null; then
+  echo "== viewer"
+  b=$(realpath "$build")
+  (cd "$(dirname "$0")/../web" && IGNAV="$b/bin/ignav" IGNAV_WEB_DIR="$b/share/ignav/web" CHROMIUM="$(command -v chromium)" \
+    IGNAV_TEST_DATA_DIR="$b/test-data" node tests/viewer.bench.mjs "${VIEWER_BENCH_SECONDS:-10}") || status=1
+fi
 exit $status

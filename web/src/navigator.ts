@@ -68,6 +68,8 @@ export interface NavigatorMode {
   stats: NavigatorStats;
   connected: boolean;
   send: (command: object) => void;
+  /** Starts the latency statistics afresh (a benchmark's measuring window). */
+  resetStats: () => void;
 }
 
 const BANNERS: Record<string, string> = {
@@ -115,6 +117,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     stats: { states: 0, draws: 0, fps: 0, latency_ms: { p50: 0, p95: 0, max: 0, samples: 0 } },
     connected: false,
     send: () => {},
+    resetStats: () => {},
   };
 
   // The panel: what is tracked, the readout, the choice of target, the window, and for the
@@ -194,6 +197,12 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
       el('button', { id: 'sim-freeze', textContent: 'Stall the tracker 2 s', onclick: () => mode.send({ command: 'sim.freeze', seconds: 2 }) }),
     );
   }
+  // The 3D view costs the most to draw; a machine without a GPU keeps up better without it.
+  const show3d = el('input', { type: 'checkbox', checked: true, id: 'show-3d' });
+  show3d.onchange = () => {
+    viewer.show3d(show3d.checked);
+    schedule();
+  };
   panel.replaceChildren(
     el('h2', { textContent: 'Tip' }),
     readout,
@@ -201,6 +210,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     choose,
     ...(session.demo ? [workflow] : []),
     windowControls(viewer),
+    el('label', {}, show3d, ' 3D view (volume rendering)'),
     ...(session.simulated ? [sim] : []),
     el('h2', { textContent: 'Tracking' }),
     el('div', { className: 'note', textContent: `${session.tracker}` }),
@@ -218,6 +228,9 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
   let scheduled = false;
   const latencies: number[] = [];
   const drawTimes: number[] = [];
+  mode.resetStats = () => {
+    latencies.length = 0;
+  };
   const schedule = () => {
     if (scheduled) return;
     scheduled = true;

@@ -51,6 +51,12 @@ export class Viewer {
     return new Viewer(nv, canvas, ct);
   }
 
+  /** Shows or hides the 3D view beside the three slices. */
+  show3d(on: boolean): void {
+    this.nv.opts.multiplanarShowRender = on ? SHOW_RENDER.ALWAYS : SHOW_RENDER.NEVER;
+    this.nv.drawScene();
+  }
+
   get volume() {
     return this.nv.volumes[0];
   }
