@@ -323,4 +323,6 @@ Result<Eigen::Vector3d> read_tip(const std::filesystem::path& path) {
   return Eigen::Vector3d(matrices->front().block<3, 1>(0, 3));
 }
 
+nlohmann::json json_xyz(const Eigen::Vector3d& p) { return nlohmann::json::array({p.x(), p.y(), p.z()}); }
+
 }  // namespace ignav::cli

@@ -69,6 +69,8 @@ class ProgressBar {
 [[nodiscard]] Result<std::array<double, 3>> parse_triplet(std::string_view text, std::string_view what);
 
 nlohmann::json to_json_row_major(const Eigen::Matrix4d& T);
+/// [x, y, z]
+nlohmann::json json_xyz(const Eigen::Vector3d& p);
 
 /// Writes a JSON document (indented) to a file; io error naming the path.
 [[nodiscard]] Result<void> write_json_file(const std::filesystem::path& path, const nlohmann::json& doc);

@@ -11,6 +11,7 @@
 #include "ignav/calibration/pivot.hpp"
 #include "ignav/registration/dwell.hpp"
 #include "ignav/registration/paired_point.hpp"
+#include "cli.hpp"
 
 namespace ignav::cli {
 namespace {
@@ -38,7 +39,10 @@ class SequenceMotion final : public sim::Motion {
 class Looped final : public sim::Motion {
  public:
   explicit Looped(std::shared_ptr<const sim::Motion> inner) : inner_(std::move(inner)) {}
-  [[nodiscard]] Rigid3 T_tracker_tool(double t_s) const override { return inner_->T_tracker_tool(std::fmod(std::max(0.0, t_s), inner_->duration_s())); }
+  [[nodiscard]] Rigid3 T_tracker_tool(double t_s) const override {
+    const double d = inner_->duration_s();
+    return inner_->T_tracker_tool(d > 0 ? std::fmod(std::max(0.0, t_s), d) : 0.0);
+  }
   [[nodiscard]] double duration_s() const override { return 1e9; }
 
  private:
@@ -50,9 +54,9 @@ const ToolPose* find(const TrackingFrame& frame, const FrameId& tool) {
   return it == frame.tools.end() ? nullptr : &*it;
 }
 
-json xyz(const Eigen::Vector3d& p) { return json::array({p.x(), p.y(), p.z()}); }
-
 }  // namespace
+
+std::shared_ptr<const sim::Motion> looped(std::shared_ptr<const sim::Motion> motion) { return std::make_shared<Looped>(std::move(motion)); }
 
 Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, const Eigen::Vector3d& p_tool_tip) {
   if (plan.fiducials.size() < 3) return fail(Errc::invalid_argument, fmt::format("the demo's plan has {} fiducials; registration needs 3 or more", plan.fiducials.size()));
@@ -66,35 +70,35 @@ Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, 
   pivot.duration_s = out.timeline.pivot_s;
   pivot.period_s = 4.0;
   // 2. Holding the tip still on each fiducial in turn.
-  sim::DwellMotionOptions touch;
-  for (const auto& f : plan.fiducials) touch.points_tracker.push_back(T_tracker_image * f.p_lps_mm);
-  touch.p_tool_tip = p_tool_tip;
-  touch.axis_tracker = toward_tracker.normalized();
-  touch.dwell_s = 2.0;
-  touch.transit_s = 1.5;
-  touch.tremor_mm = 0.15;
-  auto touches = sim::dwell_motion(touch);
+  const auto visit = [&](const std::vector<Eigen::Vector3d>& points_image, double dwell_s, double transit_s, std::uint32_t seed) {
+    sim::DwellMotionOptions o;
+    for (const auto& p : points_image) o.points_tracker.push_back(T_tracker_image * p);
+    o.p_tool_tip = p_tool_tip;
+    o.axis_tracker = toward_tracker.normalized();
+    o.dwell_s = dwell_s;
+    o.transit_s = transit_s;
+    o.tremor_mm = 0.15;
+    o.seed = seed;
+    return sim::dwell_motion(o);
+  };
+  std::vector<Eigen::Vector3d> fiducials;
+  for (const auto& f : plan.fiducials) fiducials.push_back(f.p_lps_mm);
+  auto touches = visit(fiducials, 2.0, 1.5, 1);
   if (!touches) return std::unexpected(touches.error());
   // 3. Touring the targets, then the path's target, for ever.
-  sim::DwellMotionOptions tour;
-  for (const auto& t : plan.targets) tour.points_tracker.push_back(T_tracker_image * t.p_lps_mm);
+  std::vector<Eigen::Vector3d> stops;
+  for (const auto& t : plan.targets) stops.push_back(t.p_lps_mm);
   for (const auto& t : plan.trajectories) {
-    tour.points_tracker.push_back(T_tracker_image * t.entry_lps_mm);
-    tour.points_tracker.push_back(T_tracker_image * t.target_lps_mm);
+    stops.push_back(t.entry_lps_mm);
+    stops.push_back(t.target_lps_mm);
   }
-  if (tour.points_tracker.empty()) tour.points_tracker = touch.points_tracker;
-  tour.p_tool_tip = p_tool_tip;
-  tour.axis_tracker = toward_tracker.normalized();
-  tour.dwell_s = 3.0;
-  tour.transit_s = 2.5;
-  tour.seed = 2;
-  auto touring = sim::dwell_motion(tour);
+  auto touring = visit(stops.empty() ? fiducials : stops, 3.0, 2.5, 2);
   if (!touring) return std::unexpected(touring.error());
   std::shared_ptr<const sim::Motion> touches_motion(std::move(*touches));
   out.timeline.registration_end_s = out.timeline.pivot_s + touches_motion->duration_s();
   out.motion = std::make_shared<SequenceMotion>(std::vector<std::shared_ptr<const sim::Motion>>{
       std::shared_ptr<const sim::Motion>(sim::pivot_motion(pivot)), touches_motion,
-      std::make_shared<Looped>(std::shared_ptr<const sim::Motion>(std::move(*touring)))});
+      looped(std::shared_ptr<const sim::Motion>(std::move(*touring)))});
   return out;
 }
 
@@ -142,7 +146,7 @@ void DemoScript::finish_pivot() {
   }
   setup_->set_tip(result->p_tool_tip);
   pivot_ = {{"state", "done"},
-            {"p_tool_tip_mm", xyz(result->p_tool_tip)},
+            {"p_tool_tip_mm", json_xyz(result->p_tool_tip)},
             {"rms_mm", result->rms_mm},
             {"poses_used", result->poses_used},
             {"rotation_span_deg", result->rotation_span_deg},

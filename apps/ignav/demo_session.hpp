@@ -55,6 +55,9 @@ struct DemoMotion {
   std::shared_ptr<const sim::Motion> motion;
   DemoTimeline timeline;
 };
+/// The motion played again and again from its start (a tour that never ends).
+[[nodiscard]] std::shared_ptr<const sim::Motion> looped(std::shared_ptr<const sim::Motion> motion);
+
 /// T_tracker_image places the CT in the tracker; the fiducials and targets come from the plan.
 [[nodiscard]] Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, const Eigen::Vector3d& p_tool_tip);
 

@@ -59,20 +59,6 @@ struct NavigateArgs {
   Common common;
 };
 
-/// A motion played again and again (the simulated pointer's tour never ends).
-class LoopedMotion final : public sim::Motion {
- public:
-  explicit LoopedMotion(std::shared_ptr<const sim::Motion> inner) : inner_(std::move(inner)) {}
-  [[nodiscard]] Rigid3 T_tracker_tool(double t_s) const override {
-    const double d = inner_->duration_s();
-    return inner_->T_tracker_tool(d > 0 ? std::fmod(std::max(0.0, t_s), d) : 0.0);
-  }
-  [[nodiscard]] double duration_s() const override { return 1e9; }
-
- private:
-  std::shared_ptr<const sim::Motion> inner_;
-};
-
 /// What the tracker is, with what the navigation needs from it.
 struct Source {
   std::unique_ptr<tracking::Tracker> tracker;
@@ -110,12 +96,12 @@ Result<Source> simulated_source(const Volume& ct, const Plan& plan, const Naviga
   d.transit_s = 2.0;
   auto tour = sim::dwell_motion(d);
   if (!tour) return std::unexpected(tour.error());
-  std::shared_ptr<const sim::Motion> looped = std::make_shared<LoopedMotion>(std::shared_ptr<const sim::Motion>(std::move(*tour)));
+  std::shared_ptr<const sim::Motion> pointer_motion = looped(std::shared_ptr<const sim::Motion>(std::move(*tour)));
   std::optional<DemoTimeline> timeline;
   if (args.demo) {
     auto session = demo_motion(plan, T_tracker_image, kStylusTip);
     if (!session) return std::unexpected(session.error());
-    looped = session->motion;
+    pointer_motion = session->motion;
     timeline = session->timeline;
   }
 
@@ -125,7 +111,7 @@ Result<Source> simulated_source(const Volume& ct, const Plan& plan, const Naviga
   o.dropout_probability = args.sim_dropout;
   Source s;
   s.tracker = std::make_unique<tracking::SimulatedTrackerSource>(
-      std::vector<sim::SimulatedTool>{{FrameId{args.pointer}, kStylusMarkers, looped},
+      std::vector<sim::SimulatedTool>{{FrameId{args.pointer}, kStylusMarkers, pointer_motion},
                                       {FrameId{args.reference}, kReferenceMarkers, sim::static_motion(T_tracker_reference, 1e9)}},
       o, tracking::SimulatedSourceOptions{.realtime = true, .end_after_s = std::nullopt});
   s.setup.p_pointer_tip = kStylusTip;
@@ -235,8 +221,6 @@ Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArg
   return s;
 }
 
-json xyz(const Eigen::Vector3d& p) { return json::array({p.x(), p.y(), p.z()}); }
-
 /// The page's state: the pointer as it can be shown now, and guidance to every target and path.
 json view_state(const nav::PointerView& view, const std::optional<TrackingFrame>& latest, const Plan& plan, std::uint64_t seq,
                 tracking::TrackerState tracker_state, const std::string& tracker_error) {
@@ -251,19 +235,19 @@ json view_state(const nav::PointerView& view, const std::optional<TrackingFrame>
     s["tools"] = tools;
   }
   if (view.visibility != nav::Visibility::ok) return s;  // nothing to show as current
-  s["tip_lps_mm"] = xyz(view.tip_image);
-  s["pointing_lps"] = xyz(view.pointing_image);
+  s["tip_lps_mm"] = json_xyz(view.tip_image);
+  s["pointing_lps"] = json_xyz(view.pointing_image);
   json targets = json::array();
   for (const auto& t : plan.targets) {
     const auto g = nav::guide_to_point(view.tip_image, t.p_lps_mm);
-    targets.push_back({{"label", t.label}, {"distance_mm", g.distance_mm}, {"tip_to_target_lps", xyz(g.tip_to_target)}});
+    targets.push_back({{"label", t.label}, {"distance_mm", g.distance_mm}, {"tip_to_target_lps", json_xyz(g.tip_to_target)}});
   }
   s["targets"] = targets;
   json paths = json::array();
   for (const auto& t : plan.trajectories) {
     const auto g = nav::guide_along(view.tip_image, view.pointing_image, t.entry_lps_mm, t.target_lps_mm);
     paths.push_back({{"label", t.label}, {"distance_mm", g.distance_to_target_mm}, {"depth_mm", g.depth_to_target_mm}, {"lateral_mm", g.lateral_mm},
-                     {"angle_deg", g.angle_rad * 180 / std::numbers::pi}, {"tip_to_line_lps", xyz(g.tip_to_line)}});
+                     {"angle_deg", g.angle_rad * 180 / std::numbers::pi}, {"tip_to_line_lps", json_xyz(g.tip_to_line)}});
   }
   s["trajectories"] = paths;
   return s;
@@ -434,7 +418,7 @@ int run_navigate(const NavigateArgs& args_in) {
                   {"simulated", source->simulated},
                   {"pointer", args.pointer},
                   {"reference", source->setup.reference.name.empty() ? args.reference : source->setup.reference.name},
-                  {"p_pointer_tip_mm", xyz(source->setup.p_pointer_tip)},
+                  {"p_pointer_tip_mm", json_xyz(source->setup.p_pointer_tip)},
                   {"demo", source->demo.has_value()},
                   {"registration", source->registration_source},
                   {"validity_ms", args.validity_ms},
