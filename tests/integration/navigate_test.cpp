@@ -203,6 +203,27 @@ TEST_F(Navigate, AKilledRecordingKeepsItsFramesAndReplaysThroughItsEnd) {
   EXPECT_EQ(replay.wait(), 0) << replay.stderr_text();
 }
 
+// Dropouts are part of the record: every frame is kept, the unseen tool marked MISSING in it, and
+// a session that ends normally closes its file complete.
+TEST_F(Navigate, RecordsDropoutsAsMissingFramesAndClosesTheFile) {
+  const fs::path recording = dir_ / "dropouts.igs.mha";
+  Process p(navigate({"--tracker", "sim", "--sim-dropout", "0.05", "--igtl-port", "-1", "--record", recording.string(), "--exit-after", "3"}), dir_);
+  ASSERT_EQ(p.wait(), 0) << p.stderr_text();
+  const std::string said = p.stderr_text();  // before the next process (same folder) overwrites it
+  Process info_run({"info", "--json", recording.string()}, dir_);
+  ASSERT_EQ(info_run.wait(), 0) << info_run.stderr_text();
+  const json rec = info_run.info();
+  EXPECT_TRUE(rec["complete"].get<bool>());
+  const int frames = rec["frames"].get<int>();
+  EXPECT_GT(frames, 200) << "about 3 s at 120 Hz";
+  std::map<std::string, int> ok;
+  for (const auto& t : rec["transforms"]) ok[t["name"]] = t["frames_ok"];
+  EXPECT_LT(ok["StylusToTracker"], frames) << "some frames have the pointer missing";
+  EXPECT_GT(ok["StylusToTracker"], frames / 2);
+  EXPECT_LT(ok["ReferenceToTracker"], frames);
+  EXPECT_NE(said.find(fmt::format("recorded {} frames", frames)), std::string::npos) << said;
+}
+
 TEST_F(Navigate, RefusesBadOptionsWithOneLine) {
   for (const std::vector<std::string>& bad : {std::vector<std::string>{"--tracker", "magic"}, {"--tracker", "igtl:nowhere"}, {"--igtl-version", "3"},
                                               {"--tracker", "camera"}, {"--replay", "/no/such/file.igs.mha"}}) {
