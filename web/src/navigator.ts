@@ -203,6 +203,11 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     viewer.show3d(show3d.checked);
     schedule();
   };
+  const scale = el('select', { id: 'drawing-scale' }, el('option', { value: '1', textContent: 'full' }), el('option', { value: '0.5', textContent: 'half' }));
+  scale.onchange = () => {
+    viewer.setDrawingScale(Number(scale.value));
+    schedule();
+  };
   panel.replaceChildren(
     el('h2', { textContent: 'Tip' }),
     readout,
@@ -211,6 +216,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     ...(session.demo ? [workflow] : []),
     windowControls(viewer),
     el('label', {}, show3d, ' 3D view (volume rendering)'),
+    el('label', {}, 'Drawing resolution ', scale),
     ...(session.simulated ? [sim] : []),
     el('h2', { textContent: 'Tracking' }),
     el('div', { className: 'note', textContent: `${session.tracker}` }),

@@ -51,6 +51,13 @@ export class Viewer {
     return new Viewer(nv, canvas, ct);
   }
 
+  /** Draws at this fraction of the display's pixels (1: full; 0.5 draws a quarter of them, which
+   * a machine drawing WebGL on its CPU needs). */
+  setDrawingScale(scale: number): void {
+    this.nv.opts.forceDevicePixelRatio = scale * window.devicePixelRatio;
+    this.nv.resizeListener();
+  }
+
   /** Shows or hides the 3D view beside the three slices. */
   show3d(on: boolean): void {
     this.nv.opts.multiplanarShowRender = on ? SHOW_RENDER.ALWAYS : SHOW_RENDER.NEVER;

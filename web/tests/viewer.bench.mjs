@@ -23,15 +23,16 @@ for (const [label, voxels] of [
     const page = await openViewer(browser, info.url);
     await page.setViewportSize({ width, height });
     await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 60_000 });
-    for (const threeD of [true, false]) {
+    for (const [threeD, scale] of [[true, '1'], [false, '1'], [false, '0.5']]) {
       if (!threeD) await page.uncheck('#show-3d');
+      await page.selectOption('#drawing-scale', scale);
       await page.waitForTimeout(1500);
       const before = await page.evaluate(() => ({ draws: window.ignav.mode.stats.draws, t: performance.now() }));
       await page.evaluate(() => window.ignav.mode.resetStats());
       await page.waitForTimeout(seconds * 1000);
       const after = await page.evaluate(() => ({ draws: window.ignav.mode.stats.draws, t: performance.now(), lat: window.ignav.mode.stats.latency_ms }));
       const fps = ((after.draws - before.draws) * 1000) / (after.t - before.t);
-      rows.push({ volume: label, viewport: `${width}x${height}`, views: threeD ? '3 planes + 3D' : '3 planes', fps, ...after.lat });
+      rows.push({ volume: label, viewport: `${width}x${height}`, views: `${threeD ? '3 planes + 3D' : '3 planes'}${scale === '1' ? '' : ', half res'}`, fps, ...after.lat });
     }
     await page.close();
   }
@@ -39,6 +40,6 @@ for (const [label, voxels] of [
 }
 await browser.close();
 console.log('\nviewer (headless Chromium, SwiftShader WebGL), simulated tracker at 120 Hz, state at 60 Hz');
-console.log('volume                          viewport   views           fps    frame-to-screen p50   p95   max (ms)');
+console.log('volume                          viewport   views                     fps    frame-to-screen p50   p95   max (ms)');
 for (const r of rows)
-  console.log(`${r.volume.padEnd(32)}${r.viewport.padEnd(11)}${r.views.padEnd(16)}${r.fps.toFixed(1).padStart(5)}    ${r.p50.toFixed(0).padStart(8)} ${r.p95.toFixed(0).padStart(9)} ${r.max.toFixed(0).padStart(6)}`);
+  console.log(`${r.volume.padEnd(32)}${r.viewport.padEnd(11)}${r.views.padEnd(26)}${r.fps.toFixed(1).padStart(5)}    ${r.p50.toFixed(0).padStart(8)} ${r.p95.toFixed(0).padStart(9)} ${r.max.toFixed(0).padStart(6)}`);
