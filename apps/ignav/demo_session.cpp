@@ -49,11 +49,6 @@ class Looped final : public sim::Motion {
   std::shared_ptr<const sim::Motion> inner_;
 };
 
-const ToolPose* find(const TrackingFrame& frame, const FrameId& tool) {
-  const auto it = std::find_if(frame.tools.begin(), frame.tools.end(), [&](const ToolPose& p) { return p.tool == tool; });
-  return it == frame.tools.end() ? nullptr : &*it;
-}
-
 }  // namespace
 
 std::shared_ptr<const sim::Motion> looped(std::shared_ptr<const sim::Motion> motion) { return std::make_shared<Looped>(std::move(motion)); }
@@ -109,8 +104,8 @@ DemoScript::DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<SharedS
 void DemoScript::observe(const TrackingFrame& frame, double t_s) {
   const auto [setup, ready] = setup_->get();
   std::unique_lock lock(mutex_);
-  const ToolPose* pointer = find(frame, setup.pointer);
-  const ToolPose* reference = find(frame, setup.reference);
+  const ToolPose* pointer = navigation::find_tool(frame, setup.pointer);
+  const ToolPose* reference = navigation::find_tool(frame, setup.reference);
   const bool seen = pointer && reference && pointer->status == ToolStatus::ok && reference->status == ToolStatus::ok;
   const Rigid3 T_reference_pointer = seen ? Rigid3(reference->T_tracker_tool.inverse() * pointer->T_tracker_tool) : Rigid3::Identity();
   if (phase_ == Phase::pivot) {

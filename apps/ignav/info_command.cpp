@@ -23,7 +23,6 @@ namespace {
 
 using nlohmann::json;
 
-json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 Result<json> volume_info(const std::filesystem::path& path) {
   auto v = io::read_volume(path);
@@ -38,12 +37,12 @@ Result<json> volume_info(const std::filesystem::path& path) {
                                                                       double(v->dimensions[2] - 1));
   return json{{"kind", "volume"},
               {"dimensions", {v->dimensions[0], v->dimensions[1], v->dimensions[2]}},
-              {"spacing_mm", vec(v->spacing_mm)},
-              {"origin_lps_mm", vec(v->origin_lps_mm)},
+              {"spacing_mm", json_xyz(v->spacing_mm)},
+              {"origin_lps_mm", json_xyz(v->origin_lps_mm)},
               {"direction", direction},
               {"value_range", {*lo, *hi}},
               {"scalar_type", to_string(v->stored_type)},
-              {"last_voxel_lps_mm", vec(far_corner)}};
+              {"last_voxel_lps_mm", json_xyz(far_corner)}};
 }
 
 Result<json> mesh_info(const std::filesystem::path& path) {
@@ -54,7 +53,7 @@ Result<json> mesh_info(const std::filesystem::path& path) {
   for (const auto& s : m->point_scalars) arrays.push_back(s.name);
   return json{{"kind", "mesh"},           {"points", m->points.size()},
               {"cells", m->cell_count()}, {"triangles", m->triangles.size()},
-              {"lines", m->lines.size()}, {"bounds_mm", {{"min", vec(b.min)}, {"max", vec(b.max)}}},
+              {"lines", m->lines.size()}, {"bounds_mm", {{"min", json_xyz(b.min)}, {"max", json_xyz(b.max)}}},
               {"area_mm2", surface_area_mm2(*m)}, {"has_normals", !m->normals.empty()},
               {"point_arrays", arrays}};
 }
@@ -69,7 +68,7 @@ Result<json> points_info(const std::filesystem::path& path) {
     for (const auto& cp : m.points) {
       json p{{"label", cp.label}, {"defined", cp.defined}};
       if (cp.defined) {
-        p["p_lps_mm"] = vec(cp.p_lps_mm);
+        p["p_lps_mm"] = json_xyz(cp.p_lps_mm);
         all.push_back(cp.p_lps_mm);
       }
       points.push_back(std::move(p));
@@ -82,8 +81,8 @@ Result<json> points_info(const std::filesystem::path& path) {
   return json{{"kind", "points"},
               {"count", all.size()},
               {"markups", list},
-              {"bounds_lps_mm", {{"min", vec(b.min)}, {"max", vec(b.max)}}},
-              {"centroid_lps_mm", vec(centroid)}};
+              {"bounds_lps_mm", {{"min", json_xyz(b.min)}, {"max", json_xyz(b.max)}}},
+              {"centroid_lps_mm", json_xyz(centroid)}};
 }
 
 Result<json> transforms_info(const std::filesystem::path& path) {
@@ -147,7 +146,7 @@ Result<json> tools_info(const std::filesystem::path& path) {
     json ids = json::array();
     for (const auto& m : t.markers) ids.push_back(m.id);
     json tool{{"name", t.name}, {"dictionary", t.dictionary}, {"marker_ids", ids}};
-    if (t.p_tool_tip_mm) tool["tip_mm"] = vec(*t.p_tool_tip_mm);
+    if (t.p_tool_tip_mm) tool["tip_mm"] = json_xyz(*t.p_tool_tip_mm);
     list.push_back(std::move(tool));
   }
   return json{{"kind", "tools"}, {"tools", list}};

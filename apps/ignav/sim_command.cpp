@@ -30,7 +30,6 @@ namespace {
 
 using nlohmann::json;
 
-json vec(const Eigen::Vector3d& v) { return {v.x(), v.y(), v.z()}; }
 
 // ------------------------------------------------------------------------------------------------
 // sim phantom
@@ -49,7 +48,7 @@ struct PhantomCommand {
 json truth_json(const sim::LegoPhantomCt& phantom, const sim::LegoPhantomOptions& o, const std::filesystem::path& ct) {
   const auto points = [](const std::vector<sim::TruthPoint>& list) {
     json out = json::array();
-    for (const auto& p : list) out.push_back({{"label", p.label}, {"p_lps_mm", vec(p.p_lps_mm)}, {"description", p.description}});
+    for (const auto& p : list) out.push_back({{"label", p.label}, {"p_lps_mm", json_xyz(p.p_lps_mm)}, {"description", p.description}});
     return out;
   };
   return json{{"generator", "ignav sim phantom (LEGO phantom, real LEGO dimensions)"},
@@ -58,7 +57,7 @@ json truth_json(const sim::LegoPhantomCt& phantom, const sim::LegoPhantomOptions
               {"coordinate_system", "LPS"},
               {"units", "mm"},
               {"T_lps_phantom", to_json_row_major(phantom.truth.T_lps_phantom.matrix())},
-              {"spacing_mm", vec(o.spacing_mm)},
+              {"spacing_mm", json_xyz(o.spacing_mm)},
               {"seed", o.seed},
               {"hu", {{"abs", o.abs_hu}, {"air", o.air_hu}, {"rice", o.rice_hu}, {"container", o.container_hu},
                       {"noise_sigma", o.noise_hu}}},
@@ -101,7 +100,7 @@ Result<json> run_phantom(PhantomCommand& c) {
               {"truth", c.truth.string()},
               {"scan", c.scan},
               {"dimensions", {v.dimensions[0], v.dimensions[1], v.dimensions[2]}},
-              {"spacing_mm", vec(v.spacing_mm)},
+              {"spacing_mm", json_xyz(v.spacing_mm)},
               {"fiducials", phantom->truth.fiducials.size()},
               {"targets", phantom->truth.targets.size()},
               {"seconds", seconds}};
@@ -153,7 +152,7 @@ Result<json> run_tracker(const TrackerCommand& c) {
   Rigid3 T_tracker_reference = Rigid3::Identity();
   T_tracker_reference.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi, 0, 0));  // facing the tracker
   T_tracker_reference.translation() = Eigen::Vector3d(-120, 0, 1050);
-  json truth{{"motion", c.motion}, {"p_stylus_tip_mm", vec(kStylusTip)},
+  json truth{{"motion", c.motion}, {"p_stylus_tip_mm", json_xyz(kStylusTip)},
              {"T_tracker_reference", to_json_row_major(T_tracker_reference.matrix())}};
   std::unique_ptr<sim::Motion> motion;
   if (c.motion == "pivot") {
@@ -163,7 +162,7 @@ Result<json> run_tracker(const TrackerCommand& c) {
     p.axis_tracker = towards_tracker;
     p.duration_s = c.duration_s;
     motion = sim::pivot_motion(p);
-    truth["p_tracker_pivot_mm"] = vec(p.p_tracker_pivot);
+    truth["p_tracker_pivot_mm"] = json_xyz(p.p_tracker_pivot);
   } else if (c.motion == "dwell") {
     sim::DwellMotionOptions d;
     d.points_tracker = {p_tracker_work, p_tracker_work + Eigen::Vector3d(60, 0, 10), p_tracker_work + Eigen::Vector3d(0, 50, 5),
@@ -176,7 +175,7 @@ Result<json> run_tracker(const TrackerCommand& c) {
     if (!m) return std::unexpected(m.error());
     motion = std::move(*m);
     json points = json::array();
-    for (const auto& p : d.points_tracker) points.push_back(vec(p));
+    for (const auto& p : d.points_tracker) points.push_back(json_xyz(p));
     truth["dwell_points_tracker_mm"] = points;
   } else if (c.motion == "trace") {
     sim::TraceMotionOptions t;

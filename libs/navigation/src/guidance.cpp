@@ -19,27 +19,23 @@ std::string_view to_string(Visibility v) noexcept {
   return "?";
 }
 
-namespace {
-
-const ToolPose* find(const TrackingFrame& frame, const FrameId& tool) {
+const ToolPose* find_tool(const TrackingFrame& frame, const FrameId& tool) {
   const auto it = std::find_if(frame.tools.begin(), frame.tools.end(), [&](const ToolPose& p) { return p.tool == tool; });
   return it == frame.tools.end() ? nullptr : &*it;
 }
-
-}  // namespace
 
 PointerView locate_pointer(const std::optional<TrackingFrame>& latest, Clock::time_point now, const PointerSetup& setup) {
   PointerView view;
   if (!latest) return view;
   view.age = std::chrono::duration_cast<std::chrono::nanoseconds>(now - latest->stamp);
-  const ToolPose* pointer = find(*latest, setup.pointer);
+  const ToolPose* pointer = find_tool(*latest, setup.pointer);
   if (!pointer || pointer->status != ToolStatus::ok) {
     view.visibility = Visibility::pointer_not_seen;
     return view;
   }
   Rigid3 T_reference_pointer = pointer->T_tracker_tool;
   if (!setup.reference.name.empty()) {
-    const ToolPose* reference = find(*latest, setup.reference);
+    const ToolPose* reference = find_tool(*latest, setup.reference);
     if (!reference || reference->status != ToolStatus::ok) {
       view.visibility = Visibility::reference_not_seen;
       return view;

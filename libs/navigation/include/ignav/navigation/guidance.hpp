@@ -50,6 +50,9 @@ struct PointerView {
   Eigen::Vector3d pointing_image = -Eigen::Vector3d::UnitZ();
 };
 
+/// The tool's pose in the frame, or nullptr when the frame does not list it.
+[[nodiscard]] const ToolPose* find_tool(const TrackingFrame& frame, const FrameId& tool);
+
 /// Where the pointer is, from the latest frame (nullopt: none yet), judged at `now`.
 [[nodiscard]] PointerView locate_pointer(const std::optional<TrackingFrame>& latest, Clock::time_point now, const PointerSetup& setup);
 
