@@ -22,6 +22,9 @@ struct PlanArgs {
 };
 
 int run_plan(const PlanArgs& args) {
+  if (!args.plan.string().ends_with(".mrk.json"))
+    return report("plan", {Errc::invalid_argument, fmt::format("--plan {}: the plan is saved as Slicer markups, so its name must end in .mrk.json",
+                                                               args.plan.string())});
   const auto web_dir = find_web_dir(args.viewer.web_dir);
   if (!web_dir) return report("plan", web_dir.error());
   auto volume = io::read_volume(args.ct);

@@ -184,7 +184,8 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   void finish(const std::string& reason) {
     if (closed_) return;
     closed_ = true;
-    queue_.clear();
+    // A write on the wire still reads its message: keep that one alive until the session goes.
+    queue_.erase(queue_.begin() + (writing_ && !queue_.empty() ? 1 : 0), queue_.end());
     const bool registered = server_->sockets.erase(id_) > 0;
     {
       std::lock_guard lock(server_->stats_mutex);
