@@ -6,3 +6,7 @@ ignav_add_module(streaming
   SOURCES src/igtl.cpp src/igtl_server.cpp src/tracking_messages.cpp src/igtl_tracker.cpp src/web_server.cpp
   PUBLIC_DEPS ignav::core ignav::tracking Eigen3::Eigen
   PRIVATE_DEPS fmt::fmt Boost::headers Threads::Threads)
+# GCC 12 with the sanitizers reports -Wmaybe-uninitialized inside Boost.Beast 1.74's HTTP parser
+# (a boost::optional it does initialise); it is not ours to fix, so it is silenced for the two
+# files that instantiate the parser.
+set_source_files_properties(src/web_server.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)

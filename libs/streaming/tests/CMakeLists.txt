@@ -5,3 +5,5 @@ ignav_add_test(streaming_tests SOURCES igtl_test.cpp igtl_interop_test.cpp igtl_
 target_include_directories(streaming_tests SYSTEM PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
 target_link_directories(streaming_tests PRIVATE ${OpenIGTLink_LIBRARY_DIRS})
 target_link_libraries(streaming_tests PRIVATE ${OpenIGTLink_LIBRARIES})
+# See ../CMakeLists.txt: Beast's parser under GCC 12 and the sanitizers.
+set_source_files_properties(web_server_test.cpp PROPERTIES COMPILE_OPTIONS -Wno-maybe-uninitialized)
