@@ -16,7 +16,7 @@ declare -A allowed=(
   [calibration]="core calibration"
   [registration]="core registration"
   [streaming]="core tracking streaming"
-  [navigation]="core navigation"
+  [navigation]="core calibration registration navigation"
 )
 for module in "${!allowed[@]}"; do
   [ -d "libs/$module" ] || continue

@@ -1,0 +1,319 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The guided workflows, fed the poses a user would make: pivoting, touching the fiducials, tracing
+// the kidney's surface, touching a known point. Each step's result against the scene's truth, and
+// its refusals.
+#include "ignav/navigation/workflow.hpp"
+
+#include <filesystem>
+#include <random>
+#include <thread>
+
+#include <Eigen/Geometry>
+#include <gtest/gtest.h>
+
+#include "ignav/core/rigid.hpp"
+#include "ignav/io/mesh_io.hpp"
+
+namespace ignav::navigation {
+namespace {
+
+using namespace std::chrono_literals;
+
+const Eigen::Vector3d kTip(2.0, -1.0, 150.0);
+
+/// A pointer pose whose tip lies at p (in the reference frame), the shaft turned by `axis_angle`.
+Rigid3 pose_with_tip_at(const Eigen::Vector3d& p, const Eigen::Vector3d& axis_angle = Eigen::Vector3d::Zero()) {
+  Rigid3 T = Rigid3::Identity();
+  T.linear() = so3_exp(axis_angle);
+  T.translation() = p - T.linear() * kTip;
+  return T;
+}
+
+struct Feeder {
+  Workflow& w;
+  Clock::time_point t = Clock::time_point{} + 1000s;
+  std::mt19937 rng{7};
+  std::normal_distribution<double> tremor{0.0, 0.1};
+  /// The tip held at p for `seconds` at 100 Hz, with 0.1 mm tremor.
+  void hold(const Eigen::Vector3d& p, double seconds) {
+    for (int i = 0; i < static_cast<int>(seconds * 100); ++i) {
+      w.observe(pose_with_tip_at(p + Eigen::Vector3d(tremor(rng), tremor(rng), tremor(rng))), t);
+      t += 10ms;
+    }
+  }
+  /// The tip moved from a to b in `seconds`.
+  void move(const Eigen::Vector3d& a, const Eigen::Vector3d& b, double seconds) {
+    const int n = static_cast<int>(seconds * 100);
+    for (int i = 0; i < n; ++i) {
+      w.observe(pose_with_tip_at(a + (b - a) * (i + 1.0) / n), t);
+      t += 10ms;
+    }
+  }
+};
+
+TEST(DwellTrigger, FiresOncePerHoldAndAgainAfterLeaving) {
+  DwellTrigger trigger;
+  auto t = Clock::time_point{} + 10s;
+  std::mt19937 rng(1);
+  std::normal_distribution<double> g(0.0, 0.1);
+  int fired = 0;
+  std::optional<Capture> first;
+  const auto feed = [&](const Eigen::Vector3d& p, double seconds) {
+    for (int i = 0; i < static_cast<int>(seconds * 120); ++i) {
+      if (auto c = trigger.add(p + Eigen::Vector3d(g(rng), g(rng), g(rng)), t)) {
+        ++fired;
+        if (!first) first = c;
+      }
+      t += std::chrono::microseconds(8333);
+    }
+  };
+  feed(Eigen::Vector3d(10, 20, 30), 0.9);
+  EXPECT_EQ(fired, 0);
+  EXPECT_GT(trigger.progress(), 0.8);
+  feed(Eigen::Vector3d(10, 20, 30), 3.0);  // held on: one capture, not three
+  EXPECT_EQ(fired, 1);
+  ASSERT_TRUE(first);
+  EXPECT_LT((first->mean - Eigen::Vector3d(10, 20, 30)).norm(), 0.05);
+  EXPECT_NEAR(first->rms_spread_mm, 0.1 * std::sqrt(3.0), 0.03);
+  EXPECT_EQ(trigger.progress(), 0.0);
+  feed(Eigen::Vector3d(13, 20, 30), 2.0);  // 3 mm away: still the same touch
+  EXPECT_EQ(fired, 1);
+  feed(Eigen::Vector3d(30, 20, 30), 1.5);  // elsewhere: a new touch
+  EXPECT_EQ(fired, 2);
+}
+
+TEST(DwellTrigger, AGapOrANanRestartsTheHold) {
+  DwellTrigger trigger;
+  auto t = Clock::time_point{} + 10s;
+  const Eigen::Vector3d p(1, 2, 3);
+  for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t));
+  t += 500ms;  // not seen for half a second
+  for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t)) << i;
+  EXPECT_FALSE(trigger.add(Eigen::Vector3d(NAN, 0, 0), t));
+  for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t));
+  for (int i = 0; i < 40 && !trigger.add(p, t); ++i) t += 10ms;
+  EXPECT_EQ(trigger.progress(), 0.0) << "it fired after a whole second of samples";
+}
+
+TEST(Workflow, PivotCalibrationFindsTheTipAndRefusesTooLittleRotation) {
+  std::optional<Eigen::Vector3d> learned;
+  Workflow w({}, {}, std::nullopt, std::nullopt, {}, {.on_tip = [&](const Eigen::Vector3d& p) { learned = p; }, .on_registration = {}});
+  EXPECT_FALSE(w.finish_pivot()) << "nothing was collected";
+  const Eigen::Vector3d pivot(10, -20, 300);
+  ASSERT_TRUE(w.start_pivot());
+  Feeder f{w};
+  // Pivoting 5 degrees only: refused, and the message says what it saw and what it needs.
+  for (int i = 0; i < 300; ++i, f.t += 10ms) w.observe(pose_with_tip_at(pivot, Eigen::Vector3d(0.09 * std::sin(i * 0.05), 0.09 * std::cos(i * 0.05), 0)), f.t);
+  EXPECT_EQ(w.status().pivot.poses, 300u);
+  EXPECT_LT(w.status().pivot.rotation_span_deg, 11.0);
+  ASSERT_TRUE(w.finish_pivot());
+  auto s = w.status();
+  EXPECT_EQ(s.pivot.state, StepState::refused);
+  EXPECT_NE(s.pivot.message.find("degrees"), std::string::npos) << s.pivot.message;
+  EXPECT_FALSE(learned);
+  EXPECT_FALSE(s.tip_known);
+  // Pivoting 30 degrees each way, with tracker noise on the poses.
+  ASSERT_TRUE(w.start_pivot());
+  std::mt19937 rng(2);
+  std::normal_distribution<double> g(0.0, 0.15);
+  for (int i = 0; i < 800; ++i, f.t += 10ms)
+    w.observe(pose_with_tip_at(pivot + Eigen::Vector3d(g(rng), g(rng), g(rng)), Eigen::Vector3d(0.5 * std::sin(i * 0.02), 0.5 * std::cos(i * 0.031), 0.2)), f.t);
+  EXPECT_GT(w.status().pivot.rotation_span_deg, 40.0);
+  EXPECT_NEAR(w.status().pivot.seconds, 7.99, 0.01);
+  ASSERT_TRUE(w.finish_pivot());
+  s = w.status();
+  ASSERT_EQ(s.pivot.state, StepState::done) << s.pivot.message;
+  ASSERT_TRUE(learned);
+  EXPECT_LT((*learned - kTip).norm(), 0.3);
+  EXPECT_TRUE(s.tip_known);
+  EXPECT_LT(s.pivot.result->rms_mm, 0.4);
+  EXPECT_EQ(s.active, Step::none);
+}
+
+struct Phantom {
+  std::vector<PlannedPoint> fiducials{{"F-1", {0, 0, 0}}, {"F-2", {60, 0, 0}}, {"F-3", {0, 50, 0}}, {"F-4", {10, 20, 40}}, {"F-5", {50, 40, 30}}};
+  std::vector<PlannedPoint> targets{{"T-1", {30, 25, 15}}, {"far", {200, 200, 200}}};
+  Rigid3 T_image_reference = [] {
+    Rigid3 T = Rigid3::Identity();
+    T.linear() = so3_exp(Eigen::Vector3d(0.3, -0.2, 1.1));
+    T.translation() = Eigen::Vector3d(-40, 25, 80);
+    return T;
+  }();
+  [[nodiscard]] Eigen::Vector3d in_reference(const Eigen::Vector3d& p_image) const { return T_image_reference.inverse() * p_image; }
+};
+
+TEST(Workflow, TouchingEachFiducialRegistersWithLiveFreAndPredictedTre) {
+  const Phantom ph;
+  std::optional<Rigid3> learned;
+  Workflow w(ph.fiducials, ph.targets, std::nullopt, std::nullopt, {},
+             {.on_tip = {}, .on_registration = [&](const std::optional<Rigid3>& T) { learned = T; }});
+  EXPECT_FALSE(w.start_registration()) << "no tip yet";
+  Workflow v(ph.fiducials, ph.targets, kTip, std::nullopt, {}, {.on_tip = {}, .on_registration = [&](const std::optional<Rigid3>& T) { learned = T; }});
+  EXPECT_FALSE(v.start_registration("F-9"));
+  ASSERT_TRUE(v.start_registration());
+  Feeder f{v};
+  Eigen::Vector3d at = ph.in_reference(ph.fiducials[0].p_image) + Eigen::Vector3d(0, 0, 30);
+  for (std::size_t i = 0; i < ph.fiducials.size(); ++i) {
+    EXPECT_EQ(v.status().registration.current, i);
+    const Eigen::Vector3d p = ph.in_reference(ph.fiducials[i].p_image);
+    f.move(at, p, 0.8);
+    f.hold(p, 1.3);
+    at = p;
+    if (i == 2) {
+      const auto s = v.status().registration;
+      ASSERT_TRUE(s.fre_mm) << "3 touches give a live FRE";
+      EXPECT_EQ(s.state, StepState::running);
+    }
+  }
+  const auto s = v.status();
+  ASSERT_EQ(s.registration.state, StepState::done) << s.registration.message;
+  EXPECT_TRUE(s.registered);
+  EXPECT_EQ(s.registered_by, "paired points");
+  ASSERT_TRUE(learned);
+  EXPECT_LT((learned->translation() - ph.T_image_reference.translation()).norm(), 0.2);
+  EXPECT_LT(*s.registration.fre_mm, 0.2);
+  EXPECT_NE(s.registration.message.find("does not mean"), std::string::npos);
+  ASSERT_EQ(s.registration.targets.size(), 2u);
+  EXPECT_GT(s.registration.targets[1].predicted_tre_mm, s.registration.targets[0].predicted_tre_mm) << "far from the fiducials, a larger TRE";
+  for (const auto& fid : s.registration.fiducials) EXPECT_LT(fid.residual_mm, 0.3) << fid.label;
+
+  // Redo one fiducial: the others keep their touches, and the registration is made again.
+  ASSERT_TRUE(v.start_registration("F-3"));
+  EXPECT_EQ(v.status().registration.current, 2u);
+  EXPECT_FALSE(v.status().registration.fiducials[2].p_reference);
+  EXPECT_TRUE(v.status().registration.fiducials[3].p_reference);
+  const Eigen::Vector3d p3 = ph.in_reference(ph.fiducials[2].p_image);
+  f.move(at, p3, 0.5);
+  f.hold(p3, 1.3);
+  EXPECT_EQ(v.status().registration.state, StepState::done);
+}
+
+TEST(Workflow, SkippingAndAcceptingEarly) {
+  const Phantom ph;
+  Workflow w(ph.fiducials, ph.targets, kTip, std::nullopt);
+  EXPECT_FALSE(w.accept_registration()) << "no registration running";
+  ASSERT_TRUE(w.start_registration());
+  ASSERT_TRUE(w.skip_fiducial());  // F-1 cannot be reached
+  Feeder f{w};
+  Eigen::Vector3d at = ph.in_reference(ph.fiducials[1].p_image) + Eigen::Vector3d(0, 0, 30);
+  for (std::size_t i = 1; i < 3; ++i) {
+    const Eigen::Vector3d p = ph.in_reference(ph.fiducials[i].p_image);
+    f.move(at, p, 0.5);
+    f.hold(p, 1.3);
+    at = p;
+  }
+  EXPECT_FALSE(w.accept_registration()) << "2 touches cannot register";
+  const Eigen::Vector3d p = ph.in_reference(ph.fiducials[3].p_image);
+  f.move(at, p, 0.5);
+  f.hold(p, 1.3);
+  ASSERT_TRUE(w.accept_registration());
+  const auto s = w.status();
+  EXPECT_EQ(s.registration.state, StepState::done);
+  EXPECT_FALSE(s.registration.fiducials[0].p_reference);
+  EXPECT_TRUE(s.registered);
+}
+
+TEST(Workflow, AccuracyCheckMeasuresTheErrorAtAKnownPoint) {
+  const Phantom ph;
+  // A registration 1.5 mm off along L: the check on a target must show it.
+  Rigid3 off = ph.T_image_reference;
+  off.translation() += Eigen::Vector3d(1.5, 0, 0);
+  Workflow unregistered(ph.fiducials, ph.targets, kTip, std::nullopt);
+  EXPECT_FALSE(unregistered.start_accuracy("T-1"));
+  Workflow w(ph.fiducials, ph.targets, kTip, off);
+  EXPECT_FALSE(w.start_accuracy("nowhere"));
+  ASSERT_TRUE(w.start_accuracy("T-1"));
+  Feeder f{w};
+  const Eigen::Vector3d p = ph.in_reference(ph.targets[0].p_image);
+  f.move(p + Eigen::Vector3d(0, 20, 0), p, 0.5);
+  f.hold(p, 1.3);
+  const auto s = w.status();
+  ASSERT_EQ(s.accuracy.state, StepState::done);
+  ASSERT_EQ(s.accuracy.checks.size(), 1u);
+  EXPECT_NEAR(s.accuracy.checks[0].error_mm, 1.5, 0.1);
+  EXPECT_NEAR(s.accuracy.checks[0].error_lps.x(), 1.5, 0.1);
+  EXPECT_EQ(s.active, Step::none);
+}
+
+TEST(Workflow, SurfaceTracingIsGatedOnCoverageThenRegisteredByGoIcp) {
+  auto mesh = io::read_mesh(std::filesystem::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk");
+  ASSERT_TRUE(mesh) << mesh.error().message;
+  auto model = registration::SurfaceModel::from_mesh(*mesh, 1.0);
+  ASSERT_TRUE(model);
+  auto field = registration::DistanceField::build(*model);
+  ASSERT_TRUE(field);
+  Rigid3 T_image_reference = Rigid3::Identity();
+  T_image_reference.linear() = so3_exp(Eigen::Vector3d(0.2, 0.9, -0.4));
+  T_image_reference.translation() = Eigen::Vector3d(90, -30, 60);
+
+  std::optional<Rigid3> learned;
+  Workflow w({}, {}, kTip, std::nullopt, {}, {.on_tip = {}, .on_registration = [&](const std::optional<Rigid3>& T) { learned = T; }});
+  EXPECT_FALSE(w.start_trace()) << "no surface yet";
+  w.set_surface({std::make_shared<registration::SurfaceModel>(*model), std::make_shared<registration::DistanceField>(*field)});
+  Eigen::Vector3d lo = mesh->points[0], hi = mesh->points[0];
+  for (const auto& p : mesh->points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  auto t = Clock::time_point{} + 100s;
+  const auto trace = [&](double fraction_in_y) {
+    for (const auto& p : mesh->points)
+      if (p.y() < lo.y() + fraction_in_y * (hi.y() - lo.y())) {
+        w.observe(pose_with_tip_at(T_image_reference.inverse() * p), t);
+        t += 10ms;
+      }
+  };
+  // A small patch: refused on coverage, with the number.
+  ASSERT_TRUE(w.start_trace());
+  trace(0.04);
+  ASSERT_TRUE(w.finish_trace());
+  auto s = w.status();
+  EXPECT_EQ(s.surface.state, StepState::refused) << s.surface.message;
+  EXPECT_NE(s.surface.message.find("%"), std::string::npos) << s.surface.message;
+  std::printf("small patch: %s\n", s.surface.message.c_str());
+  EXPECT_FALSE(learned);
+  // Half the kidney: Go-ICP finds the pose without a starting guess.
+  ASSERT_TRUE(w.start_trace());
+  trace(0.55);
+  ASSERT_TRUE(w.finish_trace());
+  s = w.status();
+  ASSERT_EQ(s.surface.state, StepState::computing) << s.surface.message;
+  EXPECT_FALSE(w.start_pivot()) << "busy with the search";
+  for (int i = 0; i < 1200 && w.status().surface.state == StepState::computing; ++i) std::this_thread::sleep_for(50ms);
+  s = w.status();
+  ASSERT_EQ(s.surface.state, StepState::done) << s.surface.message;
+  ASSERT_TRUE(learned);
+  EXPECT_TRUE(s.registered);
+  EXPECT_EQ(s.registered_by, "surface");
+  EXPECT_GT(*s.surface.coverage, 0.28);
+  double worst = 0;
+  for (const auto& p : mesh->points) worst = std::max(worst, (*learned * (T_image_reference.inverse() * p) - p).norm());
+  EXPECT_LT(worst, 2.0) << "the largest error over the kidney";
+}
+
+TEST(Workflow, CancellingASearchLeavesTheRegistrationAlone) {
+  auto mesh = io::read_mesh(std::filesystem::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk");
+  ASSERT_TRUE(mesh);
+  auto model = registration::SurfaceModel::from_mesh(*mesh, 1.0);
+  auto field = registration::DistanceField::build(*model);
+  ASSERT_TRUE(model && field);
+  bool called = false;
+  Workflow w({}, {}, kTip, std::nullopt, {}, {.on_tip = {}, .on_registration = [&](const std::optional<Rigid3>&) { called = true; }});
+  w.set_surface({std::make_shared<registration::SurfaceModel>(*model), std::make_shared<registration::DistanceField>(*field)});
+  ASSERT_TRUE(w.start_trace());
+  auto t = Clock::time_point{} + 100s;
+  for (const auto& p : mesh->points) {
+    w.observe(pose_with_tip_at(p), t);
+    t += 10ms;
+  }
+  ASSERT_TRUE(w.finish_trace());
+  w.cancel();
+  EXPECT_EQ(w.status().surface.state, StepState::pending);
+  std::this_thread::sleep_for(200ms);
+  EXPECT_TRUE(w.start_pivot()) << w.status().surface.message;
+  EXPECT_FALSE(called);
+  EXPECT_FALSE(w.status().registered);
+}
+
+}  // namespace
+}  // namespace ignav::navigation
