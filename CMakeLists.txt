@@ -40,7 +40,7 @@ if(IGNAV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)
 endif()
 
-foreach(module core io sim tracking calibration registration streaming navigation)
+foreach(module core io sim tracking calibration registration imaging streaming navigation)
   add_subdirectory(libs/${module})
 endforeach()
 

@@ -16,6 +16,7 @@ declare -A allowed=(
   [calibration]="core calibration"
   [registration]="core registration"
   [streaming]="core tracking streaming"
+  [imaging]="core imaging"
   [navigation]="core calibration registration navigation"
 )
 for module in "${!allowed[@]}"; do

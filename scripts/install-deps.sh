@@ -12,6 +12,8 @@ packages=(
   libeigen3-dev libfmt-dev libspdlog-dev nlohmann-json3-dev libcli11-dev zlib1g-dev
   # volumes (DICOM, NRRD, MHA, NIfTI) behind the io adapter
   libinsighttoolkit5-dev
+  # isosurfaces of CTs (flying edges) behind the imaging adapter
+  libvtk9-dev
   # cameras, ArUco markers (contrib, the pre-4.7 aruco API), camera calibration
   libopencv-dev libopencv-contrib-dev
   # tests and benchmarks

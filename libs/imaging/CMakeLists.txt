@@ -1,0 +1,7 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# Imaging: algorithms on volumes. VTK stays inside the adapter sources (src/isosurface.cpp).
+find_package(VTK 9.1 REQUIRED COMPONENTS CommonCore CommonDataModel FiltersCore)
+ignav_add_module(imaging
+  SOURCES src/isosurface.cpp
+  PUBLIC_DEPS ignav::core
+  PRIVATE_DEPS fmt::fmt ${VTK_LIBRARIES})
