@@ -19,30 +19,41 @@ namespace ignav::navigation {
 std::optional<Capture> DwellTrigger::add(const Eigen::Vector3d& p, Clock::time_point t) {
   if (!p.allFinite()) {
     window_.clear();
+    recent_.clear();
     return std::nullopt;
   }
   if (last_capture_) {
     if ((p - *last_capture_).norm() < options_.rearm_mm) return std::nullopt;  // still at the last touch
     last_capture_.reset();
   }
-  if (!window_.empty() && t - window_.back().first > options_.max_gap) window_.clear();  // the pointer was not seen
-  window_.emplace_back(t, p);
-  // The hold goes on while every sample stays near the mean; when one leaves it, the oldest are
-  // dropped until the rest fit, so the hold restarts from where the tip now rests.
-  Eigen::Vector3d mean;
+  if (!recent_.empty() && t - last_ > options_.max_gap) {  // the pointer was not seen
+    window_.clear();
+    recent_.clear();
+  }
+  last_ = t;
+  // Tracker noise on the tip (the markers' jitter times the lever to the tip) is taken out by a
+  // short moving average before the radius test; the capture averages the raw samples.
+  recent_.push_back(p);
+  if (recent_.size() > options_.smoothing_samples) recent_.erase(recent_.begin());
+  Eigen::Vector3d smooth = Eigen::Vector3d::Zero();
+  for (const auto& q : recent_) smooth += q;
+  smooth /= static_cast<double>(recent_.size());
+  window_.push_back({t, p, smooth});
+  // The hold goes on while every smoothed sample stays near their mean; when one leaves it, the
+  // oldest are dropped until the rest fit, so the hold restarts from where the tip now rests.
   const auto fits = [&] {
-    mean = Eigen::Vector3d::Zero();
-    for (const auto& [_, q] : window_) mean += q;
+    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
+    for (const auto& s : window_) mean += s.smooth;
     mean /= static_cast<double>(window_.size());
-    return std::all_of(window_.begin(), window_.end(), [&](const auto& s) { return (s.second - mean).norm() <= options_.radius_mm; });
+    return std::all_of(window_.begin(), window_.end(), [&](const Sample& s) { return (s.smooth - mean).norm() <= options_.radius_mm; });
   };
   while (!fits()) window_.erase(window_.begin());
-  if (window_.size() < 2 || t - window_.front().first < options_.hold) return std::nullopt;
+  if (window_.size() < 2 || t - window_.front().t < options_.hold) return std::nullopt;
   Capture c;
   c.samples = window_.size();
-  c.mean = mean;
+  for (const auto& s : window_) c.mean += s.p / static_cast<double>(window_.size());
   double ss = 0;
-  for (const auto& [_, q] : window_) ss += (q - mean).squaredNorm();
+  for (const auto& s : window_) ss += (s.p - c.mean).squaredNorm();
   c.rms_spread_mm = std::sqrt(ss / static_cast<double>(window_.size()));
   last_capture_ = c.mean;
   window_.clear();
@@ -51,11 +62,12 @@ std::optional<Capture> DwellTrigger::add(const Eigen::Vector3d& p, Clock::time_p
 
 double DwellTrigger::progress() const {
   if (last_capture_ || window_.size() < 2) return 0.0;
-  return std::clamp(std::chrono::duration<double>(window_.back().first - window_.front().first).count() / options_.hold.count(), 0.0, 1.0);
+  return std::clamp(std::chrono::duration<double>(window_.back().t - window_.front().t).count() / options_.hold.count(), 0.0, 1.0);
 }
 
 void DwellTrigger::reset() {
   window_.clear();
+  recent_.clear();
   last_capture_.reset();
 }
 
@@ -254,7 +266,14 @@ void Workflow::observe(const std::optional<Rigid3>& T_reference_pointer, Clock::
     case Step::accuracy: {
       auto& a = s.accuracy;
       if (!T_reference_pointer || !I.tip || !I.T_image_reference || !I.accuracy_point) return;
-      const auto capture = I.trigger.add(*I.T_image_reference * (*T_reference_pointer * *I.tip), t);
+      const Eigen::Vector3d p_image = *I.T_image_reference * (*T_reference_pointer * *I.tip);
+      // Only a hold near the point counts: a tip resting elsewhere when the check starts is not a touch.
+      if ((p_image - *I.accuracy_point).norm() > I.options.accuracy_capture_mm) {
+        I.trigger.reset();
+        a.hold_progress = 0;
+        return;
+      }
+      const auto capture = I.trigger.add(p_image, t);
       a.hold_progress = I.trigger.progress();
       if (!capture) return;
       const Eigen::Vector3d e = capture->mean - *I.accuracy_point;
@@ -450,7 +469,7 @@ Result<void> Workflow::start_accuracy(const std::string& label) {
   a.state = StepState::running;
   a.label = label;
   a.hold_progress = 0;
-  a.message = fmt::format("touch {} and hold still", label);
+  a.message = fmt::format("touch {} and hold still (a hold within {:g} mm of it counts)", label, I.options.accuracy_capture_mm);
   return {};
 }
 
@@ -462,6 +481,8 @@ void Workflow::cancel() {
 WorkflowStatus Workflow::status() const {
   std::lock_guard lock(impl_->mutex);
   WorkflowStatus s = impl_->status;
+  s.p_pointer_tip = impl_->tip;
+  s.T_image_reference = impl_->T_image_reference;
   if (s.surface.state == StepState::computing) s.surface.search_progress = impl_->search_progress;
   return s;
 }

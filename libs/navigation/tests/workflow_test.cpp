@@ -225,7 +225,9 @@ TEST(Workflow, AccuracyCheckMeasuresTheErrorAtAKnownPoint) {
   ASSERT_TRUE(w.start_accuracy("T-1"));
   Feeder f{w};
   const Eigen::Vector3d p = ph.in_reference(ph.targets[0].p_image);
-  f.move(p + Eigen::Vector3d(0, 20, 0), p, 0.5);
+  f.hold(p + Eigen::Vector3d(0, 40, 0), 2.0);  // resting elsewhere when the check starts: not a touch
+  EXPECT_EQ(w.status().accuracy.state, StepState::running);
+  f.move(p + Eigen::Vector3d(0, 40, 0), p, 0.5);
   f.hold(p, 1.3);
   const auto s = w.status();
   ASSERT_EQ(s.accuracy.state, StepState::done);

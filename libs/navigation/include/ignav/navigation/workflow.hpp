@@ -30,10 +30,11 @@
 namespace ignav::navigation {
 
 struct DwellTriggerOptions {
-  double radius_mm = 1.5;                         ///< every sample of a hold lies this close to its mean
+  double radius_mm = 2.0;                         ///< every sample of a hold lies this close to its mean
   std::chrono::duration<double> hold{1.0};        ///< how long the tip must stay
   double rearm_mm = 5.0;                          ///< after a capture, move this far away before the next
   std::chrono::duration<double> max_gap{0.3};     ///< a longer gap in the samples (pointer not seen) restarts the hold
+  std::size_t smoothing_samples = 8;              ///< the radius is tested on a moving average of this many samples
 };
 
 /// One hold of the tip, averaged.
@@ -59,7 +60,13 @@ class DwellTrigger {
 
  private:
   DwellTriggerOptions options_;
-  std::vector<std::pair<Clock::time_point, Eigen::Vector3d>> window_;
+  struct Sample {
+    Clock::time_point t;
+    Eigen::Vector3d p, smooth;
+  };
+  std::vector<Sample> window_;
+  std::vector<Eigen::Vector3d> recent_;  ///< the last few raw samples, for the moving average
+  Clock::time_point last_{};
   std::optional<Eigen::Vector3d> last_capture_;
 };
 
@@ -137,7 +144,9 @@ struct WorkflowStatus {
   Step active = Step::none;
   bool tip_known = false;
   bool registered = false;
-  std::string registered_by;  ///< "paired points", "surface", or what the caller said
+  std::string registered_by;  ///< "paired points", "surface", or "given"
+  std::optional<Eigen::Vector3d> p_pointer_tip;
+  std::optional<Rigid3> T_image_reference;
   PivotStatus pivot;
   RegistrationStatus registration;
   SurfaceStatus surface;
@@ -151,6 +160,7 @@ struct WorkflowOptions {
   double trace_spacing_mm = 2.0;   ///< the tracing is thinned so that no two points are closer
   double min_coverage = 0.28;      ///< the touch-based registration study's gate
   std::size_t min_trace_points = 30;
+  double accuracy_capture_mm = 15.0;  ///< the accuracy check takes a hold this close to its point
   registration::GoIcpOptions go_icp;
 };
 
