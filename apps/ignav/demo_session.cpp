@@ -8,10 +8,8 @@
 #include <Eigen/Geometry>
 #include <fmt/format.h>
 
-#include "ignav/calibration/pivot.hpp"
-#include "ignav/registration/dwell.hpp"
-#include "ignav/registration/paired_point.hpp"
 #include "cli.hpp"
+#include "session_workflow.hpp"
 
 namespace ignav::cli {
 namespace {
@@ -97,111 +95,78 @@ Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, 
   return out;
 }
 
-DemoScript::DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<SharedSetup> setup, Rigid3 truth_T_image_reference,
+DemoScript::DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<navigation::Workflow> workflow, Rigid3 truth_T_image_reference,
                        Eigen::Vector3d truth_tip)
-    : plan_(std::move(plan)), timeline_(timeline), setup_(std::move(setup)), truth_T_image_reference_(truth_T_image_reference), truth_tip_(truth_tip) {}
+    : plan_(std::move(plan)),
+      timeline_(timeline),
+      workflow_(std::move(workflow)),
+      truth_T_image_reference_(truth_T_image_reference),
+      truth_tip_(std::move(truth_tip)) {}
 
-void DemoScript::observe(const TrackingFrame& frame, double t_s) {
-  const auto [setup, ready] = setup_->get();
-  std::unique_lock lock(mutex_);
-  const ToolPose* pointer = navigation::find_tool(frame, setup.pointer);
-  const ToolPose* reference = navigation::find_tool(frame, setup.reference);
-  const bool seen = pointer && reference && pointer->status == ToolStatus::ok && reference->status == ToolStatus::ok;
-  const Rigid3 T_reference_pointer = seen ? Rigid3(reference->T_tracker_tool.inverse() * pointer->T_tracker_tool) : Rigid3::Identity();
-  if (phase_ == Phase::pivot) {
-    if (t_s < timeline_.pivot_s) {
-      if (seen) pivot_poses_.push_back(T_reference_pointer);
+void DemoScript::observe(double t_s) {
+  std::lock_guard lock(mutex_);
+  const auto failed = [&](std::string why) {
+    phase_ = Phase::failed;
+    failure_ = std::move(why);
+  };
+  switch (phase_) {
+    case Phase::start:
+      if (auto ok = workflow_->start_pivot(); !ok) return failed(ok.error().message);
+      phase_ = Phase::pivot;
+      return;
+    case Phase::pivot: {
+      if (t_s < timeline_.pivot_s) return;
+      if (auto ok = workflow_->finish_pivot(); !ok) return failed(ok.error().message);
+      const auto s = workflow_->status();
+      if (s.pivot.state != navigation::StepState::done) return failed(s.pivot.message);
+      if (auto ok = workflow_->start_registration(); !ok) return failed(ok.error().message);
+      phase_ = Phase::registration;
       return;
     }
-    lock.unlock();
-    finish_pivot();
-    lock.lock();
-  }
-  if (phase_ == Phase::registration) {
-    if (t_s < timeline_.registration_end_s) {
-      if (seen) {
-        touch_poses_.push_back(T_reference_pointer);
-        touch_times_.push_back(t_s);
+    case Phase::registration: {
+      const auto s = workflow_->status();
+      if (s.registration.state == navigation::StepState::done) {
+        phase_ = Phase::navigation;
+        // The tour starts at the first target: check the accuracy there.
+        const auto targets = planned_targets(plan_);
+        if (!targets.empty()) (void)workflow_->start_accuracy(targets.front().label);
+        return;
+      }
+      if (s.registration.state == navigation::StepState::refused) return failed(s.registration.message);
+      if (t_s > timeline_.registration_end_s + 1.0) {
+        // Some touches were missed: register on those made, if they are enough.
+        if (auto ok = workflow_->accept_registration(); !ok)
+          return failed(fmt::format("the touches ended without enough captures: {}", ok.error().message));
       }
       return;
     }
-    lock.unlock();
-    finish_registration();
+    case Phase::navigation:
+    case Phase::failed: return;
   }
-}
-
-void DemoScript::finish_pivot() {
-  std::lock_guard lock(mutex_);
-  auto result = calibration::calibrate_pivot(pivot_poses_);
-  if (!result) {
-    phase_ = Phase::failed;
-    failure_ = fmt::format("pivot calibration refused the data: {}", result.error().message);
-    pivot_ = {{"state", "failed"}, {"text", failure_}};
-    return;
-  }
-  setup_->set_tip(result->p_tool_tip);
-  pivot_ = {{"state", "done"},
-            {"p_tool_tip_mm", json_xyz(result->p_tool_tip)},
-            {"rms_mm", result->rms_mm},
-            {"poses_used", result->poses_used},
-            {"rotation_span_deg", result->rotation_span_deg},
-            {"true_tip_error_mm", (result->p_tool_tip - truth_tip_).norm()}};
-  phase_ = Phase::registration;
-}
-
-void DemoScript::finish_registration() {
-  std::lock_guard lock(mutex_);
-  const auto [setup, ready] = setup_->get();
-  std::vector<Eigen::Vector3d> tips;
-  for (const auto& T : touch_poses_) tips.push_back(T * setup.p_pointer_tip);
-  auto dwells = registration::find_dwells(tips, touch_times_, {.radius_mm = 2.0, .min_duration_s = 1.0});
-  const auto fail_with = [&](std::string why) {
-    phase_ = Phase::failed;
-    failure_ = std::move(why);
-    registration_ = {{"state", "failed"}, {"text", failure_}};
-  };
-  if (!dwells) return fail_with(fmt::format("finding the touches failed: {}", dwells.error().message));
-  if (dwells->size() != plan_.fiducials.size())
-    return fail_with(fmt::format("{} still touches were found for {} planned fiducials; touch each one once and hold still 1 s", dwells->size(),
-                                 plan_.fiducials.size()));
-  std::vector<Eigen::Vector3d> fixed, moving, targets;
-  for (std::size_t i = 0; i < plan_.fiducials.size(); ++i) {
-    fixed.push_back(plan_.fiducials[i].p_lps_mm);
-    moving.push_back((*dwells)[i].mean_mm);
-  }
-  auto reg = registration::register_paired_points(fixed, moving);
-  if (!reg) return fail_with(fmt::format("registration failed: {}", reg.error().message));
-  setup_->set_registration(reg->T_fixed_moving);
-  for (const auto& t : plan_.targets) targets.push_back(t.p_lps_mm);
-  for (const auto& t : plan_.trajectories) targets.push_back(t.target_lps_mm);
-  const double fle = std::max(reg->fle_estimate_mm, 1e-6);
-  auto predicted = registration::predict_tre_mm(fixed, targets, fle);
-  json per_target = json::array();
-  std::size_t k = 0;
-  auto add = [&](const std::string& label, const Eigen::Vector3d& p) {
-    // The true error at the target: where the registration puts the point the truth puts there.
-    const Eigen::Vector3d through_estimate = reg->T_fixed_moving * (truth_T_image_reference_.inverse() * p);
-    per_target.push_back({{"label", label}, {"predicted_tre_mm", predicted ? (*predicted)[k] : 0.0}, {"true_tre_mm", (through_estimate - p).norm()}});
-    ++k;
-  };
-  for (const auto& t : plan_.targets) add(t.label, t.p_lps_mm);
-  for (const auto& t : plan_.trajectories) add(t.label, t.target_lps_mm);
-  json residuals = json::array();
-  for (std::size_t i = 0; i < reg->residuals_mm.size(); ++i) residuals.push_back({{"label", plan_.fiducials[i].label}, {"residual_mm", reg->residuals_mm[i]}});
-  registration_ = {{"state", "done"},        {"fre_mm", reg->fre_mm},        {"fle_estimate_mm", reg->fle_estimate_mm},
-                   {"residuals", residuals}, {"targets", per_target},        {"warnings", reg->warnings},
-                   {"touches", dwells->size()}};
-  phase_ = Phase::navigation;
 }
 
 json DemoScript::status() const {
   std::lock_guard lock(mutex_);
-  const char* phase = phase_ == Phase::pivot ? "pivot" : phase_ == Phase::registration ? "registration" : phase_ == Phase::navigation ? "navigation" : "failed";
-  json pivot = pivot_.is_null() ? json{{"state", phase_ == Phase::pivot ? "running" : "pending"}, {"poses", pivot_poses_.size()}} : pivot_;
-  json reg = registration_.is_null()
-                 ? json{{"state", phase_ == Phase::registration ? "running" : "pending"}, {"fiducials", plan_.fiducials.size()}}
-                 : registration_;
-  return {{"phase", phase}, {"pivot", pivot}, {"registration", reg}, {"pivot_s", timeline_.pivot_s}, {"registration_end_s", timeline_.registration_end_s}};
+  const char* phase = phase_ == Phase::start || phase_ == Phase::pivot ? "pivot"
+                      : phase_ == Phase::registration                  ? "registration"
+                      : phase_ == Phase::navigation                    ? "navigation"
+                                                                       : "failed";
+  json out{{"phase", phase}, {"pivot_s", timeline_.pivot_s}, {"registration_end_s", timeline_.registration_end_s}};
+  if (!failure_.empty()) out["failure"] = failure_;
+  const auto s = workflow_->status();
+  json truth = json::object();
+  if (s.p_pointer_tip) truth["tip_error_mm"] = (*s.p_pointer_tip - truth_tip_).norm();
+  if (s.T_image_reference) {
+    // The true error at each target: where the registration puts the point the truth puts there.
+    json targets = json::array();
+    for (const auto& t : planned_targets(plan_)) {
+      const Eigen::Vector3d through_estimate = *s.T_image_reference * (truth_T_image_reference_.inverse() * t.p_image);
+      targets.push_back({{"label", t.label}, {"true_tre_mm", (through_estimate - t.p_image).norm()}});
+    }
+    truth["targets"] = targets;
+  }
+  out["truth"] = truth;
+  return out;
 }
 
 }  // namespace ignav::cli

@@ -15,6 +15,7 @@
 
 #include "ignav/core/tracking_frame.hpp"
 #include "ignav/navigation/guidance.hpp"
+#include "ignav/navigation/workflow.hpp"
 #include "ignav/sim/simulated_tracker.hpp"
 #include "plan.hpp"
 
@@ -24,25 +25,30 @@ namespace ignav::cli {
 /// tracking thread, the view loop and the script.
 class SharedSetup {
  public:
-  SharedSetup(navigation::PointerSetup setup, bool ready) : setup_(std::move(setup)), ready_(ready) {}
+  SharedSetup(navigation::PointerSetup setup, bool tip_known, bool registered)
+      : setup_(std::move(setup)), tip_known_(tip_known), registered_(registered) {}
+  /// The setup, and whether it is ready: the tip calibrated and the image registered.
   [[nodiscard]] std::pair<navigation::PointerSetup, bool> get() const {
     std::lock_guard lock(mutex_);
-    return {setup_, ready_};
+    return {setup_, tip_known_ && registered_};
   }
   void set_tip(const Eigen::Vector3d& p) {
     std::lock_guard lock(mutex_);
     setup_.p_pointer_tip = p;
+    tip_known_ = true;
   }
-  void set_registration(const Rigid3& T_image_reference) {
+  /// nullopt: no longer registered (nothing is shown in the image until it is again).
+  void set_registration(const std::optional<Rigid3>& T_image_reference) {
     std::lock_guard lock(mutex_);
-    setup_.T_image_reference = T_image_reference;
-    ready_ = true;
+    setup_.T_image_reference = T_image_reference.value_or(Rigid3::Identity());
+    registered_ = T_image_reference.has_value();
   }
 
  private:
   mutable std::mutex mutex_;
   navigation::PointerSetup setup_;
-  bool ready_;
+  bool tip_known_;
+  bool registered_;
 };
 
 struct DemoTimeline {
@@ -61,32 +67,28 @@ struct DemoMotion {
 /// T_tracker_image places the CT in the tracker; the fiducials and targets come from the plan.
 [[nodiscard]] Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, const Eigen::Vector3d& p_tool_tip);
 
+/// Drives the session's guided workflows as a user would, at the times the simulated pointer does
+/// each thing: pivot calibration while it pivots, then the fiducial touches (captured by the
+/// workflow's own dwell trigger), then an accuracy check on the first target. It reports the
+/// truth beside what the workflows measured.
 class DemoScript {
  public:
-  /// truth_T_image_reference: the simulation's ground truth, used only to report the true error.
-  DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<SharedSetup> setup, Rigid3 truth_T_image_reference,
+  /// truth_T_image_reference, truth_tip: the simulation's ground truth, used only to report the true error.
+  DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<navigation::Workflow> workflow, Rigid3 truth_T_image_reference,
              Eigen::Vector3d truth_tip);
-  /// From the tracking thread, every frame, with the time since the session started.
-  void observe(const TrackingFrame& frame, double t_s);
-  /// What the page shows: the steps, their state and their numbers.
+  /// From the tracking thread, after the workflow has seen the frame, with the session's time.
+  void observe(double t_s);
+  /// The script's phase and the true errors of what the workflows learned.
   [[nodiscard]] nlohmann::json status() const;
 
  private:
-  void finish_pivot();
-  void finish_registration();
-
   Plan plan_;
   DemoTimeline timeline_;
-  std::shared_ptr<SharedSetup> setup_;
+  std::shared_ptr<navigation::Workflow> workflow_;
   Rigid3 truth_T_image_reference_;
   Eigen::Vector3d truth_tip_;
   mutable std::mutex mutex_;
-  std::vector<Rigid3> pivot_poses_;          ///< T_reference_pointer while pivoting
-  std::vector<Rigid3> touch_poses_;          ///< T_reference_pointer while touching
-  std::vector<double> touch_times_;
-  enum class Phase { pivot, registration, navigation, failed } phase_ = Phase::pivot;
-  nlohmann::json pivot_;
-  nlohmann::json registration_;
+  enum class Phase { start, pivot, registration, navigation, failed } phase_ = Phase::start;
   std::string failure_;
 };
 

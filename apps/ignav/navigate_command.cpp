@@ -15,10 +15,13 @@
 
 #include "cli.hpp"
 #include "ignav/core/rigid.hpp"
+#include "ignav/imaging/isosurface.hpp"
 #include "ignav/io/sequence_io.hpp"
 #include "ignav/io/transform_io.hpp"
 #include "ignav/io/volume_io.hpp"
 #include "ignav/navigation/guidance.hpp"
+#include "ignav/navigation/workflow.hpp"
+#include "ignav/registration/go_icp.hpp"
 #include "ignav/sim/simulated_tracker.hpp"
 #include "ignav/streaming/igtl_server.hpp"
 #include "ignav/streaming/igtl_tracker.hpp"
@@ -26,6 +29,7 @@
 #include "ignav/tracking/replay_tracker.hpp"
 #include "demo_session.hpp"
 #include "plan.hpp"
+#include "session_workflow.hpp"
 #include "sim_tools.hpp"
 #include "viewer.hpp"
 
@@ -54,6 +58,7 @@ struct NavigateArgs {
   std::filesystem::path record;
   double sim_dropout = 0.0;
   double sim_rate_hz = 120.0;
+  double surface_threshold = -300.0;
   bool demo = false;
   ViewerOptions viewer;
   Common common;
@@ -66,6 +71,8 @@ struct Source {
   std::string description;
   std::string registration_source;  ///< where T_image_reference came from
   bool simulated = false;
+  bool tip_known = false;   ///< from --tip, a recording, or the simulation
+  bool registered = false;  ///< from --registration, a recording, or the simulation
   std::optional<DemoTimeline> demo;  ///< --demo: the scripted session calibrates and registers
   Rigid3 truth_T_image_reference = Rigid3::Identity();
 };
@@ -119,6 +126,8 @@ Result<Source> simulated_source(const Volume& ct, const Plan& plan, const Naviga
   s.description = fmt::format("simulated optical tracker ({:g} Hz, FLE 0.1/0.1/0.25 mm)", args.sim_rate_hz);
   s.registration_source = "simulation truth";
   s.simulated = true;
+  s.tip_known = true;
+  s.registered = true;
   s.truth_T_image_reference = T_image_reference;
   if (timeline) {
     // The scripted session learns the tip and the registration itself; until then, nothing is shown.
@@ -126,6 +135,8 @@ Result<Source> simulated_source(const Volume& ct, const Plan& plan, const Naviga
     s.setup.T_image_reference = Rigid3::Identity();
     s.registration_source = "pivot calibration, then paired-point registration on the planned fiducials (scripted session)";
     s.demo = timeline;
+    s.tip_known = false;
+    s.registered = false;
   }
   return s;
 }
@@ -144,6 +155,8 @@ Result<Source> replay_source(const std::filesystem::path& path, const NavigateAr
     s.setup.p_pointer_tip = tip->second.T.block<3, 1>(0, 3);
     s.setup.T_image_reference.matrix() = reg->second.T;
     s.registration_source = fmt::format("{} (recorded)", path.filename().string());
+    s.tip_known = true;
+    s.registered = true;
     break;
   }
   // Tools against the tracker (the reference among them), or already relative to the reference.
@@ -210,14 +223,16 @@ Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArg
     auto tip = read_tip(args.tip);
     if (!tip) return std::unexpected(tip.error());
     s->setup.p_pointer_tip = *tip;
+    s->tip_known = true;
   }
   if (!args.registration.empty()) {
     auto T = read_rigid_file(args.registration, "--registration");
     if (!T) return std::unexpected(T.error());
     s->setup.T_image_reference = *T;
     s->registration_source = args.registration.string();
+    s->registered = true;
   }
-  if (s->registration_source.empty()) s->registration_source = "none (identity): register first, or pass --registration";
+  if (s->registration_source.empty()) s->registration_source = "none yet: register in the page, or pass --registration";
   return s;
 }
 
@@ -345,9 +360,28 @@ int run_navigate(const NavigateArgs& args_in) {
   tracking::Tracker& tracker = *source->tracker;
   if (auto ok = tracker.connect(); !ok) return report("navigate", ok.error());
   if (auto ok = tracker.start_tracking(); !ok) return report("navigate", ok.error());
-  auto shared = std::make_shared<SharedSetup>(source->setup, !source->demo.has_value());
+  auto shared = std::make_shared<SharedSetup>(source->setup, source->tip_known, source->registered);
+  navigation::WorkflowCallbacks callbacks;
+  callbacks.on_tip = [shared](const Eigen::Vector3d& p) { shared->set_tip(p); };
+  callbacks.on_registration = [shared](const std::optional<Rigid3>& T) { shared->set_registration(T); };
+  auto workflow = std::make_shared<navigation::Workflow>(
+      planned_fiducials(plan), planned_targets(plan), source->tip_known ? std::optional(source->setup.p_pointer_tip) : std::nullopt,
+      source->registered ? std::optional(source->setup.T_image_reference) : std::nullopt, navigation::WorkflowOptions{}, callbacks);
   std::shared_ptr<DemoScript> script;
-  if (source->demo) script = std::make_shared<DemoScript>(plan, *source->demo, shared, source->truth_T_image_reference, kStylusTip);
+  if (source->demo) script = std::make_shared<DemoScript>(plan, *source->demo, workflow, source->truth_T_image_reference, kStylusTip);
+  // The CT's surface, for surface registration and for the page: built once in the background.
+  std::jthread surface_builder([&volume, workflow, threshold = args.surface_threshold, quiet = args.common.quiet] {
+    auto iso = imaging::isosurface(*volume, {.threshold = threshold, .max_voxels = 2'000'000});
+    if (!iso) {
+      if (!quiet) fmt::print(stderr, "navigate: no surface for surface registration: {}\n", iso.error().message);
+      return;
+    }
+    auto model = registration::SurfaceModel::from_mesh(iso->mesh, 1.0);
+    if (!model) return;
+    auto field = registration::DistanceField::build(*model);
+    if (!field) return;
+    workflow->set_surface({std::make_shared<registration::SurfaceModel>(std::move(*model)), std::make_shared<registration::DistanceField>(std::move(*field))});
+  });
 
   // Shared between the tracking thread, the view loop and the page's commands.
   std::mutex mutex;
@@ -377,9 +411,14 @@ int run_navigate(const NavigateArgs& args_in) {
         for (auto& t : frame->tools)
           if (t.tool == source->setup.pointer) t.status = ToolStatus::missing;
       if (!*first_stamp) *first_stamp = frame->stamp;
-      if (script) script->observe(*frame, std::chrono::duration<double>(frame->stamp - **first_stamp).count());
-      const auto [setup, ready] = shared->get();
-      const nav::PointerView view = nav::locate_pointer(*frame, frame->stamp, setup);
+      auto [setup, ready] = shared->get();
+      nav::PointerView view = nav::locate_pointer(*frame, frame->stamp, setup);
+      workflow->observe(view.visibility == nav::Visibility::ok ? std::optional(view.T_reference_pointer) : std::nullopt, frame->stamp);
+      if (script) {
+        script->observe(std::chrono::duration<double>(frame->stamp - **first_stamp).count());
+        std::tie(setup, ready) = shared->get();  // the script may have learned the tip or the registration just now
+        view = nav::locate_pointer(*frame, frame->stamp, setup);
+      }
       if (writer) {
         auto f = io::to_sequence_frame(*frame, std::chrono::duration<double>(frame->stamp - **first_stamp).count());
         Eigen::Matrix4d tip = Eigen::Matrix4d::Identity();
@@ -427,8 +466,11 @@ int run_navigate(const NavigateArgs& args_in) {
   std::vector<streaming::web::Route> routes;
   routes.push_back({"GET", "/api/session", [&](const Request&) { return Response::json(session.dump()); }});
   routes.push_back({"GET", "/api/volume.nii", [&](const Request&) { return Response::bytes(served->nifti, "application/octet-stream"); }});
+  SurfaceServer surfaces(*volume);
+  routes.push_back({"GET", "/api/isosurface", [&](const Request& r) { return surfaces.get(r.query); }});
   const bool quiet = args.common.quiet;
   const bool simulated = source->simulated;
+  std::atomic<streaming::web::WebServer*> server_ptr{nullptr};  // set once the server runs
   auto on_event = [&, quiet, simulated](const streaming::web::WebEvent& e) {
     log_web_event(e, quiet);
     if (e.kind != streaming::web::WebEvent::Kind::message) return;
@@ -439,6 +481,13 @@ int run_navigate(const NavigateArgs& args_in) {
     const auto until = (Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds))).time_since_epoch().count();
     if (simulated && name == "sim.occlude") occluded_until_ns = until;
     if (simulated && name == "sim.freeze") frozen_until_ns = until;
+    if (name == "workflow") {
+      auto* server = server_ptr.load();
+      if (auto ok = apply_workflow_command(*workflow, command); !ok && server) {
+        json reply{{"type", "error"}, {"action", command.value("action", "")}, {"text", ok.error().message}};
+        server->send(e.client, std::make_shared<const std::string>(reply.dump()));
+      }
+    }
   };
   streaming::web::WebServerOptions wo;
   wo.bind_address = args.viewer.bind_address;
@@ -450,6 +499,7 @@ int run_navigate(const NavigateArgs& args_in) {
     tracking_thread.join();
     return report("navigate", server.error());
   }
+  server_ptr = server->get();
   const std::string host = args.viewer.bind_address == "0.0.0.0" ? "127.0.0.1" : args.viewer.bind_address;
   const std::string url = fmt::format("http://{}:{}/", host, (*server)->port());
   if (args.common.json) {
@@ -479,6 +529,7 @@ int run_navigate(const NavigateArgs& args_in) {
       state["visibility"] = "unregistered";  // seen, but not yet calibrated and registered: nothing to show
       for (const char* key : {"tip_lps_mm", "pointing_lps", "targets", "trajectories"}) state.erase(key);
     }
+    state["workflow"] = workflow_json(workflow->status());
     if (script) state["session"] = script->status();
     (*server)->broadcast(std::make_shared<const std::string>(state.dump()));
   });
@@ -517,6 +568,8 @@ void add_navigate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--sim-dropout", a->sim_dropout, "sim: the chance per frame that a tool's markers drop out")->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--demo", a->demo, "the demo: the LEGO phantom's CT and plan, the simulated tracker, and a scripted session that "
                                    "pivot-calibrates the pointer, registers on the fiducials and tours the targets");
+  cmd->add_option("--surface-threshold", a->surface_threshold, "the CT value (HU) of the surface that surface registration traces")
+      ->capture_default_str();
   cmd->add_option("--sim-rate-hz", a->sim_rate_hz, "sim: the tracker's frame rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   add_viewer_options(*cmd, a->viewer);
   add_common(*cmd, a->common);

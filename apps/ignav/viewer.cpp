@@ -5,13 +5,16 @@
 
 #include <algorithm>
 #include <atomic>
+#include <cmath>
 #include <csignal>
+#include <cstring>
 #include <cstdlib>
 #include <thread>
 #include <vector>
 
 #include <fmt/format.h>
 
+#include "ignav/imaging/isosurface.hpp"
 #include "ignav/io/volume_io.hpp"
 
 namespace ignav::cli {
@@ -134,6 +137,40 @@ void log_web_event(const streaming::web::WebEvent& event, bool quiet) {
     case Kind::http_error: fmt::print(stderr, "viewer: {} from {}\n", event.text, event.peer); break;
     case Kind::message: break;
   }
+}
+
+streaming::web::Response SurfaceServer::get(const std::string& query) {
+  double threshold = -300;
+  const auto at = query.find("threshold=");
+  if (at != std::string::npos) {
+    const std::string text = query.substr(at + 10, query.find('&', at) == std::string::npos ? std::string::npos : query.find('&', at) - at - 10);
+    char* end = nullptr;
+    threshold = std::strtod(text.c_str(), &end);
+    if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(threshold))
+      return streaming::web::Response::error(400, fmt::format("threshold '{}' must be a number (HU)", text));
+  }
+  std::lock_guard lock(mutex_);
+  if (!body_ || threshold != threshold_) {
+    auto iso = imaging::isosurface(volume_, {.threshold = threshold, .max_voxels = 2'000'000});
+    if (!iso) return streaming::web::Response::error(iso.error().code == Errc::not_found ? 404 : 400, iso.error().message);
+    const auto& m = iso->mesh;
+    std::string body;
+    body.resize(8 + 12 * m.points.size() + 12 * m.triangles.size());
+    char* out = body.data();
+    const auto put = [&out](const auto value) {
+      std::memcpy(out, &value, sizeof value);  // x86 and ARM are little-endian, as the page reads it
+      out += sizeof value;
+    };
+    put(static_cast<std::uint32_t>(m.points.size()));
+    put(static_cast<std::uint32_t>(m.triangles.size()));
+    for (const auto& p : m.points)
+      for (int a = 0; a < 3; ++a) put(static_cast<float>(p[a]));
+    for (const auto& t : m.triangles)
+      for (const auto i : t) put(static_cast<std::uint32_t>(i));
+    body_ = std::make_shared<const std::string>(std::move(body));
+    threshold_ = threshold;
+  }
+  return streaming::web::Response::bytes(body_, "application/octet-stream");
 }
 
 }  // namespace ignav::cli

@@ -8,6 +8,7 @@
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <mutex>
 #include <string>
 
 #include <CLI/CLI.hpp>
@@ -44,6 +45,22 @@ struct ServedVolume {
 /// The volume as the page gets it: halved in-plane (2 x 2 means) until it holds at most max_voxels,
 /// so software WebGL keeps up; the same patient geometry. The full volume stays with the server.
 [[nodiscard]] Volume viewer_volume(const Volume& volume, std::size_t max_voxels);
+
+/// The CT's isosurface for the page, at the threshold the page asks for (`threshold=-300` in the
+/// query, HU), built with VTK's flying edges on a volume averaged to 2 million voxels. The body is
+/// little-endian binary: uint32 point count, uint32 triangle count, float32 x y z per point (LPS
+/// mm), uint32 i j k per triangle. The last surface is kept, so asking again costs nothing.
+class SurfaceServer {
+ public:
+  explicit SurfaceServer(const Volume& volume) : volume_(volume) {}
+  [[nodiscard]] streaming::web::Response get(const std::string& query);
+
+ private:
+  const Volume& volume_;
+  std::mutex mutex_;
+  double threshold_ = 0;
+  std::shared_ptr<const std::string> body_;
+};
 
 /// Blocks until Ctrl-C (SIGINT or SIGTERM) or until exit_after_s have passed (when > 0), calling
 /// `tick` about every `period` meanwhile.

@@ -9,6 +9,15 @@ export function lpsToRas(p: Vec3): Vec3 {
   return [-p[0], -p[1], p[2]];
 }
 /** NiiVue's RAS world to patient LPS. */
+/** Points packed x, y, z (LPS) converted to RAS in place. */
+export function lpsArrayToRas(xyz: Float32Array): Float32Array {
+  for (let i = 0; i + 2 < xyz.length; i += 3) {
+    xyz[i] = -xyz[i];
+    xyz[i + 1] = -xyz[i + 1];
+  }
+  return xyz;
+}
+
 export function rasToLps(p: ArrayLike<number>): Vec3 {
   return [-p[0], -p[1], p[2]];
 }

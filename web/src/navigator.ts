@@ -6,8 +6,10 @@
 import type { Session } from './api';
 import { MeshBuilder, type Vec3, add, lpsToRas, scale } from './geometry';
 import { drawPlan } from './planner';
+import { surfaceControls } from './surface';
 import { el, fmtXyz, setStatus, windowControls } from './ui';
 import type { Viewer } from './viewer';
+import { type DemoStatus, type WorkflowStatus, workflowPanel } from './workflow';
 
 interface TargetGuidance {
   label: string;
@@ -35,23 +37,8 @@ export interface NavState {
   pointing_lps?: Vec3;
   targets?: TargetGuidance[];
   trajectories?: PathGuidance[];
-  session?: SessionStatus;
-}
-
-/** The demo's scripted session, as the server reports it. */
-interface SessionStatus {
-  phase: 'pivot' | 'registration' | 'navigation' | 'failed';
-  pivot: { state: string; poses?: number; p_tool_tip_mm?: Vec3; rms_mm?: number; poses_used?: number; rotation_span_deg?: number; true_tip_error_mm?: number; text?: string };
-  registration: {
-    state: string;
-    fiducials?: number;
-    fre_mm?: number;
-    fle_estimate_mm?: number;
-    residuals?: Array<{ label: string; residual_mm: number }>;
-    targets?: Array<{ label: string; predicted_tre_mm: number; true_tre_mm: number }>;
-    warnings?: string[];
-    text?: string;
-  };
+  workflow?: WorkflowStatus;
+  session?: DemoStatus;
 }
 
 export interface NavigatorStats {
@@ -72,6 +59,7 @@ export interface NavigatorMode {
   resetStats: () => void;
 }
 
+const IN_PROGRESS: Record<string, string> = { pivot: 'PIVOT CALIBRATION', registration: 'REGISTRATION', surface: 'SURFACE REGISTRATION', accuracy: 'ACCURACY CHECK' };
 const BANNERS: Record<string, string> = {
   unregistered: 'NOT CALIBRATED AND REGISTERED YET',
   pointer_not_seen: 'POINTER NOT SEEN',
@@ -98,6 +86,41 @@ function pointerMesh(tip: Vec3, pointing: Vec3): MeshBuilder {
   return new MeshBuilder().frustum(tipRas, coneBase, 0.2, 1.6).frustum(coneBase, handle, 1.6, 2.2);
 }
 
+/** The CT's bounding box in LPS (the corners of its voxel grid). */
+function ctBounds(ct: Session['ct']): [Vec3, Vec3] {
+  const lo: Vec3 = [Infinity, Infinity, Infinity];
+  const hi: Vec3 = [-Infinity, -Infinity, -Infinity];
+  for (let c = 0; c < 8; c++) {
+    const ijk = [0, 1, 2].map((a) => ((c >> a) & 1 ? ct.dimensions[a] - 1 : 0) * ct.spacing_mm[a]);
+    for (let r = 0; r < 3; r++) {
+      const v = ct.origin_lps_mm[r] + ct.direction[3 * r] * ijk[0] + ct.direction[3 * r + 1] * ijk[1] + ct.direction[3 * r + 2] * ijk[2];
+      lo[r] = Math.min(lo[r], v);
+      hi[r] = Math.max(hi[r], v);
+    }
+  }
+  return [lo, hi];
+}
+
+/** The three planes through the tip as frames over the CT's box, for the 3D view. */
+const PLANES: Array<{ name: string; axis: number; rgba: [number, number, number, number] }> = [
+  { name: 'plane-sagittal', axis: 0, rgba: [255, 110, 90, 255] },
+  { name: 'plane-coronal', axis: 1, rgba: [80, 220, 120, 255] },
+  { name: 'plane-axial', axis: 2, rgba: [80, 160, 255, 255] },
+];
+function planeFrame(tip: Vec3, axis: number, box: [Vec3, Vec3]): MeshBuilder {
+  const [u, v] = [0, 1, 2].filter((a) => a !== axis);
+  const corner = (cu: number, cv: number): Vec3 => {
+    const p: Vec3 = [tip[0], tip[1], tip[2]];
+    p[u] = box[cu][u];
+    p[v] = box[cv][v];
+    return lpsToRas(p);
+  };
+  const corners = [corner(0, 0), corner(1, 0), corner(1, 1), corner(0, 1)];
+  const m = new MeshBuilder();
+  for (let i = 0; i < 4; i++) m.frustum(corners[i], corners[(i + 1) % 4], 0.6, 0.6, 4);
+  return m;
+}
+
 function percentile(values: number[], q: number): number {
   if (values.length === 0) return 0;
   const sorted = [...values].sort((a, b) => a - b);
@@ -109,6 +132,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
   const banner = document.getElementById('banner')!;
   document.getElementById('mode-title')!.textContent = `Navigating on ${session.ct.name}`;
   drawPlan(viewer, session.plan);
+  const box = ctBounds(session.ct);
 
   const mode: NavigatorMode = {
     state: null,
@@ -139,55 +163,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
   session.plan.trajectories.forEach((t) => choice(t.label, 'trajectory'));
   if (!mode.selected) choose.append(el('div', { className: 'note', textContent: 'The plan has no targets; plan some with ignav plan.' }));
 
-  const workflow = el('fieldset', { id: 'workflow' }, el('legend', { textContent: 'Session' }));
-  let lastSession = '';
-  const renderSession = (status: SessionStatus | undefined) => {
-    const key = JSON.stringify(status ?? null);
-    if (!status || key === lastSession) return;
-    lastSession = key;
-    const p = status.pivot;
-    const r = status.registration;
-    const mm = (v?: number, d = 2) => (v === undefined ? '?' : `${v.toFixed(d)} mm`);
-    const pivotText =
-      p.state === 'done'
-        ? `tip ${fmtXyz(p.p_tool_tip_mm!)} mm, RMS ${mm(p.rms_mm)} over ${p.poses_used} poses, ${p.rotation_span_deg!.toFixed(0)}° of rotation (true tip error ${mm(p.true_tip_error_mm)})`
-        : p.state === 'running'
-          ? `pivot the pointer in the divot: ${p.poses} poses so far`
-          : p.state === 'failed'
-            ? p.text!
-            : 'waiting';
-    const regText =
-      r.state === 'done'
-        ? `FRE ${mm(r.fre_mm)} (FLE estimate ${mm(r.fle_estimate_mm)})`
-        : r.state === 'running'
-          ? `touch each of the ${r.fiducials} fiducials and hold still`
-          : r.state === 'failed'
-            ? r.text!
-            : 'waiting';
-    const step = (name: string, state: string, text: string) =>
-      el('div', { className: `step ${state}` }, el('strong', { textContent: `${state === 'done' ? '✓' : state === 'failed' ? '✗' : state === 'running' ? '…' : '·'} ${name}: ` }), text);
-    const parts: Array<Node> = [el('legend', { textContent: 'Session' }), step('Pivot calibration', p.state, pivotText), step('Registration', r.state, regText)];
-    if (r.state === 'done') {
-      const table = el('table', { className: 'points', id: 'registration-table' });
-      for (const f of r.residuals ?? []) table.append(el('tr', {}, el('td', { textContent: f.label }), el('td', { className: 'xyz', textContent: `residual ${mm(f.residual_mm)}` })));
-      for (const t of r.targets ?? [])
-        table.append(
-          el('tr', {}, el('td', { textContent: t.label }), el('td', { className: 'xyz', textContent: `predicted TRE ${mm(t.predicted_tre_mm)} · true (simulation) ${mm(t.true_tre_mm)}` })),
-        );
-      parts.push(
-        table,
-        el('div', {
-          className: 'note',
-          textContent:
-            'A small FRE does not mean a small TRE: FRE measures how well the fiducials fit each other, not how far the targets are off. ' +
-            'Errors that move every fiducial alike (a miscalibrated tip, a shifted reference) leave FRE small and move every target.',
-        }),
-      );
-      for (const w of r.warnings ?? []) parts.push(el('div', { className: 'note', textContent: `warning: ${w}` }));
-    }
-    parts.push(step('Navigation', status.phase === 'navigation' ? 'running' : 'pending', status.phase === 'navigation' ? 'the pointer tours the targets' : 'after registration'));
-    workflow.replaceChildren(...parts);
-  };
+  const workflow = workflowPanel(session.plan, (command) => mode.send(command));
 
   const sim = el('fieldset', {}, el('legend', { textContent: 'Simulated tracker' }));
   if (session.simulated) {
@@ -213,8 +189,9 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     readout,
     detail,
     choose,
-    ...(session.demo ? [workflow] : []),
+    workflow.element,
     windowControls(viewer),
+    surfaceControls(viewer),
     el('label', {}, show3d, ' 3D view (volume rendering)'),
     el('label', {}, 'Drawing resolution ', scale),
     ...(session.simulated ? [sim] : []),
@@ -253,16 +230,18 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
       viewer.nv.setCrosshairWidth(1);
       viewer.nv.opts.show3Dcrosshair = true;
       viewer.setMesh('pointer', pointerMesh(s.tip_lps_mm!, s.pointing_lps!), [255, 215, 40, 255], false);
+      for (const p of PLANES) viewer.setMesh(p.name, planeFrame(s.tip_lps_mm!, p.axis, box), p.rgba, false);
       banner.hidden = true;
       mode.shown = { visible: true, tip_lps_mm: s.tip_lps_mm!, slices: viewer.sliceVoxels(), banner: '' };
     } else {
       // Never the last position as if current: no pointer, no crosshair, a red banner.
       viewer.setMesh('pointer', new MeshBuilder(), [0, 0, 0, 0], false);
+      for (const p of PLANES) viewer.setMesh(p.name, new MeshBuilder(), [0, 0, 0, 0], false);
       viewer.nv.setCrosshairWidth(0);
       viewer.nv.opts.show3Dcrosshair = false;
       let text = !mode.connected ? 'NO CONNECTION TO IGNAV' : (BANNERS[s?.visibility ?? 'no_data'] ?? 'NOT TRACKED');
-      if (mode.connected && s?.visibility === 'unregistered' && s.session?.phase === 'pivot') text = 'PIVOT CALIBRATION IN PROGRESS';
-      if (mode.connected && s?.visibility === 'unregistered' && s.session?.phase === 'registration') text = 'REGISTRATION IN PROGRESS';
+      const active = s?.workflow?.active;
+      if (mode.connected && s?.visibility === 'unregistered' && active && active !== 'none') text = `${IN_PROGRESS[active]} IN PROGRESS`;
       if (mode.connected && s?.session?.phase === 'failed') text = 'SESSION STOPPED: SEE THE PANEL';
       if (mode.connected && s?.visibility === 'stale') text += ` (${(s.age_ms / 1000).toFixed(1)} s old)`;
       if (mode.connected && s?.tracker_error) text = `TRACKER STOPPED: ${s.tracker_error}`;
@@ -276,7 +255,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     while (drawTimes.length > 0 && now - drawTimes[0] > 1000) drawTimes.shift();
     mode.stats.fps = drawTimes.length;
     updateReadout(s, ok);
-    renderSession(s?.session);
+    workflow.update(s?.workflow, s?.session);
     // Frame to screen: from the tracker's measurement (wall clock, same machine) to the next
     // display frame after the draw, when what was drawn is on screen.
     const measured = ok ? s!.frame_wall_ms : undefined;
@@ -328,6 +307,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     };
     ws.onmessage = (event) => {
       const message = JSON.parse(event.data as string);
+      if (message.type === 'error') workflow.showError(`${message.action}: ${message.text}`);
       if (message.type !== 'state') return;
       mode.state = message as NavState;
       mode.stats.states++;

@@ -23,12 +23,15 @@ export class Viewer {
   readonly nv: Niivue;
   readonly canvas: HTMLCanvasElement;
   readonly ct: CtDescription;
+  /** The mode's own choice of how far from a slice meshes show (a surface display narrows it). */
+  readonly defaultMeshThickness: number;
   private meshes = new Map<string, NVMesh>();
 
-  private constructor(nv: Niivue, canvas: HTMLCanvasElement, ct: CtDescription) {
+  private constructor(nv: Niivue, canvas: HTMLCanvasElement, ct: CtDescription, meshThickness: number) {
     this.nv = nv;
     this.canvas = canvas;
     this.ct = ct;
+    this.defaultMeshThickness = meshThickness;
   }
 
   static async create(canvas: HTMLCanvasElement, ct: CtDescription, options: ViewerOptions): Promise<Viewer> {
@@ -48,7 +51,7 @@ export class Viewer {
     nv.setSliceType(SLICE_TYPE.MULTIPLANAR);
     await nv.loadVolumes([{ url: ct.url, name: 'ct.nii', colormap: 'gray', cal_min: ct.window.min, cal_max: ct.window.max }]);
     nv.setCrosshairColor([1, 0.85, 0.1, 0.9]);
-    return new Viewer(nv, canvas, ct);
+    return new Viewer(nv, canvas, ct, options.meshThicknessOn2D);
   }
 
   /** Draws at this fraction of the display's pixels (1: full; 0.5 draws a quarter of them, which
@@ -104,6 +107,12 @@ export class Viewer {
 
   /** Replaces the mesh of that name (built in RAS by a MeshBuilder), or hides it when empty. */
   setMesh(name: string, mesh: MeshBuilder, rgba: [number, number, number, number], draw = true): void {
+    this.setMeshArrays(name, mesh.pts, mesh.tris, rgba, draw);
+  }
+
+  /** The same from packed arrays: RAS x, y, z per point, three indices per triangle. */
+  setMeshArrays(name: string, pts: ArrayLike<number>, tris: ArrayLike<number>, rgba: [number, number, number, number], draw = true): void {
+    const mesh = { pts, tris };
     const old = this.meshes.get(name);
     if (mesh.tris.length === 0) {
       if (old) old.visible = false;

@@ -17,11 +17,20 @@ try {
   const early = await shown();
   check(!early.visible && /CALIBRATION|REGISTRATION|NO TRACKING/.test(early.banner), `before registration the pointer is not shown: "${early.banner}"`);
   await shot(page, 'navigate-before-registration');
+  await page.waitForFunction(() => /\d+ poses, \d+° of rotation/.test(document.querySelector('#wf-pivot')?.textContent ?? ''), null, { timeout: 30_000 });
+  check(true, `while pivoting the panel shows the progress: "${await page.locator('#wf-pivot').innerText()}"`);
+  await page.waitForFunction(() => /held/.test(document.querySelector('#wf-registration')?.textContent ?? ''), null, { timeout: 30_000 });
+  check(/touch F-\d+ and hold still/.test(await page.locator('#wf-registration').innerText()), 'then it asks for each fiducial in turn, with the hold\'s progress');
   await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 120_000 });
+  check(/tip .* RMS .* mm over \d+ poses/.test(await page.locator('#wf-pivot').innerText()), 'the session panel shows the pivot calibration with its RMS');
   const workflow = await page.locator('#workflow').innerText();
-  check(/Pivot calibration: tip .* RMS .* mm/.test(workflow), 'the session panel shows the pivot calibration with its RMS');
-  check(/FRE .* mm/.test(workflow) && /predicted TRE/.test(workflow) && /small FRE does not mean a small TRE/.test(workflow),
-        'and the registration with FRE, per-fiducial residuals, predicted TRE and the warning about FRE');
+  check(/FRE .* mm/.test(workflow) && /residual \d/.test(workflow) && /predicted TRE .* true \(simulation\)/.test(workflow) &&
+          /small FRE does not mean a small TRE/.test(workflow),
+        'and the registration with FRE, per-fiducial residuals, predicted and true TRE and the warning about FRE');
+  await page.waitForFunction(() => /T-1: \d+\.\d+ mm off/.test(document.querySelector('#wf-accuracy')?.textContent ?? ''), null, { timeout: 30_000 });
+  const accuracy = await page.locator('#wf-accuracy').innerText();
+  const error = Number(/T-1: (\d+\.\d+) mm off/.exec(accuracy)[1]);
+  check(error < 1.0, `the accuracy check at the first target: "${accuracy}"`);
   const ct = await page.evaluate(() => window.ignav.session.ct);
   const voxelOf = (p) => [0, 1, 2].map((i) => Math.round((p[i] - ct.origin_lps_mm[i]) / ct.spacing_mm[i]));
   const tiles = await page.evaluate(() => window.ignav.viewer.tiles());

@@ -1,0 +1,93 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The page's guided workflows and displays on the simulated tracker (tip and registration known
+// from the simulation, the pointer touring the plan): each workflow refuses what it cannot use and
+// says why; the accuracy check measures the error at a target; the CT's isosurface follows its
+// threshold; the 3D view shows the three planes through the tip.
+import { fileURLToPath } from 'node:url';
+import { join } from 'node:path';
+import { check, env, failed, finish, openBrowser, openViewer, serve, shot } from './harness.mjs';
+
+const plan = fileURLToPath(new URL('../../data/demo/lego_plan.mrk.json', import.meta.url));
+const { child, info } = await serve(['navigate', '--ct', join(env('IGNAV_TEST_DATA_DIR'), 'lego_phantom_ct'), '--plan', plan, '--tracker', 'sim',
+                                     '--igtl-port', '-1', '--exit-after', '240', '--max-view-voxels', '8000000']);
+const browser = await openBrowser();
+const text = (page, id) => page.locator(id).innerText();
+const waitText = (page, id, pattern, timeout = 30_000) =>
+  page.waitForFunction(([sel, source]) => new RegExp(source).test(document.querySelector(sel)?.textContent ?? ''), [id, pattern.source], { timeout });
+try {
+  const page = await openViewer(browser, info.url);
+  await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 60_000 });
+  check(true, 'with the simulation\'s tip and registration the pointer is shown at once');
+
+  // Asking for what does not fit: a clear reason, nothing breaks.
+  await page.click('#wf-pivot-finish');
+  await waitText(page, '#wf-error', /no pivot collection is running/);
+  check(true, `"Compute" before collecting: "${await text(page, '#wf-error')}"`);
+
+  // Pivoting refused: the touring pointer hardly turns.
+  await page.click('#wf-pivot-start');
+  await waitText(page, '#wf-pivot', /\d{2,} poses/);
+  check(/pivot the pointer/.test(await text(page, '#wf-pivot')), `collecting: "${await text(page, '#wf-pivot')}"`);
+  await page.waitForTimeout(1500);
+  await page.click('#wf-pivot-finish');
+  await waitText(page, '#wf-pivot', /refused/);
+  const refusal = await text(page, '#wf-pivot');
+  check(/degrees/.test(refusal), `a pivot with too little rotation is refused with the reason: "${refusal}"`);
+  check(await page.evaluate(() => window.ignav.mode.shown.visible), 'and the tip already known stays in use');
+
+  // Registration needs three touches at least.
+  await page.click('#wf-reg-start');
+  await waitText(page, '#wf-registration', /touch F-1/);
+  await page.click('#wf-reg-accept');
+  await waitText(page, '#wf-error', /needs 3 or more/);
+  check(true, `accepting with no touches: "${await text(page, '#wf-error')}"`);
+  await page.click('#wf-cancel');
+
+  // Surface registration: the tour's path is no tracing of the phantom: refused, with the reason.
+  await waitText(page, '#wf-surface', /surface is ready/, 60_000);
+  await page.click('#wf-surface-start');
+  await waitText(page, '#wf-surface', /\d+ samples/);
+  await page.waitForTimeout(2000);
+  await page.click('#wf-surface-finish');
+  await waitText(page, '#wf-surface', /refused/);
+  check(/trace more/.test(await text(page, '#wf-surface')), `a poor tracing is refused: "${await text(page, '#wf-surface')}"`);
+
+  // The accuracy check at a target the tour touches (the simulation's registration: tracker noise only).
+  await page.selectOption('#wf-accuracy-point', 'T-2');
+  await page.click('#wf-accuracy-start');
+  await waitText(page, '#wf-accuracy', /T-2: \d+\.\d+ mm off/, 60_000);
+  const accuracy = await text(page, '#wf-accuracy');
+  check(Number(/(\d+\.\d+) mm off/.exec(accuracy)[1]) < 1.0, `the accuracy check: "${accuracy}"`);
+  check(/T-2/.test(await text(page, '#accuracy-table')), 'and it is listed');
+
+  // The three planes through the tip in the 3D view.
+  const planes = await page.evaluate(() => window.ignav.viewer.nv.meshes.filter((m) => m.name.startsWith('plane-') && m.visible).map((m) => m.name));
+  check(planes.length === 3, `the 3D view shows the planes through the tip (${planes})`);
+
+  // The isosurface follows its threshold.
+  const render = (await page.evaluate(() => window.ignav.viewer.tiles())).find((t) => t.kind === 'render').rect;
+  const clip = { x: render.left, y: render.top, width: render.width, height: render.height };
+  await page.click('#sim-occlude'); // hold the scene still: no pointer moving in the 3D view
+  await page.waitForFunction(() => !window.ignav.mode.shown.visible, null, { timeout: 10_000 });
+  const without = await page.screenshot({ clip });
+  await page.check('#show-surface');
+  await waitText(page, '#surface-info', /-300 HU: \d+ triangles/, 60_000);
+  const plastic = Number(/(\d+) triangles/.exec(await text(page, '#surface-info'))[1]);
+  await page.waitForTimeout(300);
+  const withSurface = await page.screenshot({ clip });
+  await shot(page, 'workflow-surface');
+  check(!without.equals(withSurface), `the surface at -300 HU (${plastic} triangles) shows in the 3D view`);
+  await page.fill('#surface-threshold', '500');
+  await page.dispatchEvent('#surface-threshold', 'change');
+  await waitText(page, '#surface-info', /^500 HU: \d+ triangles/, 60_000);
+  const dense = Number(/(\d+) triangles/.exec(await text(page, '#surface-info'))[1]);
+  check(dense !== plastic, `at 500 HU another surface (${dense} triangles)`);
+  await page.fill('#surface-threshold', '5000');
+  await page.dispatchEvent('#surface-threshold', 'change');
+  await waitText(page, '#surface-info', /no surface: nothing in the volume crosses 5000/);
+  check(true, `above the CT's values: "${await text(page, '#surface-info')}"`);
+} catch (e) {
+  failed(e);
+} finally {
+  await finish(browser, child, 'workflow e2e');
+}
