@@ -9,7 +9,8 @@ target_link_libraries(ignav PRIVATE ignav::io ignav::sim ignav::tracking ignav::
 target_include_directories(ignav SYSTEM PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
 # `ignav navigate --demo` finds its CT (extracted into the build tree) and plan (in the sources).
 target_compile_definitions(ignav PRIVATE IGNAV_DEMO_CT="${PROJECT_BINARY_DIR}/test-data/lego_phantom_ct"
-                                         IGNAV_DEMO_PLAN="${PROJECT_SOURCE_DIR}/data/demo/lego_plan.mrk.json")
+                                         IGNAV_DEMO_PLAN="${PROJECT_SOURCE_DIR}/data/demo/lego_plan.mrk.json"
+                                         IGNAV_DEMO_KEYBOARD="${PROJECT_SOURCE_DIR}/data/demo/keyboard.json")
 target_link_directories(ignav PRIVATE ${OpenIGTLink_LIBRARY_DIRS})
 if(IGNAV_INSTALL)
   install(TARGETS ignav)

@@ -49,6 +49,25 @@ class Looped final : public sim::Motion {
 
 }  // namespace
 
+Rigid3 TouchableMotion::T_tracker_tool(double t_s) const {
+  Rigid3 T = base_->T_tracker_tool(t_s);
+  std::lock_guard lock(mutex_);
+  if (!target_) return T;
+  if (!start_s_) start_s_ = t_s;
+  if (t_s - *start_s_ > hold_s_) return T;
+  // The pointer's own orientation at the start of the touch, its tip on the target.
+  T.linear() = base_->T_tracker_tool(*start_s_).linear();
+  T.translation() = *target_ - T.linear() * tip_;
+  return T;
+}
+
+void TouchableMotion::touch(const Eigen::Vector3d& p_tracker, double hold_s) {
+  std::lock_guard lock(mutex_);
+  target_ = p_tracker;
+  hold_s_ = hold_s;
+  start_s_.reset();
+}
+
 std::shared_ptr<const sim::Motion> looped(std::shared_ptr<const sim::Motion> motion) { return std::make_shared<Looped>(std::move(motion)); }
 
 Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, const Eigen::Vector3d& p_tool_tip) {

@@ -32,6 +32,10 @@ class SharedSetup {
     std::lock_guard lock(mutex_);
     return {setup_, tip_known_ && registered_};
   }
+  [[nodiscard]] bool tip_known() const {
+    std::lock_guard lock(mutex_);
+    return tip_known_;
+  }
   void set_tip(const Eigen::Vector3d& p) {
     std::lock_guard lock(mutex_);
     setup_.p_pointer_tip = p;
@@ -63,6 +67,25 @@ struct DemoMotion {
 };
 /// The motion played again and again from its start (a tour that never ends).
 [[nodiscard]] std::shared_ptr<const sim::Motion> looped(std::shared_ptr<const sim::Motion> motion);
+
+/// A simulated pointer that can be sent, from the page, to rest its tip on a point for a while
+/// (a hot spot of the virtual keyboard), then goes back to its own motion. Thread-safe.
+class TouchableMotion final : public sim::Motion {
+ public:
+  TouchableMotion(std::shared_ptr<const sim::Motion> base, Eigen::Vector3d p_tool_tip) : base_(std::move(base)), tip_(std::move(p_tool_tip)) {}
+  [[nodiscard]] Rigid3 T_tracker_tool(double t_s) const override;
+  [[nodiscard]] double duration_s() const override { return base_->duration_s(); }
+  /// From the next pose on, the tip rests on p_tracker for hold_s seconds.
+  void touch(const Eigen::Vector3d& p_tracker, double hold_s);
+
+ private:
+  std::shared_ptr<const sim::Motion> base_;
+  Eigen::Vector3d tip_;
+  mutable std::mutex mutex_;
+  mutable std::optional<double> start_s_;  ///< set at the first pose after touch()
+  std::optional<Eigen::Vector3d> target_;
+  double hold_s_ = 0;
+};
 
 /// T_tracker_image places the CT in the tracker; the fiducials and targets come from the plan.
 [[nodiscard]] Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, const Eigen::Vector3d& p_tool_tip);

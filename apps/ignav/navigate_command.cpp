@@ -17,9 +17,11 @@
 #include "ignav/core/rigid.hpp"
 #include "ignav/imaging/isosurface.hpp"
 #include "ignav/io/sequence_io.hpp"
+#include "ignav/io/tool_io.hpp"
 #include "ignav/io/transform_io.hpp"
 #include "ignav/io/volume_io.hpp"
 #include "ignav/navigation/guidance.hpp"
+#include "ignav/navigation/keyboard.hpp"
 #include "ignav/navigation/workflow.hpp"
 #include "ignav/registration/go_icp.hpp"
 #include "ignav/sim/simulated_tracker.hpp"
@@ -50,6 +52,7 @@ struct NavigateArgs {
   std::string reference = "Reference";
   std::filesystem::path tip;
   std::filesystem::path registration;
+  std::filesystem::path keyboard;
   int validity_ms = 250;
   double state_hz = 60;
   int igtl_port = 18944;  // -1: none
@@ -74,13 +77,15 @@ struct Source {
   bool tip_known = false;   ///< from --tip, a recording, or the simulation
   bool registered = false;  ///< from --registration, a recording, or the simulation
   std::optional<DemoTimeline> demo;  ///< --demo: the scripted session calibrates and registers
+  std::shared_ptr<TouchableMotion> pointer_motion;  ///< sim: the page can send the tip to a hot spot
+  Rigid3 T_tracker_keyboard = Rigid3::Identity();   ///< sim: where the virtual keyboard lies
   Rigid3 truth_T_image_reference = Rigid3::Identity();
 };
 
 /// The simulated world: the CT's centre 1 m in front of the tracker, its superior side facing it,
 /// the reference clamped beside the region of interest, and the pointer touring the targets and
 /// fiducials of the plan (or the CT's centre) with hand tremor.
-Result<Source> simulated_source(const Volume& ct, const Plan& plan, const NavigateArgs& args) {
+Result<Source> simulated_source(const Volume& ct, const Plan& plan, const NavigateArgs& args, const std::optional<io::ToolDefinition>& keyboard) {
   const Eigen::Vector3d size = ct.direction * (ct.spacing_mm.array() * (Eigen::Array3d(ct.dimensions[0], ct.dimensions[1], ct.dimensions[2]) - 1)).matrix();
   const Eigen::Vector3d centre = ct.origin_lps_mm + 0.5 * size;
   Rigid3 T_tracker_image = Rigid3::Identity();
@@ -112,15 +117,24 @@ Result<Source> simulated_source(const Volume& ct, const Plan& plan, const Naviga
     timeline = session->timeline;
   }
 
+  auto touchable = std::make_shared<TouchableMotion>(pointer_motion, kStylusTip);
+  // The virtual keyboard lies flat beside the phantom, on the side away from the reference.
+  Rigid3 T_image_keyboard = Rigid3::Identity();
+  T_image_keyboard.translation() = centre + Eigen::Vector3d(90, -60, 40);
+  const Rigid3 T_tracker_keyboard = T_tracker_image * T_image_keyboard;
+  std::vector<sim::SimulatedTool> tools{{FrameId{args.pointer}, kStylusMarkers, touchable},
+                                        {FrameId{args.reference}, kReferenceMarkers, sim::static_motion(T_tracker_reference, 1e9)}};
+  if (keyboard) tools.push_back({FrameId{keyboard->name}, kKeyboardMarkers, sim::static_motion(T_tracker_keyboard, 1e9)});
+
   sim::SimulatedTrackerOptions o;
   o.rate_hz = args.sim_rate_hz;
   o.fle = sim::FleModel{Eigen::Vector3d(0.1, 0.1, 0.25)};
   o.dropout_probability = args.sim_dropout;
   Source s;
-  s.tracker = std::make_unique<tracking::SimulatedTrackerSource>(
-      std::vector<sim::SimulatedTool>{{FrameId{args.pointer}, kStylusMarkers, pointer_motion},
-                                      {FrameId{args.reference}, kReferenceMarkers, sim::static_motion(T_tracker_reference, 1e9)}},
-      o, tracking::SimulatedSourceOptions{.realtime = true, .end_after_s = std::nullopt});
+  s.tracker = std::make_unique<tracking::SimulatedTrackerSource>(std::move(tools), o,
+                                                                 tracking::SimulatedSourceOptions{.realtime = true, .end_after_s = std::nullopt});
+  s.pointer_motion = touchable;
+  s.T_tracker_keyboard = T_tracker_keyboard;
   s.setup.p_pointer_tip = kStylusTip;
   s.setup.T_image_reference = T_image_reference;
   s.description = fmt::format("simulated optical tracker ({:g} Hz, FLE 0.1/0.1/0.25 mm)", args.sim_rate_hz);
@@ -176,13 +190,13 @@ Result<Source> replay_source(const std::filesystem::path& path, const NavigateAr
   return s;
 }
 
-Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArgs& args) {
+Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArgs& args, const std::optional<io::ToolDefinition>& keyboard) {
   const std::string& t = args.tracker;
   Result<Source> s = fail(Errc::invalid_argument, fmt::format("--tracker '{}' must be sim, camera[:DEVICE], replay:FILE or igtl:HOST:PORT", t));
   if (!args.replay.empty() || t.starts_with("replay:")) {
     s = replay_source(args.replay.empty() ? std::filesystem::path(t.substr(7)) : args.replay, args);
   } else if (t == "sim") {
-    s = simulated_source(ct, plan, args);
+    s = simulated_source(ct, plan, args, keyboard);
   } else if (t.starts_with("igtl:")) {
     const auto colon = t.rfind(':');
     const std::string host = colon > 5 ? t.substr(5, colon - 5) : "127.0.0.1";
@@ -310,6 +324,7 @@ int run_navigate(const NavigateArgs& args_in) {
   if (args_in.demo) {
     if (args.ct.empty()) args.ct = IGNAV_DEMO_CT;
     if (args.plan.empty()) args.plan = IGNAV_DEMO_PLAN;
+    if (args.keyboard.empty()) args.keyboard = IGNAV_DEMO_KEYBOARD;
     if (args.tracker != "sim" || !args.replay.empty())
       return report("navigate", {Errc::invalid_argument, "--demo runs on the simulated tracker; leave out --tracker and --replay"});
     if (!std::filesystem::exists(args.ct))
@@ -331,7 +346,21 @@ int run_navigate(const NavigateArgs& args_in) {
     if (!read) return report("navigate", read.error());
     plan = std::move(*read);
   }
-  auto source = make_source(*volume, plan, args);
+  std::optional<io::ToolDefinition> keyboard_tool;
+  std::optional<nav::VirtualKeyboard> keyboard;
+  if (!args.keyboard.empty()) {
+    auto defs = io::read_tool_definitions(args.keyboard);
+    if (!defs) return report("navigate", defs.error());
+    for (const auto& d : *defs)
+      if (!d.hotspots.empty() && !keyboard_tool) keyboard_tool = d;
+    if (!keyboard_tool) return report("navigate", {Errc::invalid_argument, fmt::format("--keyboard {}: no tool in it has hotspots", args.keyboard.string())});
+    std::vector<nav::Hotspot> keys;
+    for (const auto& h : keyboard_tool->hotspots) keys.push_back({h.name, h.action, h.p_tool_mm, h.radius_mm});
+    auto kb = nav::VirtualKeyboard::create(std::move(keys));
+    if (!kb) return report("navigate", {kb.error().code, fmt::format("--keyboard {}: {}", args.keyboard.string(), kb.error().message)});
+    keyboard.emplace(std::move(*kb));
+  }
+  auto source = make_source(*volume, plan, args, keyboard_tool);
   if (!source) return report("navigate", source.error());
   auto served = serve_volume(*volume, args.ct.filename().string(), args.viewer.max_view_voxels);
   if (!served) return report("navigate", served.error());
@@ -391,6 +420,8 @@ int run_navigate(const NavigateArgs& args_in) {
   std::atomic<bool> stop{false};
   std::atomic<std::int64_t> occluded_until_ns{0};  // sim: the pointer's markers covered until then
   std::atomic<std::int64_t> frozen_until_ns{0};    // sim: the tracker stalls until then
+  json keyboard_state = json::object();            // the virtual keyboard as the page shows it
+  std::uint64_t keyboard_presses = 0;
   const auto first_stamp = std::make_shared<std::optional<Clock::time_point>>();
 
   std::thread tracking_thread([&] {
@@ -414,6 +445,26 @@ int run_navigate(const NavigateArgs& args_in) {
       auto [setup, ready] = shared->get();
       nav::PointerView view = nav::locate_pointer(*frame, frame->stamp, setup);
       workflow->observe(view.visibility == nav::Visibility::ok ? std::optional(view.T_reference_pointer) : std::nullopt, frame->stamp);
+      if (keyboard) {
+        const ToolPose* panel = nav::find_tool(*frame, FrameId{keyboard_tool->name});
+        const ToolPose* pointer = nav::find_tool(*frame, setup.pointer);
+        std::optional<Eigen::Vector3d> p;
+        if (panel && pointer && panel->status == ToolStatus::ok && pointer->status == ToolStatus::ok && shared->tip_known())
+          p = nav::tip_in_panel(panel->T_tracker_tool, pointer->T_tracker_tool, setup.p_pointer_tip);
+        const auto fired = keyboard->observe(p, frame->stamp);
+        const auto k = keyboard->state();
+        std::lock_guard lock(mutex);
+        keyboard_state["touching"] = k.touching ? json(keyboard->hotspots()[*k.touching].name) : json(nullptr);
+        keyboard_state["progress"] = k.progress;
+        if (fired) {
+          const auto& key = keyboard->hotspots()[*fired];
+          std::string result = "ok";
+          if (!key.action.starts_with("view.")) {  // the page's own actions are the page's to do
+            if (auto ok = apply_workflow_command(*workflow, {{"action", key.action}}); !ok) result = ok.error().message;
+          }
+          keyboard_state["last"] = {{"name", key.name}, {"action", key.action}, {"seq", ++keyboard_presses}, {"result", result}};
+        }
+      }
       if (script) {
         script->observe(std::chrono::duration<double>(frame->stamp - **first_stamp).count());
         std::tie(setup, ready) = shared->get();  // the script may have learned the tip or the registration just now
@@ -463,6 +514,11 @@ int run_navigate(const NavigateArgs& args_in) {
                   {"validity_ms", args.validity_ms},
                   {"igtl_port", igtl ? igtl->port() : 0},
                   {"recording", args.record.string()}};
+  if (keyboard_tool) {
+    json keys = json::array();
+    for (const auto& h : keyboard_tool->hotspots) keys.push_back({{"name", h.name}, {"action", h.action}});
+    session["keyboard"] = {{"tool", keyboard_tool->name}, {"hotspots", keys}};
+  }
   std::vector<streaming::web::Route> routes;
   routes.push_back({"GET", "/api/session", [&](const Request&) { return Response::json(session.dump()); }});
   routes.push_back({"GET", "/api/volume.nii", [&](const Request&) { return Response::bytes(served->nifti, "application/octet-stream"); }});
@@ -481,6 +537,11 @@ int run_navigate(const NavigateArgs& args_in) {
     const auto until = (Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds))).time_since_epoch().count();
     if (simulated && name == "sim.occlude") occluded_until_ns = until;
     if (simulated && name == "sim.freeze") frozen_until_ns = until;
+    if (simulated && name == "sim.touch" && keyboard_tool && source->pointer_motion) {
+      const std::string key = command.value("hotspot", "");
+      for (const auto& h : keyboard_tool->hotspots)
+        if (h.name == key) source->pointer_motion->touch(source->T_tracker_keyboard * h.p_tool_mm, seconds);
+    }
     if (name == "workflow") {
       auto* server = server_ptr.load();
       if (auto ok = apply_workflow_command(*workflow, command); !ok && server) {
@@ -530,6 +591,10 @@ int run_navigate(const NavigateArgs& args_in) {
       for (const char* key : {"tip_lps_mm", "pointing_lps", "targets", "trajectories"}) state.erase(key);
     }
     state["workflow"] = workflow_json(workflow->status());
+    if (keyboard) {
+      std::lock_guard lock(mutex);
+      state["keyboard"] = keyboard_state;
+    }
     if (script) state["session"] = script->status();
     (*server)->broadcast(std::make_shared<const std::string>(state.dump()));
   });
@@ -559,6 +624,8 @@ void add_navigate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--reference", a->reference, "the reference tool's name (the dynamic reference frame)")->capture_default_str();
   cmd->add_option("--tip", a->tip, "the pointer's tip: a 4x4 StylusTipToStylus file, or the JSON of ignav calibrate pivot");
   cmd->add_option("--registration", a->registration, "T_image_reference (ReferenceToImage, LPS), a 4x4 file from ignav register");
+  cmd->add_option("--keyboard", a->keyboard, "a virtual keyboard: a tool file whose tool has hotspots (rest the tip on one to press it); "
+                                             "data/demo/keyboard.json is a printable one");
   cmd->add_option("--validity-ms", a->validity_ms, "poses older than this are shown as stale, never as current")->capture_default_str();
   cmd->add_option("--state-hz", a->state_hz, "how often the page gets the pointer's state")->capture_default_str();
   cmd->add_option("--igtl-port", a->igtl_port, "stream to 3D Slicer over OpenIGTLink on this port (-1: off, 0: any)")->capture_default_str();

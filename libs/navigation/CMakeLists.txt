@@ -4,6 +4,6 @@
 # that calibrate, register and check a session with the estimators of calibration and
 # registration. The app shows them.
 ignav_add_module(navigation
-  SOURCES src/guidance.cpp src/workflow.cpp
+  SOURCES src/guidance.cpp src/workflow.cpp src/keyboard.cpp
   PUBLIC_DEPS ignav::core ignav::calibration ignav::registration
   PRIVATE_DEPS fmt::fmt)

@@ -39,6 +39,11 @@ export interface NavState {
   trajectories?: PathGuidance[];
   workflow?: WorkflowStatus;
   session?: DemoStatus;
+  keyboard?: { touching: string | null; progress: number; last?: { name: string; action: string; seq: number; result: string } };
+}
+interface KeyboardDescription {
+  tool: string;
+  hotspots: Array<{ name: string; action: string }>;
 }
 
 export interface NavigatorStats {
@@ -166,7 +171,25 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
   const workflow = workflowPanel(session.plan, (command) => mode.send(command));
 
   const sim = el('fieldset', {}, el('legend', { textContent: 'Simulated tracker' }));
+  const keyboard = session.keyboard as KeyboardDescription | undefined;
+  const keyboardInfo = el('div', { className: 'note', id: 'keyboard-state', textContent: 'no key touched' });
+  const keyboardBox = el('fieldset', { id: 'keyboard' }, el('legend', { textContent: `Virtual keyboard (${keyboard?.tool ?? ''})` }),
+                         el('div', { className: 'note', textContent: (keyboard?.hotspots ?? []).map((h) => h.name).join(' · ') }), keyboardInfo);
+  let lastPress = 0;
+  const updateKeyboard = (k: NavState['keyboard']) => {
+    if (!k) return;
+    const touching = k.touching ? `touching "${k.touching}" (${Math.round(100 * k.progress)} %)` : 'no key touched';
+    const last = k.last ? ` · last: "${k.last.name}" → ${k.last.action}${k.last.result === 'ok' ? '' : `: ${k.last.result}`}` : '';
+    keyboardInfo.textContent = touching + last;
+    if (k.last && k.last.seq !== lastPress) {
+      lastPress = k.last.seq;
+      if (k.last.action === 'view.next') viewer.nextLayout();
+    }
+  };
   if (session.simulated) {
+    (keyboard?.hotspots ?? []).forEach((h, i) =>
+      sim.append(el('button', { id: `sim-touch-${i}`, textContent: `Touch "${h.name}"`, onclick: () => mode.send({ command: 'sim.touch', hotspot: h.name, seconds: 2 }) }), ' '),
+    );
     sim.append(
       el('button', { id: 'sim-occlude', textContent: 'Cover the pointer 3 s', onclick: () => mode.send({ command: 'sim.occlude', seconds: 3 }) }),
       ' ',
@@ -190,6 +213,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     detail,
     choose,
     workflow.element,
+    ...(keyboard ? [keyboardBox] : []),
     windowControls(viewer),
     surfaceControls(viewer),
     el('label', {}, show3d, ' 3D view (volume rendering)'),
@@ -256,6 +280,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     mode.stats.fps = drawTimes.length;
     updateReadout(s, ok);
     workflow.update(s?.workflow, s?.session);
+    updateKeyboard(s?.keyboard);
     // Frame to screen: from the tracker's measurement (wall clock, same machine) to the next
     // display frame after the draw, when what was drawn is on screen.
     const measured = ok ? s!.frame_wall_ms : undefined;

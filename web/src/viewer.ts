@@ -67,6 +67,16 @@ export class Viewer {
     this.nv.drawScene();
   }
 
+  /** The layouts a "next view" key steps through: the three slices with 3D, 3D alone, axial alone. */
+  static readonly LAYOUTS = ['multiplanar', 'render', 'axial'] as const;
+  layout: (typeof Viewer.LAYOUTS)[number] = 'multiplanar';
+
+  nextLayout(): void {
+    this.layout = Viewer.LAYOUTS[(Viewer.LAYOUTS.indexOf(this.layout) + 1) % Viewer.LAYOUTS.length];
+    const types = { multiplanar: SLICE_TYPE.MULTIPLANAR, render: SLICE_TYPE.RENDER, axial: SLICE_TYPE.AXIAL };
+    this.nv.setSliceType(types[this.layout]);
+  }
+
   get volume() {
     return this.nv.volumes[0];
   }

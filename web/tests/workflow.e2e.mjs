@@ -8,8 +8,9 @@ import { join } from 'node:path';
 import { check, env, failed, finish, openBrowser, openViewer, serve, shot } from './harness.mjs';
 
 const plan = fileURLToPath(new URL('../../data/demo/lego_plan.mrk.json', import.meta.url));
+const keyboard = fileURLToPath(new URL('../../data/demo/keyboard.json', import.meta.url));
 const { child, info } = await serve(['navigate', '--ct', join(env('IGNAV_TEST_DATA_DIR'), 'lego_phantom_ct'), '--plan', plan, '--tracker', 'sim',
-                                     '--igtl-port', '-1', '--exit-after', '240', '--max-view-voxels', '8000000']);
+                                     '--keyboard', keyboard, '--igtl-port', '-1', '--exit-after', '240', '--max-view-voxels', '8000000']);
 const browser = await openBrowser();
 const text = (page, id) => page.locator(id).innerText();
 const waitText = (page, id, pattern, timeout = 30_000) =>
@@ -86,6 +87,21 @@ try {
   await page.dispatchEvent('#surface-threshold', 'change');
   await waitText(page, '#surface-info', /no surface: nothing in the volume crosses 5000/);
   check(true, `above the CT's values: "${await text(page, '#surface-info')}"`);
+  await page.uncheck('#show-surface');
+
+  // The virtual keyboard: the simulated pointer rests its tip on a key for 2 s, the key fires once.
+  await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 10_000 });
+  await page.click('#sim-touch-5'); // "Next view"
+  await waitText(page, '#keyboard-state', /last: "Next view" → view\.next/);
+  await page.waitForFunction(() => window.ignav.viewer.layout === 'render', null, { timeout: 10_000 });
+  await shot(page, 'workflow-keyboard-view');
+  check(true, `resting the tip on "Next view" changes the view to ${await page.evaluate(() => window.ignav.viewer.layout)}`);
+  await page.waitForTimeout(2500);
+  check((await page.evaluate(() => window.ignav.viewer.layout)) === 'render', 'one touch, one press (the view stays)');
+  await page.click('#sim-touch-0'); // "Pivot"
+  await waitText(page, '#wf-pivot', /pivot the pointer in a divot/);
+  check(/last: "Pivot" → pivot\.start/.test(await text(page, '#keyboard-state')), 'resting the tip on "Pivot" starts the pivot calibration');
+  await page.click('#wf-cancel');
 } catch (e) {
   failed(e);
 } finally {

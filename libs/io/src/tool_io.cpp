@@ -20,9 +20,9 @@ Result<ToolDefinition> parse_tool(const json& obj, std::string_view where) {
   if (!obj.is_object()) return fail(Errc::invalid_argument, fmt::format("{}: expected an object", where));
   ToolDefinition tool;
   for (const auto& [key, value] : obj.items()) {
-    if (key != "name" && key != "dictionary" && key != "markers" && key != "tip_mm" && key != "description") {
+    if (key != "name" && key != "dictionary" && key != "markers" && key != "tip_mm" && key != "description" && key != "hotspots") {
       return fail(Errc::invalid_argument,
-                  fmt::format("{}: unknown key '{}' (expected name, dictionary, markers, tip_mm, description)", where, key));
+                  fmt::format("{}: unknown key '{}' (expected name, dictionary, markers, tip_mm, hotspots, description)", where, key));
     }
   }
   if (!obj.contains("name") || !obj["name"].is_string() || obj["name"].get<std::string>().empty()) {
@@ -85,6 +85,38 @@ Result<ToolDefinition> parse_tool(const json& obj, std::string_view where) {
     }
     tool.p_tool_tip_mm = Eigen::Vector3d(t[0].get<double>(), t[1].get<double>(), t[2].get<double>());
     if (!tool.p_tool_tip_mm->allFinite()) return fail(Errc::invalid_argument, fmt::format("{}: tip_mm is NaN or Inf", here));
+  }
+  if (obj.contains("hotspots")) {
+    const json& list = obj["hotspots"];
+    if (!list.is_array()) return fail(Errc::invalid_argument, fmt::format("{}: hotspots must be a list", here));
+    for (std::size_t i = 0; i < list.size(); ++i) {
+      const json& h = list[i];
+      const std::string at = fmt::format("{} hotspot {}", here, i);
+      if (!h.is_object()) return fail(Errc::invalid_argument, fmt::format("{}: expected an object", at));
+      for (const auto& [key, value] : h.items())
+        if (key != "name" && key != "action" && key != "p_tool_mm" && key != "radius_mm")
+          return fail(Errc::invalid_argument, fmt::format("{}: unknown key '{}' (expected name, action, p_tool_mm, radius_mm)", at, key));
+      HotspotDefinition d;
+      if (!h.contains("name") || !h["name"].is_string() || h["name"].get<std::string>().empty())
+        return fail(Errc::invalid_argument, fmt::format("{}: \"name\" must be a non-empty string", at));
+      d.name = h["name"].get<std::string>();
+      if (!h.contains("action") || !h["action"].is_string() || h["action"].get<std::string>().empty())
+        return fail(Errc::invalid_argument, fmt::format("{} ('{}'): \"action\" must be a non-empty string", at, d.name));
+      d.action = h["action"].get<std::string>();
+      const json& p = h.contains("p_tool_mm") ? h["p_tool_mm"] : json();
+      if (!p.is_array() || p.size() != 3 || !p[0].is_number() || !p[1].is_number() || !p[2].is_number())
+        return fail(Errc::invalid_argument, fmt::format("{} ('{}'): p_tool_mm must be [x, y, z]", at, d.name));
+      d.p_tool_mm = Eigen::Vector3d(p[0].get<double>(), p[1].get<double>(), p[2].get<double>());
+      if (!d.p_tool_mm.allFinite()) return fail(Errc::invalid_argument, fmt::format("{} ('{}'): p_tool_mm is NaN or Inf", at, d.name));
+      if (h.contains("radius_mm")) {
+        if (!h["radius_mm"].is_number() || !(h["radius_mm"].get<double>() > 0) || !std::isfinite(h["radius_mm"].get<double>()))
+          return fail(Errc::invalid_argument, fmt::format("{} ('{}'): radius_mm must be a positive number", at, d.name));
+        d.radius_mm = h["radius_mm"].get<double>();
+      }
+      for (const auto& other : tool.hotspots)
+        if (other.name == d.name) return fail(Errc::invalid_argument, fmt::format("{}: two hotspots are named '{}'", here, d.name));
+      tool.hotspots.push_back(std::move(d));
+    }
   }
   return tool;
 }
@@ -157,6 +189,8 @@ Result<void> write_tool_definitions(const std::filesystem::path& path, const std
       tool["markers"].push_back({{"id", m.id}, {"size_mm", m.size_mm}, {"T_tool_marker", T}});
     }
     if (t.p_tool_tip_mm) tool["tip_mm"] = {t.p_tool_tip_mm->x(), t.p_tool_tip_mm->y(), t.p_tool_tip_mm->z()};
+    for (const HotspotDefinition& h : t.hotspots)
+      tool["hotspots"].push_back({{"name", h.name}, {"action", h.action}, {"p_tool_mm", {h.p_tool_mm.x(), h.p_tool_mm.y(), h.p_tool_mm.z()}}, {"radius_mm", h.radius_mm}});
     doc["tools"].push_back(std::move(tool));
   }
   // Round trip through the parser so that what is written is what would be accepted.

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/io/tool_io.hpp"
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 
 #include "ignav/core/rigid.hpp"
@@ -34,6 +35,32 @@ TEST(ToolDefinitions, RoundTrip) {
   ASSERT_TRUE((*back)[0].p_tool_tip_mm);
   EXPECT_EQ(*(*back)[0].p_tool_tip_mm, Eigen::Vector3d(0, 0, -120.5));
   EXPECT_FALSE((*back)[1].p_tool_tip_mm);
+}
+
+TEST(ToolDefinitions, HotspotsOfAVirtualKeyboard) {
+  testing::TempDir dir;
+  auto defs = tools();
+  defs[1].hotspots = {{"Next view", "view.next", Eigen::Vector3d(60, 0, 0), 12.0}, {"Pivot", "pivot.start", Eigen::Vector3d(-60, 0, 0), 10.0}};
+  ASSERT_TRUE(write_tool_definitions(dir / "tools.json", defs));
+  const auto back = read_tool_definitions(dir / "tools.json");
+  ASSERT_TRUE(back) << back.error().message;
+  ASSERT_EQ((*back)[1].hotspots.size(), 2u);
+  EXPECT_EQ((*back)[1].hotspots[0].action, "view.next");
+  EXPECT_EQ((*back)[1].hotspots[1].p_tool_mm, Eigen::Vector3d(-60, 0, 0));
+  EXPECT_EQ((*back)[1].hotspots[0].radius_mm, 12.0);
+  EXPECT_TRUE((*back)[0].hotspots.empty());
+  const auto error = [](std::string_view hotspots) {
+    const auto r = parse_tool_definitions(fmt::format(R"({{"name": "Keys", "dictionary": "DICT_4X4_50", "markers": [{{"id": 1, "size_mm": 30}}], "hotspots": {}}})", hotspots));
+    return r ? std::string("accepted") : r.error().message;
+  };
+  EXPECT_NE(error(R"([{"name": "A", "action": "x", "p_tool_mm": [0, 0, 0], "radius_mm": -1}])").find("radius_mm must be a positive"), std::string::npos);
+  EXPECT_NE(error(R"([{"name": "A", "action": "x", "p_tool_mm": [0, 0]}])").find("p_tool_mm must be [x, y, z]"), std::string::npos);
+  EXPECT_NE(error(R"([{"name": "A", "p_tool_mm": [0, 0, 0]}])").find("\"action\""), std::string::npos);
+  EXPECT_NE(error(R"([{"name": "A", "action": "x", "p_tool_mm": [0, 0, 0], "size": 3}])").find("unknown key 'size'"), std::string::npos);
+  EXPECT_NE(error(R"([{"name": "A", "action": "x", "p_tool_mm": [0, 0, 0]}, {"name": "A", "action": "y", "p_tool_mm": [1, 0, 0]}])").find("two hotspots"),
+            std::string::npos);
+  EXPECT_NE(error(R"({"name": "A"})").find("hotspots must be a list"), std::string::npos);
+  EXPECT_EQ(error(R"([{"name": "A", "action": "x", "p_tool_mm": [0, 0, 0]}])"), "accepted");
 }
 
 TEST(ToolDefinitions, RefusesBadDefinitionsNamingThePlace) {

@@ -1,0 +1,56 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/navigation/keyboard.hpp"
+
+#include <algorithm>
+#include <cmath>
+
+#include <fmt/format.h>
+
+namespace ignav::navigation {
+
+Result<VirtualKeyboard> VirtualKeyboard::create(std::vector<Hotspot> hotspots, std::chrono::duration<double> hold) {
+  if (hotspots.empty()) return fail(Errc::invalid_argument, "a virtual keyboard needs at least one hot spot");
+  if (!(hold.count() > 0)) return fail(Errc::invalid_argument, fmt::format("the hold time {} s must be positive", hold.count()));
+  for (std::size_t i = 0; i < hotspots.size(); ++i) {
+    const auto& h = hotspots[i];
+    if (!(h.radius_mm > 0) || !std::isfinite(h.radius_mm))
+      return fail(Errc::invalid_argument, fmt::format("hot spot '{}': radius {} mm must be positive", h.name, h.radius_mm));
+    if (!h.p_panel.allFinite()) return fail(Errc::invalid_argument, fmt::format("hot spot '{}': its position is NaN or Inf", h.name));
+    for (std::size_t j = 0; j < i; ++j) {
+      const double gap = (h.p_panel - hotspots[j].p_panel).norm();
+      if (gap < h.radius_mm + hotspots[j].radius_mm)
+        return fail(Errc::invalid_argument, fmt::format("hot spots '{}' and '{}' overlap: {:.1f} mm apart, radii {:g} and {:g} mm", hotspots[j].name,
+                                                        h.name, gap, hotspots[j].radius_mm, h.radius_mm));
+    }
+  }
+  return VirtualKeyboard(std::move(hotspots), hold);
+}
+
+std::optional<std::size_t> VirtualKeyboard::observe(const std::optional<Eigen::Vector3d>& p, Clock::time_point t) {
+  std::optional<std::size_t> under;
+  if (p && p->allFinite())
+    for (std::size_t i = 0; i < hotspots_.size(); ++i)
+      if ((*p - hotspots_[i].p_panel).norm() <= hotspots_[i].radius_mm) under = i;
+  // A gap in tracking longer than a few frames breaks the hold, as leaving does.
+  const bool gap = touching_ && t - last_ > std::chrono::milliseconds(300);
+  if (under != touching_ || gap) {
+    touching_ = under;
+    since_ = t;
+    fired_ = false;
+  }
+  last_ = t;
+  if (!touching_ || fired_ || t - since_ < hold_) return std::nullopt;
+  fired_ = true;
+  return touching_;
+}
+
+KeyboardState VirtualKeyboard::state() const {
+  if (!touching_) return {};
+  return {touching_, fired_ ? 1.0 : std::clamp(std::chrono::duration<double>(last_ - since_).count() / hold_.count(), 0.0, 1.0)};
+}
+
+Eigen::Vector3d tip_in_panel(const Rigid3& T_x_panel, const Rigid3& T_x_pointer, const Eigen::Vector3d& p_pointer_tip) {
+  return T_x_panel.inverse() * (T_x_pointer * p_pointer_tip);
+}
+
+}  // namespace ignav::navigation
