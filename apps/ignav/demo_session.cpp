@@ -172,6 +172,7 @@ json DemoScript::status() const {
                                                                        : "failed";
   json out{{"phase", phase}, {"pivot_s", timeline_.pivot_s}, {"registration_end_s", timeline_.registration_end_s}};
   if (!failure_.empty()) out["failure"] = failure_;
+  if (!camera_.is_null()) out["camera"] = camera_;
   const auto s = workflow_->status();
   json truth = json::object();
   if (s.p_pointer_tip) truth["tip_error_mm"] = (*s.p_pointer_tip - truth_tip_).norm();
@@ -185,6 +186,25 @@ json DemoScript::status() const {
     truth["targets"] = targets;
   }
   out["truth"] = truth;
+  return out;
+}
+
+std::string DemoScript::summary() const {
+  const json st = status();
+  const auto w = workflow_->status();
+  std::string out = fmt::format("demo summary: phase {}", st["phase"].get<std::string>());
+  if (st.contains("camera"))
+    out += fmt::format("; camera calibrated on {} views, RMS {:.2f} px, fx error {:+.2f} %", st["camera"]["views"].get<std::size_t>(),
+                       st["camera"]["rms_px"].get<double>(), st["camera"]["fx_error_percent"].get<double>());
+  if (w.pivot.result)
+    out += fmt::format("; pivot RMS {:.2f} mm over {} poses, true tip error {:.2f} mm", w.pivot.result->rms_mm, w.pivot.result->poses_used,
+                       st["truth"].value("tip_error_mm", -1.0));
+  if (w.registration.state == navigation::StepState::done && w.registration.fre_mm) {
+    double worst = 0;
+    for (const auto& t : st["truth"].value("targets", json::array())) worst = std::max(worst, t["true_tre_mm"].get<double>());
+    out += fmt::format("; FRE {:.2f} mm, true TRE max {:.2f} mm", *w.registration.fre_mm, worst);
+  }
+  for (const auto& c : w.accuracy.checks) out += fmt::format("; accuracy check {} {:.2f} mm", c.label, c.error_mm);
   return out;
 }
 

@@ -103,6 +103,13 @@ class DemoScript {
   void observe(double t_s);
   /// The script's phase and the true errors of what the workflows learned.
   [[nodiscard]] nlohmann::json status() const;
+  /// One line of what the session measured, against the truth (printed when the demo ends).
+  [[nodiscard]] std::string summary() const;
+  /// The webcam demo's first step, shown with the others.
+  void set_camera_calibration(nlohmann::json report) {
+    std::lock_guard lock(mutex_);
+    camera_ = std::move(report);
+  }
 
  private:
   Plan plan_;
@@ -113,6 +120,7 @@ class DemoScript {
   mutable std::mutex mutex_;
   enum class Phase { start, pivot, registration, navigation, failed } phase_ = Phase::start;
   std::string failure_;
+  nlohmann::json camera_;
 };
 
 }  // namespace ignav::cli

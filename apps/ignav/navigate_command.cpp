@@ -34,6 +34,7 @@
 #include "session_workflow.hpp"
 #include "sim_tools.hpp"
 #include "viewer.hpp"
+#include "webcam_demo.hpp"
 
 namespace ignav::cli {
 namespace {
@@ -62,6 +63,7 @@ struct NavigateArgs {
   double sim_dropout = 0.0;
   double sim_rate_hz = 120.0;
   double surface_threshold = -300.0;
+  double max_pivot_rms_mm = 0;  // 0: the tracker's default
   bool demo = false;
   ViewerOptions viewer;
   Common common;
@@ -79,6 +81,9 @@ struct Source {
   std::optional<DemoTimeline> demo;  ///< --demo: the scripted session calibrates and registers
   std::shared_ptr<TouchableMotion> pointer_motion;  ///< sim: the page can send the tip to a hot spot
   Rigid3 T_tracker_keyboard = Rigid3::Identity();   ///< sim: where the virtual keyboard lies
+  Eigen::Vector3d truth_tip = kStylusTip;           ///< sim: the pointer's true tip
+  json camera_calibration;                          ///< the webcam demo's calibration step
+  navigation::WorkflowOptions workflow;             ///< the guided workflows' acceptance, for this tracker
   Rigid3 truth_T_image_reference = Rigid3::Identity();
 };
 
@@ -218,6 +223,27 @@ Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArg
     src.setup.reference = FrameId{""};
     src.description = fmt::format("OpenIGTLink from {}:{} ({}To{})", host, port, args.pointer, args.reference);
     s = std::move(src);
+  } else if (args.demo && t == "camera:sim") {
+    auto webcam = make_webcam_demo(ct, plan, IGNAV_DEMO_WEBCAM_TOOLS, keyboard, args.pointer, args.reference);
+    if (!webcam) return std::unexpected(webcam.error());
+    Source src;
+    src.tracker = std::move(webcam->tracker);
+    src.setup.reference = FrameId{""};  // poses arrive relative to the reference
+    src.description = webcam->description;
+    src.registration_source = "pivot calibration, then paired-point registration on the planned fiducials (scripted session)";
+    src.simulated = true;
+    src.demo = webcam->timeline;
+    src.pointer_motion = webcam->pointer_motion;
+    src.T_tracker_keyboard = webcam->T_camera_keyboard;
+    src.truth_T_image_reference = webcam->truth_T_image_reference;
+    src.truth_tip = webcam->truth_tip;
+    src.camera_calibration = webcam->camera;
+    // A webcam's poses are a few times noisier than an optical tracker's: its pivot fit and the
+    // touches' spread are judged accordingly.
+    src.workflow.max_pivot_rms_mm = 3.0;
+    src.workflow.dwell.radius_mm = 3.0;
+    src.workflow.max_touch_mismatch_mm = 6.0;
+    s = std::move(src);
   } else if (t == "camera" || t.starts_with("camera:")) {
     if (args.tools.empty()) return fail(Errc::invalid_argument, "--tracker camera needs --tools (the marker tool definitions)");
     const std::string device = t == "camera" ? "0" : t.substr(7);
@@ -246,6 +272,7 @@ Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArg
     s->registration_source = args.registration.string();
     s->registered = true;
   }
+  if (args.max_pivot_rms_mm > 0) s->workflow.max_pivot_rms_mm = args.max_pivot_rms_mm;
   if (s->registration_source.empty()) s->registration_source = "none yet: register in the page, or pass --registration";
   return s;
 }
@@ -325,8 +352,9 @@ int run_navigate(const NavigateArgs& args_in) {
     if (args.ct.empty()) args.ct = IGNAV_DEMO_CT;
     if (args.plan.empty()) args.plan = IGNAV_DEMO_PLAN;
     if (args.keyboard.empty()) args.keyboard = IGNAV_DEMO_KEYBOARD;
-    if (args.tracker != "sim" || !args.replay.empty())
-      return report("navigate", {Errc::invalid_argument, "--demo runs on the simulated tracker; leave out --tracker and --replay"});
+    if ((args.tracker != "sim" && args.tracker != "camera:sim") || !args.replay.empty())
+      return report("navigate", {Errc::invalid_argument, "--demo runs on the simulated optical tracker (the default) or the simulated webcam (--tracker camera:sim); "
+                                                         "leave out --replay"});
     if (!std::filesystem::exists(args.ct))
       return report("navigate", {Errc::not_found, fmt::format("the demo's CT {} is not there: build with tests on (make build extracts it)", args.ct.string())});
   }
@@ -395,9 +423,10 @@ int run_navigate(const NavigateArgs& args_in) {
   callbacks.on_registration = [shared](const std::optional<Rigid3>& T) { shared->set_registration(T); };
   auto workflow = std::make_shared<navigation::Workflow>(
       planned_fiducials(plan), planned_targets(plan), source->tip_known ? std::optional(source->setup.p_pointer_tip) : std::nullopt,
-      source->registered ? std::optional(source->setup.T_image_reference) : std::nullopt, navigation::WorkflowOptions{}, callbacks);
+      source->registered ? std::optional(source->setup.T_image_reference) : std::nullopt, source->workflow, callbacks);
   std::shared_ptr<DemoScript> script;
-  if (source->demo) script = std::make_shared<DemoScript>(plan, *source->demo, workflow, source->truth_T_image_reference, kStylusTip);
+  if (source->demo) script = std::make_shared<DemoScript>(plan, *source->demo, workflow, source->truth_T_image_reference, source->truth_tip);
+  if (script && !source->camera_calibration.is_null()) script->set_camera_calibration(source->camera_calibration);
   // The CT's surface, for surface registration and for the page: built once in the background.
   std::jthread surface_builder([&volume, workflow, threshold = args.surface_threshold, quiet = args.common.quiet] {
     auto iso = imaging::isosurface(*volume, {.threshold = threshold, .max_voxels = 2'000'000});
@@ -606,6 +635,7 @@ int run_navigate(const NavigateArgs& args_in) {
     if (auto ok = writer->close(); !ok) return report("navigate", ok.error());
   }
   if (!args.common.quiet && !args.record.empty()) fmt::print(stderr, "navigate: recorded {} frames to {}\n", recorded, args.record.string());
+  if (script && !args.common.quiet) fmt::print(stderr, "{}\n", script->summary());
   return kOk;
 }
 
@@ -635,6 +665,8 @@ void add_navigate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--sim-dropout", a->sim_dropout, "sim: the chance per frame that a tool's markers drop out")->check(CLI::Range(0.0, 1.0));
   cmd->add_flag("--demo", a->demo, "the demo: the LEGO phantom's CT and plan, the simulated tracker, and a scripted session that "
                                    "pivot-calibrates the pointer, registers on the fiducials and tours the targets");
+  cmd->add_option("--max-pivot-rms-mm", a->max_pivot_rms_mm, "refuse a pivot calibration whose RMS is above this (default: 2 mm, 3 mm for a webcam)")
+      ->check(CLI::PositiveNumber);
   cmd->add_option("--surface-threshold", a->surface_threshold, "the CT value (HU) of the surface that surface registration traces")
       ->capture_default_str();
   cmd->add_option("--sim-rate-hz", a->sim_rate_hz, "sim: the tracker's frame rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();

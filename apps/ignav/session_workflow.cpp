@@ -42,6 +42,7 @@ json workflow_json(const nav::WorkflowStatus& s) {
                     {"fle_estimate_mm", s.registration.fle_estimate_mm},
                     {"targets", targets},
                     {"warnings", s.registration.warnings},
+                    {"rejected_touches", s.registration.rejected_touches},
                     {"message", s.registration.message}};
   json surface{{"state", state(s.surface.state)},
                {"model_available", s.surface.model_available},

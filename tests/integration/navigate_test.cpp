@@ -5,6 +5,8 @@
 #include <fcntl.h>
 #include <signal.h>
 #include <spawn.h>
+
+#include <regex>
 #include <sys/wait.h>
 #include <unistd.h>
 
@@ -13,6 +15,7 @@
 #include <fstream>
 #include <map>
 #include <mutex>
+#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -222,6 +225,39 @@ TEST_F(Navigate, RecordsDropoutsAsMissingFramesAndClosesTheFile) {
   EXPECT_GT(ok["StylusToTracker"], frames / 2);
   EXPECT_LT(ok["ReferenceToTracker"], frames);
   EXPECT_NE(said.find(fmt::format("recorded {} frames", frames)), std::string::npos) << said;
+}
+
+// The demo on the simulated webcam, end to end: it calibrates the camera from checkerboard views,
+// pivot-calibrates the printed-marker pointer, registers on the touched fiducials and checks the
+// accuracy at a target, each against the simulation's truth; the recording holds what was learned.
+TEST_F(Navigate, WebcamDemoCalibratesRegistersAndChecksItsAccuracy) {
+  const fs::path recording = dir_ / "webcam.igs.mha";
+  Process p({"navigate", "--demo", "--tracker", "camera:sim", "--port", "0", "--json", "--web-dir", IGNAV_WEB_DIR, "--max-view-voxels", "4000000",
+             "--igtl-port", "-1", "--record", recording.string(), "--exit-after", "60"},
+            dir_);
+  ASSERT_EQ(p.wait(), 0) << p.stderr_text();
+  const std::string said = p.stderr_text();
+  std::smatch m;
+  const auto number = [&](const std::string& pattern) {
+    return std::regex_search(said, m, std::regex(pattern)) ? std::stod(m[1].str()) : 1e9;
+  };
+  // Sized from runs: camera RMS 0.04 px, fx within 0.1 %; pivot RMS 1.5 mm, tip 0.14 mm off;
+  // FRE 0.43 mm, true TRE up to 0.5 mm; the accuracy check 0.4 mm.
+  EXPECT_LT(number("RMS ([0-9.]+) px"), 0.3) << said;
+  EXPECT_LT(std::abs(number("fx error ([-+0-9.]+) %")), 1.0) << said;
+  EXPECT_LT(number("pivot RMS ([0-9.]+) mm"), 3.0) << said;
+  EXPECT_LT(number("true tip error ([0-9.]+) mm"), 1.0) << said;
+  EXPECT_LT(number("FRE ([0-9.]+) mm"), 1.5) << said;
+  EXPECT_LT(number("true TRE max ([0-9.]+) mm"), 2.0) << said;
+  EXPECT_LT(number("accuracy check T-1 ([0-9.]+) mm"), 2.0) << said;
+  Process info_run({"info", "--json", recording.string()}, dir_);
+  ASSERT_EQ(info_run.wait(), 0) << info_run.stderr_text();
+  const json rec = info_run.info();
+  std::map<std::string, int> ok;
+  for (const auto& t : rec["transforms"]) ok[t["name"]] = t["frames_ok"];
+  EXPECT_GT(ok["StylusToReference"], 600) << "the webcam's 30 Hz for most of a minute: " << rec.dump();
+  EXPECT_GT(ok["StylusTipToStylus"], 0) << "the learned tip is recorded once known";
+  EXPECT_GT(ok["ReferenceToImage"], 0) << "and the registration";
 }
 
 TEST_F(Navigate, RefusesBadOptionsWithOneLine) {

@@ -46,6 +46,8 @@ export interface DemoStatus {
   phase: 'pivot' | 'registration' | 'navigation' | 'failed';
   failure?: string;
   truth: { tip_error_mm?: number; targets?: Array<{ label: string; true_tre_mm: number }> };
+  /** The webcam demo's first step: the camera calibrated from checkerboard views. */
+  camera?: { views: number; rms_px: number; fx_error_percent: number; board: string };
 }
 
 const MARK: Record<StepState, string> = { pending: '·', running: '…', computing: '…', done: '✓', refused: '✗' };
@@ -192,8 +194,11 @@ export function workflowPanel(plan: Plan, send: (command: object) => void): Work
         .map((c) => el('tr', {}, el('td', { textContent: c.label }), el('td', { className: 'xyz', textContent: `${mm(c.error_mm)} (${fmtXyz(c.error_lps, 2)} LPS)` }))),
     );
 
+    const camera = demo?.camera
+      ? ` · camera calibrated on ${demo.camera.views} views of a ${demo.camera.board}: RMS ${demo.camera.rms_px.toFixed(2)} px, fx ${demo.camera.fx_error_percent.toFixed(2)} % off the simulation's`
+      : '';
     demoLine.textContent = demo
-      ? `Demo: ${demo.phase === 'failed' ? `stopped: ${demo.failure}` : `scripted ${demo.phase}`}` +
+      ? `Demo: ${demo.phase === 'failed' ? `stopped: ${demo.failure}` : `scripted ${demo.phase}`}${camera}` +
         (demo.truth.tip_error_mm !== undefined ? ` · true tip error ${mm(demo.truth.tip_error_mm)}` : '')
       : '';
   };

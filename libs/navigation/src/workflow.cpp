@@ -248,6 +248,20 @@ void Workflow::observe(const std::optional<Rigid3>& T_reference_pointer, Clock::
       const auto capture = I.trigger.add(*T_reference_pointer * *I.tip, t);
       r.hold_progress = I.trigger.progress();
       if (!capture) return;
+      // A touch must sit among those made already as its fiducial sits among theirs (a rigid
+      // transform keeps distances): one that does not was on another point.
+      double worst = 0;
+      for (std::size_t j = 0; j < r.fiducials.size(); ++j)
+        if (j != r.current && r.fiducials[j].p_reference)
+          worst = std::max(worst, std::abs((capture->mean - *r.fiducials[j].p_reference).norm() -
+                                           (I.fiducials[r.current].p_image - I.fiducials[j].p_image).norm()));
+      if (worst > I.options.max_touch_mismatch_mm) {
+        r.message = fmt::format("that touch was not on {}: its distances to the fiducials touched already are {:.1f} mm off the plan's; "
+                                "touch {} again, or skip it",
+                                r.fiducials[r.current].label, worst, r.fiducials[r.current].label);
+        ++r.rejected_touches;
+        return;
+      }
       r.fiducials[r.current].p_reference = capture->mean;
       r.fiducials[r.current].rms_spread_mm = capture->rms_spread_mm;
       r.current = I.next_uncaptured(r.current + 1);

@@ -188,6 +188,37 @@ TEST(Workflow, TouchingEachFiducialRegistersWithLiveFreAndPredictedTre) {
   EXPECT_EQ(v.status().registration.state, StepState::done);
 }
 
+TEST(Workflow, ATouchOnTheWrongPointIsRefused) {
+  const Phantom ph;
+  Workflow w(ph.fiducials, ph.targets, kTip, std::nullopt);
+  ASSERT_TRUE(w.start_registration());
+  Feeder f{w};
+  Eigen::Vector3d at = ph.in_reference(ph.fiducials[0].p_image) + Eigen::Vector3d(0, 0, 30);
+  for (std::size_t i = 0; i < 2; ++i) {
+    const Eigen::Vector3d p = ph.in_reference(ph.fiducials[i].p_image);
+    f.move(at, p, 0.5);
+    f.hold(p, 1.3);
+    at = p;
+  }
+  // F-3 is asked for; the user touches F-4 instead.
+  const Eigen::Vector3d wrong = ph.in_reference(ph.fiducials[3].p_image);
+  f.move(at, wrong, 0.5);
+  f.hold(wrong, 1.3);
+  auto s = w.status().registration;
+  EXPECT_EQ(s.current, 2u);
+  EXPECT_EQ(s.rejected_touches, 1u);
+  EXPECT_FALSE(s.fiducials[2].p_reference);
+  EXPECT_NE(s.message.find("not on F-3"), std::string::npos) << s.message;
+  const Eigen::Vector3d right = ph.in_reference(ph.fiducials[2].p_image);
+  f.move(wrong, right, 0.5);
+  f.hold(right, 1.3);
+  s = w.status().registration;
+  EXPECT_EQ(s.current, 3u);
+  EXPECT_TRUE(s.fiducials[2].p_reference);
+  ASSERT_TRUE(s.fre_mm);
+  EXPECT_LT(*s.fre_mm, 0.2);
+}
+
 TEST(Workflow, SkippingAndAcceptingEarly) {
   const Phantom ph;
   Workflow w(ph.fiducials, ph.targets, kTip, std::nullopt);

@@ -154,7 +154,9 @@ Result<Stamped<cv::Mat>> SimulatedCameraSource::render_next(std::chrono::millise
   std::size_t moving = 0;
   for (const io::ToolDefinition& tool : tools_) {
     Rigid3 T = Rigid3::Identity();
-    if (options_.reference && tool.name == *options_.reference) {
+    if (const auto scripted = options_.motions.find(tool.name); scripted != options_.motions.end()) {
+      T = scripted->second->T_tracker_tool(t);
+    } else if (options_.reference && tool.name == *options_.reference) {
       T.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi + 0.6, 0, 0));
       T.translation() = Eigen::Vector3d(-60, 40, 450);
     } else {

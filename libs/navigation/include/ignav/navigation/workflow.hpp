@@ -111,6 +111,7 @@ struct RegistrationStatus {
   double fle_estimate_mm = 0.0;
   std::vector<TargetError> targets;
   std::vector<std::string> warnings;
+  std::size_t rejected_touches = 0;  ///< touches that did not fit the others (on the wrong point)
   std::string message;
 };
 
@@ -157,6 +158,9 @@ struct WorkflowOptions {
   calibration::PivotOptions pivot;
   double max_pivot_rms_mm = 2.0;   ///< a pivot fit worse than this is refused (the tip slipped)
   DwellTriggerOptions dwell;
+  /// A touch whose distances to the touches made already differ from the plan's by more than
+  /// this was on another point, and is refused.
+  double max_touch_mismatch_mm = 5.0;
   double trace_spacing_mm = 2.0;   ///< the tracing is thinned so that no two points are closer
   double min_coverage = 0.28;      ///< the touch-based registration study's gate
   std::size_t min_trace_points = 30;

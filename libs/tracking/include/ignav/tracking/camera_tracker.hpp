@@ -4,6 +4,7 @@
 #pragma once
 
 #include <filesystem>
+#include <map>
 #include <memory>
 #include <optional>
 #include <string>
@@ -13,6 +14,7 @@
 
 #include "ignav/core/stamped.hpp"
 #include "ignav/sim/simulated_camera.hpp"
+#include "ignav/sim/simulated_tracker.hpp"
 #include "ignav/tracking/marker_tracker.hpp"
 #include "ignav/tracking/tracker.hpp"
 
@@ -51,6 +53,9 @@ struct SimulatedSceneOptions {
   /// with the wall clock when grabbed: a camera that costs nothing, for measuring the tracker's
   /// own rate and latency.
   int loop_frames = 0;
+  /// Tools that follow a scripted motion instead (T_camera_tool at the scene's time), by name: a
+  /// pointer going through a session, a reference clamped to a phantom.
+  std::map<std::string, std::shared_ptr<const sim::Motion>> motions;
 };
 class SimulatedCameraSource final : public CameraSource {
  public:
