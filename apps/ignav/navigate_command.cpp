@@ -65,6 +65,7 @@ struct NavigateArgs {
   double surface_threshold = -300.0;
   double max_pivot_rms_mm = 0;  // 0: the tracker's default
   bool demo = false;
+  bool tracker_given = false;  ///< --tracker on the command line (the demo's default is the webcam)
   ViewerOptions viewer;
   Common common;
 };
@@ -352,6 +353,7 @@ int run_navigate(const NavigateArgs& args_in) {
     if (args.ct.empty()) args.ct = IGNAV_DEMO_CT;
     if (args.plan.empty()) args.plan = IGNAV_DEMO_PLAN;
     if (args.keyboard.empty()) args.keyboard = IGNAV_DEMO_KEYBOARD;
+    if (!args.tracker_given) args.tracker = "camera:sim";
     if ((args.tracker != "sim" && args.tracker != "camera:sim") || !args.replay.empty())
       return report("navigate", {Errc::invalid_argument, "--demo runs on the simulated optical tracker (the default) or the simulated webcam (--tracker camera:sim); "
                                                          "leave out --replay"});
@@ -663,8 +665,9 @@ void add_navigate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--igtl-version", a->igtl_version, "OpenIGTLink header version: 2 (TransformStatus metadata) or 1")->capture_default_str();
   cmd->add_option("--record", a->record, "record the session as a PLUS sequence file (.igs.mha), frame by frame");
   cmd->add_option("--sim-dropout", a->sim_dropout, "sim: the chance per frame that a tool's markers drop out")->check(CLI::Range(0.0, 1.0));
-  cmd->add_flag("--demo", a->demo, "the demo: the LEGO phantom's CT and plan, the simulated tracker, and a scripted session that "
-                                   "pivot-calibrates the pointer, registers on the fiducials and tours the targets");
+  cmd->add_flag("--demo", a->demo, "the demo: the LEGO phantom's CT and plan, a simulated webcam watching a printed-marker pointer and "
+                                   "reference (--tracker sim: a simulated optical tracker instead), and a scripted session that calibrates "
+                                   "the camera, pivot-calibrates the pointer, registers on the fiducials, checks the accuracy and tours the targets");
   cmd->add_option("--max-pivot-rms-mm", a->max_pivot_rms_mm, "refuse a pivot calibration whose RMS is above this (default: 2 mm, 3 mm for a webcam)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--surface-threshold", a->surface_threshold, "the CT value (HU) of the surface that surface registration traces")
@@ -672,7 +675,10 @@ void add_navigate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--sim-rate-hz", a->sim_rate_hz, "sim: the tracker's frame rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   add_viewer_options(*cmd, a->viewer);
   add_common(*cmd, a->common);
-  cmd->callback([a, &exit_code] { exit_code = run_navigate(*a); });
+  cmd->callback([a, cmd, &exit_code] {
+    a->tracker_given = cmd->get_option("--tracker")->count() > 0;
+    exit_code = run_navigate(*a);
+  });
 }
 
 }  // namespace ignav::cli

@@ -5,8 +5,9 @@
 // pointer or a stalled tracker is shown as such, never at its last position.
 import { artifacts, check, failed, finish, openBrowser, openViewer, serve, shot } from './harness.mjs';
 
-// The demo: the LEGO CT and its plan, the simulated tracker, and the scripted session that
-// pivot-calibrates the pointer and registers before the pointer is shown.
+// The demo: the LEGO CT and its plan, the simulated webcam (calibrated first) watching printed
+// markers, and the scripted session that pivot-calibrates the pointer and registers before the
+// pointer is shown.
 const { child, info } = await serve(['navigate', '--demo', '--igtl-port', '0', '--exit-after', '280', '--max-view-voxels', '8000000']);
 const browser = await openBrowser();
 try {
@@ -18,7 +19,9 @@ try {
   check(!early.visible && /CALIBRATION|REGISTRATION|NO TRACKING/.test(early.banner), `before registration the pointer is not shown: "${early.banner}"`);
   await shot(page, 'navigate-before-registration');
   await page.waitForFunction(() => /\d+ poses, \d+° of rotation/.test(document.querySelector('#wf-pivot')?.textContent ?? ''), null, { timeout: 30_000 });
-  check(true, `while pivoting the panel shows the progress: "${await page.locator('#wf-pivot').innerText()}"`);
+  check(true, `the panel shows the pivot's poses and rotation: "${await page.locator('#wf-pivot').innerText()}"`);
+  await page.waitForFunction(() => /camera calibrated on \d+ views/.test(document.querySelector('#wf-demo')?.textContent ?? ''), null, { timeout: 10_000 });
+  check(true, `and the webcam's calibration: "${await page.locator('#wf-demo').innerText()}"`);
   await page.waitForFunction(() => /held/.test(document.querySelector('#wf-registration')?.textContent ?? ''), null, { timeout: 30_000 });
   check(/touch F-\d+ and hold still/.test(await page.locator('#wf-registration').innerText()), 'then it asks for each fiducial in turn, with the hold\'s progress');
   await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 120_000 });
