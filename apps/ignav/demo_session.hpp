@@ -36,6 +36,10 @@ class SharedSetup {
     std::lock_guard lock(mutex_);
     return tip_known_;
   }
+  [[nodiscard]] bool registered() const {
+    std::lock_guard lock(mutex_);
+    return registered_;
+  }
   void set_tip(const Eigen::Vector3d& p) {
     std::lock_guard lock(mutex_);
     setup_.p_pointer_tip = p;

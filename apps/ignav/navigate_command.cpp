@@ -167,17 +167,18 @@ Result<Source> replay_source(const std::filesystem::path& path, const NavigateAr
   Source s;
   // What a navigate recording carries besides the tools: the tip and the registration, as they
   // were last valid (a session learns them as it goes).
-  for (auto frame = recording->frames.rbegin(); frame != recording->frames.rend(); ++frame) {
+  for (auto frame = recording->frames.rbegin(); frame != recording->frames.rend() && !(s.tip_known && s.registered); ++frame) {
     const auto tip = frame->transforms.find(args.pointer + "TipTo" + args.pointer);
     const auto reg = frame->transforms.find(args.reference + "ToImage");
-    if (tip == frame->transforms.end() || reg == frame->transforms.end() || tip->second.status != ToolStatus::ok || reg->second.status != ToolStatus::ok)
-      continue;
-    s.setup.p_pointer_tip = tip->second.T.block<3, 1>(0, 3);
-    s.setup.T_image_reference.matrix() = reg->second.T;
-    s.registration_source = fmt::format("{} (recorded)", path.filename().string());
-    s.tip_known = true;
-    s.registered = true;
-    break;
+    if (!s.tip_known && tip != frame->transforms.end() && tip->second.status == ToolStatus::ok) {
+      s.setup.p_pointer_tip = tip->second.T.block<3, 1>(0, 3);
+      s.tip_known = true;
+    }
+    if (!s.registered && reg != frame->transforms.end() && reg->second.status == ToolStatus::ok) {
+      s.setup.T_image_reference.matrix() = reg->second.T;
+      s.registration_source = fmt::format("{} (recorded)", path.filename().string());
+      s.registered = true;
+    }
   }
   // Tools against the tracker (the reference among them), or already relative to the reference.
   const auto names = recording->transform_names();
@@ -505,10 +506,11 @@ int run_navigate(const NavigateArgs& args_in) {
         auto f = io::to_sequence_frame(*frame, std::chrono::duration<double>(frame->stamp - **first_stamp).count());
         Eigen::Matrix4d tip = Eigen::Matrix4d::Identity();
         tip.block<3, 1>(0, 3) = setup.p_pointer_tip;
-        // INVALID until the session has calibrated and registered (a replay takes the last valid ones).
-        const ToolStatus learned = ready ? ToolStatus::ok : ToolStatus::invalid;
-        f.transforms[setup.pointer.name + "TipTo" + setup.pointer.name] = {tip, learned};
-        f.transforms[(setup.reference.name.empty() ? frame->tracker.name : setup.reference.name) + "ToImage"] = {setup.T_image_reference.matrix(), learned};
+        // INVALID until the session has calibrated the tip and registered (a replay takes the last valid ones).
+        const auto status_of = [](bool known) { return known ? ToolStatus::ok : ToolStatus::invalid; };
+        f.transforms[setup.pointer.name + "TipTo" + setup.pointer.name] = {tip, status_of(shared->tip_known())};
+        f.transforms[(setup.reference.name.empty() ? frame->tracker.name : setup.reference.name) + "ToImage"] = {setup.T_image_reference.matrix(),
+                                                                                                                 status_of(shared->registered())};
         if (auto ok = writer->append(f); !ok) {
           std::lock_guard lock(mutex);
           tracker_error = fmt::format("recording stopped: {}", ok.error().message);

@@ -260,6 +260,31 @@ TEST_F(Navigate, WebcamDemoCalibratesRegistersAndChecksItsAccuracy) {
   EXPECT_GT(ok["ReferenceToImage"], 0) << "and the registration";
 }
 
+// One ignav streams its simulated tracker over OpenIGTLink; another navigates on that stream
+// (--tracker igtl:HOST:PORT, as it would on PLUS) and records what it receives.
+TEST_F(Navigate, NavigatesOnAnotherIgnavsOpenIgtLinkStream) {
+  fs::create_directories(dir_ / "source");
+  Process source(navigate({"--tracker", "sim", "--sim-rate-hz", "100", "--igtl-port", "0", "--exit-after", "20"}), dir_ / "source");
+  const json info = source.info();
+  ASSERT_TRUE(info.contains("igtl_port")) << source.stderr_text();
+  const int port = info["igtl_port"].get<int>();
+  std::ofstream(dir_ / "tip.txt") << "1 0 0 0\n0 1 0 -160\n0 0 1 0\n0 0 0 1\n";
+  const fs::path recording = dir_ / "received.igs.mha";
+  Process p(navigate({"--tracker", fmt::format("igtl:127.0.0.1:{}", port), "--tip", (dir_ / "tip.txt").string(), "--igtl-port", "-1", "--record",
+                      recording.string(), "--exit-after", "5"}),
+            dir_);
+  ASSERT_EQ(p.wait(), 0) << p.stderr_text();
+  Process info_run({"info", "--json", recording.string()}, dir_);
+  ASSERT_EQ(info_run.wait(), 0) << info_run.stderr_text();
+  const json rec = info_run.info();
+  std::map<std::string, int> ok;
+  for (const auto& t : rec["transforms"]) ok[t["name"]] = t["frames_ok"];
+  // About 5 s at the source's 100 Hz (less the connection's start), every pose as it came.
+  EXPECT_GT(ok["StylusToReference"], 300) << rec.dump();
+  EXPECT_LE(rec["frames"].get<int>(), 560) << rec.dump();
+  EXPECT_GT(ok["StylusTipToStylus"], 300) << "the tip given was recorded with every frame";
+}
+
 TEST_F(Navigate, RefusesBadOptionsWithOneLine) {
   for (const std::vector<std::string>& bad : {std::vector<std::string>{"--tracker", "magic"}, {"--tracker", "igtl:nowhere"}, {"--igtl-version", "3"},
                                               {"--tracker", "camera"}, {"--replay", "/no/such/file.igs.mha"}}) {
