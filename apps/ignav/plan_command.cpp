@@ -47,6 +47,8 @@ int run_plan(const PlanArgs& args) {
                       return Response::json(session.dump());
                     }});
   routes.push_back({"GET", "/api/volume.nii", [&](const Request&) { return Response::bytes(served->nifti, "application/octet-stream"); }});
+  SurfaceServer surfaces(*volume);
+  routes.push_back({"GET", "/api/isosurface", [&](const Request& r) { return surfaces.get(r.query); }});
   routes.push_back({"POST", "/api/plan", [&](const Request& request) {
                       const auto doc = nlohmann::json::parse(request.body, nullptr, false);
                       if (doc.is_discarded()) return Response::error(400, "the plan is not valid JSON");

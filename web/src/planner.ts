@@ -3,6 +3,7 @@
 // then target); rename or delete them; save them to the server, which writes Slicer markups.
 import { type Plan, type Session, postJson } from './api';
 import { MeshBuilder, lpsToRas, type Vec3 } from './geometry';
+import { surfaceControls } from './surface';
 import { el, fmtXyz, setStatus, windowControls } from './ui';
 import type { Viewer } from './viewer';
 
@@ -146,6 +147,7 @@ export function startPlanner(viewer: Viewer, session: Session): PlannerState {
 
   panel.replaceChildren(
     windowControls(viewer),
+    surfaceControls(viewer),
     toolBox,
     lists,
     el('p', {}, saveButton),
