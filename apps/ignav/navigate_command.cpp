@@ -251,6 +251,12 @@ Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArg
     const std::string device = t == "camera" ? "0" : t.substr(7);
     auto camera = make_camera_tracker({device, args.intrinsics, args.tools, args.reference, device == "sim", "", 0, false});
     if (!camera) return std::unexpected(camera.error());
+    if (keyboard) {
+      const auto tracked = (*camera)->tools();
+      if (std::find(tracked.begin(), tracked.end(), FrameId{keyboard->name}) == tracked.end())
+        return fail(Errc::invalid_argument, fmt::format("--keyboard's tool '{}' is not in --tools {}: the camera must track it too", keyboard->name,
+                                                        args.tools.string()));
+    }
     Source src;
     src.tracker = std::move(*camera);
     src.setup.reference = FrameId{""};  // the camera tracker reports poses relative to the reference
