@@ -142,6 +142,12 @@ Result<Stamped<cv::Mat>> SimulatedCameraSource::grab(std::chrono::milliseconds t
 }
 
 Result<Stamped<cv::Mat>> SimulatedCameraSource::render_next(std::chrono::milliseconds timeout, bool paced) {
+  if (paced) {
+    // A camera does not wait for a slow reader: frames it could not deliver in time are dropped,
+    // and the scene keeps the wall clock's time.
+    const auto behind = std::chrono::duration<double>(Clock::now() - start_).count() * options_.rate_hz;
+    if (behind > static_cast<double>(frame_) + 1.0) frame_ = static_cast<std::size_t>(behind);
+  }
   const double t = static_cast<double>(frame_) / options_.rate_hz;
   const auto due = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(t));
   if (paced) {

@@ -2,6 +2,8 @@
 #include "ignav/tracking/camera_tracker.hpp"
 
 #include <filesystem>
+#include <thread>
+#include <numbers>
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
@@ -50,6 +52,31 @@ TEST(CameraTracker, TracksTheSimulatedSceneRelativeToTheReference) {
   // 40 frames of a swaying two-marker pointer beside a 60 mm reference, 400-480 mm away.
   EXPECT_LT(worst_mm, 3.0);
   EXPECT_LT(worst_rad, 0.035);
+}
+
+// A slow reader does not slow the scene: a live camera drops the frames nobody took, and the
+// scripted motions keep the wall clock's time.
+TEST(CameraTracker, ASlowReaderMakesTheSimulatedWebcamDropFrames) {
+  const sim::PinholeCamera camera = sim::PinholeCamera::webcam(320, 240);
+  SimulatedSceneOptions options;
+  options.realtime = true;
+  options.rate_hz = 30.0;
+  Rigid3 T = Rigid3::Identity();
+  T.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi, 0, 0));
+  T.translation() = Eigen::Vector3d(0, 0, 400);
+  options.motions["Stylus"] = sim::static_motion(T, 1e9);
+  auto source = SimulatedCameraSource::create(camera, tools(), options);
+  ASSERT_TRUE(source);
+  ASSERT_TRUE((*source)->open());
+  auto first = (*source)->grab(std::chrono::milliseconds(1000));
+  ASSERT_TRUE(first);
+  std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  auto late = (*source)->grab(std::chrono::milliseconds(1000));
+  ASSERT_TRUE(late);
+  const double gap_s = std::chrono::duration<double>(late->stamp - first->stamp).count();
+  EXPECT_GT(gap_s, 0.45) << "the frames in between were dropped, not delivered late";
+  EXPECT_LT(std::chrono::duration<double>(Clock::now() - late->stamp).count(), 0.1) << "the frame delivered is a current one";
+  EXPECT_TRUE((*source)->truth()[1].isApprox(T, 1e-12)) << "a scripted tool follows its motion";
 }
 
 TEST(CameraTracker, ImagesEndTheStreamCleanly) {
