@@ -31,6 +31,7 @@ struct GoIcpBench {
   double noise_mm = 0.3;
   double success_mm = 2.0;
   double time_limit_s = 30;
+  double tolerance_mm2 = registration::GoIcpOptions{}.tolerance_mm2;
   int threads = 1;
   std::uint32_t seed = 1;
   Common common;
@@ -95,6 +96,7 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
     };
     registration::GoIcpOptions options;
     options.time_limit_s = c.time_limit_s;
+    options.tolerance_mm2 = c.tolerance_mm2;
     auto go = registration::go_icp(*model, *field, traced, options);
     if (!go) return std::unexpected(go.error());
     const double go_tre = tre(go->T_model_points);
@@ -178,6 +180,7 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   go->add_option("--noise-mm", c->noise_mm, "per-axis noise on the traced points")->capture_default_str();
   go->add_option("--success-mm", c->success_mm, "a trial succeeds when the TRE over the organ is below this")->capture_default_str();
   go->add_option("--time-limit-s", c->time_limit_s, "per Go-ICP run")->capture_default_str();
+  go->add_option("--tolerance-mm2", c->tolerance_mm2, "optimality gap per kept point (mm^2) at which the proof stops")->capture_default_str();
   go->add_option("--threads", c->threads, "worker threads (1: one core, as the target is stated)")->capture_default_str();
   go->add_option("--seed", c->seed, "")->capture_default_str();
   add_common(*go, c->common);

@@ -49,6 +49,23 @@ class Looped final : public sim::Motion {
 
 }  // namespace
 
+Rigid3 HeldMotion::T_tracker_tool(double t_s) const {
+  double t = 0;
+  {
+    std::lock_guard lock(mutex_);
+    if (started_) {
+      if (!t0_) t0_ = t_s;
+      t = t_s - *t0_;
+    }
+  }
+  return inner_->T_tracker_tool(t);
+}
+
+void HeldMotion::start() {
+  std::lock_guard lock(mutex_);
+  started_ = true;
+}
+
 Rigid3 TouchableMotion::T_tracker_tool(double t_s) const {
   Rigid3 T = base_->T_tracker_tool(t_s);
   std::lock_guard lock(mutex_);
@@ -108,22 +125,34 @@ Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, 
   if (!touring) return std::unexpected(touring.error());
   std::shared_ptr<const sim::Motion> touches_motion(std::move(*touches));
   out.timeline.registration_end_s = out.timeline.pivot_s + touches_motion->duration_s();
-  out.motion = std::make_shared<SequenceMotion>(std::vector<std::shared_ptr<const sim::Motion>>{
+  out.gate = std::make_shared<HeldMotion>(std::make_shared<SequenceMotion>(std::vector<std::shared_ptr<const sim::Motion>>{
       std::shared_ptr<const sim::Motion>(sim::pivot_motion(pivot)), touches_motion,
-      looped(std::shared_ptr<const sim::Motion>(std::move(*touring)))});
+      looped(std::shared_ptr<const sim::Motion>(std::move(*touring)))}));
+  out.motion = out.gate;
   return out;
 }
 
-DemoScript::DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<navigation::Workflow> workflow, Rigid3 truth_T_image_reference,
-                       Eigen::Vector3d truth_tip)
+DemoScript::DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<HeldMotion> gate, std::shared_ptr<navigation::Workflow> workflow,
+                       Rigid3 truth_T_image_reference, Eigen::Vector3d truth_tip)
     : plan_(std::move(plan)),
       timeline_(timeline),
+      gate_(std::move(gate)),
       workflow_(std::move(workflow)),
       truth_T_image_reference_(truth_T_image_reference),
       truth_tip_(std::move(truth_tip)) {}
 
-void DemoScript::observe(double t_s) {
+void DemoScript::begin() {
   std::lock_guard lock(mutex_);
+  if (begun_) return;
+  begun_ = true;
+  if (gate_) gate_->start();
+}
+
+void DemoScript::observe(double t_session_s) {
+  std::lock_guard lock(mutex_);
+  if (!begun_) return;
+  if (!t0_) t0_ = t_session_s;
+  const double t_s = t_session_s - *t0_;
   const auto failed = [&](std::string why) {
     phase_ = Phase::failed;
     failure_ = std::move(why);
@@ -166,7 +195,7 @@ void DemoScript::observe(double t_s) {
 
 json DemoScript::status() const {
   std::lock_guard lock(mutex_);
-  const char* phase = phase_ == Phase::start || phase_ == Phase::pivot ? "pivot"
+  const char* phase = !begun_ ? "waiting" : phase_ == Phase::start || phase_ == Phase::pivot ? "pivot"
                       : phase_ == Phase::registration                  ? "registration"
                       : phase_ == Phase::navigation                    ? "navigation"
                                                                        : "failed";

@@ -64,9 +64,26 @@ struct DemoTimeline {
   double registration_end_s = 0;  ///< the touches end here (set by the motion's builder)
 };
 
-/// The simulated pointer's whole session as one motion, and when its phases end.
+/// A motion held at its first pose until started, then played from its start (the demo's session
+/// begins when someone is watching). Thread-safe.
+class HeldMotion final : public sim::Motion {
+ public:
+  explicit HeldMotion(std::shared_ptr<const sim::Motion> inner) : inner_(std::move(inner)) {}
+  [[nodiscard]] Rigid3 T_tracker_tool(double t_s) const override;
+  [[nodiscard]] double duration_s() const override { return 1e9; }
+  void start();
+
+ private:
+  std::shared_ptr<const sim::Motion> inner_;
+  mutable std::mutex mutex_;
+  bool started_ = false;
+  mutable std::optional<double> t0_;
+};
+
+/// The simulated pointer's whole session as one motion, and when its phases end (from the start).
 struct DemoMotion {
-  std::shared_ptr<const sim::Motion> motion;
+  std::shared_ptr<const sim::Motion> motion;  ///< the gate, below
+  std::shared_ptr<HeldMotion> gate;
   DemoTimeline timeline;
 };
 /// The motion played again and again from its start (a tour that never ends).
@@ -101,8 +118,12 @@ class TouchableMotion final : public sim::Motion {
 class DemoScript {
  public:
   /// truth_T_image_reference, truth_tip: the simulation's ground truth, used only to report the true error.
-  DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<navigation::Workflow> workflow, Rigid3 truth_T_image_reference,
-             Eigen::Vector3d truth_tip);
+  /// gate: the pointer's motion, started with the script (see begin()).
+  DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<HeldMotion> gate, std::shared_ptr<navigation::Workflow> workflow,
+             Rigid3 truth_T_image_reference, Eigen::Vector3d truth_tip);
+  /// Starts the session (the pointer's motion and the script); idempotent. Until then the pointer
+  /// rests at its first pose and the script waits.
+  void begin();
   /// From the tracking thread, after the workflow has seen the frame, with the session's time.
   void observe(double t_s);
   /// The script's phase and the true errors of what the workflows learned.
@@ -118,7 +139,10 @@ class DemoScript {
  private:
   Plan plan_;
   DemoTimeline timeline_;
+  std::shared_ptr<HeldMotion> gate_;
   std::shared_ptr<navigation::Workflow> workflow_;
+  bool begun_ = false;
+  std::optional<double> t0_;  ///< the session's time when the script began
   Rigid3 truth_T_image_reference_;
   Eigen::Vector3d truth_tip_;
   mutable std::mutex mutex_;

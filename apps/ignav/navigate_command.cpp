@@ -64,6 +64,7 @@ struct NavigateArgs {
   double sim_rate_hz = 120.0;
   double surface_threshold = -300.0;
   double max_pivot_rms_mm = 0;  // 0: the tracker's default
+  double demo_wait_s = 20;       // the demo's session waits this long for a page
   bool demo = false;
   bool tracker_given = false;  ///< --tracker on the command line (the demo's default is the webcam)
   ViewerOptions viewer;
@@ -80,6 +81,7 @@ struct Source {
   bool tip_known = false;   ///< from --tip, a recording, or the simulation
   bool registered = false;  ///< from --registration, a recording, or the simulation
   std::optional<DemoTimeline> demo;  ///< --demo: the scripted session calibrates and registers
+  std::shared_ptr<HeldMotion> demo_gate;
   std::shared_ptr<TouchableMotion> pointer_motion;  ///< sim: the page can send the tip to a hot spot
   Rigid3 T_tracker_keyboard = Rigid3::Identity();   ///< sim: where the virtual keyboard lies
   Eigen::Vector3d truth_tip = kStylusTip;           ///< sim: the pointer's true tip
@@ -116,11 +118,13 @@ Result<Source> simulated_source(const Volume& ct, const Plan& plan, const Naviga
   if (!tour) return std::unexpected(tour.error());
   std::shared_ptr<const sim::Motion> pointer_motion = looped(std::shared_ptr<const sim::Motion>(std::move(*tour)));
   std::optional<DemoTimeline> timeline;
+  std::shared_ptr<HeldMotion> gate;
   if (args.demo) {
     auto session = demo_motion(plan, T_tracker_image, kStylusTip);
     if (!session) return std::unexpected(session.error());
     pointer_motion = session->motion;
     timeline = session->timeline;
+    gate = session->gate;
   }
 
   auto touchable = std::make_shared<TouchableMotion>(pointer_motion, kStylusTip);
@@ -155,6 +159,7 @@ Result<Source> simulated_source(const Volume& ct, const Plan& plan, const Naviga
     s.setup.T_image_reference = Rigid3::Identity();
     s.registration_source = "pivot calibration, then paired-point registration on the planned fiducials (scripted session)";
     s.demo = timeline;
+    s.demo_gate = gate;
     s.tip_known = false;
     s.registered = false;
   }
@@ -235,6 +240,7 @@ Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArg
     src.registration_source = "pivot calibration, then paired-point registration on the planned fiducials (scripted session)";
     src.simulated = true;
     src.demo = webcam->timeline;
+    src.demo_gate = webcam->gate;
     src.pointer_motion = webcam->pointer_motion;
     src.T_tracker_keyboard = webcam->T_camera_keyboard;
     src.truth_T_image_reference = webcam->truth_T_image_reference;
@@ -434,7 +440,8 @@ int run_navigate(const NavigateArgs& args_in) {
       planned_fiducials(plan), planned_targets(plan), source->tip_known ? std::optional(source->setup.p_pointer_tip) : std::nullopt,
       source->registered ? std::optional(source->setup.T_image_reference) : std::nullopt, source->workflow, callbacks);
   std::shared_ptr<DemoScript> script;
-  if (source->demo) script = std::make_shared<DemoScript>(plan, *source->demo, workflow, source->truth_T_image_reference, source->truth_tip);
+  if (source->demo)
+    script = std::make_shared<DemoScript>(plan, *source->demo, source->demo_gate, workflow, source->truth_T_image_reference, source->truth_tip);
   if (script && !source->camera_calibration.is_null()) script->set_camera_calibration(source->camera_calibration);
   // The CT's surface, for surface registration and for the page: built once in the background.
   std::jthread surface_builder([&volume, workflow, threshold = args.surface_threshold, quiet = args.common.quiet] {
@@ -568,6 +575,7 @@ int run_navigate(const NavigateArgs& args_in) {
   std::atomic<streaming::web::WebServer*> server_ptr{nullptr};  // set once the server runs
   auto on_event = [&, quiet, simulated](const streaming::web::WebEvent& e) {
     log_web_event(e, quiet);
+    if (script && e.kind == streaming::web::WebEvent::Kind::connected) script->begin();  // the first page sees it from the start
     if (e.kind != streaming::web::WebEvent::Kind::message) return;
     const auto command = json::parse(e.text, nullptr, false);
     if (command.is_discarded() || !command.contains("command")) return;
@@ -613,6 +621,7 @@ int run_navigate(const NavigateArgs& args_in) {
   std::fflush(stdout);
 
   std::uint64_t seq = 0;
+  const auto served_since = Clock::now();
   const auto period = std::chrono::milliseconds(static_cast<int>(std::lround(1000.0 / args.state_hz)));
   run_until_stopped(args.viewer.exit_after_s, period, [&] {
     std::optional<TrackingFrame> frame;
@@ -634,7 +643,10 @@ int run_navigate(const NavigateArgs& args_in) {
       std::lock_guard lock(mutex);
       state["keyboard"] = keyboard_state;
     }
-    if (script) state["session"] = script->status();
+    if (script) {
+      if (Clock::now() - served_since > std::chrono::duration<double>(args.demo_wait_s)) script->begin();  // nobody came: start anyway
+      state["session"] = script->status();
+    }
     (*server)->broadcast(std::make_shared<const std::string>(state.dump()));
   });
   stop = true;
@@ -679,6 +691,9 @@ void add_navigate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--max-pivot-rms-mm", a->max_pivot_rms_mm, "refuse a pivot calibration whose RMS is above this (default: 2 mm, 3 mm for a webcam)")
       ->check(CLI::PositiveNumber);
   cmd->add_option("--surface-threshold", a->surface_threshold, "the CT value (HU) of the surface that surface registration traces")
+      ->capture_default_str();
+  cmd->add_option("--demo-wait-s", a->demo_wait_s, "the demo's session starts when the first page opens, or after this many seconds")
+      ->check(CLI::Range(0.0, 3600.0))
       ->capture_default_str();
   cmd->add_option("--sim-rate-hz", a->sim_rate_hz, "sim: the tracker's frame rate")->check(CLI::Range(1.0, 1000.0))->capture_default_str();
   add_viewer_options(*cmd, a->viewer);

@@ -130,6 +130,7 @@ Result<WebcamDemo> make_webcam_demo(const Volume& ct, const Plan& plan, const st
   demo.tracker = std::make_unique<tracking::CameraTracker>(std::move(*source), std::move(*marker_tracker));
   demo.pointer_motion = touchable;
   demo.timeline = session->timeline;
+  demo.gate = session->gate;
   demo.truth_T_image_reference = T_camera_image.inverse() * T_camera_reference;
   demo.truth_tip = tip;
   demo.T_camera_keyboard = T_camera_keyboard;

@@ -33,6 +33,7 @@ struct WebcamCalibration {
 struct WebcamDemo {
   std::unique_ptr<tracking::Tracker> tracker;  ///< poses relative to the reference
   std::shared_ptr<TouchableMotion> pointer_motion;
+  std::shared_ptr<HeldMotion> gate;  ///< the session's motion, started with the script
   DemoTimeline timeline;
   Rigid3 truth_T_image_reference = Rigid3::Identity();
   Eigen::Vector3d truth_tip = Eigen::Vector3d::Zero();

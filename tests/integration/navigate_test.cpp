@@ -232,7 +232,7 @@ TEST_F(Navigate, RecordsDropoutsAsMissingFramesAndClosesTheFile) {
 // accuracy at a target, each against the simulation's truth; the recording holds what was learned.
 TEST_F(Navigate, WebcamDemoCalibratesRegistersAndChecksItsAccuracy) {
   const fs::path recording = dir_ / "webcam.igs.mha";
-  Process p({"navigate", "--demo", "--tracker", "camera:sim", "--port", "0", "--json", "--web-dir", IGNAV_WEB_DIR, "--max-view-voxels", "4000000",
+  Process p({"navigate", "--demo", "--tracker", "camera:sim", "--demo-wait-s", "0", "--port", "0", "--json", "--web-dir", IGNAV_WEB_DIR, "--max-view-voxels", "4000000",
              "--igtl-port", "-1", "--record", recording.string(), "--exit-after", "60"},
             dir_);
   ASSERT_EQ(p.wait(), 0) << p.stderr_text();

@@ -43,7 +43,7 @@ export interface WorkflowStatus {
 
 /** The demo's script: its phase, and the simulation's truth beside what was measured. */
 export interface DemoStatus {
-  phase: 'pivot' | 'registration' | 'navigation' | 'failed';
+  phase: 'waiting' | 'pivot' | 'registration' | 'navigation' | 'failed';
   failure?: string;
   truth: { tip_error_mm?: number; targets?: Array<{ label: string; true_tre_mm: number }> };
   /** The webcam demo's first step: the camera calibrated from checkerboard views. */
@@ -198,7 +198,7 @@ export function workflowPanel(plan: Plan, send: (command: object) => void): Work
       ? ` · camera calibrated on ${demo.camera.views} views of a ${demo.camera.board}: RMS ${demo.camera.rms_px.toFixed(2)} px, fx ${demo.camera.fx_error_percent.toFixed(2)} % off the simulation's`
       : '';
     demoLine.textContent = demo
-      ? `Demo: ${demo.phase === 'failed' ? `stopped: ${demo.failure}` : `scripted ${demo.phase}`}${camera}` +
+      ? `Demo: ${demo.phase === 'failed' ? `stopped: ${demo.failure}` : demo.phase === 'waiting' ? 'the session starts when a page opens' : `scripted ${demo.phase}`}${camera}` +
         (demo.truth.tip_error_mm !== undefined ? ` · true tip error ${mm(demo.truth.tip_error_mm)}` : '')
       : '';
   };
