@@ -444,18 +444,16 @@ int run_navigate(const NavigateArgs& args_in) {
     script = std::make_shared<DemoScript>(plan, *source->demo, source->demo_gate, workflow, source->truth_T_image_reference, source->truth_tip);
   if (script && !source->camera_calibration.is_null()) script->set_camera_calibration(source->camera_calibration);
   // The CT's surface, for surface registration and for the page: built once in the background.
-  std::jthread surface_builder([&volume, workflow, threshold = args.surface_threshold, quiet = args.common.quiet] {
+  std::jthread surface_builder([&volume, workflow, threshold = args.surface_threshold] {
     auto iso = imaging::isosurface(*volume, {.threshold = threshold, .max_voxels = 2'000'000});
-    if (!iso) {
-      if (!quiet) fmt::print(stderr, "navigate: no surface for surface registration: {}\n", iso.error().message);
-      return;
-    }
+    if (!iso) return workflow->set_surface_error(fmt::format("the CT's isosurface at {:g} HU: {}", threshold, iso.error().message));
     auto model = registration::SurfaceModel::from_mesh(iso->mesh, 1.0);
-    if (!model) return;
+    if (!model) return workflow->set_surface_error(fmt::format("the CT's isosurface at {:g} HU: {}", threshold, model.error().message));
     auto field = registration::DistanceField::build(*model);
-    if (!field) return;
+    if (!field) return workflow->set_surface_error(fmt::format("the distance field of the CT's surface: {}", field.error().message));
     workflow->set_surface({std::make_shared<registration::SurfaceModel>(std::move(*model)), std::make_shared<registration::DistanceField>(std::move(*field))});
   });
+
 
   // Shared between the tracking thread, the view loop and the page's commands.
   std::mutex mutex;

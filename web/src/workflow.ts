@@ -180,7 +180,7 @@ export function workflowPanel(plan: Plan, send: (command: object) => void): Work
           : s.state === 'pending'
             ? s.model_available
               ? `the CT's surface is ready; a tracing must cover at least ${percent(s.min_coverage)} of it`
-              : "building the CT's surface…"
+              : s.message || "building the CT's surface…"
             : s.message) +
       (s.coverage !== null && s.state !== 'running' ? ` [coverage ${percent(s.coverage)}, ${s.points} points]` : '');
 

@@ -109,6 +109,7 @@ struct Workflow::Impl {
   std::optional<Eigen::Vector3d> accuracy_point;
   // surface
   SurfaceTarget surface;
+  std::string surface_error;
   std::vector<Eigen::Vector3d> trace;
   std::atomic<double> search_progress{0.0};
   std::atomic<std::uint64_t> search_generation{0};  ///< a search whose number is not this one was cancelled
@@ -226,6 +227,12 @@ void Workflow::set_surface(SurfaceTarget surface) {
   std::lock_guard lock(impl_->mutex);
   impl_->surface = std::move(surface);
   impl_->status.surface.model_available = impl_->surface.model && impl_->surface.field;
+}
+
+void Workflow::set_surface_error(std::string why) {
+  std::lock_guard lock(impl_->mutex);
+  impl_->surface_error = std::move(why);
+  impl_->status.surface.message = impl_->surface_error;
 }
 
 void Workflow::observe(const std::optional<Rigid3>& T_reference_pointer, Clock::time_point t) {
@@ -400,7 +407,9 @@ Result<void> Workflow::start_trace() {
   auto& I = *impl_;
   std::lock_guard lock(I.mutex);
   if (!I.tip) return fail(Errc::invalid_argument, "the pointer's tip is not known: pivot-calibrate it first (or start with --tip)");
-  if (!I.surface.model || !I.surface.field) return fail(Errc::not_found, "the CT's surface is not ready yet (it is built from the CT when the session starts)");
+  if (!I.surface.model || !I.surface.field)
+    return fail(Errc::not_found, I.surface_error.empty() ? "the CT's surface is not ready yet (it is built from the CT when the session starts)"
+                                                         : fmt::format("there is no surface to register to: {}", I.surface_error));
   if (auto ok = I.start(Step::surface); !ok) return ok;
   I.trace.clear();
   I.status.surface = SurfaceStatus{};

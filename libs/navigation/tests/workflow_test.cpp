@@ -282,6 +282,11 @@ TEST(Workflow, SurfaceTracingIsGatedOnCoverageThenRegisteredByGoIcp) {
   std::optional<Rigid3> learned;
   Workflow w({}, {}, kTip, std::nullopt, {}, {.on_tip = {}, .on_registration = [&](const std::optional<Rigid3>& T) { learned = T; }});
   EXPECT_FALSE(w.start_trace()) << "no surface yet";
+  w.set_surface_error("nothing in the volume crosses 5000");
+  const auto refused = w.start_trace();
+  ASSERT_FALSE(refused);
+  EXPECT_NE(refused.error().message.find("crosses 5000"), std::string::npos) << refused.error().message;
+  EXPECT_EQ(w.status().surface.message, "nothing in the volume crosses 5000");
   w.set_surface({std::make_shared<registration::SurfaceModel>(*model), std::make_shared<registration::DistanceField>(*field)});
   Eigen::Vector3d lo = mesh->points[0], hi = mesh->points[0];
   for (const auto& p : mesh->points) {

@@ -193,6 +193,8 @@ class Workflow {
   /// The surface for surface registration; it may arrive after the session started (it is built
   /// from the CT in the background).
   void set_surface(SurfaceTarget surface);
+  /// The surface could not be made: surface registration says why when asked for.
+  void set_surface_error(std::string why);
 
   /// From the tracking thread: the pointer against the reference, nullopt when either is not seen.
   void observe(const std::optional<Rigid3>& T_reference_pointer, Clock::time_point t);
