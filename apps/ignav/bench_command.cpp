@@ -81,6 +81,7 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
   std::uniform_real_distribution<double> u(-100, 100);
   std::vector<double> go_s, icp_s, found_s;
   int go_ok = 0, icp_ok = 0, optimal = 0;
+  double tolerance_used = 0;
   json trials = json::array();
   for (int k = 0; k < c.trials; ++k) {
     // A uniformly random rotation (a normalised Gaussian quaternion) and a translation within 100 mm.
@@ -101,6 +102,7 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
     if (!go) return std::unexpected(go.error());
     const double go_tre = tre(go->T_model_points);
     go_s.push_back(go->seconds);
+    tolerance_used = go->tolerance_mm2;
     found_s.push_back(go->seconds_to_best);
     go_ok += go_tre < c.success_mm ? 1 : 0;
     optimal += go->optimal ? 1 : 0;
@@ -123,6 +125,7 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
               {"threads", c.threads},
               {"field_build_s", field_s},
               {"field_cell_mm", field->cell_mm()},
+              {"tolerance_mm2", tolerance_used},
               {"goicp", {{"success_rate", go_ok / n}, {"optimal_rate", optimal / n}, {"median_s", percentile(go_s, 0.5)},
                          {"p95_s", percentile(go_s, 0.95)}, {"max_s", percentile(go_s, 1.0)},
                          {"found_median_s", percentile(found_s, 0.5)}, {"found_p95_s", percentile(found_s, 0.95)}}},
@@ -180,15 +183,17 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   go->add_option("--noise-mm", c->noise_mm, "per-axis noise on the traced points")->capture_default_str();
   go->add_option("--success-mm", c->success_mm, "a trial succeeds when the TRE over the organ is below this")->capture_default_str();
   go->add_option("--time-limit-s", c->time_limit_s, "per Go-ICP run")->capture_default_str();
-  go->add_option("--tolerance-mm2", c->tolerance_mm2, "optimality gap per kept point (mm^2) at which the proof stops")->capture_default_str();
+  go->add_option("--tolerance-mm2", c->tolerance_mm2, "optimality gap per kept point (mm^2) at which the proof stops (0: the paper's, "
+                                                     "0.001 on points scaled into [-1, 1]^3)")->capture_default_str();
   go->add_option("--threads", c->threads, "worker threads (1: one core, as the target is stated)")->capture_default_str();
   go->add_option("--seed", c->seed, "")->capture_default_str();
   add_common(*go, c->common);
   go->callback([c, &exit_code] {
     conclude("bench goicp", run_goicp_bench(*c), c->common, exit_code, [&](const json& r) {
-      fmt::print("{} traced points against {} model points, {} trials, {} thread(s); distance field built in {:.2f} s\n",
+      fmt::print("{} traced points against {} model points, {} trials, {} thread(s); distance field built in {:.2f} s; optimality "
+                 "gap {:.2f} mm^2 per point\n",
                  r["points"].get<std::size_t>(), r["model_points"].get<std::size_t>(), r["trials"].get<int>(), r["threads"].get<int>(),
-                 r["field_build_s"].get<double>());
+                 r["field_build_s"].get<double>(), r["tolerance_mm2"].get<double>());
       const auto& g = r["goicp"];
       fmt::print("Go-ICP: success {:.0f} %, bounds met {:.0f} %, time median {:.2f} s, p95 {:.2f} s, max {:.2f} s; the answer returned "
                  "was found after a median {:.2f} s (p95 {:.2f} s)\n",

@@ -375,10 +375,11 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   for (std::size_t i = 0; i < points.size(); ++i) {
     if (!points[i].allFinite()) return fail(Errc::invalid_argument, fmt::format("point {} is NaN or Inf", i));
   }
-  if (!(o.outlier_fraction >= 0 && o.outlier_fraction <= 0.5) || !(o.tolerance_mm2 > 0) || !(o.time_limit_s > 0) || o.search_points < 6) {
-    return fail(Errc::invalid_argument, fmt::format("Go-ICP options: outlier fraction {} must be 0..0.5, tolerance {} mm^2 and time "
-                                                    "limit {} s positive, search points {} >= 6",
-                                                    o.outlier_fraction, o.tolerance_mm2, o.time_limit_s, o.search_points));
+  if (!(o.outlier_fraction >= 0 && o.outlier_fraction <= 0.5) || !(o.tolerance_mm2 >= 0) || !(o.tolerance_mm2 > 0 || o.tolerance_normalized > 0) ||
+      !std::isfinite(o.tolerance_mm2) || !std::isfinite(o.tolerance_normalized) || !(o.time_limit_s > 0) || o.search_points < 6) {
+    return fail(Errc::invalid_argument, fmt::format("Go-ICP options: outlier fraction {} must be 0..0.5, tolerance {} mm^2 (or, at 0, the "
+                                                    "normalised {}) and time limit {} s positive, search points {} >= 6",
+                                                    o.outlier_fraction, o.tolerance_mm2, o.tolerance_normalized, o.time_limit_s, o.search_points));
   }
   // The search runs on a spread subset of the points, centred at their centroid.
   const std::vector<Eigen::Vector3d> subset = farthest_point_sample(points, o.search_points);
@@ -392,10 +393,13 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   // The traced points' centroid lies on or near the model: translations over its bounding box.
   const Eigen::Vector3d box_centre = 0.5 * (field.lower() + field.upper());
   search.set_translation_domain(box_centre, 0.5 * (field.upper() - field.lower()).maxCoeff() + field.cell_mm());
-  const double tolerance = o.tolerance_mm2 * static_cast<double>(keep);
+  const double half_size = 0.5 * (field.upper() - field.lower()).maxCoeff();
+  const double tolerance_mm2 = o.tolerance_mm2 > 0 ? o.tolerance_mm2 : o.tolerance_normalized * half_size * half_size;
+  const double tolerance = tolerance_mm2 * static_cast<double>(keep);
   search.set_max_open(o.max_open_translations);
 
   GoIcpResult out;
+  out.tolerance_mm2 = tolerance_mm2;
   Eigen::Matrix3d best_R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d best_t = box_centre;
   double best = search.error(best_R, best_t);

@@ -79,7 +79,10 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
     EXPECT_GT(tre_rms(plain->T_model_points, T_true, s.mesh), 10.0);
   }
 
-  const auto r = go_icp(s.model, s.field, traced);
+  // The default tolerance (0.05 mm^2 per point, below the tracing's own error), so that the proof
+  // takes a real search.
+  GoIcpOptions strict;
+  const auto r = go_icp(s.model, s.field, traced, strict);
   ASSERT_TRUE(r) << r.error().message;
   std::printf("Go-ICP: %.3f s, %zu rotation and %zu translation cubes, %d ICP runs, bounds %.1f / %.1f mm^2, optimal %d, RMS %.3f mm, TRE %.3f mm\n",
               r->seconds, r->rotation_cubes, r->translation_cubes, r->icp_runs, r->lower_bound_mm2, r->upper_bound_mm2, r->optimal, r->rms_mm,
@@ -96,7 +99,8 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
   // The bounds met, the search proved its answer, and it is the true pose (sized from the run:
   // TRE 0.1 mm, RMS 0.25 mm over the kept points).
   EXPECT_TRUE(r->optimal);
-  EXPECT_LE(r->upper_bound_mm2 - r->lower_bound_mm2, GoIcpOptions{}.tolerance_mm2 * 45 + 1e-9);
+  EXPECT_EQ(r->tolerance_mm2, 0.05);
+  EXPECT_LE(r->upper_bound_mm2 - r->lower_bound_mm2, r->tolerance_mm2 * 45 + 1e-9);
   EXPECT_GT(r->rotation_cubes, 100u) << "the tolerance is meant to need a real search, not the first bound";
   EXPECT_LT(tre_rms(r->T_model_points, T_true, s.mesh), 1.0);
   EXPECT_LT(r->rms_mm, 0.6);
@@ -104,7 +108,7 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
 
   // Without handing open translations to the children (the paper's plain nested search) the same
   // answer, from at least as much search: inheriting may only save work, never rule out more.
-  GoIcpOptions plain_nested;
+  GoIcpOptions plain_nested = strict;
   plain_nested.max_open_translations = 0;
   const auto p = go_icp(s.model, s.field, traced, plain_nested);
   ASSERT_TRUE(p);
@@ -112,6 +116,36 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
   EXPECT_LT(tre_rms(p->T_model_points, T_true, s.mesh), 1.0);
   EXPECT_GE(static_cast<double>(p->rotation_cubes), 0.9 * static_cast<double>(r->rotation_cubes));
   std::printf("plain nested search: %.3f s, %zu rotation and %zu translation cubes\n", p->seconds, p->rotation_cubes, p->translation_cubes);
+}
+
+// With the paper's own tolerance (an MSE of 0.001 on points scaled into [-1, 1]^3) the search stops
+// as soon as a pose fits within it: here at once, and the pose is the true one. (The tolerance is
+// above this tracing's own error, so the stop proves little; the strict default above proves.)
+TEST(GoIcp, ThePapersToleranceStopsOnceAPoseFitsWithinIt) {
+  const Scene& s = kidney();
+  std::mt19937 rng(3);
+  std::normal_distribution<double> g(0.0, 0.3);
+  Rigid3 T_points_model = Rigid3::Identity();
+  T_points_model.linear() = so3_exp(Eigen::Vector3d(0.4, -1.0, 0.7).normalized() * 2.2);
+  T_points_model.translation() = Eigen::Vector3d(150, -80, 40);
+  std::vector<Eigen::Vector3d> traced;
+  for (const auto& p : s.patch) traced.push_back(T_points_model * p + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  GoIcpOptions paper;
+  paper.tolerance_mm2 = 0;
+  const auto r = go_icp(s.model, s.field, traced, paper);
+  ASSERT_TRUE(r) << r.error().message;
+  const double half = 0.5 * (s.field.upper() - s.field.lower()).maxCoeff();
+  EXPECT_NEAR(r->tolerance_mm2, 0.001 * half * half, 1e-9);
+  EXPECT_NEAR(r->tolerance_mm2, 2.8, 0.2) << "the kidney is about 106 mm long";
+  EXPECT_TRUE(r->optimal);
+  EXPECT_LT(r->rotation_cubes, 100u) << "it stops at its first pose that fits within the tolerance";
+  EXPECT_LT(tre_rms(r->T_model_points, T_points_model.inverse(), s.mesh), 1.0);
+  GoIcpOptions bad;
+  bad.tolerance_mm2 = -1;
+  EXPECT_FALSE(go_icp(s.model, s.field, traced, bad));
+  bad.tolerance_mm2 = 0;
+  bad.tolerance_normalized = 0;
+  EXPECT_FALSE(go_icp(s.model, s.field, traced, bad));
 }
 
 TEST(GoIcp, DistanceFieldAgreesWithTheKdTree) {

@@ -69,8 +69,14 @@ class DistanceField {
 struct GoIcpOptions {
   double outlier_fraction = 0.1;  ///< points left out of the error as outliers (0 .. 0.5)
   /// Stop when the best error found and the lowest bound left differ by less than this per kept
-  /// point, in mm^2 (the paper's MSE threshold).
+  /// point, in mm^2 (the paper's MSE threshold). Bounds are never below zero, so a pose whose
+  /// error is already below the tolerance stops the search at once: the tolerance must be well
+  /// below the error a correct pose has (tracker noise) for the stop to prove anything.
+  /// 0: the paper's own setting, tolerance_normalized on points scaled into [-1, 1]^3, i.e.
+  /// tolerance_normalized * R^2 with R half the longest side of the model's bounding box
+  /// (2.8 mm^2 for a kidney 106 mm long: fast, but above a 0.3 mm tracing's own error).
   double tolerance_mm2 = 0.05;
+  double tolerance_normalized = 0.001;
   /// The bounds are computed on this many of the points, spread over the tracing (farthest-point
   /// sampling); the final polish uses them all.
   std::size_t search_points = 50;
@@ -93,7 +99,8 @@ struct GoIcpResult {
   std::size_t translation_cubes = 0;            ///< cubes bounded in all inner searches
   int icp_runs = 0;                             ///< local refinements started from improved bounds
   double seconds = 0.0;
-  double seconds_to_best = 0.0;                 ///< when the pose finally returned was found (the rest proves it)
+  double seconds_to_best = 0.0;
+  double tolerance_mm2 = 0.0;                   ///< the optimality gap per kept point that was used                 ///< when the pose finally returned was found (the rest proves it)
 };
 
 /// invalid_argument for fewer than 6 points, non-finite points or bad options. The distance field
