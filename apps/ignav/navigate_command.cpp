@@ -251,6 +251,7 @@ Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArg
     src.workflow.max_pivot_rms_mm = 3.0;
     src.workflow.dwell.radius_mm = 3.0;
     src.workflow.max_touch_mismatch_mm = 6.0;
+    src.workflow.min_fle_mm = 0.5;  // the webcam demo's FRE of 0.43 mm on 7 touches implies an FLE of about 0.5 mm
     s = std::move(src);
   } else if (t == "camera" || t.starts_with("camera:")) {
     if (args.tools.empty()) return fail(Errc::invalid_argument, "--tracker camera needs --tools (the marker tool definitions)");

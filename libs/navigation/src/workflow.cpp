@@ -186,7 +186,7 @@ struct Workflow::Impl {
     std::vector<Eigen::Vector3d> target_points;
     for (const auto& t : targets) target_points.push_back(t.p_image);
     // With 3 touches the FRE says nothing about the FLE; the tracker's own noise is the floor.
-    const double fle = std::max(reg->fle_estimate_mm, 0.1);
+    const double fle = std::max(reg->fle_estimate_mm, options.min_fle_mm);
     if (auto tre = registration::predict_tre_mm(fixed, target_points, fle))
       for (std::size_t k = 0; k < targets.size(); ++k) r.targets.push_back({targets[k].label, (*tre)[k]});
     if (final) {

@@ -188,6 +188,32 @@ TEST(Workflow, TouchingEachFiducialRegistersWithLiveFreAndPredictedTre) {
   EXPECT_EQ(v.status().registration.state, StepState::done);
 }
 
+// With 3 touches the FRE says nothing of the FLE: the predicted TRE uses the tracker's floor, and
+// scales with it (TRE is linear in FLE).
+TEST(Workflow, ThreeTouchesPredictTreFromTheTrackersFle) {
+  const Phantom ph;
+  std::vector<double> tre;
+  for (const double floor : {0.1, 0.5}) {
+    WorkflowOptions o;
+    o.min_fle_mm = floor;
+    Workflow w(ph.fiducials, ph.targets, kTip, std::nullopt, o);
+    ASSERT_TRUE(w.start_registration());
+    Feeder f{w};
+    Eigen::Vector3d at = ph.in_reference(ph.fiducials[0].p_image) + Eigen::Vector3d(0, 0, 30);
+    for (std::size_t i = 0; i < 3; ++i) {
+      const Eigen::Vector3d p = ph.in_reference(ph.fiducials[i].p_image);
+      f.move(at, p, 0.5);
+      f.hold(p, 1.3);
+      at = p;
+    }
+    const auto r = w.status().registration;
+    ASSERT_EQ(r.targets.size(), 2u);
+    EXPECT_EQ(r.fle_estimate_mm, 0.0);
+    tre.push_back(r.targets[0].predicted_tre_mm);
+  }
+  EXPECT_NEAR(tre[1] / tre[0], 5.0, 1e-6);
+}
+
 TEST(Workflow, ATouchOnTheWrongPointIsRefused) {
   const Phantom ph;
   Workflow w(ph.fiducials, ph.targets, kTip, std::nullopt);

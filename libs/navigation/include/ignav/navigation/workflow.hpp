@@ -161,6 +161,9 @@ struct WorkflowOptions {
   /// A touch whose distances to the touches made already differ from the plan's by more than
   /// this was on another point, and is refused.
   double max_touch_mismatch_mm = 5.0;
+  /// The FLE the predicted TRE assumes at least (with 3 touches the FRE gives no estimate): the
+  /// tracker's own localisation error.
+  double min_fle_mm = 0.1;
   double trace_spacing_mm = 2.0;   ///< the tracing is thinned so that no two points are closer
   double min_coverage = 0.28;      ///< the touch-based registration study's gate
   std::size_t min_trace_points = 30;
