@@ -5,6 +5,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <cstdio>
+#include <filesystem>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -12,6 +14,7 @@
 #include <opencv2/core/eigen.hpp>
 
 #include "ignav/core/rigid.hpp"
+#include "ignav/io/transform_io.hpp"
 
 namespace ignav::calibration {
 namespace {
@@ -58,7 +61,7 @@ TEST(HandEye, EverySolverRecoversXExactlyFromFourStations) {
 }
 
 /// OpenCV 4.6's cv::calibrateHandEye on the same stations: the largest |X_opencv - X| entry.
-double opencv_error(const Stations& s, int method) {
+double opencv_error(const Stations& s, int method, const Eigen::Matrix4d& truth = kX.matrix()) {
   std::vector<cv::Mat> Rg, tg, Rc, tc;
   for (std::size_t i = 0; i < s.G.size(); ++i) {
     cv::Mat R1, R2;
@@ -76,7 +79,7 @@ double opencv_error(const Stations& s, int method) {
     for (int c = 0; c < 3; ++c) X(r, c) = R.at<double>(r, c);
     X(r, 3) = t.at<double>(r);
   }
-  return (X - kX.matrix()).cwiseAbs().maxCoeff();
+  return (X - truth).cwiseAbs().maxCoeff();
 }
 
 /// Exact stations with the given rotation vectors, the gripper at (400, 0, 300) + lever . w.
@@ -115,6 +118,43 @@ TEST(HandEye, ExactWhereOpenCv46Fails) {
     broken += e > 1e-3 ? 1 : 0;
   }
   EXPECT_GE(broken, 1) << "this case is meant to show where OpenCV 4.6 fails";
+}
+
+/// The stations of OpenCV's own regression test for issue 24871 (tests/data/handeye/), as Rigid3.
+std::vector<Rigid3> read_stations(const std::string& name) {
+  const auto m = io::read_matrices(std::filesystem::path(IGNAV_TEST_DATA_SOURCE) / "handeye" / name);
+  EXPECT_TRUE(m) << name << ": " << (m ? "" : m.error().message);
+  std::vector<Rigid3> out;
+  if (m) {
+    for (const Eigen::Matrix4d& T : *m) out.emplace_back(T);
+  }
+  return out;
+}
+
+TEST(HandEye, OpenCvRegressionCase24871) {
+  // Four exact stations from OpenCV's calib3d test `regression_24871` (translations in mm here):
+  // OpenCV 4.6's Tsai, Horaud and Daniilidis solvers return a wrong X on them. X is known: a
+  // permutation rotation and (100, 200, 300) mm. Every ignav solver recovers it to 1e-9 (rotation
+  // entries, and translation in the source's metres).
+  Stations s;
+  s.G = read_stations("opencv_24871_base_gripper.txt");
+  s.C = read_stations("opencv_24871_camera_target.txt");
+  ASSERT_EQ(s.G.size(), 4u);
+  ASSERT_EQ(s.C.size(), 4u);
+  Eigen::Matrix4d X;
+  X << 0, 0, -1, 100, 1, 0, 0, 200, 0, -1, 0, 300, 0, 0, 0, 1;
+  for (HandEyeMethod m : all_hand_eye_methods()) {
+    const auto r = calibrate_hand_eye(s.G, s.C, m);
+    ASSERT_TRUE(r) << to_string(m) << ": " << r.error().message;
+    const Eigen::Matrix4d E = r->T_gripper_camera.matrix() - X;
+    const double rotation = E.topLeftCorner<3, 3>().cwiseAbs().maxCoeff(), translation_m = E.col(3).cwiseAbs().maxCoeff() / 1000;
+    std::printf("ignav %-16s rotation %.2g, translation %.2g m\n", std::string(to_string(m)).c_str(), rotation, translation_m);
+    EXPECT_LT(rotation, 1e-9) << to_string(m);
+    EXPECT_LT(translation_m, 1e-9) << to_string(m);
+  }
+  // OpenCV on the same stations, for the record (a later OpenCV that fixed them passes too).
+  const char* names[] = {"TSAI", "PARK", "HORAUD", "ANDREFF", "DANIILIDIS"};
+  for (int m = 0; m < 5; ++m) std::printf("OpenCV %-10s largest entry error %.3g\n", names[m], opencv_error(s, m, X));
 }
 
 TEST(HandEye, ExactHalfTurns) {
