@@ -140,9 +140,10 @@ std::vector<Received> receive_with_reference_library(std::uint16_t port, std::ch
     Received r;
     r.name = header->GetDeviceName();
     t->GetMatrix(r.m);
-    igtlUint32 sec = 0, nsec = 0;
-    header->GetTimeStamp(&sec, &nsec);
-    r.timestamp = sec + nsec * 1e-9;
+    // The header's stamp is seconds and a 32-bit binary fraction of a second (not nanoseconds).
+    unsigned int sec = 0, frac = 0;
+    header->GetTimeStamp(&sec, &frac);
+    r.timestamp = sec + frac / 4294967296.0;
     out.push_back(r);
   }
   socket->CloseSocket();
@@ -158,17 +159,29 @@ TEST_F(Navigate, StreamsPlusNamedTransformsThatTheReferenceLibraryReads) {
   for (const auto& r : received) by_name[r.name].push_back(&r);
   for (const char* name : {"StylusToReference", "StylusTipToReference", "StylusTipToRas", "ReferenceToTracker"})
     EXPECT_GT(by_name[name].size(), 100u) << name << " (" << received.size() << " messages in all)";
-  // The tracker's rate, from the measurement stamps the messages carry: 120 Hz, not thinned.
+  // The tracker's rate, from the measurement stamps the messages carry: 120 Hz, not thinned. The
+  // median step, so that messages a loaded machine's client was too slow for (its queue drops
+  // them, by design) do not count as a slower tracker.
   const auto& poses = by_name["StylusToReference"];
   ASSERT_GT(poses.size(), 10u);
-  const double span = poses.back()->timestamp - poses.front()->timestamp;
-  EXPECT_NEAR((poses.size() - 1) / span, 120.0, 6.0);
-  // StylusTipToReference is StylusToReference with the tip offset (0, -160, 0) applied.
-  for (std::size_t k = 0; k < std::min(by_name["StylusTipToReference"].size(), poses.size()); ++k) {
-    const auto& a = poses[k]->m;
-    const auto& b = by_name["StylusTipToReference"][k]->m;
-    for (int r = 0; r < 3; ++r) EXPECT_NEAR(b[r][3], a[r][3] - 160.0f * a[r][1], 0.02) << "message " << k << " row " << r;
+  std::vector<double> steps;
+  for (std::size_t k = 1; k < poses.size(); ++k) steps.push_back(poses[k]->timestamp - poses[k - 1]->timestamp);
+  std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
+  EXPECT_NEAR(1.0 / steps[steps.size() / 2], 120.0, 6.0);
+  // StylusTipToReference is StylusToReference with the tip offset (0, -160, 0) applied: paired by
+  // their stamps, as either may have been dropped on its own.
+  std::map<double, const Received*> pose_at;
+  for (const Received* r : poses) pose_at[r->timestamp] = r;
+  int paired = 0;
+  for (const Received* tip : by_name["StylusTipToReference"]) {
+    const auto it = pose_at.find(tip->timestamp);
+    if (it == pose_at.end()) continue;
+    ++paired;
+    const auto& a = it->second->m;
+    const auto& b = tip->m;
+    for (int r = 0; r < 3; ++r) EXPECT_NEAR(b[r][3], a[r][3] - 160.0f * a[r][1], 0.02) << "at " << tip->timestamp << " s, row " << r;
   }
+  EXPECT_GT(paired, 100);
   p.kill_now();
 }
 
