@@ -327,22 +327,14 @@ Result<json> run_camera(const CameraCommand& c) {
   // Views spread over the whole image at varied tilts, as a calibration protocol asks; a view whose
   // corners leave the image is drawn again.
   std::mt19937 rng(c.seed);
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
-  const double board_mm = board->width_mm;
   json views = json::array();
   ProgressBar bar("rendering", c.common);
   for (int attempt = 0; static_cast<int>(views.size()) < c.views && attempt < 100 * c.views; ++attempt) {
-    Rigid3 T_camera_board = Rigid3::Identity();
-    T_camera_board.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi + u(rng), u(rng), 0.3 * u(rng)));
-    const double z = camera.fx * board_mm / (0.55 * width) * (1.0 + 0.6 * u(rng));
-    T_camera_board.translation() = z * Eigen::Vector3d(0.9 * u(rng) * width / camera.fx, 0.9 * u(rng) * height / camera.fy, 1.0);
+    const Rigid3 T_camera_board = sim::sample_board_pose(camera, board->width_mm, sim::BoardPoseSpread{}, rng);
     sim::PrintedSheet sheet = *board;
     sheet.T_world_sheet = T_camera_board;
     const sim::RenderedImage shot = renderer->render({sheet}, Rigid3::Identity());
-    const bool inside = std::all_of(shot.points.begin(), shot.points.end(), [&](const sim::RenderedPoint& p) {
-      return p.visible && p.pixel.x() > 10 && p.pixel.y() > 10 && p.pixel.x() < width - 11 && p.pixel.y() < height - 11;
-    });
-    if (!inside) continue;
+    if (!sim::all_points_inside(shot, camera)) continue;
     const std::string name = fmt::format("view_{:02d}.png", views.size());
     if (!cv::imwrite((c.out / name).string(), shot.image)) return fail(Errc::io, fmt::format("{}: cannot write", (c.out / name).string()));
     json corners = json::array();

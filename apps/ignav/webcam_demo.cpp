@@ -30,21 +30,14 @@ Result<WebcamCalibration> calibrate_simulated_webcam(const sim::PinholeCamera& c
     for (int k = 0; k < kCols; ++k) p_board.emplace_back(k * kSquare, r * kSquare, 0.0);
   // The board held at varied distances and tilts over the whole image, as a calibration protocol asks.
   std::mt19937 rng(seed);
-  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  const sim::BoardPoseSpread spread{.tilt = 0.9, .fill = 0.6, .depth = 0.5, .across = 0.8};
   std::vector<calibration::CalibrationView> found;
   int rendered = 0;
   for (int attempt = 0; static_cast<int>(found.size()) < views && attempt < 40 * views; ++attempt) {
-    Rigid3 T_camera_board = Rigid3::Identity();
-    T_camera_board.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi + 0.9 * u(rng), 0.9 * u(rng), 0.3 * u(rng)));
-    const double z = camera.fx * board->width_mm / (0.6 * camera.width) * (1.0 + 0.5 * u(rng));
-    T_camera_board.translation() = z * Eigen::Vector3d(0.8 * u(rng) * camera.width / camera.fx, 0.8 * u(rng) * camera.height / camera.fy, 1.0);
     sim::PrintedSheet sheet = *board;
-    sheet.T_world_sheet = T_camera_board;
+    sheet.T_world_sheet = sim::sample_board_pose(camera, board->width_mm, spread, rng);
     const sim::RenderedImage shot = renderer->render({sheet}, Rigid3::Identity());
-    const bool inside = std::all_of(shot.points.begin(), shot.points.end(), [&](const sim::RenderedPoint& p) {
-      return p.visible && p.pixel.x() > 10 && p.pixel.y() > 10 && p.pixel.x() < camera.width - 11 && p.pixel.y() < camera.height - 11;
-    });
-    if (!inside) continue;
+    if (!sim::all_points_inside(shot, camera)) continue;
     ++rendered;
     auto corners = tracking::detect_checkerboard(shot.image, kCols, kRows);
     if (!corners) continue;  // as a real one would be: that view is left out

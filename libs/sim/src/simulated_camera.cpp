@@ -405,4 +405,23 @@ RenderedImage CameraRenderer::render(const std::vector<PrintedSheet>& sheets, co
   return out;
 }
 
+Rigid3 sample_board_pose(const PinholeCamera& camera, double board_width_mm, const BoardPoseSpread& spread, std::mt19937& rng) {
+  std::uniform_real_distribution<double> u(-0.5, 0.5);
+  Rigid3 T_camera_board = Rigid3::Identity();
+  // Drawn one by one, so that the sequence does not hang on the order a compiler evaluates arguments in.
+  const double ax = u(rng), ay = u(rng), az = u(rng);
+  T_camera_board.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi + spread.tilt * ax, spread.tilt * ay, 0.3 * az));
+  const double z = camera.fx * board_width_mm / (spread.fill * camera.width) * (1.0 + spread.depth * u(rng));
+  const double x = u(rng), y = u(rng);
+  T_camera_board.translation() = z * Eigen::Vector3d(spread.across * x * camera.width / camera.fx, spread.across * y * camera.height / camera.fy, 1.0);
+  return T_camera_board;
+}
+
+bool all_points_inside(const RenderedImage& shot, const PinholeCamera& camera, double margin_px) {
+  return std::all_of(shot.points.begin(), shot.points.end(), [&](const RenderedPoint& p) {
+    return p.visible && p.pixel.x() > margin_px && p.pixel.y() > margin_px && p.pixel.x() < camera.width - 1 - margin_px &&
+           p.pixel.y() < camera.height - 1 - margin_px;
+  });
+}
+
 }  // namespace ignav::sim

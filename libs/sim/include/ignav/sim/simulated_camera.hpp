@@ -8,6 +8,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <random>
 #include <string>
 #include <vector>
 
@@ -112,6 +113,20 @@ struct RenderedImage {
   std::vector<RenderedPoint> points;
   std::vector<Rigid3> T_camera_sheet;  ///< per sheet (at the middle of the exposure)
 };
+
+/// How a calibration protocol holds a board in front of the camera: facing it, tilted, at
+/// distances where the board spans about `fill` of the image's width, anywhere over the image.
+struct BoardPoseSpread {
+  double tilt = 1.0;    ///< rotation about x and y, uniform in +-tilt/2 rad (and +-0.15 rad about z)
+  double fill = 0.55;   ///< the board's width as a fraction of the image's at the middle distance
+  double depth = 0.6;   ///< distance varies by a factor 1 +- depth/2
+  double across = 0.9;  ///< centre anywhere within +-across/2 of the image's width and height
+};
+/// A pose T_camera_board drawn from `rng`; check that the board stays in the image with
+/// all_points_inside before using the view (and draw again when not).
+[[nodiscard]] Rigid3 sample_board_pose(const PinholeCamera& camera, double board_width_mm, const BoardPoseSpread& spread, std::mt19937& rng);
+/// True when every ground-truth point of the image is visible, margin_px or more inside its edges.
+[[nodiscard]] bool all_points_inside(const RenderedImage& shot, const PinholeCamera& camera, double margin_px = 10);
 
 class CameraRenderer {
  public:
