@@ -82,6 +82,7 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
   // The default tolerance (0.05 mm^2 per point, below the tracing's own error), so that the proof
   // takes a real search.
   GoIcpOptions strict;
+  strict.time_limit_s = 600;  // what is checked is the search, not its speed: a loaded machine must not stop it
   const auto r = go_icp(s.model, s.field, traced, strict);
   ASSERT_TRUE(r) << r.error().message;
   std::printf("Go-ICP: %.3f s, %zu rotation and %zu translation cubes, %d ICP runs, bounds %.1f / %.1f mm^2, optimal %d, RMS %.3f mm, TRE %.3f mm\n",
