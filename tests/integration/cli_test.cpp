@@ -517,6 +517,21 @@ TEST_F(Cli, RegistersATracedSurfaceAndMapsItsTre) {
                   at("map.stl")).exit_code, 2);
 }
 
+// OpenCV's regression case 24871 (tests/data/handeye/, commented pose files in mm) through the
+// command: every solver gives X = (permutation, (100, 200, 300) mm).
+TEST_F(Cli, HandEyeOnOpenCvsRegressionCase) {
+  const fs::path data = fs::path(IGNAV_TEST_DATA_SOURCE) / "handeye";
+  const Outcome r = ignav("calibrate handeye --hand '" + (data / "opencv_24871_base_gripper.txt").string() + "' --eye '" +
+                          (data / "opencv_24871_camera_target.txt").string() + "' --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["solvers"].size(), 8u);
+  const double X[12] = {0, 0, -1, 100, 1, 0, 0, 200, 0, -1, 0, 300};
+  for (const auto& solver : j["solvers"]) {
+    for (int k = 0; k < 12; ++k) EXPECT_NEAR(solver["X"][k].get<double>(), X[k], 1e-9) << solver["method"] << " entry " << k;
+  }
+}
+
 TEST_F(Cli, HandEyeComparesEverySolver) {
   const auto pose = [](const Eigen::Vector3d& w, const Eigen::Vector3d& t) {
     Eigen::Matrix4d T = Eigen::Matrix4d::Identity();
