@@ -2,6 +2,7 @@
 #include "ignav/sim/simulated_camera.hpp"
 
 #include <cmath>
+#include <cstdio>
 #include <random>
 
 #include <gtest/gtest.h>
@@ -106,6 +107,37 @@ TEST(RenderedCheckerboard, CornersMatchTheTruth) {
     worst = std::max(worst, best);
   }
   EXPECT_LT(worst, 0.25);
+}
+
+// The calibration protocol's board poses: facing the camera, within the spread asked for, the
+// same sequence from the same seed, and most of them keeping the whole board in the image.
+TEST(BoardPoses, FaceTheCameraWithinTheirSpreadAndRepeatFromASeed) {
+  const PinholeCamera camera = PinholeCamera::webcam();
+  auto renderer = CameraRenderer::create(camera, RenderOptions{.seed = kSeed});
+  ASSERT_TRUE(renderer);
+  auto board = checkerboard_sheet(9, 6, 25.0, Rigid3::Identity());
+  ASSERT_TRUE(board);
+  const BoardPoseSpread spread;
+  const double middle = camera.fx * board->width_mm / (spread.fill * camera.width);
+  std::mt19937 a(7), b(7), c(8);
+  int inside = 0;
+  for (int i = 0; i < 30; ++i) {
+    const Rigid3 T = sample_board_pose(camera, board->width_mm, spread, a);
+    EXPECT_TRUE(T.isApprox(sample_board_pose(camera, board->width_mm, spread, b))) << "draw " << i;
+    EXPECT_FALSE(T.isApprox(sample_board_pose(camera, board->width_mm, spread, c))) << "draw " << i;
+    // The sheet's normal (its z) points back at the lens, within the tilt.
+    EXPECT_LT(T.linear().col(2).z(), -std::cos(0.75 * spread.tilt)) << "draw " << i;
+    const double z = T.translation().z();
+    EXPECT_GE(z, middle * (1 - spread.depth / 2) - 1e-9);
+    EXPECT_LE(z, middle * (1 + spread.depth / 2) + 1e-9);
+    EXPECT_LE(std::abs(T.translation().x() / z * camera.fx), spread.across / 2 * camera.width + 1e-9);
+    PrintedSheet sheet = *board;
+    sheet.T_world_sheet = T;
+    inside += all_points_inside(renderer->render({sheet}, Rigid3::Identity()), camera) ? 1 : 0;
+  }
+  EXPECT_GT(inside, 5) << "a protocol that mostly leaves the image would never finish";
+  EXPECT_LT(inside, 30) << "the spread reaches the image's edges";
+  std::printf("%d of 30 poses keep the board in the image\n", inside);
 }
 
 TEST(CameraRenderer, MotionBlurSmearsAndNoiseHasItsSigma) {
