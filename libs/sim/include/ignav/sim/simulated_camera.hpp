@@ -117,7 +117,7 @@ struct RenderedImage {
 /// How a calibration protocol holds a board in front of the camera: facing it, tilted, at
 /// distances where the board spans about `fill` of the image's width, anywhere over the image.
 struct BoardPoseSpread {
-  double tilt = 1.0;    ///< rotation about x and y, uniform in +-tilt/2 rad (and +-0.15 rad about z)
+  double tilt = 1.0;    ///< the rotation vector (pi, 0, 0), facing the lens, moved by up to +-tilt/2 rad in x and y (+-0.15 in z)
   double fill = 0.55;   ///< the board's width as a fraction of the image's at the middle distance
   double depth = 0.6;   ///< distance varies by a factor 1 +- depth/2
   double across = 0.9;  ///< centre anywhere within +-across/2 of the image's width and height
