@@ -2,6 +2,7 @@
 #include "ignav/registration/go_icp.hpp"
 
 #include <algorithm>
+#include <array>
 #include <chrono>
 #include <memory>
 #include <cmath>
@@ -18,6 +19,10 @@
 
 namespace ignav::registration {
 
+namespace {
+constexpr double kDiskCells = 1.0;  ///< a sample's disk radius, in cells
+}  // namespace
+
 // ------------------------------------------------------------------------------------------------
 // Distance field
 // ------------------------------------------------------------------------------------------------
@@ -25,9 +30,10 @@ namespace ignav::registration {
 struct DistanceField::Impl {
   Eigen::Vector3d origin;  ///< centre of cell (0, 0, 0)
   double h = 1.0;
+  double disk_mm = 1.0;
   int nx = 0, ny = 0, nz = 0;
-  std::vector<float> d;                ///< mm, x fastest
   std::vector<std::uint32_t> nearest;  ///< the model sample nearest each cell's centre
+  std::vector<DistanceField::Disk> disks;  ///< per model sample
   Eigen::Vector3d lower, upper;
 };
 
@@ -67,20 +73,22 @@ void squared_edt_1d(const double* f, const std::uint32_t* from_in, double* out, 
   }
 }
 
-/// The grid cell nearest p, and how far p lies outside the grid (0 inside): the field's value at p
-/// is the cell's plus that distance.
-struct Cell {
-  std::size_t index;
-  double outside_mm;
-};
-inline Cell cell_of(const DistanceField::Grid& g, double inv_h, const Eigen::Vector3d& p) {
+/// The grid cell nearest p (clamped to the grid).
+inline std::size_t cell_of(const DistanceField::Grid& g, double inv_h, const Eigen::Vector3d& p) {
   const Eigen::Vector3d c = (p - g.origin) * inv_h;
   const double x = std::clamp(c.x(), 0.0, g.nx - 1.0), y = std::clamp(c.y(), 0.0, g.ny - 1.0), z = std::clamp(c.z(), 0.0, g.nz - 1.0);
-  const auto index = static_cast<std::size_t>(static_cast<int>(x + 0.5)) +
-                     static_cast<std::size_t>(g.nx) * (static_cast<std::size_t>(static_cast<int>(y + 0.5)) +
-                                                       static_cast<std::size_t>(g.ny) * static_cast<std::size_t>(static_cast<int>(z + 0.5)));
-  if (x == c.x() && y == c.y() && z == c.z()) return {index, 0.0};
-  return {index, g.cell_mm * std::sqrt((x - c.x()) * (x - c.x()) + (y - c.y()) * (y - c.y()) + (z - c.z()) * (z - c.z()))};
+  return static_cast<std::size_t>(static_cast<int>(x + 0.5)) +
+         static_cast<std::size_t>(g.nx) * (static_cast<std::size_t>(static_cast<int>(y + 0.5)) +
+                                           static_cast<std::size_t>(g.ny) * static_cast<std::size_t>(static_cast<int>(z + 0.5)));
+}
+
+/// Distance from p to a sample's disk: the surface near the sample, flat, out to the disk's radius.
+inline double disk_distance(const DistanceField::Disk& k, const Eigen::Vector3d& p) {
+  const double vx = p.x() - k.x, vy = p.y() - k.y, vz = p.z() - k.z;
+  const double along = vx * k.nx + vy * k.ny + vz * k.nz;
+  const double across = std::sqrt(std::max(vx * vx + vy * vy + vz * vz - along * along, 0.0));
+  const double beyond = std::max(across - k.radius, 0.0);
+  return std::sqrt(along * along + beyond * beyond);
 }
 
 }  // namespace
@@ -117,12 +125,20 @@ Result<DistanceField> DistanceField::build(const SurfaceModel& model, double cel
   const auto index = [&](int x, int y, int z) {
     return static_cast<std::size_t>(x) + static_cast<std::size_t>(impl->nx) * (static_cast<std::size_t>(y) + static_cast<std::size_t>(impl->ny) * static_cast<std::size_t>(z));
   };
+  // Each cell holding samples starts from the one nearest its centre.
+  std::vector<float> seed(n, std::numeric_limits<float>::infinity());
   for (std::size_t i = 0; i < model.size(); ++i) {
-    const Eigen::Vector3d c = ((model.point(i) - impl->origin) / impl->h).array().round();
+    const Eigen::Vector3d u = (model.point(i) - impl->origin) / impl->h;
+    const Eigen::Vector3d c = u.array().round();
     const std::size_t cell = index(static_cast<int>(c.x()), static_cast<int>(c.y()), static_cast<int>(c.z()));
-    f[cell] = 0.0;
-    from[cell] = static_cast<std::uint32_t>(i);
+    const auto offset = static_cast<float>((u - c).squaredNorm());
+    if (offset < seed[cell]) {
+      seed[cell] = offset;
+      f[cell] = 0.0;
+      from[cell] = static_cast<std::uint32_t>(i);
+    }
   }
+  seed = {};
   // Separable: along x, then y, then z, each line through a scratch buffer.
   std::vector<int> v;
   std::vector<double> z, line_in, line_out;
@@ -150,22 +166,74 @@ Result<DistanceField> DistanceField::build(const SurfaceModel& model, double cel
   pass(impl->nx, impl->ny, impl->nz, [&](int q, int a, int b) { return index(q, a, b); });
   pass(impl->ny, impl->nx, impl->nz, [&](int q, int a, int b) { return index(a, q, b); });
   pass(impl->nz, impl->nx, impl->ny, [&](int q, int a, int b) { return index(a, b, q); });
-  impl->d.resize(n);
-  for (std::size_t i = 0; i < n; ++i) impl->d[i] = static_cast<float>(std::sqrt(f[i]) * impl->h);
+  // The transform measures between cell centres, so a cell's sample is the nearest only to within
+  // about a cell; off the surface the next cell's sample is often nearer, and on a curved surface
+  // it faces another way. Each cell takes the sample nearest its centre among its own and its 26
+  // neighbours' (in place: a cell only ever gets nearer). Far from the surface, where the
+  // choice matters little next to the distance, cells keep the transform's.
+  {
+    constexpr double kRefineCells = 8.0;
+    const auto sample_d2 = [&](std::uint32_t i, double cx, double cy, double cz) {
+      const Eigen::Vector3d& q = model.point(i);
+      return (q.x() - cx) * (q.x() - cx) + (q.y() - cy) * (q.y() - cy) + (q.z() - cz) * (q.z() - cz);
+    };
+    for (int zz = 0; zz < impl->nz; ++zz) {
+      for (int y = 0; y < impl->ny; ++y) {
+        for (int x = 0; x < impl->nx; ++x) {
+          const double cx = impl->origin.x() + impl->h * x, cy = impl->origin.y() + impl->h * y, cz = impl->origin.z() + impl->h * zz;
+          const std::size_t here = index(x, y, zz);
+          if (f[here] > kRefineCells * kRefineCells) continue;
+          std::uint32_t chosen = from[here];
+          double d2 = sample_d2(chosen, cx, cy, cz);
+          for (int dz = -1; dz <= 1; ++dz) {
+            for (int dy = -1; dy <= 1; ++dy) {
+              for (int dx = -1; dx <= 1; ++dx) {
+                const int ax = x + dx, ay = y + dy, az = zz + dz;
+                if (ax < 0 || ay < 0 || az < 0 || ax >= impl->nx || ay >= impl->ny || az >= impl->nz) continue;
+                const std::uint32_t candidate = from[index(ax, ay, az)];
+                if (candidate == chosen) continue;
+                const double e2 = sample_d2(candidate, cx, cy, cz);
+                if (e2 < d2) {
+                  d2 = e2;
+                  chosen = candidate;
+                }
+              }
+            }
+          }
+          from[here] = chosen;
+        }
+      }
+    }
+  }
   impl->nearest = std::move(from);
+  // A point in a cell is measured against the disk of the cell's nearest sample: the surface there,
+  // taken as flat out to the radius. The radius reaches from the sample across the cell, so that a
+  // point on the surface anywhere in the cell measures near zero whichever nearby sample the cell
+  // got. A sample without a normal is a point (radius 0).
+  impl->disk_mm = kDiskCells * impl->h;
+  impl->disks.reserve(model.size());
+  for (std::size_t i = 0; i < model.size(); ++i) {
+    const Eigen::Vector3d& p = model.point(i);
+    Eigen::Vector3d nrm = model.normal(i);
+    const bool oriented = nrm.allFinite() && nrm.norm() > 0.5;
+    nrm = oriented ? nrm.normalized() : Eigen::Vector3d::Zero();
+    impl->disks.push_back(Disk{static_cast<float>(p.x()), static_cast<float>(p.y()), static_cast<float>(p.z()), static_cast<float>(nrm.x()),
+                               static_cast<float>(nrm.y()), static_cast<float>(nrm.z()), static_cast<float>(oriented ? impl->disk_mm : 0.0)});
+  }
   return DistanceField(std::move(impl));
 }
 
 float DistanceField::distance(const Eigen::Vector3d& p) const { return lookup(p).first; }
 
 std::pair<float, std::uint32_t> DistanceField::lookup(const Eigen::Vector3d& p) const {
-  const Cell c = cell_of(grid(), 1.0 / impl_->h, p);
-  return {static_cast<float>(impl_->d[c.index] + c.outside_mm), impl_->nearest[c.index]};
+  const std::uint32_t nearest = impl_->nearest[cell_of(grid(), 1.0 / impl_->h, p)];
+  return {static_cast<float>(disk_distance(impl_->disks[nearest], p)), nearest};
 }
 
 double DistanceField::cell_mm() const { return impl_->h; }
+double DistanceField::disk_mm() const { return impl_->disk_mm; }
 DistanceField::Grid DistanceField::grid() const {
-  return Grid{impl_->d.data(), impl_->nearest.data(), impl_->origin, impl_->h, impl_->nx, impl_->ny, impl_->nz};
+  return Grid{impl_->nearest.data(), impl_->disks.data(), impl_->origin, impl_->h, impl_->nx, impl_->ny, impl_->nz};
 }
 Eigen::Vector3d DistanceField::lower() const { return impl_->lower; }
 Eigen::Vector3d DistanceField::upper() const { return impl_->upper; }
@@ -201,17 +269,14 @@ class Search {
  public:
   Search(const SurfaceModel& model, const DistanceField& field, std::vector<Eigen::Vector3d> centred, std::size_t keep)
       : model_(model), field_(field), grid_(field.grid()), x_(std::move(centred)), keep_(keep), ub_(x_.size()), lb_(x_.size()),
-        y_(x_.size()), radius_(x_.size()) {
+        y_(x_.size()), radius_(x_.size()), d_(x_.size()), cells_(x_.size()) {
     norms_.reserve(x_.size());
     for (const auto& p : x_) norms_.push_back(p.norm());
     inv_h_ = 1.0 / grid_.cell_mm;
   }
 
   /// The field's distance at p (DistanceField::distance, inlined for the inner loops).
-  [[nodiscard]] double distance(const Eigen::Vector3d& p) const {
-    const Cell c = cell_of(grid_, inv_h_, p);
-    return grid_.distance_mm[c.index] + c.outside_mm;
-  }
+  [[nodiscard]] double distance(const Eigen::Vector3d& p) const { return disk_distance(grid_.disks[grid_.nearest[cell_of(grid_, inv_h_, p)]], p); }
 
   /// Trimmed error of (R, t): the sum of the `keep` smallest squared distances.
   double error(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
@@ -275,21 +340,60 @@ class Search {
     CubeQueue queue;
     std::vector<Cube> leaves;  // too small to split further, still open
     const double min_half = 0.25 * field_.cell_mm();
+    // A cube's lower bound is the trimmed sum over the points taken so far (the sum of all but the
+    // `drop` largest of them never exceeds the trimmed sum over all the points), so a cube is ruled
+    // out as soon as it passes the limit; the points go nearest the centroid first (the least
+    // rotation radius, so the largest bounds). Only a cube left open needs every point, and its
+    // error at the centre (the upper bound).
+    const std::size_t drop = x_.size() - keep_;
     const auto bound = [&](const Eigen::Vector3d& c, double h, double parent_lower) {
-      const double gamma_t = std::sqrt(3.0) * h;
-      for (std::size_t i = 0; i < x_.size(); ++i) {
-        const double d = distance(y_[i] + c);
-        const double u = std::max(d - radius_[i], 0.0), l = std::max(d - radius_[i] - gamma_t, 0.0);
-        ub_[i] = u * u;
-        lb_[i] = l * l;
-      }
       ++translation_cubes;
+      if (parent_lower >= limit - tolerance) return;
+      const double gamma_t = std::sqrt(3.0) * h;
+      largest_.assign(drop, 0.0);  // ascending
+      double sum = 0, dropped = 0;
+      // The grid's cells are read at random: their addresses first, each prefetched, then in
+      // blocks, so that the reads overlap.
+      constexpr std::size_t kBlock = 8;
+      const std::size_t n = x_.size();
+      for (std::size_t i = 0; i < n; ++i) {
+        cells_[i] = cell_of(grid_, inv_h_, y_[i] + c);
+        __builtin_prefetch(grid_.nearest + cells_[i]);
+      }
+      for (std::size_t b = 0; b < n; b += kBlock) {
+        const std::size_t e = std::min(n, b + kBlock);
+        std::array<const DistanceField::Disk*, kBlock> disk{};
+        for (std::size_t i = b; i < e; ++i) {
+          disk[i - b] = grid_.disks + grid_.nearest[cells_[i]];
+          __builtin_prefetch(disk[i - b]);
+        }
+        for (std::size_t i = b; i < e; ++i) d_[i] = disk_distance(*disk[i - b], y_[i] + c) - radius_[i];
+        for (std::size_t i = b; i < e; ++i) {
+          const double l = std::max(d_[i] - gamma_t, 0.0);
+          const double v = l * l;
+          sum += v;
+          if (drop > 0 && v > largest_[0]) {  // keep the `drop` largest, and their sum
+            dropped += v - largest_[0];
+            std::size_t k = 0;
+            while (k + 1 < drop && largest_[k + 1] < v) {
+              largest_[k] = largest_[k + 1];
+              ++k;
+            }
+            largest_[k] = v;
+          }
+        }
+        if (sum - dropped >= limit - tolerance) return;
+      }
+      for (std::size_t i = 0; i < x_.size(); ++i) {
+        const double u = std::max(d_[i], 0.0);
+        ub_[i] = u * u;
+      }
       const double upper = trimmed(ub_);
       if (upper < best) {
         best = upper;
         t_best = c;
       }
-      const double lower = std::max(parent_lower, trimmed(lb_));
+      const double lower = std::max(parent_lower, sum - dropped);
       if (lower < limit - tolerance) (h > min_half ? queue.push(Cube{c, h, lower}) : leaves.push_back(Cube{c, h, lower}));
     };
     if (start) {
@@ -361,6 +465,8 @@ class Search {
   std::vector<double> ub_, lb_;
   std::vector<Eigen::Vector3d> y_;
   std::vector<double> radius_;
+  std::vector<double> d_;  ///< per point: the field's distance at the cube's centre less its rotation radius
+  std::vector<std::size_t> cells_;  ///< per point: its cell in the grid
   Eigen::Vector3d t_centre_ = Eigen::Vector3d::Zero();
   double t_half_ = 1.0;
   std::size_t max_open_ = 2048;
@@ -389,6 +495,8 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   for (const auto& p : subset) centroid += p / static_cast<double>(n);
   std::vector<Eigen::Vector3d> centred;
   for (const auto& p : subset) centred.push_back(p - centroid);
+  // Nearest the centroid first: the bounds take the points in this order (see Search::translations).
+  std::sort(centred.begin(), centred.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.squaredNorm() < b.squaredNorm(); });
   Search search(model, field, std::move(centred), keep);
   // The traced points' centroid lies on or near the model: translations over its bounding box.
   const Eigen::Vector3d box_centre = 0.5 * (field.lower() + field.upper());

@@ -79,8 +79,8 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
     EXPECT_GT(tre_rms(plain->T_model_points, T_true, s.mesh), 10.0);
   }
 
-  // The default tolerance (0.05 mm^2 per point, below the tracing's own error), so that the proof
-  // takes a real search.
+  // The default tolerance (0.02 mm^2 per point, half the error this tracing has at its true pose),
+  // so that the proof takes a real search.
   GoIcpOptions strict;
   strict.time_limit_s = 600;  // what is checked is the search, not its speed: a loaded machine must not stop it
   const auto r = go_icp(s.model, s.field, traced, strict);
@@ -100,22 +100,29 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
   // The bounds met, the search proved its answer, and it is the true pose (sized from the run:
   // TRE 0.1 mm, RMS 0.25 mm over the kept points).
   EXPECT_TRUE(r->optimal);
-  EXPECT_EQ(r->tolerance_mm2, 0.05);
+  EXPECT_EQ(r->tolerance_mm2, 0.02);
   EXPECT_LE(r->upper_bound_mm2 - r->lower_bound_mm2, r->tolerance_mm2 * 45 + 1e-9);
+  EXPECT_GT(r->upper_bound_mm2, 1.5 * r->tolerance_mm2 * 45) << "a best error within the tolerance would stop the search at once, proving nothing";
   EXPECT_GT(r->rotation_cubes, 100u) << "the tolerance is meant to need a real search, not the first bound";
   EXPECT_LT(tre_rms(r->T_model_points, T_true, s.mesh), 1.0);
   EXPECT_LT(r->rms_mm, 0.6);
   EXPECT_NEAR(r->inlier_fraction, 0.9, 0.01);
 
-  // Without handing open translations to the children (the paper's plain nested search) the same
-  // answer, from at least as much search: inheriting may only save work, never rule out more.
+  // Without handing open translations to the children (the paper's plain nested search, at a
+  // looser tolerance to keep the test short) the same answer, and proofs that agree: each says no
+  // pose fits better than its own best by more than its tolerance, and the other search found a
+  // pose at its best. (How many cubes each needs depends on the order in which the bests turn up,
+  // so the counts are not compared.)
   GoIcpOptions plain_nested = strict;
   plain_nested.max_open_translations = 0;
+  plain_nested.tolerance_mm2 = 0.03;
   const auto p = go_icp(s.model, s.field, traced, plain_nested);
   ASSERT_TRUE(p);
   EXPECT_TRUE(p->optimal);
   EXPECT_LT(tre_rms(p->T_model_points, T_true, s.mesh), 1.0);
-  EXPECT_GE(static_cast<double>(p->rotation_cubes), 0.9 * static_cast<double>(r->rotation_cubes));
+  constexpr double kKept = 45;  // of the 50 search points
+  EXPECT_GE(p->upper_bound_mm2, r->upper_bound_mm2 - strict.tolerance_mm2 * kKept - 1e-9);
+  EXPECT_GE(r->upper_bound_mm2, p->upper_bound_mm2 - plain_nested.tolerance_mm2 * kKept - 1e-9);
   std::printf("plain nested search: %.3f s, %zu rotation and %zu translation cubes\n", p->seconds, p->rotation_cubes, p->translation_cubes);
 }
 
@@ -166,6 +173,62 @@ TEST(GoIcp, DistanceFieldAgreesWithTheKdTree) {
   EXPECT_LT(worst, std::sqrt(3.0) * s.field.cell_mm());
   // Outside the grid the distance still grows with the distance from the model.
   EXPECT_GT(s.field.distance(hi + Eigen::Vector3d(500, 0, 0)), 400.0);
+}
+
+/// Distance from p to triangle (a, b, c): the nearest point is inside the face, on an edge or at a
+/// corner; each edge's nearest point is clamped to the edge, and inside the face it is the plane's.
+double triangle_distance(const Eigen::Vector3d& p, const Eigen::Vector3d& a, const Eigen::Vector3d& b, const Eigen::Vector3d& c) {
+  const auto segment = [&](const Eigen::Vector3d& u, const Eigen::Vector3d& v) {
+    const Eigen::Vector3d e = v - u;
+    const double t = std::clamp((p - u).dot(e) / std::max(e.squaredNorm(), 1e-300), 0.0, 1.0);
+    return (p - (u + t * e)).norm();
+  };
+  const Eigen::Vector3d n = (b - a).cross(c - a);
+  const double area2 = n.squaredNorm();
+  if (area2 > 1e-300) {
+    const Eigen::Vector3d q = p - n * (p - a).dot(n) / area2;  // p's foot on the plane
+    const double wa = (b - q).cross(c - q).dot(n), wb = (c - q).cross(a - q).dot(n), wc = (a - q).cross(b - q).dot(n);
+    if (wa >= 0 && wb >= 0 && wc >= 0) return (p - q).norm();
+  }
+  return std::min({segment(a, b), segment(b, c), segment(c, a)});
+}
+
+double mesh_distance(const Mesh& mesh, const Eigen::Vector3d& p) {
+  double best = std::numeric_limits<double>::infinity();
+  for (const auto& t : mesh.triangles) {
+    best = std::min(best, triangle_distance(p, mesh.points[static_cast<std::size_t>(t[0])], mesh.points[static_cast<std::size_t>(t[1])],
+                                            mesh.points[static_cast<std::size_t>(t[2])]));
+  }
+  return best;
+}
+
+// Near the surface, where the search decides, the field is the surface's own distance: points
+// placed up to 4 mm off it along the normal (inside and out), measured against the exact distance
+// to the mesh's triangles.
+TEST(GoIcp, DistanceFieldMeasuresTheSurfaceNearIt) {
+  const Scene& s = kidney();
+  std::mt19937 rng(11);
+  std::uniform_real_distribution<double> off(-4.0, 4.0), jitter(-0.5, 0.5);
+  std::uniform_int_distribution<std::size_t> pick(0, s.model.size() - 1);
+  double worst = 0, sq = 0, worst_near = 0;
+  constexpr int kPoints = 400;
+  for (int k = 0; k < kPoints; ++k) {
+    const std::size_t i = pick(rng);
+    const Eigen::Vector3d p = s.model.point(i) + off(rng) * s.model.normal(i) + Eigen::Vector3d(jitter(rng), jitter(rng), jitter(rng));
+    const double exact = mesh_distance(s.mesh, p);
+    const double e = std::abs(s.field.distance(p) - exact);
+    worst = std::max(worst, e);
+    if (exact < 1.0) worst_near = std::max(worst_near, e);
+    sq += e * e;
+  }
+  const double rms = std::sqrt(sq / kPoints);
+  std::printf("field vs mesh within 4 mm: RMS %.3f mm, worst %.3f mm, worst within 1 mm of the surface %.3f mm (cell %.2f, disk %.2f mm)\n", rms,
+              worst, worst_near, s.field.cell_mm(), s.field.disk_mm());
+  // Sized from the run (RMS 0.10, within 1 mm 0.25, worst 0.77 mm: where the surface curves
+  // within a few mm, the sample nearest the cell's centre is not the one nearest the point).
+  EXPECT_LT(rms, 0.15);
+  EXPECT_LT(worst_near, 0.4);
+  EXPECT_LT(worst, 1.0);
 }
 
 TEST(GoIcp, BadInput) {

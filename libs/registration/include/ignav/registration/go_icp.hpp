@@ -16,9 +16,14 @@
 //    discarded early;
 //  - trimming: the error is over the closest (1 - outlier_fraction) of the points, for tracings
 //    that stray off the surface.
-// Closest-point distances come from a distance field over the model (a grid, built once per model,
-// exact Euclidean distance transform of the sampled surface); the field's cells make the search
-// accurate to about a cell, and the result is polished by point-to-plane ICP on the exact surface.
+// Closest-point distances come from a distance field over the model, built once per model: a grid
+// whose cells each hold the surface sample nearest their centre (an exact Euclidean distance
+// transform of the sampled surface, then each cell's choice checked against its neighbours'), and
+// a point's distance is to that sample's disk, the surface there taken as flat. Near the surface
+// this is the surface's own distance to about 0.1 mm (kidney, 1 mm cells), so the error, the
+// bounds and the proof are about the surface and not about the grid. The bounds assume the field
+// changes no faster than the distance it measures, which holds to that accuracy. The result is
+// polished by point-to-plane ICP on the exact surface.
 #pragma once
 
 #include <cstdint>
@@ -41,17 +46,24 @@ class DistanceField {
   /// grown by margin_fraction of its longest side on every side. invalid_argument for a bad size
   /// or more than 4e8 cells.
   [[nodiscard]] static Result<DistanceField> build(const SurfaceModel& model, double cell_mm = 0.0, double margin_fraction = 0.5);
-  /// Distance (mm) from p to the nearest model sample, to within about a cell; outside the grid,
-  /// the distance at the nearest cell plus the distance to the grid.
+  /// Distance (mm) from p to the model surface near p: to the disk (centre, normal, radius
+  /// disk_mm()) of the sample nearest p's cell. Within a few cells of the surface this is the
+  /// surface's own distance to within the disks' flatness (about 0.1 mm on a kidney); further out it
+  /// lies between the distance to the nearest sample less a disk radius and the distance to that sample.
   [[nodiscard]] float distance(const Eigen::Vector3d& p) const;
   /// The distance and the index of the model sample nearest p's cell (a closest-point transform).
   [[nodiscard]] std::pair<float, std::uint32_t> lookup(const Eigen::Vector3d& p) const;
   [[nodiscard]] double cell_mm() const;
+  [[nodiscard]] double disk_mm() const;
+  /// A model sample as the field measures it: position, unit normal (zero if it has none), radius.
+  struct Disk {
+    float x, y, z, nx, ny, nz, radius;
+  };
   /// The grid itself, for inner loops: cell (x, y, z) at origin + cell_mm (x, y, z), index
-  /// x + nx (y + ny z).
+  /// x + nx (y + ny z), holds the index of its nearest sample's disk.
   struct Grid {
-    const float* distance_mm;
     const std::uint32_t* nearest;
+    const Disk* disks;
     Eigen::Vector3d origin;
     double cell_mm;
     int nx, ny, nz;
@@ -71,11 +83,13 @@ struct GoIcpOptions {
   /// Stop when the best error found and the lowest bound left differ by less than this per kept
   /// point, in mm^2 (the paper's MSE threshold). Bounds are never below zero, so a pose whose
   /// error is already below the tolerance stops the search at once: the tolerance must be well
-  /// below the error a correct pose has (tracker noise) for the stop to prove anything.
+  /// below the error a correct pose has for the stop to prove anything. A tracing with 0.3 mm
+  /// noise fits its true pose with a trimmed error of about 0.04-0.06 mm^2 per point; the default
+  /// proves that no pose fits it with less than half that.
   /// 0: the paper's own setting, tolerance_normalized on points scaled into [-1, 1]^3, i.e.
   /// tolerance_normalized * R^2 with R half the longest side of the model's bounding box
-  /// (2.8 mm^2 for a kidney 106 mm long: fast, but above a 0.3 mm tracing's own error).
-  double tolerance_mm2 = 0.05;
+  /// (2.8 mm^2 for a kidney 106 mm long: fast, but far above a 0.3 mm tracing's own error).
+  double tolerance_mm2 = 0.02;
   double tolerance_normalized = 0.001;
   /// The bounds are computed on this many of the points, spread over the tracing (farthest-point
   /// sampling); the final polish uses them all.
@@ -99,8 +113,8 @@ struct GoIcpResult {
   std::size_t translation_cubes = 0;            ///< cubes bounded in all inner searches
   int icp_runs = 0;                             ///< local refinements started from improved bounds
   double seconds = 0.0;
-  double seconds_to_best = 0.0;
-  double tolerance_mm2 = 0.0;                   ///< the optimality gap per kept point that was used                 ///< when the pose finally returned was found (the rest proves it)
+  double seconds_to_best = 0.0;                 ///< when the pose finally returned was found (the rest proves it)
+  double tolerance_mm2 = 0.0;                   ///< the optimality gap per kept point that was used
 };
 
 /// invalid_argument for fewer than 6 points, non-finite points or bad options. The distance field
