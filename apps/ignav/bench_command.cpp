@@ -79,7 +79,7 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
   std::mt19937 rng(c.seed);
   std::normal_distribution<double> g(0.0, 1.0);
   std::uniform_real_distribution<double> u(-100, 100);
-  std::vector<double> go_s, icp_s, found_s;
+  std::vector<double> go_s, icp_s, found_s, unresolved_mm;
   int go_ok = 0, icp_ok = 0, optimal = 0;
   double tolerance_used = 0;
   json trials = json::array();
@@ -106,12 +106,14 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
     found_s.push_back(go->seconds_to_best);
     go_ok += go_tre < c.success_mm ? 1 : 0;
     optimal += go->optimal ? 1 : 0;
+    if (go->optimal) unresolved_mm.push_back(go->unresolved_within_mm);
     const auto icp_start = std::chrono::steady_clock::now();
     auto plain = registration::icp(*model, traced);
     icp_s.push_back(std::chrono::duration<double>(std::chrono::steady_clock::now() - icp_start).count());
     const double icp_tre = plain ? tre(plain->T_model_points) : std::numeric_limits<double>::infinity();
     icp_ok += icp_tre < c.success_mm ? 1 : 0;
-    trials.push_back({{"goicp_tre_mm", go_tre}, {"goicp_s", go->seconds}, {"goicp_found_s", go->seconds_to_best}, {"goicp_optimal", go->optimal}, {"icp_tre_mm", plain ? json(icp_tre) : json(nullptr)}});
+    trials.push_back({{"goicp_tre_mm", go_tre}, {"goicp_s", go->seconds}, {"goicp_found_s", go->seconds_to_best}, {"goicp_optimal", go->optimal},
+                      {"goicp_unresolved_within_mm", go->unresolved_within_mm}, {"icp_tre_mm", plain ? json(icp_tre) : json(nullptr)}});
     if (!c.common.json && !c.common.quiet) {
       fmt::print(stderr, "trial {:3}: Go-ICP {:6.2f} s (answer found at {:.2f} s), TRE {:8.3f} mm{}; ICP from identity TRE {}\n", k + 1,
                  go->seconds, go->seconds_to_best, go_tre,
@@ -128,7 +130,8 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
               {"tolerance_mm2", tolerance_used},
               {"goicp", {{"success_rate", go_ok / n}, {"optimal_rate", optimal / n}, {"median_s", percentile(go_s, 0.5)},
                          {"p95_s", percentile(go_s, 0.95)}, {"max_s", percentile(go_s, 1.0)},
-                         {"found_median_s", percentile(found_s, 0.5)}, {"found_p95_s", percentile(found_s, 0.95)}}},
+                         {"found_median_s", percentile(found_s, 0.5)}, {"found_p95_s", percentile(found_s, 0.95)},
+                         {"unresolved_within_mm_max", unresolved_mm.empty() ? json(nullptr) : json(percentile(unresolved_mm, 1.0))}}},
               {"icp_from_identity", {{"success_rate", icp_ok / n}, {"median_s", percentile(icp_s, 0.5)}}},
               {"success_tre_mm", c.success_mm},
               {"per_trial", trials}};

@@ -322,6 +322,8 @@ class Search {
     double lower = 0;              ///< no translation does better than this (relaxed by the rotation radius)
     std::vector<Cube> frontier;    ///< translation cubes still open: where the children start
     bool frontier_usable = false;  ///< false: the children start from the whole domain
+    Eigen::Vector3d open_lo = Eigen::Vector3d::Constant(std::numeric_limits<double>::infinity());  ///< the box around all of them
+    Eigen::Vector3d open_hi = -open_lo;
   };
 
   /// Inner branch and bound over translations, the points rotated by R and each allowed to move
@@ -329,9 +331,11 @@ class Search {
   /// translation does better than `limit` (the rotation cube must then be split), or when none can
   /// (lower = limit: the cube is discarded). It starts from `start`, the parent rotation cube's open
   /// translation cubes (whatever the parent ruled out holds for its children too), or from the
-  /// whole domain. t_best: the translation of the smallest relaxed error seen.
+  /// whole domain. t_best: the translation of the smallest relaxed error seen. `exhaustive`: no
+  /// early stop, so that the open cubes left are all too small to split (for a rotation cube that
+  /// is itself too small to split: what stays open there is what the search could not resolve).
   Inner translations(const Eigen::Matrix3d& R, double rotation_radius, double limit, double tolerance, Eigen::Vector3d& t_best,
-                     const std::vector<Cube>* start) {
+                     const std::vector<Cube>* start, bool exhaustive) {
     for (std::size_t i = 0; i < x_.size(); ++i) {
       y_[i] = R * x_[i];
       radius_[i] = rotation_radius * norms_[i];
@@ -401,7 +405,7 @@ class Search {
     } else {
       bound(t_centre_, t_half_, 0.0);
     }
-    while (!queue.empty() && best >= limit - tolerance) {
+    while (!queue.empty() && (exhaustive || best >= limit - tolerance)) {
       const Cube cube = queue.top();
       if (cube.lower >= limit - tolerance) break;
       queue.pop();
@@ -413,6 +417,8 @@ class Search {
       if (c.lower >= limit - tolerance) return;
       out.lower = std::min(out.lower, c.lower);
       out.frontier.push_back(c);
+      out.open_lo = out.open_lo.cwiseMin((c.centre.array() - c.half).matrix());
+      out.open_hi = out.open_hi.cwiseMax((c.centre.array() + c.half).matrix());
     };
     for (; !queue.empty(); queue.pop()) keep_open(queue.top());
     for (const Cube& c : leaves) keep_open(c);
@@ -538,6 +544,15 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   double settled_volume = 0;
   const double finest_radius = 0.25 * field.cell_mm();  // below this, rotating further moves no point by a cell
   bool stopped = false;
+  // Rotation cubes too small to split whose bound stayed below the best: the poses the search
+  // could not tell from the answer. Each with the box around its open translations.
+  struct Unresolved {
+    Eigen::Vector3d r;
+    double radius;
+    Eigen::Vector3d t_lo, t_hi;
+    double lower;
+  };
+  std::vector<Unresolved> unresolved;
   while (!queue.empty()) {
     const RotationCube parent = queue.top();
     const Cube& cube = parent.cube;
@@ -560,19 +575,39 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
       ++out.rotation_cubes;
       const Eigen::Matrix3d R = so3_exp(r);
       Eigen::Vector3d t = box_centre;
-      auto inner = search.translations(R, radius, best, tolerance, t, parent.translations.get());
+      const bool smallest = radius * search.largest_norm() <= finest_radius;
+      auto inner = search.translations(R, radius, best, tolerance, t, parent.translations.get(), smallest);
       // The centre rotation at the most promising translation: an upper bound, refined by ICP.
       const double centre_error = search.error(R, t);
       if (centre_error < best) refine(R, t);
-      if (inner.lower < best - tolerance && radius * search.largest_norm() > finest_radius) {
+      if (inner.lower < best - tolerance && !smallest) {
         auto open = inner.frontier_usable ? std::make_shared<const std::vector<Cube>>(std::move(inner.frontier)) : nullptr;
         queue.push(RotationCube{Cube{r, half, inner.lower}, centre_error, std::move(open)});
       } else {
+        if (inner.lower < best - tolerance) unresolved.push_back(Unresolved{r, radius, inner.open_lo, inner.open_hi, inner.lower});
         settled_volume += std::pow(2 * half, 3);
       }
     }
   }
   out.upper_bound_mm2 = best;
+  // How far those poses move the search points from where the answer puts them, at most: over the
+  // rotation cube, a point moves by radius |x| from the cube's centre rotation, and the farthest
+  // translation in a box is at one of its corners.
+  for (const Unresolved& u : unresolved) {
+    if (u.lower >= best - tolerance) continue;  // ruled out by a best found later
+    ++out.unresolved_cubes;
+    const Eigen::Matrix3d R = so3_exp(u.r);
+    for (const auto& p : subset) {
+      const Eigen::Vector3d x = p - centroid;
+      const Eigen::Vector3d a = (R - best_R) * x - best_t;
+      double far = 0;
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d t(k & 1 ? u.t_hi.x() : u.t_lo.x(), k & 2 ? u.t_hi.y() : u.t_lo.y(), k & 4 ? u.t_hi.z() : u.t_lo.z());
+        far = std::max(far, (a + t).norm());
+      }
+      out.unresolved_within_mm = std::max(out.unresolved_within_mm, far + u.radius * x.norm());
+    }
+  }
   out.lower_bound_mm2 = queue.empty() ? best : std::min(best, queue.top().cube.lower);
   out.optimal = !stopped;
   out.translation_cubes = search.translation_cubes;

@@ -85,9 +85,10 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
   strict.time_limit_s = 600;  // what is checked is the search, not its speed: a loaded machine must not stop it
   const auto r = go_icp(s.model, s.field, traced, strict);
   ASSERT_TRUE(r) << r.error().message;
-  std::printf("Go-ICP: %.3f s, %zu rotation and %zu translation cubes, %d ICP runs, bounds %.1f / %.1f mm^2, optimal %d, RMS %.3f mm, TRE %.3f mm\n",
-              r->seconds, r->rotation_cubes, r->translation_cubes, r->icp_runs, r->lower_bound_mm2, r->upper_bound_mm2, r->optimal, r->rms_mm,
-              tre_rms(r->T_model_points, T_true, s.mesh));
+  std::printf("Go-ICP: %.3f s, %zu rotation and %zu translation cubes, %d ICP runs, bounds %.1f / %.1f mm^2, optimal %d (%zu cubes "
+              "unresolved, within %.2f mm), RMS %.3f mm, TRE %.3f mm\n",
+              r->seconds, r->rotation_cubes, r->translation_cubes, r->icp_runs, r->lower_bound_mm2, r->upper_bound_mm2, r->optimal,
+              r->unresolved_cubes, r->unresolved_within_mm, r->rms_mm, tre_rms(r->T_model_points, T_true, s.mesh));
   const auto energy = [&](const Rigid3& T) {
     std::vector<double> d;
     for (const auto& p : traced) d.push_back(std::pow(s.field.distance(T * p), 2));
@@ -104,6 +105,10 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
   EXPECT_LE(r->upper_bound_mm2 - r->lower_bound_mm2, r->tolerance_mm2 * 45 + 1e-9);
   EXPECT_GT(r->upper_bound_mm2, 1.5 * r->tolerance_mm2 * 45) << "a best error within the tolerance would stop the search at once, proving nothing";
   EXPECT_GT(r->rotation_cubes, 100u) << "the tolerance is meant to need a real search, not the first bound";
+  // What the search could not rule out lies around the answer (sized from the run: 4.2 mm), not
+  // in another basin: a pose turned over or slid along the organ would move points by tens of mm.
+  EXPECT_GT(r->unresolved_cubes, 0u);
+  EXPECT_LT(r->unresolved_within_mm, 8.0);
   EXPECT_LT(tre_rms(r->T_model_points, T_true, s.mesh), 1.0);
   EXPECT_LT(r->rms_mm, 0.6);
   EXPECT_NEAR(r->inlier_fraction, 0.9, 0.01);
@@ -123,7 +128,8 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
   constexpr double kKept = 45;  // of the 50 search points
   EXPECT_GE(p->upper_bound_mm2, r->upper_bound_mm2 - strict.tolerance_mm2 * kKept - 1e-9);
   EXPECT_GE(r->upper_bound_mm2, p->upper_bound_mm2 - plain_nested.tolerance_mm2 * kKept - 1e-9);
-  std::printf("plain nested search: %.3f s, %zu rotation and %zu translation cubes\n", p->seconds, p->rotation_cubes, p->translation_cubes);
+  std::printf("plain nested search: %.3f s, %zu rotation and %zu translation cubes, %zu unresolved within %.2f mm\n", p->seconds,
+              p->rotation_cubes, p->translation_cubes, p->unresolved_cubes, p->unresolved_within_mm);
 }
 
 // With the paper's own tolerance (an MSE of 0.001 on points scaled into [-1, 1]^3) the search stops

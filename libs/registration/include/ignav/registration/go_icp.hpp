@@ -108,7 +108,15 @@ struct GoIcpResult {
   double inlier_fraction = 0.0;
   double upper_bound_mm2 = 0.0;                 ///< best trimmed sum of squared distances (field)
   double lower_bound_mm2 = 0.0;                 ///< lowest bound left when the search stopped
-  bool optimal = false;                         ///< the bounds met within the tolerance
+  /// The bounds met within the tolerance, except in the unresolved cubes: no pose that moves some
+  /// search point further than unresolved_within_mm from where the answer puts it fits better than
+  /// upper_bound_mm2 less the tolerance.
+  bool optimal = false;
+  /// Rotation cubes split as far as the search goes (a point moves by under a quarter cell over
+  /// one) whose bound stayed below the best less the tolerance: there the bounds' slack is larger
+  /// than the differences between poses, so the search cannot tell those poses from the answer.
+  std::size_t unresolved_cubes = 0;
+  double unresolved_within_mm = 0.0;  ///< how far the poses of those cubes move a search point from the answer's, at most
   std::size_t rotation_cubes = 0;               ///< cubes bounded in the outer search
   std::size_t translation_cubes = 0;            ///< cubes bounded in all inner searches
   int icp_runs = 0;                             ///< local refinements started from improved bounds
