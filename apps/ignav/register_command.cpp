@@ -142,7 +142,7 @@ struct SurfaceCommand {
   double max_distance_mm = 1e9;
   int iterations = 100;
   double min_coverage = 0.28;
-  double time_limit_s = 10;
+  double time_limit_s = 30;
   std::filesystem::path out;
   Common common;
 };
