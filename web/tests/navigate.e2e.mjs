@@ -24,7 +24,15 @@ try {
   check(true, `and the webcam's calibration: "${await page.locator('#wf-demo').innerText()}"`);
   await page.waitForFunction(() => /held/.test(document.querySelector('#wf-registration')?.textContent ?? ''), null, { timeout: 30_000 });
   check(/touch F-\d+ and hold still/.test(await page.locator('#wf-registration').innerText()), 'then it asks for each fiducial in turn, with the hold\'s progress');
-  await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 120_000 });
+  try {
+    await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 120_000 });
+  } catch (e) {
+    // Say where the scripted session stood (a missed touch, a refused registration, or slowness).
+    const text = async (id) => (await page.locator(id).innerText().catch(() => '(none)')).replace(/\s+/g, ' ');
+    console.log(`the pointer was not shown within 120 s; demo: "${await text('#wf-demo')}"; registration: "${await text('#wf-registration')}"; ` +
+                `banner: "${(await shown()).banner}"`);
+    throw e;
+  }
   check(/tip .* RMS .* mm over \d+ poses/.test(await page.locator('#wf-pivot').innerText()), 'the session panel shows the pivot calibration with its RMS');
   const workflow = await page.locator('#workflow').innerText();
   check(/FRE .* mm/.test(workflow) && /residual \d/.test(workflow) && /predicted TRE .* true \(simulation\)/.test(workflow) &&
