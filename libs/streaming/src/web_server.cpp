@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/streaming/web_server.hpp"
 
+#include <algorithm>
 #include <atomic>
 #include <deque>
 #include <fstream>
@@ -109,7 +110,9 @@ struct WebServer::Impl {
   Response route(const Request& request) const;
 };
 
-/// One WebSocket client: reads commands, writes from a bounded queue (oldest dropped).
+/// One WebSocket client: reads commands, writes from a bounded queue. Broadcasts (state, each
+/// superseded by the next) are dropped oldest first when the page falls behind; messages for this
+/// client alone (replies to its commands) are kept, within a bound of their own.
 class WsSession : public std::enable_shared_from_this<WsSession> {
  public:
   WsSession(tcp::socket socket, std::uint64_t id, WebServer::Impl* server)
@@ -132,15 +135,17 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   }
 
   /// On the I/O thread.
-  void enqueue(std::shared_ptr<const std::string> text) {
+  void enqueue(std::shared_ptr<const std::string> text, bool reply) {
     if (closed_) return;
     const std::size_t keep = writing_ ? 1 : 0;  // the message on the wire stays
-    if (queue_.size() >= keep + server_->options.queue_messages) {
-      queue_.erase(queue_.begin() + static_cast<std::ptrdiff_t>(keep));
+    const auto same_kind = [&](const Queued& q) { return q.reply == reply; };
+    const auto first = queue_.begin() + static_cast<std::ptrdiff_t>(keep);
+    if (static_cast<std::size_t>(std::count_if(first, queue_.end(), same_kind)) >= server_->options.queue_messages) {
+      queue_.erase(std::find_if(first, queue_.end(), same_kind));  // the oldest of its kind
       std::lock_guard lock(server_->stats_mutex);
       ++server_->stats[id_].dropped;
     }
-    queue_.push_back(std::move(text));
+    queue_.push_back(Queued{std::move(text), reply});
     if (!writing_) write_next();
   }
 
@@ -170,7 +175,7 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
     }
     writing_ = true;
     ws_.text(true);
-    ws_.async_write(asio::buffer(*queue_.front()), [self = shared_from_this()](beast::error_code ec, std::size_t) {
+    ws_.async_write(asio::buffer(*queue_.front().text), [self = shared_from_this()](beast::error_code ec, std::size_t) {
       if (ec) return self->finish(fmt::format("write failed: {}", ec.message()));
       self->queue_.pop_front();
       {
@@ -201,7 +206,11 @@ class WsSession : public std::enable_shared_from_this<WsSession> {
   WebServer::Impl* server_;
   std::string peer_;
   beast::flat_buffer buffer_;
-  std::deque<std::shared_ptr<const std::string>> queue_;
+  struct Queued {
+    std::shared_ptr<const std::string> text;
+    bool reply = false;
+  };
+  std::deque<Queued> queue_;
   bool writing_ = false;
   bool closed_ = false;
 };
@@ -344,7 +353,7 @@ void WebServer::broadcast(std::shared_ptr<const std::string> text) {
     // Copy first: a failed write can remove its session from the map.
     std::vector<std::shared_ptr<WsSession>> all;
     for (const auto& [id, s] : impl->sockets) all.push_back(s);
-    for (const auto& s : all) s->enqueue(text);
+    for (const auto& s : all) s->enqueue(text, false);
   });
 }
 
@@ -352,7 +361,7 @@ void WebServer::send(std::uint64_t client, std::shared_ptr<const std::string> te
   if (impl_->stopped) return;
   asio::post(impl_->io, [impl = impl_.get(), client, text = std::move(text)] {
     const auto it = impl->sockets.find(client);
-    if (it != impl->sockets.end()) it->second->enqueue(text);
+    if (it != impl->sockets.end()) it->second->enqueue(text, true);
   });
 }
 

@@ -219,4 +219,38 @@ TEST_F(WebServerTest, APageThatStopsReadingLosesOldStateNotTheOthers) {
   EXPECT_LT(stats[1].dropped, stats[0].dropped) << "the live page keeps far more";
 }
 
+// A reply to a page's command (an error, say) is not pushed out of its queue by the state that
+// keeps coming while the page is behind: it arrives when the page reads again.
+TEST_F(WebServerTest, APageThatFallsBehindStillGetsItsReplies) {
+  WebServerOptions options;
+  options.queue_messages = 4;
+  start({}, options);
+  WsClient slow(server_->port());
+  beast::get_lowest_layer(slow.ws).socket().set_option(asio::socket_base::receive_buffer_size(4096));
+  ASSERT_TRUE(wait_for([](const auto& ev) { return ev.size() == 1; }));
+  std::uint64_t id = 0;
+  {
+    std::lock_guard lock(mutex_);
+    id = events_.front().client;
+  }
+  const std::string payload(4000, 'x');
+  const auto flood = [&](int n) {
+    for (int i = 0; i < n; ++i) server_->broadcast(std::make_shared<const std::string>("state" + payload));
+  };
+  flood(1500);  // far more than the sockets' buffers and the queue hold
+  server_->send(id, std::make_shared<const std::string>("reply: registration needs 3 or more"));
+  flood(1500);
+  server_->broadcast(std::make_shared<const std::string>("last"));
+  std::this_thread::sleep_for(200ms);  // let the I/O thread queue them all before the page reads
+  bool replied = false;
+  for (std::string m; m != "last";) {
+    m = slow.read();
+    replied = replied || m.rfind("reply:", 0) == 0;
+  }
+  EXPECT_TRUE(replied) << "the reply was dropped with the old state";
+  const auto stats = server_->clients();
+  ASSERT_EQ(stats.size(), 1u);
+  EXPECT_GT(stats[0].dropped, 1000u) << "the page did fall behind: its old state was dropped";
+}
+
 }  // namespace

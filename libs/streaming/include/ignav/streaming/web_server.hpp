@@ -4,9 +4,11 @@
 //
 // Loopback unless told otherwise. Static files come from one folder only (no "..", no links out
 // of it). Route handlers run on the I/O thread and should be quick; a large body (a volume) is
-// shared, not copied. Each WebSocket client has a bounded queue: when a slow page falls behind,
-// its oldest queued messages are dropped (counted), so the sender never waits. The library never
-// logs: the app does, from the event callback.
+// shared, not copied. Each WebSocket client has a bounded queue, so the sender never waits: when
+// a slow page falls behind, its oldest queued broadcasts are dropped (counted), as each is
+// superseded by the next; messages sent to that page alone (replies to its commands) are kept
+// ahead of them, within a bound of their own. The library never logs: the app does, from the
+// event callback.
 #pragma once
 
 #include <cstdint>
@@ -59,7 +61,7 @@ struct WebServerOptions {
   std::uint16_t port = 8090;               ///< 0: any free port (see WebServer::port)
   std::filesystem::path static_root;       ///< the bundled page; "/" serves index.html
   std::string websocket_path = "/ws";
-  std::size_t queue_messages = 16;  ///< per WebSocket client; state is sent often, so few suffice
+  std::size_t queue_messages = 16;  ///< per WebSocket client, for broadcasts and for replies each; state is sent often, so few suffice
   std::size_t max_request_body_bytes = 16u << 20;
   std::size_t max_websocket_clients = 32;
 };
@@ -84,7 +86,8 @@ class WebServer {
   [[nodiscard]] std::uint16_t port() const;
   /// Queues a text message for every WebSocket client; returns at once.
   void broadcast(std::shared_ptr<const std::string> text);
-  /// Queues a text message for one client (dropped if it is gone).
+  /// Queues a text message for one client (dropped if it is gone): a reply, which the client's
+  /// broadcasts do not push out of its queue.
   void send(std::uint64_t client, std::shared_ptr<const std::string> text);
   [[nodiscard]] std::vector<WebClientStats> clients() const;
   /// Closes every connection and the listener; idempotent (the destructor calls it).
