@@ -273,7 +273,7 @@ Eigen::Vector3d corner(int k) { return Eigen::Vector3d(k & 1 ? 1 : -1, k & 2 ? 1
 class Search {
  public:
   Search(const SurfaceModel& model, const DistanceField& field, std::vector<Eigen::Vector3d> centred, std::size_t keep)
-      : model_(model), field_(field), grid_(field.grid()), x_(std::move(centred)), keep_(keep), ub_(x_.size()), lb_(x_.size()),
+      : model_(model), field_(field), grid_(field.grid()), x_(std::move(centred)), keep_(keep), ub_(x_.size()),
         y_(x_.size()), radius_(x_.size()), d_(x_.size()), cells_(x_.size()), order_(x_.size()), seen_(x_.size(), 0) {
     hints_usable_ = x_.size() <= 256;
     norms_.reserve(x_.size());
@@ -506,7 +506,7 @@ class Search {
   std::vector<Eigen::Vector3d> x_;
   std::vector<double> norms_;
   std::size_t keep_;
-  std::vector<double> ub_, lb_;
+  std::vector<double> ub_;
   std::vector<Eigen::Vector3d> y_;
   std::vector<double> radius_;
   std::vector<double> d_;  ///< per point: the field's distance at the cube's centre less its rotation radius
