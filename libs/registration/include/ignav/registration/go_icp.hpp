@@ -20,7 +20,8 @@
 // whose cells each hold the surface sample nearest their centre (an exact Euclidean distance
 // transform of the sampled surface, then each cell's choice checked against its neighbours'), and
 // a point's distance is to that sample's disk, the surface there taken as flat. Near the surface
-// this is the surface's own distance to about 0.1 mm (kidney, 1 mm cells), so the error, the
+// this is the surface's own distance to 0.1 mm RMS (kidney, 1 mm cells; at worst 0.25 mm within
+// 1 mm of the surface), so the error, the
 // bounds and the proof are about the surface and not about the grid. The bounds assume the field
 // changes no faster than the distance it measures, which holds to that accuracy. The result is
 // polished by point-to-plane ICP on the exact surface.
@@ -48,8 +49,9 @@ class DistanceField {
   [[nodiscard]] static Result<DistanceField> build(const SurfaceModel& model, double cell_mm = 0.0, double margin_fraction = 0.5);
   /// Distance (mm) from p to the model surface near p: to the disk (centre, normal, radius
   /// disk_mm()) of the sample nearest p's cell. Within a few cells of the surface this is the
-  /// surface's own distance to within the disks' flatness (about 0.1 mm on a kidney); further out it
-  /// lies between the distance to the nearest sample less a disk radius and the distance to that sample.
+  /// surface's own distance to within the disks' flatness (0.1 mm RMS within 4 mm of a kidney, at
+  /// worst 0.8 mm where it curves); further out it lies between the distance to the cell's sample
+  /// less a disk radius and the distance to that sample.
   [[nodiscard]] float distance(const Eigen::Vector3d& p) const;
   /// The distance and the index of the model sample nearest p's cell (a closest-point transform).
   [[nodiscard]] std::pair<float, std::uint32_t> lookup(const Eigen::Vector3d& p) const;
@@ -108,8 +110,9 @@ struct GoIcpResult {
   double inlier_fraction = 0.0;
   double upper_bound_mm2 = 0.0;                 ///< best trimmed sum of squared distances (field)
   double lower_bound_mm2 = 0.0;                 ///< lowest bound left when the search stopped
-  /// The bounds met within the tolerance, except in the unresolved cubes: no pose that moves some
-  /// search point further than unresolved_within_mm from where the answer puts it fits better than
+  /// The bounds met within the tolerance (false when the time limit or the progress callback
+  /// stopped the search), except in the unresolved cubes: no pose that moves some search point
+  /// further than unresolved_within_mm from where the answer puts it fits better than
   /// upper_bound_mm2 less the tolerance.
   bool optimal = false;
   /// Rotation cubes split as far as the search goes (a point moves by under a quarter cell over
