@@ -469,11 +469,12 @@ Result<void> Workflow::finish_trace() {
     st.result = *result;
     st.search_progress = 1.0;
     st.state = StepState::done;
-    const std::string found = result->optimal ? (result->unresolved_cubes > 0 ? fmt::format("globally optimal (every other pose that fits nearly as well lies "
-                                                                                         "within {:.1f} mm of it)",
-                                                                                         result->unresolved_within_mm)
-                                                                             : std::string("globally optimal"))
-                                              : std::string("best found (time limit)");
+    std::string found = "best found (time limit)";
+    if (result->optimal) {
+      found = result->unresolved_cubes == 0
+                  ? "globally optimal"
+                  : fmt::format("globally optimal (every other pose that fits nearly as well lies within {:.1f} mm of it)", result->unresolved_within_mm);
+    }
     st.message = fmt::format("registered on the surface: RMS {:.2f} mm, {:.0f} % inliers, {} in {:.1f} s. Check the accuracy on a known point.",
                              result->rms_mm, 100 * result->inlier_fraction, found, result->seconds);
     J.learned_registration(result->T_model_points, "surface");
