@@ -112,7 +112,9 @@ Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, 
   };
   std::vector<Eigen::Vector3d> fiducials;
   for (const auto& f : plan.fiducials) fiducials.push_back(f.p_lps_mm);
-  auto touches = visit(fiducials, 2.0, 1.5, 1);
+  // Each hold is 3 s, three times what a capture needs: a loaded machine that delivers the frames
+  // late and few still sees a whole hold on every fiducial.
+  auto touches = visit(fiducials, 3.0, 1.5, 1);
   if (!touches) return std::unexpected(touches.error());
   // 3. Touring the targets, then the path's target, for ever.
   std::vector<Eigen::Vector3d> stops;
@@ -181,7 +183,7 @@ void DemoScript::observe(double t_session_s) {
         return;
       }
       if (s.registration.state == navigation::StepState::refused) return failed(s.registration.message);
-      if (t_s > timeline_.registration_end_s + 1.0) {
+      if (t_s > timeline_.registration_end_s + 2.0) {
         // Some touches were missed: register on those made, if they are enough.
         if (auto ok = workflow_->accept_registration(); !ok)
           return failed(fmt::format("the touches ended without enough captures: {}", ok.error().message));

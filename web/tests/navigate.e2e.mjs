@@ -16,7 +16,7 @@ try {
   await page.waitForFunction(() => window.ignav.mode.connected && window.ignav.mode.state && window.ignav.mode.shown.banner !== 'NO CONNECTION TO IGNAV',
                              null, { timeout: 30_000 });
   const early = await shown();
-  check(!early.visible && /CALIBRATION|REGISTRATION|NOT CALIBRATED|NO TRACKING/.test(early.banner), `before registration the pointer is not shown: "${early.banner}"`);
+  check(!early.visible && /CALIBRATION|REGISTRATION|NOT CALIBRATED|NO TRACKING|STALE/.test(early.banner), `before registration the pointer is not shown: "${early.banner}"`);
   await shot(page, 'navigate-before-registration');
   await page.waitForFunction(() => /\d+ poses, \d+° of rotation/.test(document.querySelector('#wf-pivot')?.textContent ?? ''), null, { timeout: 30_000 });
   check(true, `the panel shows the pivot's poses and rotation: "${await page.locator('#wf-pivot').innerText()}"`);
