@@ -112,8 +112,8 @@ Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, 
   };
   std::vector<Eigen::Vector3d> fiducials;
   for (const auto& f : plan.fiducials) fiducials.push_back(f.p_lps_mm);
-  // Each hold is 3 s, three times what a capture needs: a loaded machine that delivers the frames
-  // late and few still sees a whole hold on every fiducial.
+  // Each hold is 3 s, three times what a capture needs, so that a loaded machine that delivers the
+  // frames late and few is still likely to see a whole hold on every fiducial.
   auto touches = visit(fiducials, 3.0, 1.5, 1);
   if (!touches) return std::unexpected(touches.error());
   // 3. Touring the targets, then the path's target, for ever.
