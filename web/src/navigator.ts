@@ -6,9 +6,10 @@
 import type { Session } from './api';
 import { MeshBuilder, type Vec3, add, lpsToRas, scale } from './geometry';
 import { drawPlan } from './planner';
+import { CanvasViews, softwareWebgl } from './slices';
 import { surfaceControls } from './surface';
 import { el, fmtXyz, setStatus, windowControls } from './ui';
-import type { Viewer } from './viewer';
+import type { ViewKind, Viewer } from './viewer';
 import { type DemoStatus, type WorkflowStatus, workflowPanel } from './workflow';
 
 interface TargetGuidance {
@@ -53,8 +54,17 @@ export interface NavigatorStats {
   latency_ms: { p50: number; p95: number; max: number; samples: number };
 }
 
+export type Renderer = 'webgl' | 'canvas';
+
 export interface NavigatorMode {
   state: NavState | null;
+  /** Who draws the views: NiiVue (WebGL) or the Canvas 2D views (the CPU). */
+  renderer: Renderer;
+  /** Why that renderer: the URL's choice, or what WebGL is here. */
+  rendererReason: string;
+  /** Each view's rectangle in client pixels, from whichever renderer draws. */
+  tiles: () => Array<{ kind: ViewKind; rect: { left: number; top: number; width: number; height: number } }>;
+  views: CanvasViews;
   shown: { visible: boolean; tip_lps_mm: Vec3 | null; slices: Vec3 | null; banner: string };
   selected: string;
   stats: NavigatorStats;
@@ -132,15 +142,34 @@ function percentile(values: number[], q: number): number {
   return sorted[Math.min(sorted.length - 1, Math.floor(q * sorted.length))];
 }
 
+/** The renderer the URL asks for (?renderer=webgl or canvas), else Canvas 2D where WebGL runs on
+ * the CPU, else WebGL. */
+function chooseRenderer(viewer: Viewer): { renderer: Renderer; reason: string } {
+  const asked = new URLSearchParams(location.search).get('renderer');
+  if (asked === 'webgl' || asked === 'canvas') return { renderer: asked, reason: 'as the page address asks' };
+  const gl = softwareWebgl(viewer.nv.gl as WebGL2RenderingContext);
+  return gl.software
+    ? { renderer: 'canvas', reason: `WebGL here draws on the CPU (${gl.renderer})` }
+    : { renderer: 'webgl', reason: `WebGL on ${gl.renderer}` };
+}
+
 export function startNavigator(viewer: Viewer, session: Session): NavigatorMode {
   const panel = document.getElementById('panel')!;
   const banner = document.getElementById('banner')!;
   document.getElementById('mode-title')!.textContent = `Navigating on ${session.ct.name}`;
   drawPlan(viewer, session.plan);
   const box = ctBounds(session.ct);
+  const volume = viewer.volume;
+  const views = new CanvasViews(document.getElementById('views2d') as HTMLCanvasElement, session.ct, volume.img!,
+                                { slope: volume.hdr?.scl_slope ?? 1, intercept: volume.hdr?.scl_inter ?? 0 }, () => schedule());
+  const chosen = chooseRenderer(viewer);
 
   const mode: NavigatorMode = {
     state: null,
+    renderer: chosen.renderer,
+    rendererReason: chosen.reason,
+    tiles: () => (mode.renderer === 'canvas' ? views.tiles() : viewer.tiles()),
+    views,
     shown: { visible: false, tip_lps_mm: null, slices: null, banner: 'NO TRACKING DATA' },
     selected: session.plan.targets[0]?.label ?? session.plan.trajectories[0]?.label ?? '',
     stats: { states: 0, draws: 0, fps: 0, latency_ms: { p50: 0, p95: 0, max: 0, samples: 0 } },
@@ -183,7 +212,10 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     keyboardInfo.textContent = touching + last;
     if (k.last && k.last.seq !== lastPress) {
       lastPress = k.last.seq;
-      if (k.last.action === 'view.next') viewer.nextLayout();
+      if (k.last.action === 'view.next') {
+        viewer.nextLayout();
+        views.nextLayout();
+      }
     }
   };
   if (session.simulated) {
@@ -199,12 +231,44 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
   // The 3D view costs the most to draw; a machine without a GPU keeps up better without it.
   const show3d = el('input', { type: 'checkbox', checked: true, id: 'show-3d' });
   show3d.onchange = () => {
+    views.show3d = show3d.checked;
     viewer.show3d(show3d.checked);
     schedule();
   };
   const scale = el('select', { id: 'drawing-scale' }, el('option', { value: '1', textContent: 'full' }), el('option', { value: '0.5', textContent: 'half' }));
   scale.onchange = () => {
+    views.drawingScale = Number(scale.value);
     viewer.setDrawingScale(Number(scale.value));
+    schedule();
+  };
+  // Who draws: NiiVue's WebGL (volume rendering, the CT's surface) or Canvas 2D on the CPU (the
+  // slices, the planes in 3D, the plan and the pointer; fast where WebGL is software).
+  const rendererChoice = el('select', { id: 'renderer' }, el('option', { value: 'webgl', textContent: 'WebGL (NiiVue)' }),
+                            el('option', { value: 'canvas', textContent: 'Canvas 2D (CPU)' }));
+  const rendererNote = el('div', { className: 'note', id: 'renderer-note' });
+  const useRenderer = (renderer: Renderer, reason: string) => {
+    mode.renderer = renderer;
+    mode.rendererReason = reason;
+    rendererChoice.value = renderer;
+    const onCanvas = renderer === 'canvas';
+    // Out of the page, not merely hidden: software compositing then skips its layer.
+    views.canvas.style.display = onCanvas ? 'block' : 'none';
+    viewer.canvas.style.display = onCanvas ? 'none' : 'block';
+    viewer.deferWindow = onCanvas;
+    if (!onCanvas) {
+      viewer.nv.resizeListener();
+      viewer.applyPendingWindow();
+    }
+    rendererNote.textContent = `${reason}.` + (onCanvas ? ' Volume rendering and the CT surface show with WebGL only.' : '');
+    schedule();
+  };
+  rendererChoice.onchange = () => useRenderer(rendererChoice.value as Renderer, 'as chosen here');
+  views.onWindowDrag = (dx, dy) => {
+    const w = viewer.window();
+    const width = Math.max(1, (w.max - w.min) * Math.exp(dx * 0.005));
+    const level = (w.max + w.min) / 2 - dy * 0.005 * width;
+    viewer.setWindow(level - width / 2, level + width / 2);
+    viewer.nv.onIntensityChange?.(viewer.volume);
     schedule();
   };
   panel.replaceChildren(
@@ -218,6 +282,8 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     surfaceControls(viewer),
     el('label', {}, show3d, ' 3D view (volume rendering)'),
     el('label', {}, 'Drawing resolution ', scale),
+    el('label', {}, 'Views drawn by ', rendererChoice),
+    rendererNote,
     ...(session.simulated ? [sim] : []),
     el('h2', { textContent: 'Tracking' }),
     el('div', { className: 'note', textContent: `${session.tracker}` }),
@@ -244,18 +310,40 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     requestAnimationFrame(apply);
   };
 
+  /** What the banner says when the pointer cannot be shown as current. */
+  const bannerText = (s: NavState | null): string => {
+    if (!mode.connected) return 'NO CONNECTION TO IGNAV';
+    if (s?.tracker_error) return `TRACKER STOPPED: ${s.tracker_error}`;
+    if (s?.session?.phase === 'failed') return 'SESSION STOPPED: SEE THE PANEL';
+    const active = s?.workflow?.active;
+    if (s?.visibility === 'unregistered' && active && active !== 'none') return `${IN_PROGRESS[active]} IN PROGRESS`;
+    const text = BANNERS[s?.visibility ?? 'no_data'] ?? 'NOT TRACKED';
+    return s?.visibility === 'stale' ? `${text} (${(s.age_ms / 1000).toFixed(1)} s old)` : text;
+  };
+
   const apply = () => {
     scheduled = false;
     const now = performance.now();
     const s = mode.state;
     const ok = mode.connected && s !== null && s.visibility === 'ok' && s.tip_lps_mm !== undefined && s.pointing_lps !== undefined;
-    if (ok) {
+    const text = ok ? '' : bannerText(s);
+    banner.textContent = text;
+    banner.hidden = ok;
+    if (mode.renderer === 'canvas') {
+      const slices = views.draw({
+        tip: ok ? s!.tip_lps_mm! : null,
+        pointing: ok ? s!.pointing_lps! : null,
+        plan: session.plan,
+        selected: mode.selected,
+        window: viewer.window(),
+      });
+      mode.shown = { visible: ok, tip_lps_mm: ok ? s!.tip_lps_mm! : null, slices, banner: text };
+    } else if (ok) {
       viewer.setCrosshairLps(s.tip_lps_mm!, false);
       viewer.nv.setCrosshairWidth(1);
       viewer.nv.opts.show3Dcrosshair = true;
       viewer.setMesh('pointer', pointerMesh(s.tip_lps_mm!, s.pointing_lps!), [255, 215, 40, 255], false);
       for (const p of PLANES) viewer.setMesh(p.name, planeFrame(s.tip_lps_mm!, p.axis, box), p.rgba, false);
-      banner.hidden = true;
       mode.shown = { visible: true, tip_lps_mm: s.tip_lps_mm!, slices: viewer.sliceVoxels(), banner: '' };
     } else {
       // Never the last position as if current: no pointer, no crosshair, a red banner.
@@ -263,17 +351,9 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
       for (const p of PLANES) viewer.setMesh(p.name, new MeshBuilder(), [0, 0, 0, 0], false);
       viewer.nv.setCrosshairWidth(0);
       viewer.nv.opts.show3Dcrosshair = false;
-      let text = !mode.connected ? 'NO CONNECTION TO IGNAV' : (BANNERS[s?.visibility ?? 'no_data'] ?? 'NOT TRACKED');
-      const active = s?.workflow?.active;
-      if (mode.connected && s?.visibility === 'unregistered' && active && active !== 'none') text = `${IN_PROGRESS[active]} IN PROGRESS`;
-      if (mode.connected && s?.session?.phase === 'failed') text = 'SESSION STOPPED: SEE THE PANEL';
-      if (mode.connected && s?.visibility === 'stale') text += ` (${(s.age_ms / 1000).toFixed(1)} s old)`;
-      if (mode.connected && s?.tracker_error) text = `TRACKER STOPPED: ${s.tracker_error}`;
-      banner.textContent = text;
-      banner.hidden = false;
       mode.shown = { visible: false, tip_lps_mm: null, slices: viewer.sliceVoxels(), banner: text };
     }
-    viewer.nv.drawScene();
+    if (mode.renderer === 'webgl') viewer.nv.drawScene();
     mode.stats.draws++;
     drawTimes.push(now);
     while (drawTimes.length > 0 && now - drawTimes[0] > 1000) drawTimes.shift();
@@ -347,6 +427,6 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     };
   };
   connect();
-  schedule();
+  useRenderer(chosen.renderer, chosen.reason);
   return mode;
 }

@@ -85,10 +85,26 @@ export class Viewer {
     return { min: this.volume.cal_min ?? 0, max: this.volume.cal_max ?? 0 };
   }
 
+  /** While another renderer draws the slices, a new window waits here until WebGL shows again
+   * (uploading the volume anew costs software WebGL a second or more). */
+  private windowPending = false;
+  deferWindow = false;
+
   setWindow(min: number, max: number): void {
     if (!(max > min)) return;
     this.volume.cal_min = min;
     this.volume.cal_max = max;
+    if (this.deferWindow) {
+      this.windowPending = true;
+      return;
+    }
+    this.nv.updateGLVolume();
+  }
+
+  /** Shows a window that was set while deferred. */
+  applyPendingWindow(): void {
+    if (!this.windowPending) return;
+    this.windowPending = false;
     this.nv.updateGLVolume();
   }
 

@@ -44,7 +44,11 @@ try {
   check(error < 1.0, `the accuracy check at the first target: "${accuracy}"`);
   const ct = await page.evaluate(() => window.ignav.session.ct);
   const voxelOf = (p) => [0, 1, 2].map((i) => Math.round((p[i] - ct.origin_lps_mm[i]) / ct.spacing_mm[i]));
-  const tiles = await page.evaluate(() => window.ignav.viewer.tiles());
+  // Headless Chromium's WebGL is SwiftShader (the CPU): the page draws with Canvas 2D by itself.
+  const renderer = await page.evaluate(() => ({ renderer: window.ignav.mode.renderer, reason: window.ignav.mode.rendererReason }));
+  check(renderer.renderer === 'canvas' && /SwiftShader/i.test(renderer.reason), `software WebGL: the views are drawn with Canvas 2D (${renderer.reason})`);
+  const tiles = await page.evaluate(() => window.ignav.mode.tiles());
+  check(['axial', 'coronal', 'sagittal', 'render'].every((k) => tiles.some((t) => t.kind === k)), 'the page shows axial, coronal, sagittal and 3D views');
   const crops = async () => {
     const out = {};
     for (const t of tiles) out[t.kind] = await page.screenshot({ clip: { x: t.rect.left, y: t.rect.top, width: t.rect.width, height: t.rect.height } });
@@ -55,6 +59,16 @@ try {
   const a = await shown();
   const expected = voxelOf(a.tip_lps_mm);
   check(a.slices.every((s, i) => Math.abs(s - expected[i]) <= 1), `the slices (${a.slices}) cross at the tip (voxel ${expected})`);
+  // The pointer's own colour on the views, read back from the canvas: drawn while current.
+  const pointerPixels = () => page.evaluate(() => {
+    const c = window.ignav.mode.views.canvas;
+    const d = c.getContext('2d', { alpha: false, willReadFrequently: true }).getImageData(0, 0, c.width, c.height).data;
+    let n = 0;
+    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - 255) < 6 && Math.abs(d[i + 1] - 215) < 6 && Math.abs(d[i + 2] - 40) < 6) n++;
+    return n;
+  });
+  const drawnPointer = await pointerPixels();
+  check(drawnPointer > 500, `the pointer is drawn on the views (${drawnPointer} pixels of its colour)`);
   const before = await crops();
   await shot(page, 'navigate-first');
 
@@ -73,7 +87,7 @@ try {
   await shot(page, 'navigate-moved');
   const names = ['sagittal (i)', 'coronal (j)', 'axial (k)'];
   for (let i = 0; i < 3; i++) check(b.slices[i] !== a.slices[i], `the ${names[i]} slice moved with the tip: ${a.slices[i]} -> ${b.slices[i]}`);
-  for (const kind of ['axial', 'coronal', 'sagittal']) check(!before[kind].equals(after[kind]), `the ${kind} view shows another picture after the move`);
+  for (const kind of ['axial', 'coronal', 'sagittal', 'render']) check(!before[kind].equals(after[kind]), `the ${kind} view shows another picture after the move`);
 
   // Covered markers: the pointer is shown as not seen, and is not drawn anywhere.
   await page.click('#sim-occlude');
@@ -82,6 +96,9 @@ try {
   const bannerText = await page.locator('#banner').innerText();
   check(hidden.banner === 'POINTER NOT SEEN' && (await page.locator('#banner').isVisible()), `a covered pointer shows "${bannerText}"`);
   check(hidden.tip_lps_mm === null, 'and no position is shown as current');
+  await page.waitForTimeout(200); // a frame or two, drawn without it
+  const coveredPointer = await pointerPixels();
+  check(coveredPointer === 0, `and the pointer is drawn nowhere (${coveredPointer} pixels of its colour)`);
   check((await page.locator('#readout').innerText()) === '—', 'the readout shows no distance');
   await shot(page, 'navigate-not-seen');
   await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 10_000 });

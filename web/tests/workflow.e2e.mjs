@@ -16,7 +16,9 @@ const text = (page, id) => page.locator(id).innerText();
 const waitText = (page, id, pattern, timeout = 30_000) =>
   page.waitForFunction(([sel, source]) => new RegExp(source).test(document.querySelector(sel)?.textContent ?? ''), [id, pattern.source], { timeout });
 try {
-  const page = await openViewer(browser, info.url);
+  // NiiVue draws here (its meshes, its 3D view, its layouts are checked below); the Canvas 2D views
+  // that software WebGL gets by default are the navigate test's.
+  const page = await openViewer(browser, `${info.url}?renderer=webgl`);
   await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 60_000 });
   check(true, 'with the simulation\'s tip and registration the pointer is shown at once');
 
