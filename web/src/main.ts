@@ -3,6 +3,7 @@
 // and start that mode. `window.ignav` exposes the live state to end-to-end tests.
 import { type Session, getJson } from './api';
 import { startNavigator } from './navigator';
+import { type Voxels, loadNifti } from './nifti';
 import { startPlanner } from './planner';
 import { setStatus } from './ui';
 import { Viewer } from './viewer';
@@ -15,14 +16,37 @@ declare global {
 
 window.ignav = { ready: false };
 
+function webgl2(): boolean {
+  return document.createElement('canvas').getContext('webgl2') !== null;
+}
+
 async function main(): Promise<void> {
   const session = await getJson<Session>('/api/session');
   window.ignav.session = session;
   const canvas = document.getElementById('gl') as HTMLCanvasElement;
   setStatus(`loading ${session.ct.name} ...`);
-  const viewer = await Viewer.create(canvas, session.ct, { meshThicknessOn2D: session.mode === 'plan' ? 3 : Infinity });
-  window.ignav.viewer = viewer;
-  window.ignav.mode = session.mode === 'plan' ? startPlanner(viewer, session) : startNavigator(viewer, session);
+  if (session.mode === 'plan') {
+    const viewer = await Viewer.create(canvas, session.ct, { meshThicknessOn2D: 3 }).catch((e: Error) => {
+      throw new Error(`planning needs WebGL2, which this browser does not give (${e.message}); navigation works without it`);
+    });
+    window.ignav.viewer = viewer;
+    window.ignav.mode = startPlanner(viewer, session);
+  } else {
+    // Navigation works without WebGL too: the Canvas 2D views then draw from voxels read here.
+    let viewer: Viewer | null = null;
+    let noWebgl = '';
+    if (webgl2()) {
+      viewer = await Viewer.create(canvas, session.ct, { meshThicknessOn2D: Infinity });
+    } else {
+      noWebgl = 'this browser gives no WebGL2 (a machine without a GPU, or hardware acceleration turned off)';
+      canvas.style.display = 'none';
+    }
+    const voxels = viewer
+      ? { data: viewer.volume.img as Voxels['data'], slope: viewer.volume.hdr?.scl_slope ?? 1, intercept: viewer.volume.hdr?.scl_inter ?? 0 }
+      : await loadNifti(session.ct);
+    window.ignav.viewer = viewer ?? undefined;
+    window.ignav.mode = startNavigator(viewer, session, voxels, noWebgl);
+  }
   window.ignav.ready = true;
 }
 

@@ -6,9 +6,10 @@
 import type { Session } from './api';
 import { MeshBuilder, type Vec3, add, lpsToRas, scale } from './geometry';
 import { drawPlan } from './planner';
+import type { Voxels } from './nifti';
 import { CanvasViews, softwareWebgl } from './slices';
 import { surfaceControls } from './surface';
-import { el, fmtXyz, setStatus, windowControls } from './ui';
+import { PlainWindow, type WindowTarget, el, fmtXyz, setStatus, windowControls } from './ui';
 import type { ViewKind, Viewer } from './viewer';
 import { type DemoStatus, type WorkflowStatus, workflowPanel } from './workflow';
 
@@ -144,7 +145,8 @@ function percentile(values: number[], q: number): number {
 
 /** The renderer the URL asks for (?renderer=webgl or canvas), else Canvas 2D where WebGL runs on
  * the CPU, else WebGL. */
-function chooseRenderer(viewer: Viewer): { renderer: Renderer; reason: string } {
+function chooseRenderer(viewer: Viewer | null, noWebgl: string): { renderer: Renderer; reason: string } {
+  if (!viewer) return { renderer: 'canvas', reason: `no WebGL views: ${noWebgl}` };
   const asked = new URLSearchParams(location.search).get('renderer');
   if (asked === 'webgl' || asked === 'canvas') return { renderer: asked, reason: 'as the page address asks' };
   const gl = softwareWebgl(viewer.nv.gl as WebGL2RenderingContext);
@@ -153,22 +155,23 @@ function chooseRenderer(viewer: Viewer): { renderer: Renderer; reason: string } 
     : { renderer: 'webgl', reason: `WebGL on ${gl.renderer}` };
 }
 
-export function startNavigator(viewer: Viewer, session: Session): NavigatorMode {
+/** The navigator on NiiVue's viewer, or (viewer null: a browser without WebGL) on the Canvas 2D
+ * views alone, from the voxels the page read itself. */
+export function startNavigator(viewer: Viewer | null, session: Session, voxels: Voxels, noWebgl = ''): NavigatorMode {
   const panel = document.getElementById('panel')!;
   const banner = document.getElementById('banner')!;
   document.getElementById('mode-title')!.textContent = `Navigating on ${session.ct.name}`;
-  drawPlan(viewer, session.plan);
+  if (viewer) drawPlan(viewer, session.plan);
   const box = ctBounds(session.ct);
-  const volume = viewer.volume;
-  const views = new CanvasViews(document.getElementById('views2d') as HTMLCanvasElement, session.ct, volume.img!,
-                                { slope: volume.hdr?.scl_slope ?? 1, intercept: volume.hdr?.scl_inter ?? 0 }, () => schedule());
-  const chosen = chooseRenderer(viewer);
+  const views = new CanvasViews(document.getElementById('views2d') as HTMLCanvasElement, session.ct, voxels.data, voxels, () => schedule());
+  const chosen = chooseRenderer(viewer, noWebgl);
+  const windowTarget: WindowTarget = viewer ?? new PlainWindow(session.ct.window, session.ct.range);
 
   const mode: NavigatorMode = {
     state: null,
     renderer: chosen.renderer,
     rendererReason: chosen.reason,
-    tiles: () => (mode.renderer === 'canvas' ? views.tiles() : viewer.tiles()),
+    tiles: () => (mode.renderer === 'canvas' || !viewer ? views.tiles() : viewer.tiles()),
     views,
     shown: { visible: false, tip_lps_mm: null, slices: null, banner: 'NO TRACKING DATA' },
     selected: session.plan.targets[0]?.label ?? session.plan.trajectories[0]?.label ?? '',
@@ -213,7 +216,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     if (k.last && k.last.seq !== lastPress) {
       lastPress = k.last.seq;
       if (k.last.action === 'view.next') {
-        viewer.nextLayout();
+        viewer?.nextLayout();
         views.nextLayout();
       }
     }
@@ -232,13 +235,13 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
   const show3d = el('input', { type: 'checkbox', checked: true, id: 'show-3d' });
   show3d.onchange = () => {
     views.show3d = show3d.checked;
-    viewer.show3d(show3d.checked);
+    viewer?.show3d(show3d.checked);
     schedule();
   };
   const scale = el('select', { id: 'drawing-scale' }, el('option', { value: '1', textContent: 'full' }), el('option', { value: '0.5', textContent: 'half' }));
   scale.onchange = () => {
     views.drawingScale = Number(scale.value);
-    viewer.setDrawingScale(Number(scale.value));
+    viewer?.setDrawingScale(Number(scale.value));
     schedule();
   };
   // Who draws: NiiVue's WebGL (volume rendering, the CT's surface) or Canvas 2D on the CPU (the
@@ -246,29 +249,33 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
   const rendererChoice = el('select', { id: 'renderer' }, el('option', { value: 'webgl', textContent: 'WebGL (NiiVue)' }),
                             el('option', { value: 'canvas', textContent: 'Canvas 2D (CPU)' }));
   const rendererNote = el('div', { className: 'note', id: 'renderer-note' });
-  const useRenderer = (renderer: Renderer, reason: string) => {
+  if (!viewer) (rendererChoice.options[0] as HTMLOptionElement).disabled = true;
+  const useRenderer = (asked: Renderer, reason: string) => {
+    const renderer = viewer ? asked : 'canvas';
     mode.renderer = renderer;
     mode.rendererReason = reason;
     rendererChoice.value = renderer;
     const onCanvas = renderer === 'canvas';
     // Out of the page, not merely hidden: software compositing then skips its layer.
     views.canvas.style.display = onCanvas ? 'block' : 'none';
-    viewer.canvas.style.display = onCanvas ? 'none' : 'block';
-    viewer.deferWindow = onCanvas;
-    if (!onCanvas) {
-      viewer.nv.resizeListener();
-      viewer.applyPendingWindow();
+    if (viewer) {
+      viewer.canvas.style.display = onCanvas ? 'none' : 'block';
+      viewer.deferWindow = onCanvas;
+      if (!onCanvas) {
+        viewer.nv.resizeListener();
+        viewer.applyPendingWindow();
+      }
     }
     rendererNote.textContent = `${reason}.` + (onCanvas ? ' Volume rendering and the CT surface show with WebGL only.' : '');
     schedule();
   };
   rendererChoice.onchange = () => useRenderer(rendererChoice.value as Renderer, 'as chosen here');
   views.onWindowDrag = (dx, dy) => {
-    const w = viewer.window();
+    const w = windowTarget.window();
     const width = Math.max(1, (w.max - w.min) * Math.exp(dx * 0.005));
     const level = (w.max + w.min) / 2 - dy * 0.005 * width;
-    viewer.setWindow(level - width / 2, level + width / 2);
-    viewer.nv.onIntensityChange?.(viewer.volume);
+    windowTarget.setWindow(level - width / 2, level + width / 2);
+    windowTarget.onWindowChange?.();
     schedule();
   };
   panel.replaceChildren(
@@ -278,8 +285,8 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     choose,
     workflow.element,
     ...(keyboard ? [keyboardBox] : []),
-    windowControls(viewer),
-    surfaceControls(viewer),
+    windowControls(windowTarget),
+    viewer ? surfaceControls(viewer) : el('div', { className: 'note', textContent: 'The CT surface and volume rendering need WebGL.' }),
     el('label', {}, show3d, ' 3D view (volume rendering)'),
     el('label', {}, 'Drawing resolution ', scale),
     el('label', {}, 'Views drawn by ', rendererChoice),
@@ -329,13 +336,13 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
     const text = ok ? '' : bannerText(s);
     banner.textContent = text;
     banner.hidden = ok;
-    if (mode.renderer === 'canvas') {
+    if (mode.renderer === 'canvas' || !viewer) {
       const slices = views.draw({
         tip: ok ? s!.tip_lps_mm! : null,
         pointing: ok ? s!.pointing_lps! : null,
         plan: session.plan,
         selected: mode.selected,
-        window: viewer.window(),
+        window: windowTarget.window(),
       });
       mode.shown = { visible: ok, tip_lps_mm: ok ? s!.tip_lps_mm! : null, slices, banner: text };
     } else if (ok) {
@@ -353,7 +360,7 @@ export function startNavigator(viewer: Viewer, session: Session): NavigatorMode 
       viewer.nv.opts.show3Dcrosshair = false;
       mode.shown = { visible: false, tip_lps_mm: null, slices: viewer.sliceVoxels(), banner: text };
     }
-    if (mode.renderer === 'webgl') viewer.nv.drawScene();
+    if (viewer && mode.renderer === 'webgl') viewer.nv.drawScene();
     mode.stats.draws++;
     drawTimes.push(now);
     while (drawTimes.length > 0 && now - drawTimes[0] > 1000) drawTimes.shift();

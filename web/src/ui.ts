@@ -1,7 +1,32 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Small DOM helpers shared by the planner and the navigator.
 import type { Vec3 } from './geometry';
-import type { Viewer } from './viewer';
+
+/** What the window controls set: the CT's window (min and max shown, HU). */
+export interface WindowTarget {
+  readonly range: { min: number; max: number };
+  window(): { min: number; max: number };
+  setWindow(min: number, max: number): void;
+  /** Called when the window changes from elsewhere (a drag on a view). */
+  onWindowChange: (() => void) | null;
+}
+
+/** The window alone, for views that keep no volume of their own (a browser without WebGL). */
+export class PlainWindow implements WindowTarget {
+  readonly range: { min: number; max: number };
+  private current: { min: number; max: number };
+  onWindowChange: (() => void) | null = null;
+  constructor(initial: { min: number; max: number }, range: { min: number; max: number }) {
+    this.current = { ...initial };
+    this.range = range;
+  }
+  window() {
+    return { ...this.current };
+  }
+  setWindow(min: number, max: number): void {
+    if (max > min) this.current = { min, max };
+  }
+}
 
 export function el<K extends keyof HTMLElementTagNameMap>(tag: K, props: Partial<HTMLElementTagNameMap[K]> = {}, ...children: Array<Node | string>) {
   const node = document.createElement(tag);
@@ -19,8 +44,8 @@ export function setStatus(text: string, isError = false): void {
 export const fmtXyz = (p: Vec3, digits = 1): string => p.map((v) => v.toFixed(digits)).join(', ');
 
 /** Window/level controls with presets, and the range the CT holds. */
-export function windowControls(viewer: Viewer): HTMLElement {
-  const range = viewer.ct.range;
+export function windowControls(viewer: WindowTarget): HTMLElement {
+  const range = viewer.range;
   const minInput = el('input', { type: 'number', step: '10', id: 'window-min' });
   const maxInput = el('input', { type: 'number', step: '10', id: 'window-max' });
   const refresh = () => {
@@ -40,8 +65,8 @@ export function windowControls(viewer: Viewer): HTMLElement {
       },
     });
   refresh();
-  // NiiVue changes the window on a right-button drag: keep the numbers true.
-  viewer.nv.onIntensityChange = () => refresh();
+  // A right-button drag on a view changes the window too: keep the numbers true.
+  viewer.onWindowChange = () => refresh();
   return el(
     'fieldset',
     {},

@@ -4,6 +4,7 @@
 import { DRAG_MODE, MULTIPLANAR_TYPE, NVMesh, Niivue, SHOW_RENDER, SLICE_TYPE } from '@niivue/niivue';
 import type { CtDescription } from './api';
 import { type MeshBuilder, type Vec3, lpsToRas, rasToLps } from './geometry';
+import type { WindowTarget } from './ui';
 
 export type ViewKind = 'axial' | 'coronal' | 'sagittal' | 'render';
 
@@ -19,7 +20,7 @@ export interface ViewerOptions {
   meshThicknessOn2D: number;
 }
 
-export class Viewer {
+export class Viewer implements WindowTarget {
   readonly nv: Niivue;
   readonly canvas: HTMLCanvasElement;
   readonly ct: CtDescription;
@@ -32,6 +33,13 @@ export class Viewer {
     this.canvas = canvas;
     this.ct = ct;
     this.defaultMeshThickness = meshThickness;
+    nv.onIntensityChange = () => this.onWindowChange?.();
+  }
+
+  onWindowChange: (() => void) | null = null;
+
+  get range(): { min: number; max: number } {
+    return this.ct.range;
   }
 
   static async create(canvas: HTMLCanvasElement, ct: CtDescription, options: ViewerOptions): Promise<Viewer> {

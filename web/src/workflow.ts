@@ -115,11 +115,23 @@ export function workflowPanel(plan: Plan, send: (command: object) => void): Work
 
   let last = '';
   let lastDraw = 0;
+  let latest: [WorkflowStatus | undefined, DemoStatus | undefined] = [undefined, undefined];
+  let trailing: ReturnType<typeof setTimeout> | null = null;
   const update = (w: WorkflowStatus | undefined, demo: DemoStatus | undefined) => {
     if (!w) return;
+    latest = [w, demo];
     const key = JSON.stringify([w, demo]);
     const now = performance.now();
-    if (key === last || now - lastDraw < 100) return; // at most 10 updates a second
+    if (key === last) return;
+    // At most 10 updates a second; one held back is shown when its turn comes, so the panel never
+    // stays on an older state than the last one received.
+    if (now - lastDraw < 100) {
+      trailing ??= setTimeout(() => {
+        trailing = null;
+        update(...latest);
+      }, 100 - (now - lastDraw));
+      return;
+    }
     last = key;
     lastDraw = now;
     const p = w.pivot;

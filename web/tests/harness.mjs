@@ -38,11 +38,13 @@ export function serve(args) {
   });
 }
 
-export async function openBrowser() {
+/** Headless Chromium with WebGL2 on SwiftShader; with { webgl: false }, as a machine without a
+ * GPU runs it: no WebGL, the page composited in software. */
+export async function openBrowser({ webgl = true } = {}) {
+  const graphics = webgl ? ['--enable-unsafe-swiftshader', '--use-angle=swiftshader'] : ['--disable-gpu', '--disable-software-rasterizer'];
   return chromium.launch({
     executablePath: env('CHROMIUM'),
-    args: ['--no-sandbox', '--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-background-networking',
-           '--disable-component-update', '--disable-sync', '--no-first-run'],
+    args: ['--no-sandbox', ...graphics, '--disable-background-networking', '--disable-component-update', '--disable-sync', '--no-first-run'],
   });
 }
 

@@ -34,7 +34,11 @@ try {
     throw e;
   }
   check(/tip .* RMS .* mm over \d+ poses/.test(await page.locator('#wf-pivot').innerText()), 'the session panel shows the pivot calibration with its RMS');
+  // The panel follows the state within 0.1 s (it is redrawn at most 10 times a second).
+  await page.waitForFunction(() => /true \(simulation\)/.test(document.querySelector('#workflow')?.textContent ?? ''), null, { timeout: 5_000 })
+    .catch(() => {});
   const workflow = await page.locator('#workflow').innerText();
+  if (!/true \(simulation\)/.test(workflow)) console.log(`the session panel reads: "${workflow.replace(/\s+/g, ' ')}"`);
   check(/FRE .* mm/.test(workflow) && /residual \d/.test(workflow) && /predicted TRE .* true \(simulation\)/.test(workflow) &&
           /small FRE does not mean a small TRE/.test(workflow),
         'and the registration with FRE, per-fiducial residuals, predicted and true TRE and the warning about FRE');

@@ -1,45 +1,79 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The browser's side of navigation, measured: frames drawn per second and frame-to-screen latency
 // (from the tracker's measurement to the display frame after it was drawn), with the simulated
-// tracker at 120 Hz, for the CT as the page gets it by default and halved, with and without the 3D
-// view. `make bench` runs it; it prints a table. Headless Chromium here draws with SwiftShader (the
-// CPU), so these numbers are the floor a machine without a GPU gets.
+// tracker at 120 Hz, for both renderers (Canvas 2D on the CPU, NiiVue's WebGL), with and without
+// the 3D view, at full and half drawing resolution. Headless Chromium here has no GPU: WebGL is
+// SwiftShader (the CPU). Three browsers: compositing the page through SwiftShader too (the flags
+// the e2e tests use); compositing in software with WebGL still on SwiftShader; and no WebGL at
+// all, as Chromium runs on a machine without a GPU now that it no longer falls back to
+// SwiftShader (Canvas 2D only). `make bench` runs it; it prints a table.
 //   IGNAV=... IGNAV_WEB_DIR=... CHROMIUM=... IGNAV_TEST_DATA_DIR=... node tests/viewer.bench.mjs [seconds]
 import { join } from 'node:path';
-import { env, openBrowser, openViewer, serve } from './harness.mjs';
+import { chromium } from 'playwright-core';
+import { env, openViewer, serve } from './harness.mjs';
 
 const seconds = Number(process.argv[2] ?? 10);
+const browsers = [
+  ['SwiftShader', ['--enable-unsafe-swiftshader', '--use-angle=swiftshader'], true],
+  ['software', ['--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-gpu-compositing'], true],
+  ['no WebGL', ['--disable-gpu', '--disable-software-rasterizer'], false],
+];
+const volumes = [
+  ['full CT (512x512x108)', '33554432', ['canvas', 'canvas half', 'webgl 3D', 'webgl', 'webgl half']],
+  ['halved (256x256x108)', '8000000', ['canvas', 'webgl half']],
+];
+const settings = {
+  canvas: { renderer: 'canvas', threeD: true, scale: '1', views: 'Canvas 2D: 3 planes + 3D' },
+  'canvas half': { renderer: 'canvas', threeD: true, scale: '0.5', views: 'Canvas 2D: same, half res' },
+  'webgl 3D': { renderer: 'webgl', threeD: true, scale: '1', views: 'WebGL: 3 planes + 3D (VR)' },
+  webgl: { renderer: 'webgl', threeD: false, scale: '1', views: 'WebGL: 3 planes' },
+  'webgl half': { renderer: 'webgl', threeD: false, scale: '0.5', views: 'WebGL: 3 planes, half res' },
+};
+
+// Sets a control the way a user does, without waiting on the page to be idle (software WebGL with
+// volume rendering draws a frame in seconds).
+const set = (page, id, value) =>
+  page.evaluate(
+    ([id, value]) => {
+      const control = document.getElementById(id);
+      if (control.type === 'checkbox') control.checked = value;
+      else control.value = value;
+      control.dispatchEvent(new Event('change'));
+    },
+    [id, value],
+  );
+
 const rows = [];
-const browser = await openBrowser();
-for (const [label, voxels] of [
-  ['full CT (512x512x108)', '33554432'],
-  ['halved in-plane (256x256x108)', '8000000'],
-]) {
-  const { child, info } = await serve([
-    'navigate', '--ct', join(env('IGNAV_TEST_DATA_DIR'), 'lego_phantom_ct'), '--tracker', 'sim', '--igtl-port', '-1',
-    '--exit-after', String(4 * seconds + 120), '--max-view-voxels', voxels, '--quiet',
-  ]);
-  for (const [width, height] of [[1280, 800]]) {
+for (const [compositing, flags, webgl] of browsers) {
+  const browser = await chromium.launch({ executablePath: env('CHROMIUM'), args: ['--no-sandbox', '--disable-background-networking', ...flags] });
+  for (const [label, voxels, all] of volumes) {
+    const configurations = all.filter((name) => webgl || settings[name].renderer === 'canvas');
+    const { child, info } = await serve([
+      'navigate', '--ct', join(env('IGNAV_TEST_DATA_DIR'), 'lego_phantom_ct'), '--tracker', 'sim', '--igtl-port', '-1',
+      '--exit-after', String(configurations.length * (seconds + 30) + 120), '--max-view-voxels', voxels, '--quiet',
+    ]);
     const page = await openViewer(browser, info.url);
-    await page.setViewportSize({ width, height });
+    await page.setViewportSize({ width: 1280, height: 800 });
     await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 60_000 });
-    for (const [threeD, scale] of [[true, '1'], [false, '1'], [false, '0.5']]) {
-      if (!threeD) await page.uncheck('#show-3d');
-      await page.selectOption('#drawing-scale', scale);
-      await page.waitForTimeout(1500);
+    for (const name of configurations) {
+      const s = settings[name];
+      await set(page, 'renderer', s.renderer);
+      await set(page, 'show-3d', s.threeD);
+      await set(page, 'drawing-scale', s.scale);
+      await page.waitForTimeout(2000);
       const before = await page.evaluate(() => ({ draws: window.ignav.mode.stats.draws, t: performance.now() }));
       await page.evaluate(() => window.ignav.mode.resetStats());
       await page.waitForTimeout(seconds * 1000);
       const after = await page.evaluate(() => ({ draws: window.ignav.mode.stats.draws, t: performance.now(), lat: window.ignav.mode.stats.latency_ms }));
       const fps = ((after.draws - before.draws) * 1000) / (after.t - before.t);
-      rows.push({ volume: label, viewport: `${width}x${height}`, views: `${threeD ? '3 planes + 3D' : '3 planes'}${scale === '1' ? '' : ', half res'}`, fps, ...after.lat });
+      rows.push({ compositing, volume: label, views: s.views, fps, ...after.lat });
     }
     await page.close();
+    child.kill('SIGINT');
   }
-  child.kill('SIGINT');
+  await browser.close();
 }
-await browser.close();
-console.log('\nviewer (headless Chromium, SwiftShader WebGL), simulated tracker at 120 Hz, state at 60 Hz');
-console.log('volume                          viewport   views                     fps    frame-to-screen p50   p95   max (ms)');
+console.log('\nviewer: headless Chromium at 1280x800, WebGL on SwiftShader; simulated tracker at 120 Hz, state at 60 Hz');
+console.log('browser      volume                  views                           fps   frame-to-screen p50    p95    max (ms)');
 for (const r of rows)
-  console.log(`${r.volume.padEnd(32)}${r.viewport.padEnd(11)}${r.views.padEnd(26)}${r.fps.toFixed(1).padStart(5)}    ${r.p50.toFixed(0).padStart(8)} ${r.p95.toFixed(0).padStart(9)} ${r.max.toFixed(0).padStart(6)}`);
+  console.log(`${r.compositing.padEnd(13)}${r.volume.padEnd(24)}${r.views.padEnd(30)}${r.fps.toFixed(1).padStart(5)}    ${r.p50.toFixed(0).padStart(8)} ${r.p95.toFixed(0).padStart(9)} ${r.max.toFixed(0).padStart(6)}`);
