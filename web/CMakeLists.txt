@@ -27,6 +27,9 @@ endif()
 if(IGNAV_BUILD_TESTS)
   add_test(NAME web_typecheck COMMAND ${IGNAV_NODE} node_modules/typescript/bin/tsc --noEmit -p .
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  # The page's pure parts (the Canvas 2D views' geometry, the NIfTI reader) in Node.
+  add_test(NAME web_units COMMAND ${IGNAV_NODE} tests/units.test.mjs WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(web_units PROPERTIES DEPENDS web_typecheck)
   # End to end in headless Chromium (Debian's), driven by playwright-core.
   find_program(IGNAV_CHROMIUM NAMES chromium chromium-browser REQUIRED)
   set(_env IGNAV=$<TARGET_FILE:ignav> IGNAV_WEB_DIR=${IGNAV_WEB_DIR} CHROMIUM=${IGNAV_CHROMIUM}

@@ -96,46 +96,18 @@ function axisMap(direction: number[]): { voxelAxis: number[]; sign: number[] } {
   return { voxelAxis, sign };
 }
 
-export class CanvasViews {
-  readonly canvas: HTMLCanvasElement;
+/** The views' geometry on the CT's voxel grid, without drawing: which voxel axes each view shows
+ * and which way, between patient LPS, voxel coordinates and a view's image coordinates. */
+export class SliceGeometry {
   readonly ct: CtDescription;
-  layout: Layout = 'multiplanar';
-  show3d = true;
-  drawingScale = 1;
-  /** The 3D view's camera: turned about the patient's S axis, and raised above the axial plane. */
-  azimuth = 0.6;
-  elevation = 0.35;
-  private readonly voxels: Voxels;
-  private readonly slope: number;
-  private readonly intercept: number;
-  private readonly voxelAxis: number[];
-  private readonly axisSign: number[];
-  private readonly strides: number[];
-  private readonly images = new Map<SliceKind, SliceImage>();
-  private lut: Uint32Array | null = null;
-  private lutKey = '';
-  private lutOffset = 0;
-  private lastIjk: Vec3;
-  private onChange: () => void;
+  protected readonly voxelAxis: number[];
+  protected readonly axisSign: number[];
+  protected readonly strides: number[];
 
-  constructor(canvas: HTMLCanvasElement, ct: CtDescription, voxels: Voxels, scaling: { slope: number; intercept: number }, onChange: () => void) {
-    const expected = ct.dimensions[0] * ct.dimensions[1] * ct.dimensions[2];
-    if (voxels.length < expected) throw new Error(`the CT holds ${voxels.length} voxels; its ${ct.dimensions.join(' x ')} grid needs ${expected}`);
-    this.canvas = canvas;
+  constructor(ct: CtDescription) {
     this.ct = ct;
-    this.voxels = voxels;
-    this.slope = Number.isFinite(scaling.slope) && scaling.slope !== 0 ? scaling.slope : 1;
-    this.intercept = Number.isFinite(scaling.intercept) ? scaling.intercept : 0;
     ({ voxelAxis: this.voxelAxis, sign: this.axisSign } = axisMap(ct.direction));
     this.strides = [1, ct.dimensions[0], ct.dimensions[0] * ct.dimensions[1]];
-    this.lastIjk = ct.dimensions.map((d) => Math.floor(d / 2)) as Vec3;
-    this.onChange = onChange;
-    this.listen();
-  }
-
-  static readonly LAYOUTS: Layout[] = ['multiplanar', 'render', 'axial'];
-  nextLayout(): void {
-    this.layout = CanvasViews.LAYOUTS[(CanvasViews.LAYOUTS.indexOf(this.layout) + 1) % CanvasViews.LAYOUTS.length];
   }
 
   /** Continuous voxel coordinates of a patient point (LPS mm). */
@@ -152,7 +124,7 @@ export class CanvasViews {
 
   /** The voxel axes of a view: along its image's x and y, and across it; and whether x or y runs
    * against the voxel index. */
-  private viewAxes(kind: SliceKind) {
+  viewAxes(kind: SliceKind) {
     const a = SLICE_AXES[kind];
     const vu = this.voxelAxis[a.u];
     const vv = this.voxelAxis[a.v];
@@ -160,8 +132,14 @@ export class CanvasViews {
     return { vu, vv, vn, flipU: a.uSign * this.axisSign[a.u] < 0, flipV: a.vSign * this.axisSign[a.v] < 0 };
   }
 
+  /** A view's image size in pixels (one per voxel). */
+  imageSize(kind: SliceKind): [number, number] {
+    const { vu, vv } = this.viewAxes(kind);
+    return [this.ct.dimensions[vu], this.ct.dimensions[vv]];
+  }
+
   /** Image coordinates (x, y) of continuous voxel coordinates on a view. */
-  private imageOf(kind: SliceKind, ijk: Vec3): [number, number] {
+  imageOf(kind: SliceKind, ijk: Vec3): [number, number] {
     const { vu, vv, flipU, flipV } = this.viewAxes(kind);
     const w = this.ct.dimensions[vu];
     const h = this.ct.dimensions[vv];
@@ -169,7 +147,7 @@ export class CanvasViews {
   }
 
   /** Continuous voxel coordinates of an image point on a view's slice. */
-  private ijkOnSlice(kind: SliceKind, x: number, y: number, index: number): Vec3 {
+  ijkOnSlice(kind: SliceKind, x: number, y: number, index: number): Vec3 {
     const { vu, vv, vn, flipU, flipV } = this.viewAxes(kind);
     const w = this.ct.dimensions[vu];
     const h = this.ct.dimensions[vv];
@@ -178,6 +156,63 @@ export class CanvasViews {
     ijk[vv] = flipV ? h - 1 - (y - 0.5) : y - 0.5;
     ijk[vn] = index;
     return ijk;
+  }
+
+  /** Writes a slice's pixels (one RGBA word each, row by row) from the voxels (x fastest in the
+   * file): through the table where there is one (indexed by stored value plus offset), else
+   * through grey(). */
+  fillSlice(out: Uint32Array, kind: SliceKind, index: number, voxels: Voxels, lut: Uint32Array | null, offset: number, grey: (value: number) => number): void {
+    const { vu, vv, vn, flipU, flipV } = this.viewAxes(kind);
+    const [width, height] = this.imageSize(kind);
+    const su = this.strides[vu];
+    const stepU = flipU ? -su : su;
+    for (let y = 0; y < height; y++) {
+      const iv = flipV ? height - 1 - y : y;
+      let at = index * this.strides[vn] + iv * this.strides[vv] + (flipU ? (width - 1) * su : 0);
+      const row = y * width;
+      if (lut) {
+        for (let x = 0; x < width; x++, at += stepU) out[row + x] = lut[voxels[at] + offset];
+      } else {
+        for (let x = 0; x < width; x++, at += stepU) out[row + x] = grey(voxels[at]);
+      }
+    }
+  }
+}
+
+export class CanvasViews extends SliceGeometry {
+  readonly canvas: HTMLCanvasElement;
+  layout: Layout = 'multiplanar';
+  show3d = true;
+  drawingScale = 1;
+  /** The 3D view's camera: turned about the patient's S axis, and raised above the axial plane. */
+  azimuth = 0.6;
+  elevation = 0.35;
+  private readonly voxels: Voxels;
+  private readonly slope: number;
+  private readonly intercept: number;
+  private readonly images = new Map<SliceKind, SliceImage>();
+  private lut: Uint32Array | null = null;
+  private lutKey = '';
+  private lutOffset = 0;
+  private lastIjk: Vec3;
+  private onChange: () => void;
+
+  constructor(canvas: HTMLCanvasElement, ct: CtDescription, voxels: Voxels, scaling: { slope: number; intercept: number }, onChange: () => void) {
+    const expected = ct.dimensions[0] * ct.dimensions[1] * ct.dimensions[2];
+    if (voxels.length < expected) throw new Error(`the CT holds ${voxels.length} voxels; its ${ct.dimensions.join(' x ')} grid needs ${expected}`);
+    super(ct);
+    this.canvas = canvas;
+    this.voxels = voxels;
+    this.slope = Number.isFinite(scaling.slope) && scaling.slope !== 0 ? scaling.slope : 1;
+    this.intercept = Number.isFinite(scaling.intercept) ? scaling.intercept : 0;
+    this.lastIjk = ct.dimensions.map((d) => Math.floor(d / 2)) as Vec3;
+    this.onChange = onChange;
+    this.listen();
+  }
+
+  static readonly LAYOUTS: Layout[] = ['multiplanar', 'render', 'axial'];
+  nextLayout(): void {
+    this.layout = CanvasViews.LAYOUTS[(CanvasViews.LAYOUTS.indexOf(this.layout) + 1) % CanvasViews.LAYOUTS.length];
   }
 
   /** The window as a table from stored value to grey, for 8- and 16-bit voxels. */
@@ -211,31 +246,16 @@ export class CanvasViews {
     const key = `${index}|${window.min}|${window.max}`;
     const old = this.images.get(kind);
     if (old && old.key === key) return old;
-    const { vu, vv, vn, flipU, flipV } = this.viewAxes(kind);
-    const width = this.ct.dimensions[vu];
-    const height = this.ct.dimensions[vv];
+    const [width, height] = this.imageSize(kind);
     const canvas = old?.canvas ?? document.createElement('canvas');
     if (canvas.width !== width || canvas.height !== height) [canvas.width, canvas.height] = [width, height];
     // On the CPU (willReadFrequently): drawn from here, and so never a round trip through WebGL.
     const context = canvas.getContext('2d', { willReadFrequently: true })!;
     const image = old?.pixels ?? context.createImageData(width, height);
-    const out = new Uint32Array(image.data.buffer);
     const lut = this.lookup(window);
-    const v = this.voxels;
-    const su = this.strides[vu];
-    const stepU = flipU ? -su : su;
     const span = window.max - window.min;
-    for (let y = 0; y < height; y++) {
-      const iv = flipV ? height - 1 - y : y;
-      let at = index * this.strides[vn] + iv * this.strides[vv] + (flipU ? (width - 1) * su : 0);
-      const row = y * width;
-      if (lut) {
-        const off = this.lutOffset;
-        for (let x = 0; x < width; x++, at += stepU) out[row + x] = lut[v[at] + off];
-      } else {
-        for (let x = 0; x < width; x++, at += stepU) out[row + x] = this.grey((v[at] * this.slope + this.intercept - window.min) / span);
-      }
-    }
+    this.fillSlice(new Uint32Array(image.data.buffer), kind, index, this.voxels, lut, this.lutOffset,
+                   (v) => this.grey((v * this.slope + this.intercept - window.min) / span));
     context.putImageData(image, 0, 0);
     const made: SliceImage = { kind, index, width, height, canvas, pixels: image, key };
     this.images.set(kind, made);
