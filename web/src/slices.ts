@@ -216,8 +216,8 @@ export class CanvasViews extends SliceGeometry {
   }
 
   /** The window as a table from stored value to grey, for 8- and 16-bit voxels. */
-  private lookup(window: { min: number; max: number }): Uint32Array | null {
-    const key = `${window.min}|${window.max}`;
+  private lookup(levels: { min: number; max: number }): Uint32Array | null {
+    const key = `${levels.min}|${levels.max}`;
     if (this.lut && this.lutKey === key) return this.lut;
     const v = this.voxels;
     let size = 0;
@@ -228,8 +228,8 @@ export class CanvasViews extends SliceGeometry {
     else if (v instanceof Int8Array) [size, offset] = [256, 128];
     else return null;
     const lut = this.lut && this.lut.length === size ? this.lut : new Uint32Array(size);
-    const span = window.max - window.min;
-    for (let i = 0; i < size; i++) lut[i] = this.grey(((i - offset) * this.slope + this.intercept - window.min) / span);
+    const span = levels.max - levels.min;
+    for (let i = 0; i < size; i++) lut[i] = this.grey(((i - offset) * this.slope + this.intercept - levels.min) / span);
     this.lut = lut;
     this.lutKey = key;
     this.lutOffset = offset;
@@ -242,8 +242,8 @@ export class CanvasViews extends SliceGeometry {
   }
 
   /** The slice of that kind at that index, redrawn only when the index or the window changed. */
-  private slice(kind: SliceKind, index: number, window: { min: number; max: number }): SliceImage {
-    const key = `${index}|${window.min}|${window.max}`;
+  private slice(kind: SliceKind, index: number, levels: { min: number; max: number }): SliceImage {
+    const key = `${index}|${levels.min}|${levels.max}`;
     const old = this.images.get(kind);
     if (old && old.key === key) return old;
     const [width, height] = this.imageSize(kind);
@@ -252,10 +252,10 @@ export class CanvasViews extends SliceGeometry {
     // On the CPU (willReadFrequently): drawn from here, and so never a round trip through WebGL.
     const context = canvas.getContext('2d', { willReadFrequently: true })!;
     const image = old?.pixels ?? context.createImageData(width, height);
-    const lut = this.lookup(window);
-    const span = window.max - window.min;
+    const lut = this.lookup(levels);
+    const span = levels.max - levels.min;
     this.fillSlice(new Uint32Array(image.data.buffer), kind, index, this.voxels, lut, this.lutOffset,
-                   (v) => this.grey((v * this.slope + this.intercept - window.min) / span));
+                   (v) => this.grey((v * this.slope + this.intercept - levels.min) / span));
     context.putImageData(image, 0, 0);
     const made: SliceImage = { kind, index, width, height, canvas, pixels: image, key };
     this.images.set(kind, made);
@@ -306,9 +306,9 @@ export class CanvasViews extends SliceGeometry {
       const ijk = this.ijkOf(scene.tip);
       this.lastIjk = ijk.map((v, c) => Math.min(this.ct.dimensions[c] - 1, Math.max(0, Math.round(v)))) as Vec3;
     }
-    const window = scene.window.max > scene.window.min ? scene.window : { min: scene.window.min, max: scene.window.min + 1 };
+    const levels = scene.window.max > scene.window.min ? scene.window : { min: scene.window.min, max: scene.window.min + 1 };
     const images = new Map<SliceKind, SliceImage>();
-    for (const kind of KINDS) images.set(kind, this.slice(kind, this.lastIjk[this.viewAxes(kind).vn], window));
+    for (const kind of KINDS) images.set(kind, this.slice(kind, this.lastIjk[this.viewAxes(kind).vn], levels));
     // A CPU canvas: with software WebGL, a canvas drawn by the GPU path is several times slower.
     const g = this.canvas.getContext('2d', { alpha: false, willReadFrequently: true })!;
     g.setTransform(1, 0, 0, 1, 0, 0);
@@ -581,6 +581,8 @@ export class CanvasViews extends SliceGeometry {
   private listen(): void {
     let drag: { x: number; y: number; kind: ViewKind; button: number } | null = null;
     this.canvas.addEventListener('contextmenu', (e) => e.preventDefault());
+    // A resized page redraws at its new size even while no state comes (tracker stopped).
+    new ResizeObserver(() => this.onChange()).observe(this.canvas);
     this.canvas.addEventListener('pointerdown', (e) => {
       const kind = this.viewAt(e.clientX, e.clientY);
       if (!kind) return;
