@@ -44,7 +44,7 @@ export function setStatus(text: string, isError = false): void {
 export const fmtXyz = (p: Vec3, digits = 1): string => p.map((v) => v.toFixed(digits)).join(', ');
 
 /** Window/level controls with presets, and the range the CT holds. */
-export function windowControls(viewer: WindowTarget): HTMLElement {
+export function windowControls(viewer: WindowTarget, changed: () => void = () => {}): HTMLElement {
   const range = viewer.range;
   const minInput = el('input', { type: 'number', step: '10', id: 'window-min' });
   const maxInput = el('input', { type: 'number', step: '10', id: 'window-max' });
@@ -53,7 +53,10 @@ export function windowControls(viewer: WindowTarget): HTMLElement {
     minInput.value = w.min.toFixed(0);
     maxInput.value = w.max.toFixed(0);
   };
-  const apply = () => viewer.setWindow(Number(minInput.value), Number(maxInput.value));
+  const apply = () => {
+    viewer.setWindow(Number(minInput.value), Number(maxInput.value));
+    changed();
+  };
   minInput.onchange = apply;
   maxInput.onchange = apply;
   const preset = (name: string, level: number, width: number) =>
@@ -62,6 +65,7 @@ export function windowControls(viewer: WindowTarget): HTMLElement {
       onclick: () => {
         viewer.setWindow(level - width / 2, level + width / 2);
         refresh();
+        changed();
       },
     });
   refresh();
