@@ -31,6 +31,7 @@ try {
     const text = async (id) => (await page.locator(id).innerText().catch(() => '(none)')).replace(/\s+/g, ' ');
     console.log(`the pointer was not shown within 120 s; demo: "${await text('#wf-demo')}"; registration: "${await text('#wf-registration')}"; ` +
                 `banner: "${(await shown()).banner}"`);
+    console.log(`the session panel: "${await text('#workflow')}"`);
     throw e;
   }
   check(/tip .* RMS .* mm over \d+ poses/.test(await page.locator('#wf-pivot').innerText()), 'the session panel shows the pivot calibration with its RMS');
@@ -95,7 +96,8 @@ try {
 
   // Covered markers: the pointer is shown as not seen, and is not drawn anywhere.
   await page.click('#sim-occlude');
-  await page.waitForFunction(() => !window.ignav.mode.shown.visible, null, { timeout: 10_000 });
+  // A loaded machine's late frames may show as stale first; the covered pointer then shows as such.
+  await page.waitForFunction(() => window.ignav.mode.shown.banner === 'POINTER NOT SEEN', null, { timeout: 10_000 }).catch(() => {});
   const hidden = await shown();
   const bannerText = await page.locator('#banner').innerText();
   check(hidden.banner === 'POINTER NOT SEEN' && (await page.locator('#banner').isVisible()), `a covered pointer shows "${bannerText}"`);

@@ -26,10 +26,13 @@ std::optional<Capture> DwellTrigger::add(const Eigen::Vector3d& p, Clock::time_p
     if ((p - *last_capture_).norm() < options_.rearm_mm) return std::nullopt;  // still at the last touch
     last_capture_.reset();
   }
-  if (!recent_.empty() && t - last_ > options_.max_gap) {  // the pointer was not seen
+  // Frames that did not see the pointer, and a hole longer than max_gap since the last sample: it
+  // was hidden, so the hold starts again. A hole alone is a slow tracker, up to max_silence.
+  if (!recent_.empty() && ((unseen_since_last_ && t - last_ > options_.max_gap) || t - last_ > options_.max_silence)) {
     window_.clear();
     recent_.clear();
   }
+  unseen_since_last_ = false;
   last_ = t;
   // Tracker noise on the tip (the markers' jitter times the lever to the tip) is taken out by a
   // short moving average before the radius test; the capture averages the raw samples.
@@ -65,9 +68,12 @@ double DwellTrigger::progress() const {
   return std::clamp(std::chrono::duration<double>(window_.back().t - window_.front().t).count() / options_.hold.count(), 0.0, 1.0);
 }
 
+void DwellTrigger::unseen(Clock::time_point) { unseen_since_last_ = true; }
+
 void DwellTrigger::reset() {
   window_.clear();
   recent_.clear();
+  unseen_since_last_ = false;
   last_capture_.reset();
 }
 
@@ -251,7 +257,8 @@ void Workflow::observe(const std::optional<Rigid3>& T_reference_pointer, Clock::
     }
     case Step::registration: {
       auto& r = s.registration;
-      if (!T_reference_pointer || !I.tip || r.current >= r.fiducials.size()) return;
+      if (!I.tip || r.current >= r.fiducials.size()) return;
+      if (!T_reference_pointer) return I.trigger.unseen(t);
       const auto capture = I.trigger.add(*T_reference_pointer * *I.tip, t);
       r.hold_progress = I.trigger.progress();
       if (!capture) return;
@@ -286,7 +293,8 @@ void Workflow::observe(const std::optional<Rigid3>& T_reference_pointer, Clock::
     }
     case Step::accuracy: {
       auto& a = s.accuracy;
-      if (!T_reference_pointer || !I.tip || !I.T_image_reference || !I.accuracy_point) return;
+      if (!I.tip || !I.T_image_reference || !I.accuracy_point) return;
+      if (!T_reference_pointer) return I.trigger.unseen(t);
       const Eigen::Vector3d p_image = *I.T_image_reference * (*T_reference_pointer * *I.tip);
       // Only a hold near the point counts: a tip resting elsewhere when the check starts is not a touch.
       if ((p_image - *I.accuracy_point).norm() > I.options.accuracy_capture_mm) {

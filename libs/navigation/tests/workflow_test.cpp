@@ -82,17 +82,50 @@ TEST(DwellTrigger, FiresOncePerHoldAndAgainAfterLeaving) {
   EXPECT_EQ(fired, 2);
 }
 
-TEST(DwellTrigger, AGapOrANanRestartsTheHold) {
+TEST(DwellTrigger, APointerHiddenForLongerThanTheGapOrANanRestartsTheHold) {
   DwellTrigger trigger;
   auto t = Clock::time_point{} + 10s;
   const Eigen::Vector3d p(1, 2, 3);
   for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t));
-  t += 500ms;  // not seen for half a second
+  for (int i = 0; i < 50; ++i, t += 10ms) trigger.unseen(t);  // the tracker's frames, without the pointer, for half a second
   for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t)) << i;
   EXPECT_FALSE(trigger.add(Eigen::Vector3d(NAN, 0, 0), t));
   for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t));
   for (int i = 0; i < 40 && !trigger.add(p, t); ++i) t += 10ms;
   EXPECT_EQ(trigger.progress(), 0.0) << "it fired after a whole second of samples";
+}
+
+TEST(DwellTrigger, AMissedFrameOrASlowTrackerKeepsTheHold) {
+  const Eigen::Vector3d p(1, 2, 3);
+  {
+    // One frame in the middle of the hold without the pointer: 0.8 s + 0.2 s still fire.
+    DwellTrigger trigger;
+    auto t = Clock::time_point{} + 10s;
+    for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t));
+    trigger.unseen(t);
+    t += 10ms;
+    bool fired = false;
+    for (int i = 0; i < 25 && !fired; ++i, t += 10ms) fired = trigger.add(p, t).has_value();
+    EXPECT_TRUE(fired) << "a single missed frame restarted the hold";
+  }
+  {
+    // A loaded machine's camera: a frame every 0.4 s, each seeing the pointer. The hold completes
+    // on the fourth (1.2 s after the first).
+    DwellTrigger trigger;
+    auto t = Clock::time_point{} + 10s;
+    int fired_at = -1;
+    for (int i = 0; i < 6 && fired_at < 0; ++i, t += 400ms)
+      if (trigger.add(p, t)) fired_at = i;
+    EXPECT_EQ(fired_at, 3);
+  }
+  {
+    // But a tracker silent for longer than max_silence starts the hold again.
+    DwellTrigger trigger;
+    auto t = Clock::time_point{} + 10s;
+    for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t));
+    t += 2500ms;
+    for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t)) << i;
+  }
 }
 
 TEST(Workflow, PivotCalibrationFindsTheTipAndRefusesTooLittleRotation) {

@@ -33,7 +33,12 @@ struct DwellTriggerOptions {
   double radius_mm = 2.0;                         ///< every sample of a hold lies this close to its mean
   std::chrono::duration<double> hold{1.0};        ///< how long the tip must stay
   double rearm_mm = 5.0;                          ///< after a capture, move this far away before the next
-  std::chrono::duration<double> max_gap{0.3};     ///< a longer gap in the samples (pointer not seen) restarts the hold
+  /// The pointer reported not seen (`unseen`) for longer than this restarts the hold; a short
+  /// dropout (a missed frame or two) does not.
+  std::chrono::duration<double> max_gap{0.3};
+  /// No sample at all for this long (a stalled tracker) restarts it too. Shorter silences, without
+  /// a report of the pointer missing, are a slow tracker's frames and keep the hold.
+  std::chrono::duration<double> max_silence{2.0};
   std::size_t smoothing_samples = 8;              ///< the radius is tested on a moving average of this many samples
 };
 
@@ -52,6 +57,8 @@ class DwellTrigger {
   explicit DwellTrigger(DwellTriggerOptions options = {}) : options_(options) {}
   /// A capture when this sample completes a hold. Non-finite samples restart the hold.
   std::optional<Capture> add(const Eigen::Vector3d& p, Clock::time_point t);
+  /// The tracker's frame at t did not see the pointer.
+  void unseen(Clock::time_point t);
   /// How far the current hold has come (0..1); 0 while waiting for the tip to leave.
   [[nodiscard]] double progress() const;
   /// Forget the hold and the last capture (the next still tip fires).
@@ -67,6 +74,7 @@ class DwellTrigger {
   std::vector<Sample> window_;
   std::vector<Eigen::Vector3d> recent_;  ///< the last few raw samples, for the moving average
   Clock::time_point last_{};
+  bool unseen_since_last_ = false;  ///< a frame without the pointer came after the last sample
   std::optional<Eigen::Vector3d> last_capture_;
 };
 
