@@ -26,9 +26,8 @@ async function main(): Promise<void> {
   const canvas = document.getElementById('gl') as HTMLCanvasElement;
   setStatus(`loading ${session.ct.name} ...`);
   if (session.mode === 'plan') {
-    const viewer = await Viewer.create(canvas, session.ct, { meshThicknessOn2D: 3 }).catch((e: Error) => {
-      throw new Error(`planning needs WebGL2, which this browser does not give (${e.message}); navigation works without it`);
-    });
+    if (!webgl2()) throw new Error('planning needs WebGL2, which this browser does not give (a machine without a GPU, or hardware acceleration turned off); navigation works without it');
+    const viewer = await Viewer.create(canvas, session.ct, { meshThicknessOn2D: 3 });
     window.ignav.viewer = viewer;
     window.ignav.mode = startPlanner(viewer, session);
   } else {
@@ -36,11 +35,15 @@ async function main(): Promise<void> {
     let viewer: Viewer | null = null;
     let noWebgl = '';
     if (webgl2()) {
-      viewer = await Viewer.create(canvas, session.ct, { meshThicknessOn2D: Infinity });
+      try {
+        viewer = await Viewer.create(canvas, session.ct, { meshThicknessOn2D: Infinity });
+      } catch (e) {
+        noWebgl = `NiiVue could not start (${(e as Error).message})`;
+      }
     } else {
       noWebgl = 'this browser gives no WebGL2 (a machine without a GPU, or hardware acceleration turned off)';
-      canvas.style.display = 'none';
     }
+    if (!viewer) canvas.style.display = 'none';
     const voxels = viewer
       ? { data: viewer.volume.img as Voxels['data'], slope: viewer.volume.hdr?.scl_slope ?? 1, intercept: viewer.volume.hdr?.scl_inter ?? 0 }
       : await loadNifti(session.ct);

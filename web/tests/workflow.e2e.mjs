@@ -14,7 +14,12 @@ const { child, info } = await serve(['navigate', '--ct', join(env('IGNAV_TEST_DA
 const browser = await openBrowser();
 const text = (page, id) => page.locator(id).innerText();
 const waitText = (page, id, pattern, timeout = 30_000) =>
-  page.waitForFunction(([sel, source]) => new RegExp(source).test(document.querySelector(sel)?.textContent ?? ''), [id, pattern.source], { timeout });
+  page.waitForFunction(([sel, source]) => new RegExp(source).test(document.querySelector(sel)?.textContent ?? ''), [id, pattern.source], { timeout })
+    .catch(async (e) => {
+      // Say what it read instead.
+      console.log(`${id} never matched ${pattern}; it reads "${await page.locator(id).innerText().catch(() => '(nothing)')}"`);
+      throw e;
+    });
 try {
   // NiiVue draws here (its meshes, its 3D view, its layouts are checked below); the Canvas 2D views
   // that software WebGL gets by default are the navigate test's.
