@@ -94,7 +94,7 @@ export class Viewer implements WindowTarget {
   }
 
   /** While another renderer draws the slices, a new window waits here until WebGL shows again
-   * (uploading the volume anew costs software WebGL a second or more). */
+   * (uploading the whole volume again is slow on software WebGL). */
   private windowPending = false;
   deferWindow = false;
 

@@ -5,8 +5,8 @@
 // the 3D view, at full and half drawing resolution. Headless Chromium here has no GPU: WebGL is
 // SwiftShader (the CPU). Three browsers: compositing the page through SwiftShader too (the flags
 // the e2e tests use); compositing in software with WebGL still on SwiftShader; and no WebGL at
-// all, as Chromium runs on a machine without a GPU now that it no longer falls back to
-// SwiftShader (Canvas 2D only). `make bench` runs it; it prints a table.
+// all, as Chromium runs on a machine without a GPU once its SwiftShader fallback is gone (Canvas
+// 2D only). `make bench` runs it; it prints a table.
 //   IGNAV=... IGNAV_WEB_DIR=... CHROMIUM=... IGNAV_TEST_DATA_DIR=... node tests/viewer.bench.mjs [seconds]
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
