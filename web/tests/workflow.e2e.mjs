@@ -43,13 +43,19 @@ try {
   check(/degrees/.test(refusal), `a pivot with too little rotation is refused with the reason: "${refusal}"`);
   check(await page.evaluate(() => window.ignav.mode.shown.visible), 'and the tip already known stays in use');
 
-  // Registration needs three touches at least.
+  // Registration needs three touches at least. The touring pointer is covered meanwhile: its
+  // rests at the tour's stops would otherwise be taken as touches, faster than NiiVue's software
+  // volume rendering (a frame a second or two) lets this page show "touch F-1".
+  await page.evaluate(() => window.ignav.mode.send({ command: 'sim.occlude', seconds: 20 }));
+  await page.waitForFunction(() => window.ignav.mode.shown.banner === 'POINTER NOT SEEN', null, { timeout: 10_000 });
   await page.click('#wf-reg-start');
   await waitText(page, '#wf-registration', /touch F-1/);
   await page.click('#wf-reg-accept');
   await waitText(page, '#wf-error', /needs 3 or more/);
   check(true, `accepting with no touches: "${await text(page, '#wf-error')}"`);
   await page.click('#wf-cancel');
+  await page.evaluate(() => window.ignav.mode.send({ command: 'sim.occlude', seconds: 0 }));
+  await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 30_000 });
 
   // Surface registration: the tour's path is no tracing of the phantom: refused, with the reason.
   await waitText(page, '#wf-surface', /surface is ready/, 60_000);
