@@ -27,25 +27,33 @@ Result<VirtualKeyboard> VirtualKeyboard::create(std::vector<Hotspot> hotspots, s
 }
 
 std::optional<std::size_t> VirtualKeyboard::observe(const std::optional<Eigen::Vector3d>& p, Clock::time_point t) {
+  last_ = t;
+  seen_ = p && p->allFinite();
+  if (!seen_) {
+    unseen_since_ = true;
+    return std::nullopt;  // a key that fired stays fired: nothing here says the tip left it
+  }
   std::optional<std::size_t> under;
-  if (p && p->allFinite())
-    for (std::size_t i = 0; i < hotspots_.size(); ++i)
-      if ((*p - hotspots_[i].p_panel).norm() <= hotspots_[i].radius_mm) under = i;
-  // A gap in tracking longer than a few frames breaks the hold, as leaving does.
-  const bool gap = touching_ && t - last_ > std::chrono::milliseconds(300);
-  if (under != touching_ || gap) {
+  for (std::size_t i = 0; i < hotspots_.size(); ++i)
+    if ((*p - hotspots_[i].p_panel).norm() <= hotspots_[i].radius_mm) under = i;
+  // The tip hidden for longer than a few frames, or a tracker silent for long, breaks a hold that
+  // has not fired yet, as leaving does.
+  const auto gap = t - last_seen_;
+  const bool broken = touching_ && !fired_ && ((unseen_since_ && gap > kMaxGap) || gap > kMaxSilence);
+  last_seen_ = t;
+  unseen_since_ = false;
+  if (under != touching_ || broken) {
     touching_ = under;
     since_ = t;
     fired_ = false;
   }
-  last_ = t;
   if (!touching_ || fired_ || t - since_ < hold_) return std::nullopt;
   fired_ = true;
   return touching_;
 }
 
 KeyboardState VirtualKeyboard::state() const {
-  if (!touching_) return {};
+  if (!touching_ || !seen_) return {};  // a hidden tip is on no key, whatever it was last seen on
   return {touching_, fired_ ? 1.0 : std::clamp(std::chrono::duration<double>(last_ - since_).count() / hold_.count(), 0.0, 1.0)};
 }
 

@@ -36,11 +36,73 @@ TEST(VirtualKeyboard, AHoldFiresOnceAndLeavingRearms) {
   feed(Eigen::Vector3d(-38, 1, 0), 1s);  // straight to the other key
   ASSERT_EQ(fired.size(), 2u);
   EXPECT_EQ(fired[1], 1u);
-  feed(std::nullopt, 1s);  // not seen
-  feed(Eigen::Vector3d(-38, 1, 0), 500ms);
-  EXPECT_EQ(fired.size(), 2u) << "a gap restarts the hold";
-  feed(Eigen::Vector3d(-38, 1, 0), 400ms);
+  feed(std::nullopt, 1s);  // not seen, and seen again where it rested
+  EXPECT_FALSE(kb->state().touching) << "a hidden tip is on no key";
+  feed(Eigen::Vector3d(-38, 1, 0), 2s);
+  EXPECT_EQ(fired.size(), 2u) << "the tip never left the key";
+  feed(Eigen::Vector3d(0, 0, 0), 100ms);  // off the key, and back
+  feed(Eigen::Vector3d(-38, 1, 0), 700ms);
+  EXPECT_EQ(fired.size(), 2u);
+  feed(Eigen::Vector3d(-38, 1, 0), 200ms);
   EXPECT_EQ(fired.size(), 3u);
+}
+
+// The camera loses the pointer now and then while it rests on a key. A missed frame must neither
+// fire the key twice (a second "next fiducial" would skip one) nor throw a hold away; a longer
+// absence starts the hold again.
+TEST(VirtualKeyboard, DropoutsNeitherRepeatAKeyNorBreakAShortHold) {
+  auto kb = VirtualKeyboard::create(keys(), 800ms);
+  ASSERT_TRUE(kb);
+  auto t = Clock::time_point{} + 5s;
+  std::vector<std::pair<std::size_t, Clock::time_point>> fired;
+  const Eigen::Vector3d on(41, -2, 1);
+  // 100 Hz, every fourth frame without the pointer: the hold runs through them and fires once, on
+  // time, and never again while the tip rests there with the same dropouts.
+  const auto start = t;
+  for (int k = 0; k < 400; ++k, t += 10ms) {
+    const bool seen = k % 4 != 3;
+    if (auto f = kb->observe(seen ? std::optional(on) : std::nullopt, t)) fired.emplace_back(*f, t);
+  }
+  ASSERT_EQ(fired.size(), 1u);
+  EXPECT_EQ(fired[0].first, 0u);
+  EXPECT_LE(fired[0].second - start, 820ms);
+  // Hidden for 1 s and seen again on the key: still the same touch.
+  for (auto end = t + 1s; t < end; t += 10ms) kb->observe(std::nullopt, t);
+  for (auto end = t + 2s; t < end; t += 10ms)
+    if (auto f = kb->observe(on, t)) fired.emplace_back(*f, t);
+  EXPECT_EQ(fired.size(), 1u);
+  // A new touch hidden for 0.2 s half-way keeps its hold; one hidden for 0.5 s starts again.
+  const auto touch = [&](std::chrono::milliseconds hidden) {
+    for (auto end = t + 100ms; t < end; t += 10ms) kb->observe(Eigen::Vector3d(0, 0, 0), t);
+    const auto begin = t;
+    for (auto end = t + 400ms; t < end; t += 10ms) kb->observe(on, t);
+    for (auto end = t + hidden; t < end; t += 10ms) kb->observe(std::nullopt, t);
+    for (auto end = t + 3s; t < end; t += 10ms)
+      if (auto f = kb->observe(on, t)) return t - begin;
+    return std::chrono::duration_cast<Clock::duration>(-1s);
+  };
+  const auto kept = touch(200ms);
+  EXPECT_GE(kept, 800ms);
+  EXPECT_LE(kept, 810ms) << "the hold counts through a short dropout";
+  const auto restarted = touch(500ms);
+  EXPECT_GE(restarted, 400ms + 500ms + 800ms) << "a longer absence starts the hold again";
+  EXPECT_LE(restarted, 400ms + 500ms + 810ms);
+  // A slow tracker (frames 0.4 s apart, none reporting the tip missing) is not a dropout; a tracker
+  // silent for 3 s is.
+  for (auto end = t + 100ms; t < end; t += 10ms) kb->observe(Eigen::Vector3d(0, 0, 0), t);
+  EXPECT_FALSE(kb->observe(on, t));
+  t += 400ms;
+  EXPECT_FALSE(kb->observe(on, t));
+  t += 400ms;
+  EXPECT_TRUE(kb->observe(on, t)) << "0.8 s on the key, seen three times";
+  for (auto end = t + 100ms; t < end; t += 10ms) kb->observe(Eigen::Vector3d(0, 0, 0), t);
+  EXPECT_FALSE(kb->observe(on, t));
+  t += 3s;
+  EXPECT_FALSE(kb->observe(on, t)) << "a stalled tracker restarts the hold";
+  t += 400ms;
+  EXPECT_FALSE(kb->observe(on, t));
+  t += 400ms;
+  EXPECT_TRUE(kb->observe(on, t));
 }
 
 TEST(VirtualKeyboard, TheTipInThePanelFollowsBothTools) {

@@ -1,8 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // A virtual keyboard: a tracked panel with hot spots, where resting the pointer's tip on a hot spot
 // for a while triggers its action (next fiducial, start a calibration, change the view) without
-// touching a computer in the sterile field. Each touch fires once; the tip must leave the hot spot
-// before it can fire again.
+// touching a computer in the sterile field. Each touch fires once; the tip must be seen off the hot
+// spot before it can fire again, so a pointer resting on a key fires it once however often the
+// camera loses it. Dropouts follow DwellTrigger's rule: a few frames without the tip keep a hold
+// going, a longer absence (or a stalled tracker) starts it again.
 #pragma once
 
 #include <chrono>
@@ -36,6 +38,11 @@ class VirtualKeyboard {
   /// (the tip could rest on two at once).
   [[nodiscard]] static Result<VirtualKeyboard> create(std::vector<Hotspot> hotspots, std::chrono::duration<double> hold = std::chrono::seconds(1));
 
+  /// The tip not seen for longer than this (frames that report it missing) restarts a hold.
+  static constexpr std::chrono::milliseconds kMaxGap{300};
+  /// No frame at all for this long (a stalled tracker) restarts it too.
+  static constexpr std::chrono::milliseconds kMaxSilence{2000};
+
   /// The tip in the panel's frame (nullopt when the pointer or the panel is not seen). Returns the
   /// index of the hot spot that fires with this sample.
   std::optional<std::size_t> observe(const std::optional<Eigen::Vector3d>& p_panel_tip, Clock::time_point t);
@@ -46,9 +53,11 @@ class VirtualKeyboard {
   VirtualKeyboard(std::vector<Hotspot> hotspots, std::chrono::duration<double> hold) : hotspots_(std::move(hotspots)), hold_(hold) {}
   std::vector<Hotspot> hotspots_;
   std::chrono::duration<double> hold_;
-  std::optional<std::size_t> touching_;
-  Clock::time_point since_{}, last_{};
-  bool fired_ = false;
+  std::optional<std::size_t> touching_;  ///< the hot spot the tip was last seen on
+  Clock::time_point since_{}, last_seen_{}, last_{};
+  bool fired_ = false;   ///< touching_ has fired: it waits for the tip to be seen off it
+  bool seen_ = false;    ///< the latest frame saw the tip
+  bool unseen_since_ = false;  ///< a frame without the tip came after the last one with it
 };
 
 /// T_x_panel, T_x_pointer: the panel and the pointer in one frame (the tracker's or the
