@@ -5,6 +5,7 @@
 // so, in red, over everything.
 import type { Session } from './api';
 import { MeshBuilder, type Vec3, add, lpsToRas, scale } from './geometry';
+import { PALETTE, type Rgba } from './palette';
 import { drawPlan } from './planner';
 import type { Voxels } from './nifti';
 import { CanvasViews, softwareWebgl } from './slices';
@@ -118,10 +119,10 @@ function ctBounds(ct: Session['ct']): [Vec3, Vec3] {
 }
 
 /** The three planes through the tip as frames over the CT's box, for the 3D view. */
-const PLANES: Array<{ name: string; axis: number; rgba: [number, number, number, number] }> = [
-  { name: 'plane-sagittal', axis: 0, rgba: [255, 110, 90, 255] },
-  { name: 'plane-coronal', axis: 1, rgba: [80, 220, 120, 255] },
-  { name: 'plane-axial', axis: 2, rgba: [80, 160, 255, 255] },
+const PLANES: Array<{ name: string; axis: number; rgba: Rgba }> = [
+  { name: 'plane-sagittal', axis: 0, rgba: PALETTE.sagittal },
+  { name: 'plane-coronal', axis: 1, rgba: PALETTE.coronal },
+  { name: 'plane-axial', axis: 2, rgba: PALETTE.axial },
 ];
 function planeFrame(tip: Vec3, axis: number, box: [Vec3, Vec3]): MeshBuilder {
   const [u, v] = [0, 1, 2].filter((a) => a !== axis);
@@ -349,7 +350,7 @@ export function startNavigator(viewer: Viewer | null, session: Session, voxels: 
       viewer.setCrosshairLps(s.tip_lps_mm!, false);
       viewer.nv.setCrosshairWidth(1);
       viewer.nv.opts.show3Dcrosshair = true;
-      viewer.setMesh('pointer', pointerMesh(s.tip_lps_mm!, s.pointing_lps!), [255, 215, 40, 255], false);
+      viewer.setMesh('pointer', pointerMesh(s.tip_lps_mm!, s.pointing_lps!), PALETTE.pointer, false);
       for (const p of PLANES) viewer.setMesh(p.name, planeFrame(s.tip_lps_mm!, p.axis, box), p.rgba, false);
       mode.shown = { visible: true, tip_lps_mm: s.tip_lps_mm!, slices: viewer.sliceVoxels(), banner: '' };
     } else {

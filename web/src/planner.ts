@@ -3,6 +3,7 @@
 // then target); rename or delete them; save them to the server, which writes Slicer markups.
 import { type Plan, type Session, postJson } from './api';
 import { MeshBuilder, lpsToRas, type Vec3 } from './geometry';
+import { PALETTE } from './palette';
 import { surfaceControls } from './surface';
 import { el, fmtXyz, setStatus, windowControls } from './ui';
 import type { Viewer } from './viewer';
@@ -27,17 +28,17 @@ function nextLabel(prefix: string, taken: Array<{ label: string }>): string {
 export function drawPlan(viewer: Viewer, plan: Plan, pendingEntry: Vec3 | null = null): void {
   const fiducials = new MeshBuilder();
   for (const f of plan.fiducials) fiducials.sphere(lpsToRas(f.p_lps_mm), 1.5);
-  viewer.setMesh('fiducials', fiducials, [64, 200, 255, 255]);
+  viewer.setMesh('fiducials', fiducials, PALETTE.fiducial);
   const targets = new MeshBuilder();
   for (const t of plan.targets) targets.sphere(lpsToRas(t.p_lps_mm), 2.0);
-  viewer.setMesh('targets', targets, [255, 70, 70, 255]);
+  viewer.setMesh('targets', targets, PALETTE.target);
   const paths = new MeshBuilder();
   for (const t of plan.trajectories) {
     paths.frustum(lpsToRas(t.entry_lps_mm), lpsToRas(t.target_lps_mm), 0.6, 0.6);
     paths.sphere(lpsToRas(t.target_lps_mm), 1.6);
   }
   if (pendingEntry) paths.sphere(lpsToRas(pendingEntry), 1.2);
-  viewer.setMesh('trajectories', paths, [90, 230, 120, 255]);
+  viewer.setMesh('trajectories', paths, PALETTE.trajectory);
 }
 
 export function startPlanner(viewer: Viewer, session: Session): PlannerState {

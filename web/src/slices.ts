@@ -7,6 +7,7 @@
 // adds volume rendering and the CT's surface.
 import type { CtDescription, Plan } from './api';
 import type { Vec3 } from './geometry';
+import { PALETTE, css } from './palette';
 import type { ViewKind } from './viewer';
 
 type Voxels = ArrayLike<number>;
@@ -30,11 +31,11 @@ const SLICE_AXES: Record<SliceKind, SliceAxes> = {
   sagittal: { normal: 0, u: 1, uSign: -1, v: 2, vSign: -1, edges: ['P', 'A', 'S', 'I'] },
 };
 const KINDS: SliceKind[] = ['axial', 'coronal', 'sagittal'];
-const PLANE_COLOUR: Record<SliceKind, string> = { sagittal: 'rgb(255,110,90)', coronal: 'rgb(80,220,120)', axial: 'rgb(80,160,255)' };
-const FIDUCIAL = 'rgb(64,200,255)';
-const TARGET = 'rgb(255,70,70)';
-const PATH = 'rgb(90,230,120)';
-const POINTER = 'rgb(255,215,40)';
+const PLANE_COLOUR: Record<SliceKind, string> = { sagittal: css(PALETTE.sagittal), coronal: css(PALETTE.coronal), axial: css(PALETTE.axial) };
+const FIDUCIAL = css(PALETTE.fiducial);
+const TARGET = css(PALETTE.target);
+const PATH = css(PALETTE.trajectory);
+const POINTER = css(PALETTE.pointer);
 
 interface Rect {
   left: number;

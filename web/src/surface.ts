@@ -3,6 +3,7 @@
 // flying edges) and sends the triangles; a low threshold shows how touching objects (rice around a
 // LEGO phantom, a table under a patient) merge into one surface with what should stand alone.
 import { lpsArrayToRas } from './geometry';
+import { PALETTE } from './palette';
 import { el, setStatus } from './ui';
 import type { Viewer } from './viewer';
 
@@ -39,7 +40,7 @@ export function surfaceControls(viewer: Viewer): HTMLElement {
       if (mine !== request) return; // a newer threshold is on its way
       // On the slices the surface shows as its outline near each slice, not as a whole over them.
       viewer.nv.setMeshThicknessOn2D(2);
-      viewer.setMeshArrays('surface', mesh.pts, mesh.tris, [230, 220, 200, 255]);
+      viewer.setMeshArrays('surface', mesh.pts, mesh.tris, PALETTE.surface);
       info.textContent = `${threshold.value} HU: ${mesh.tris.length / 3} triangles`;
     } catch (e) {
       info.textContent = `no surface: ${(e as Error).message}`;

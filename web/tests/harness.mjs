@@ -59,6 +59,29 @@ export async function openViewer(browser, url) {
   return page;
 }
 
+/** The pointer's colour (PALETTE.pointer in web/src/palette.ts): how many pixels of it the Canvas 2D
+ * views show, within a few levels of it (edges blend into what lies beside them), and whether the
+ * page showed the pointer as current in that same picture. */
+export const POINTER_RGB = [255, 215, 40];
+export const pointerPixels = (page) => page.evaluate((rgb) => {
+  const c = window.ignav.mode.views.canvas;
+  const d = c.getContext('2d', { alpha: false, willReadFrequently: true }).getImageData(0, 0, c.width, c.height).data;
+  let n = 0;
+  for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - rgb[0]) < 6 && Math.abs(d[i + 1] - rgb[1]) < 6 && Math.abs(d[i + 2] - rgb[2]) < 6) n++;
+  return { pixels: n, visible: window.ignav.mode.shown.visible, banner: window.ignav.mode.shown.banner };
+}, POINTER_RGB);
+
+/** The pointer's pixels on the first picture (polled for up to 10 s) whose pointer was `visible`:
+ * on a loaded machine a late frame can show the pointer as stale for a moment. */
+export async function pointerPixelsWhen(page, visible) {
+  let last;
+  for (const end = Date.now() + 10_000; Date.now() < end; await page.waitForTimeout(100)) {
+    last = await pointerPixels(page);
+    if (last.visible === visible) return last;
+  }
+  return last;
+}
+
 let failures = 0;
 export function check(ok, message) {
   if (ok) {

@@ -3,7 +3,7 @@
 // until the scripted session has calibrated and registered; then every view follows the tip (the
 // slices shown change as the pointer moves, on the state and on screenshots), and a covered
 // pointer or a stalled tracker is shown as such, never at its last position.
-import { artifacts, check, failed, finish, openBrowser, openViewer, serve, shot } from './harness.mjs';
+import { artifacts, check, failed, finish, openBrowser, openViewer, pointerPixelsWhen, serve, shot } from './harness.mjs';
 
 // The demo: the LEGO CT and its plan, the simulated webcam (calibrated first) watching printed
 // markers, and the scripted session that pivot-calibrates the pointer and registers before the
@@ -65,15 +65,8 @@ try {
   const expected = voxelOf(a.tip_lps_mm);
   check(a.slices.every((s, i) => Math.abs(s - expected[i]) <= 1), `the slices (${a.slices}) cross at the tip (voxel ${expected})`);
   // The pointer's own colour on the views, read back from the canvas: drawn while current.
-  const pointerPixels = () => page.evaluate(() => {
-    const c = window.ignav.mode.views.canvas;
-    const d = c.getContext('2d', { alpha: false, willReadFrequently: true }).getImageData(0, 0, c.width, c.height).data;
-    let n = 0;
-    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - 255) < 6 && Math.abs(d[i + 1] - 215) < 6 && Math.abs(d[i + 2] - 40) < 6) n++;
-    return n;
-  });
-  const drawnPointer = await pointerPixels();
-  check(drawnPointer > 500, `the pointer is drawn on the views (${drawnPointer} pixels of its colour)`);
+  const drawn = await pointerPixelsWhen(page, true);
+  check(drawn.visible && drawn.pixels > 500, `the pointer is drawn on the views while current (${drawn.pixels} pixels of its colour; banner "${drawn.banner}")`);
   const before = await crops();
   await shot(page, 'navigate-first');
 
@@ -103,8 +96,8 @@ try {
   check(hidden.banner === 'POINTER NOT SEEN' && (await page.locator('#banner').isVisible()), `a covered pointer shows "${bannerText}"`);
   check(hidden.tip_lps_mm === null, 'and no position is shown as current');
   await page.waitForTimeout(200); // a frame or two, drawn without it
-  const coveredPointer = await pointerPixels();
-  check(coveredPointer === 0, `and the pointer is drawn nowhere (${coveredPointer} pixels of its colour)`);
+  const covered = await pointerPixelsWhen(page, false);
+  check(!covered.visible && covered.pixels === 0, `and the pointer is drawn nowhere (${covered.pixels} pixels of its colour)`);
   check((await page.locator('#readout').innerText()) === '—', 'the readout shows no distance');
   await shot(page, 'navigate-not-seen');
   await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 10_000 });

@@ -5,7 +5,7 @@
 // Planning, which needs NiiVue's WebGL, says so plainly.
 import { dirname, join } from 'node:path';
 import { fileURLToPath } from 'node:url';
-import { artifacts, check, env, failed, finish, openBrowser, openViewer, serve, shot } from './harness.mjs';
+import { artifacts, check, env, failed, finish, openBrowser, openViewer, pointerPixelsWhen, serve, shot } from './harness.mjs';
 
 const repo = join(dirname(fileURLToPath(import.meta.url)), '..', '..');
 const ct = join(env('IGNAV_TEST_DATA_DIR'), 'lego_phantom_ct');
@@ -61,14 +61,8 @@ try {
   // Covered: the banner, and no pointer anywhere on the views.
   await page.click('#sim-occlude');
   await page.waitForFunction(() => !window.ignav.mode.shown.visible, null, { timeout: 10_000 });
-  const pixels = await page.evaluate(() => {
-    const c = window.ignav.mode.views.canvas;
-    const d = c.getContext('2d', { alpha: false, willReadFrequently: true }).getImageData(0, 0, c.width, c.height).data;
-    let n = 0;
-    for (let i = 0; i < d.length; i += 4) if (Math.abs(d[i] - 255) < 6 && Math.abs(d[i + 1] - 215) < 6 && Math.abs(d[i + 2] - 40) < 6) n++;
-    return n;
-  });
-  check((await page.locator('#banner').innerText()) === 'POINTER NOT SEEN' && pixels === 0, `a covered pointer: "POINTER NOT SEEN", ${pixels} pixels of the pointer's colour`);
+  const covered = await pointerPixelsWhen(page, false);
+  check((await page.locator('#banner').innerText()) === 'POINTER NOT SEEN' && covered.pixels === 0, `a covered pointer: "POINTER NOT SEEN", ${covered.pixels} pixels of the pointer's colour`);
   await shot(page, 'nowebgl-not-seen');
   await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 10_000 });
   const stats = await page.evaluate(() => window.ignav.mode.stats);
