@@ -6,4 +6,4 @@
 ignav_add_module(navigation
   SOURCES src/guidance.cpp src/workflow.cpp src/keyboard.cpp
   PUBLIC_DEPS ignav::core ignav::calibration ignav::registration
-  PRIVATE_DEPS fmt::fmt)
+  PRIVATE_DEPS fmt::fmt TBB::tbb)

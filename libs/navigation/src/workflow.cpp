@@ -9,6 +9,7 @@
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <tbb/task_arena.h>
 
 #include "ignav/registration/coverage.hpp"
 #include "ignav/registration/icp.hpp"
@@ -464,7 +465,10 @@ Result<void> Workflow::finish_trace() {
       J.search_progress = f;
       return J.search_generation == id;
     };
-    auto result = registration::go_icp(*surface.model, *surface.field, points, o);
+    // Go-ICP bounds in parallel; it leaves one core to tracking, recording and the page.
+    tbb::task_arena arena(std::max(1, static_cast<int>(std::thread::hardware_concurrency()) - 1));
+    Result<registration::GoIcpResult> result = fail(Errc::invalid_argument, "Go-ICP did not run");
+    arena.execute([&] { result = registration::go_icp(*surface.model, *surface.field, points, o); });
     std::lock_guard done(J.mutex);
     auto& st = J.status.surface;
     if (J.search_generation != id || st.state != StepState::computing) return;  // cancelled: the status says so already

@@ -13,6 +13,9 @@
 
 #include <Eigen/Dense>
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
+#include <tbb/enumerable_thread_specific.h>
+#include <tbb/parallel_for.h>
 
 #include "ignav/core/rigid.hpp"
 #include "ignav/registration/paired_point.hpp"
@@ -545,24 +548,30 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   for (const auto& p : subset) centred.push_back(p - centroid);
   // Nearest the centroid first: the bounds take the points in this order (see Search::translations).
   std::sort(centred.begin(), centred.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.squaredNorm() < b.squaredNorm(); });
-  Search search(model, field, std::move(centred), keep);
   // The traced points' centroid lies on or near the model: translations over its bounding box.
   const Eigen::Vector3d box_centre = 0.5 * (field.lower() + field.upper());
-  search.set_translation_domain(box_centre, 0.5 * (field.upper() - field.lower()).maxCoeff() + field.cell_mm());
+  const auto make_search = [&] {
+    Search s(model, field, centred, keep);
+    s.set_translation_domain(box_centre, 0.5 * (field.upper() - field.lower()).maxCoeff() + field.cell_mm());
+    s.set_max_open(o.max_open_translations);
+    return s;
+  };
+  // One search for the sequential parts (ICP from improved bounds), and one per worker thread for
+  // the bounds, which run in parallel (each holds its own scratch space).
+  Search search = make_search();
+  tbb::enumerable_thread_specific<Search> workers(make_search);
   const double half_size = 0.5 * (field.upper() - field.lower()).maxCoeff();
   const double tolerance_mm2 = o.tolerance_mm2 > 0 ? o.tolerance_mm2 : o.tolerance_normalized * half_size * half_size;
   const double tolerance = tolerance_mm2 * static_cast<double>(keep);
-  search.set_max_open(o.max_open_translations);
 
   GoIcpResult out;
   out.tolerance_mm2 = tolerance_mm2;
   Eigen::Matrix3d best_R = Eigen::Matrix3d::Identity();
   Eigen::Vector3d best_t = box_centre;
   double best = search.error(best_R, best_t);
-  // Local ICP from (R, t): kept when it lowers the best error.
-  const auto refine = [&](Eigen::Matrix3d R, Eigen::Vector3d t) {
+  // A pose ICP arrived at: kept when it lowers the best error.
+  const auto offer = [&](double e, const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
     ++out.icp_runs;
-    const double e = search.local_icp(R, t);
     if (e < best) {
       best = e;
       best_R = R;
@@ -570,14 +579,32 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
       out.seconds_to_best = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
     }
   };
+  // Local ICP from (R, t).
+  const auto refine = [&](Eigen::Matrix3d R, Eigen::Vector3d t) {
+    const double e = search.local_icp(R, t);
+    offer(e, R, t);
+  };
   const double pi = std::numbers::pi;
-  // A first upper bound: ICP from the identity and from the centres of a coarse grid of rotations.
-  refine(best_R, best_t);
-  constexpr int kStarts = 12;  // per axis: rotation vectors 30 degrees apart, about 900 starts in the ball
-  for (int a = 0; a < kStarts * kStarts * kStarts; ++a) {
-    const Eigen::Vector3d cell(a % kStarts, (a / kStarts) % kStarts, a / (kStarts * kStarts));
-    const Eigen::Vector3d r = pi * ((cell.array() + 0.5) * (2.0 / kStarts) - 1.0).matrix();
-    if (r.norm() < pi) refine(so3_exp(r), box_centre);
+  // A first upper bound: ICP from the identity and from the centres of a coarse grid of rotations,
+  // in parallel, taken in order (the same best on any number of threads).
+  {
+    constexpr int kStarts = 12;  // per axis: rotation vectors 30 degrees apart, about 900 starts in the ball
+    struct Start {
+      Eigen::Matrix3d R;
+      Eigen::Vector3d t;
+      double e = 0;
+    };
+    std::vector<Start> starts{{Eigen::Matrix3d::Identity(), box_centre}};
+    for (int a = 0; a < kStarts * kStarts * kStarts; ++a) {
+      const Eigen::Vector3d cell(a % kStarts, (a / kStarts) % kStarts, a / (kStarts * kStarts));
+      const Eigen::Vector3d r = pi * ((cell.array() + 0.5) * (2.0 / kStarts) - 1.0).matrix();
+      if (r.norm() < pi) starts.push_back({so3_exp(r), box_centre});
+    }
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, starts.size(), 8), [&](const tbb::blocked_range<std::size_t>& range) {
+      Search& s = workers.local();
+      for (std::size_t i = range.begin(); i != range.end(); ++i) starts[i].e = s.local_icp(starts[i].R, starts[i].t);
+    });
+    for (const Start& s : starts) offer(s.e, s.R, s.t);
   }
 
   std::priority_queue<RotationCube, std::vector<RotationCube>, std::greater<>> queue;
@@ -595,39 +622,77 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
     double lower;
   };
   std::vector<Unresolved> unresolved;
+  // Rounds: the kBatch lowest-bound cubes are split, their children bounded in parallel against
+  // the best error at the start of the round, then taken in order: ICP from each improved bound,
+  // then kept or settled against the best as it then stands. The rounds do not depend on the
+  // number of threads, so neither does the result.
+  constexpr std::size_t kBatch = 8;
+  struct Child {
+    Eigen::Vector3d r;
+    double half = 0, radius = 0;
+    bool smallest = false;
+    const RotationCube* parent = nullptr;
+    Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
+    Eigen::Vector3d t = Eigen::Vector3d::Zero();
+    Search::Inner inner;
+    double centre_error = 0;
+  };
+  std::vector<RotationCube> parents;
+  std::vector<Child> children;
   while (!queue.empty()) {
-    const RotationCube parent = queue.top();
-    const Cube& cube = parent.cube;
-    if (best - cube.lower <= tolerance) break;
+    if (best - queue.top().cube.lower <= tolerance) break;
     const double elapsed = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
-    if (elapsed > o.time_limit_s || (o.progress && out.rotation_cubes % 64 == 0 && !o.progress(settled_volume / total_volume))) {
+    if (elapsed > o.time_limit_s || (o.progress && !o.progress(settled_volume / total_volume))) {
       stopped = true;
       break;
     }
-    queue.pop();
-    const double half = cube.half / 2;
-    const double radius = 2 * std::sin(std::min(std::sqrt(3.0) * half / 2, pi / 2));
-    for (int k = 0; k < 8; ++k) {
-      const Eigen::Vector3d r = cube.centre + half * corner(k);
-      // Cubes wholly outside the ball of rotation vectors (|r| <= pi) hold no rotation.
-      if ((r.cwiseAbs().array() - half).max(0.0).matrix().norm() > pi) {
-        settled_volume += std::pow(2 * half, 3);
-        continue;
+    parents.clear();
+    while (parents.size() < kBatch && !queue.empty() && best - queue.top().cube.lower > tolerance) {
+      parents.push_back(queue.top());
+      queue.pop();
+    }
+    children.clear();
+    for (const RotationCube& parent : parents) {
+      const Cube& cube = parent.cube;
+      const double half = cube.half / 2;
+      const double radius = 2 * std::sin(std::min(std::sqrt(3.0) * half / 2, pi / 2));
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d r = cube.centre + half * corner(k);
+        // Cubes wholly outside the ball of rotation vectors (|r| <= pi) hold no rotation.
+        if ((r.cwiseAbs().array() - half).max(0.0).matrix().norm() > pi) {
+          settled_volume += std::pow(2 * half, 3);
+          continue;
+        }
+        Child c;
+        c.r = r;
+        c.half = half;
+        c.radius = radius;
+        c.smallest = radius * search.largest_norm() <= finest_radius;
+        c.parent = &parent;
+        children.push_back(std::move(c));
       }
+    }
+    const double limit = best;
+    tbb::parallel_for(tbb::blocked_range<std::size_t>(0, children.size(), 1), [&](const tbb::blocked_range<std::size_t>& range) {
+      Search& s = workers.local();
+      for (std::size_t i = range.begin(); i != range.end(); ++i) {
+        Child& c = children[i];
+        c.R = so3_exp(c.r);
+        c.t = box_centre;
+        c.inner = s.translations(c.R, c.radius, limit, tolerance, c.t, c.parent->translations.get(), c.smallest);
+        // The centre rotation at the most promising translation: an upper bound.
+        c.centre_error = s.error(c.R, c.t);
+      }
+    });
+    for (Child& c : children) {
       ++out.rotation_cubes;
-      const Eigen::Matrix3d R = so3_exp(r);
-      Eigen::Vector3d t = box_centre;
-      const bool smallest = radius * search.largest_norm() <= finest_radius;
-      auto inner = search.translations(R, radius, best, tolerance, t, parent.translations.get(), smallest);
-      // The centre rotation at the most promising translation: an upper bound, refined by ICP.
-      const double centre_error = search.error(R, t);
-      if (centre_error < best) refine(R, t);
-      if (inner.lower < best - tolerance && !smallest) {
-        auto open = inner.frontier_usable ? std::make_shared<const std::vector<Cube>>(std::move(inner.frontier)) : nullptr;
-        queue.push(RotationCube{Cube{r, half, inner.lower}, centre_error, std::move(open)});
+      if (c.centre_error < best) refine(c.R, c.t);
+      if (c.inner.lower < best - tolerance && !c.smallest) {
+        auto open = c.inner.frontier_usable ? std::make_shared<const std::vector<Cube>>(std::move(c.inner.frontier)) : nullptr;
+        queue.push(RotationCube{Cube{c.r, c.half, c.inner.lower}, c.centre_error, std::move(open)});
       } else {
-        if (inner.lower < best - tolerance) unresolved.push_back(Unresolved{r, radius, inner.open_lo, inner.open_hi, inner.lower});
-        settled_volume += std::pow(2 * half, 3);
+        if (c.inner.lower < best - tolerance) unresolved.push_back(Unresolved{c.r, c.radius, c.inner.open_lo, c.inner.open_hi, c.inner.lower});
+        settled_volume += std::pow(2 * c.half, 3);
       }
     }
   }
@@ -653,6 +718,7 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   out.lower_bound_mm2 = queue.empty() ? best : std::min(best, queue.top().cube.lower);
   out.optimal = !stopped;
   out.translation_cubes = search.translation_cubes;
+  for (const Search& s : workers) out.translation_cubes += s.translation_cubes;
   Rigid3 best_T = Rigid3::Identity();
   best_T.linear() = best_R;
   best_T.translation() = best_t - best_R * centroid;

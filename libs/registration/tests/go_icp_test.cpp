@@ -9,6 +9,7 @@
 #include <random>
 
 #include <gtest/gtest.h>
+#include <tbb/task_arena.h>
 
 #include "ignav/core/rigid.hpp"
 #include "ignav/io/mesh_io.hpp"
@@ -160,6 +161,44 @@ TEST(GoIcp, ThePapersToleranceStopsOnceAPoseFitsWithinIt) {
   bad.tolerance_mm2 = 0;
   bad.tolerance_normalized = 0;
   EXPECT_FALSE(go_icp(s.model, s.field, traced, bad));
+}
+
+// The outer search bounds each round of rotation cubes in parallel and takes them in order, so the
+// answer, the proof and every count are the same on one thread as on several.
+TEST(GoIcp, TheSameAnswerAndProofOnAnyNumberOfThreads) {
+  const Scene& s = kidney();
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 0.3);
+  Rigid3 T_points_model = Rigid3::Identity();
+  T_points_model.linear() = so3_exp(Eigen::Vector3d(-0.8, 0.3, 0.5).normalized() * 1.7);
+  T_points_model.translation() = Eigen::Vector3d(-60, 120, 15);
+  std::vector<Eigen::Vector3d> traced;
+  for (const auto& p : s.patch) traced.push_back(T_points_model * p + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  GoIcpOptions options;
+  options.tolerance_mm2 = 0.05;  // a real search (over 2,000 rotation cubes), kept short
+  options.time_limit_s = 600;
+  const auto run = [&](int threads) {
+    tbb::task_arena arena(threads);
+    Result<GoIcpResult> r = fail(Errc::invalid_argument, "not run");
+    arena.execute([&] { r = go_icp(s.model, s.field, traced, options); });
+    return r;
+  };
+  const auto one = run(1);
+  const auto many = run(4);
+  ASSERT_TRUE(one && many);
+  std::printf("1 thread: %.3f s; 4 threads: %.3f s; %zu rotation and %zu translation cubes, optimal %d\n", one->seconds, many->seconds,
+              one->rotation_cubes, one->translation_cubes, one->optimal);
+  EXPECT_TRUE(one->optimal);
+  EXPECT_GT(one->rotation_cubes, 100u) << "a search, not the first bound";
+  EXPECT_LT(tre_rms(one->T_model_points, T_points_model.inverse(), s.mesh), 1.0);
+  EXPECT_EQ(one->T_model_points.matrix(), many->T_model_points.matrix());
+  EXPECT_EQ(one->upper_bound_mm2, many->upper_bound_mm2);
+  EXPECT_EQ(one->lower_bound_mm2, many->lower_bound_mm2);
+  EXPECT_EQ(one->rotation_cubes, many->rotation_cubes);
+  EXPECT_EQ(one->translation_cubes, many->translation_cubes);
+  EXPECT_EQ(one->icp_runs, many->icp_runs);
+  EXPECT_EQ(one->unresolved_cubes, many->unresolved_cubes);
+  EXPECT_EQ(one->optimal, many->optimal);
 }
 
 TEST(GoIcp, DistanceFieldAgreesWithTheKdTree) {
