@@ -39,7 +39,7 @@ std::optional<std::size_t> VirtualKeyboard::observe(const std::optional<Eigen::V
   // The tip hidden for longer than a few frames, or a tracker silent for long, breaks a hold that
   // has not fired yet, as leaving does.
   const auto gap = t - last_seen_;
-  const bool broken = touching_ && !fired_ && ((unseen_since_ && gap > kMaxGap) || gap > kMaxSilence);
+  const bool broken = touching_ && !fired_ && ((unseen_since_ && gap > dropouts::kMaxGap) || gap > dropouts::kMaxSilence);
   last_seen_ = t;
   unseen_since_ = false;
   if (under != touching_ || broken) {

@@ -3,8 +3,8 @@
 // for a while triggers its action (next fiducial, start a calibration, change the view) without
 // touching a computer in the sterile field. Each touch fires once; the tip must be seen off the hot
 // spot before it can fire again, so a pointer resting on a key fires it once however often the
-// camera loses it. Dropouts follow DwellTrigger's rule: a few frames without the tip keep a hold
-// going, a longer absence (or a stalled tracker) starts it again.
+// camera loses it. Dropouts follow the dwell trigger's rule (dropouts.hpp): a few frames without the
+// tip keep a hold going, a longer absence (or a stalled tracker) starts it again.
 #pragma once
 
 #include <chrono>
@@ -17,6 +17,7 @@
 #include "ignav/core/frames.hpp"
 #include "ignav/core/result.hpp"
 #include "ignav/core/stamped.hpp"
+#include "ignav/navigation/dropouts.hpp"
 
 namespace ignav::navigation {
 
@@ -37,11 +38,6 @@ class VirtualKeyboard {
   /// invalid_argument for no hot spots, a non-positive radius or hold, or hot spots that overlap
   /// (the tip could rest on two at once).
   [[nodiscard]] static Result<VirtualKeyboard> create(std::vector<Hotspot> hotspots, std::chrono::duration<double> hold = std::chrono::seconds(1));
-
-  /// The tip not seen for longer than this (frames that report it missing) restarts a hold.
-  static constexpr std::chrono::milliseconds kMaxGap{300};
-  /// No frame at all for this long (a stalled tracker) restarts it too.
-  static constexpr std::chrono::milliseconds kMaxSilence{2000};
 
   /// The tip in the panel's frame (nullopt when the pointer or the panel is not seen). Returns the
   /// index of the hot spot that fires with this sample.

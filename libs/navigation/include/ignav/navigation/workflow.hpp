@@ -25,6 +25,7 @@
 #include "ignav/core/frames.hpp"
 #include "ignav/core/result.hpp"
 #include "ignav/core/stamped.hpp"
+#include "ignav/navigation/dropouts.hpp"
 #include "ignav/registration/go_icp.hpp"
 
 namespace ignav::navigation {
@@ -35,10 +36,10 @@ struct DwellTriggerOptions {
   double rearm_mm = 5.0;                          ///< after a capture, move this far away before the next
   /// The pointer reported not seen (`unseen`) for longer than this restarts the hold; a short
   /// dropout (a missed frame or two) does not.
-  std::chrono::duration<double> max_gap{0.3};
+  std::chrono::duration<double> max_gap{dropouts::kMaxGap};
   /// No sample at all for this long (a stalled tracker) restarts it too. Shorter silences, without
   /// a report of the pointer missing, are a slow tracker's frames and keep the hold.
-  std::chrono::duration<double> max_silence{2.0};
+  std::chrono::duration<double> max_silence{dropouts::kMaxSilence};
   std::size_t smoothing_samples = 8;              ///< the radius is tested on a moving average of this many samples
 };
 
