@@ -504,7 +504,12 @@ TEST_F(Cli, RegistersATracedSurfaceAndMapsItsTre) {
   ASSERT_EQ(go.exit_code, 0) << go.err;
   const json g = json::parse(go.out);
   EXPECT_EQ(g["method"], "goicp");
-  EXPECT_GT(g["go_icp"]["rotation_cubes"].get<int>(), 0);
+  // Noise-free, the ICP starts from rotations all around fit it exactly, so the best error is
+  // within the tolerance and the bounds meet at once (a stop that proves little; the library's
+  // tests cover the search itself).
+  EXPECT_TRUE(g["go_icp"]["optimal"].get<bool>());
+  EXPECT_GT(g["go_icp"]["icp_runs"].get<int>(), 100);
+  EXPECT_LE(g["go_icp"]["upper_bound_mm2"].get<double>(), g["go_icp"]["tolerance_mm2"].get<double>() * 50);
   EXPECT_LT(g["rms_mm"].get<double>(), 0.1);
   for (int row = 0; row < 3; ++row) {
     for (int col = 0; col < 3; ++col) EXPECT_NEAR(g["T_model_points"][row * 4 + col].get<double>(), R_far(row, col), 2e-3);

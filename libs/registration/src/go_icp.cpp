@@ -296,8 +296,9 @@ class Search {
     return trimmed(ub_);
   }
 
-  /// Trimmed point-to-point ICP with closest points from the field's closest-point transform
-  /// (cheap enough to run from every improved bound); returns the refined (R, t) and its error.
+  /// Trimmed point-to-point ICP with closest points from the field's closest-point transform, then
+  /// point to plane on the field's disks (cheap enough to run from every improved bound); returns
+  /// the refined (R, t) and its error.
   double local_icp(Eigen::Matrix3d& R, Eigen::Vector3d& t) {
     std::vector<std::pair<double, std::size_t>> order(x_.size());
     std::vector<Eigen::Vector3d> fixed(keep_), moving(keep_);
@@ -324,7 +325,47 @@ class Search {
       R = T.linear();
       t = T.translation();
     }
-    return error(R, t);
+    // Then point to plane on the disks, accepted only while the field's trimmed error falls: the
+    // closest samples' points leave it a little above the minimum of the error the bounds measure
+    // (the distance to the disks), and a lower best prunes more. On the bench the final pose now
+    // comes from the first ICP starts instead of seconds into the search, and the search needs a
+    // third less time.
+    double e_now = error(R, t);
+    std::vector<std::pair<double, std::uint32_t>> dist(x_.size());
+    for (int it = 0; it < 20; ++it) {
+      for (std::size_t i = 0; i < x_.size(); ++i) {
+        const Eigen::Vector3d q = R * x_[i] + t;
+        const std::uint32_t k = grid_.nearest[cell_of(grid_, inv_h_, q)];
+        dist[i] = {disk_distance(grid_.disks[k], q), k};
+      }
+      std::iota(idx.begin(), idx.end(), 0);
+      std::nth_element(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(keep_ - 1), idx.end(),
+                       [&](std::size_t a, std::size_t b) { return dist[a].first < dist[b].first; });
+      Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
+      Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+      for (std::size_t j = 0; j < keep_; ++j) {
+        const std::size_t i = idx[j];
+        const DistanceField::Disk& k = grid_.disks[dist[i].second];
+        const Eigen::Vector3d n(k.nx, k.ny, k.nz);
+        if (n.squaredNorm() < 0.25) continue;  // a sample without a normal: no plane
+        const Eigen::Vector3d y = R * x_[i];
+        const double r = n.dot(y + t - Eigen::Vector3d(k.x, k.y, k.z));
+        Eigen::Matrix<double, 6, 1> J;
+        J << y.cross(n), n;
+        A += J * J.transpose();
+        b += J * r;
+      }
+      const Eigen::Matrix<double, 6, 1> delta = A.ldlt().solve(-b);
+      if (!delta.allFinite()) break;
+      const Eigen::Matrix3d R2 = so3_exp(delta.head<3>()) * R;
+      const Eigen::Vector3d t2 = t + delta.tail<3>();
+      const double e2 = error(R2, t2);
+      if (!(e2 < e_now - 1e-9)) break;
+      R = R2;
+      t = t2;
+      e_now = e2;
+    }
+    return e_now;
   }
 
   struct Inner {

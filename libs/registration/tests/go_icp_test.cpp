@@ -106,7 +106,7 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
   EXPECT_LE(r->upper_bound_mm2 - r->lower_bound_mm2, r->tolerance_mm2 * 45 + 1e-9);
   EXPECT_GT(r->upper_bound_mm2, 1.5 * r->tolerance_mm2 * 45) << "a best error within the tolerance would stop the search at once, proving nothing";
   EXPECT_GT(r->rotation_cubes, 100u) << "the tolerance is meant to need a real search, not the first bound";
-  // What the search could not rule out lies around the answer (sized from the run: 4.2 mm), not
+  // What the search could not rule out lies around the answer (sized from the run: 3.9 mm), not
   // in another basin: a pose turned over or slid along the organ would move points by tens of mm.
   EXPECT_GT(r->unresolved_cubes, 0u);
   EXPECT_LT(r->unresolved_within_mm, 8.0);
@@ -175,7 +175,7 @@ TEST(GoIcp, TheSameAnswerAndProofOnAnyNumberOfThreads) {
   std::vector<Eigen::Vector3d> traced;
   for (const auto& p : s.patch) traced.push_back(T_points_model * p + Eigen::Vector3d(g(rng), g(rng), g(rng)));
   GoIcpOptions options;
-  options.tolerance_mm2 = 0.05;  // a real search (over 2,000 rotation cubes), kept short
+  options.outlier_fraction = 0;  // untrimmed at the default tolerance: a real search (over 15,000 rotation cubes), kept short
   options.time_limit_s = 600;
   const auto run = [&](int threads) {
     tbb::task_arena arena(threads);
