@@ -19,6 +19,7 @@
 
 #include "ignav/core/rigid.hpp"
 #include "ignav/registration/paired_point.hpp"
+#include "point_to_plane.hpp"
 
 namespace ignav::registration {
 
@@ -332,6 +333,7 @@ class Search {
     // third less time.
     double e_now = error(R, t);
     std::vector<std::pair<double, std::uint32_t>> dist(x_.size());
+    std::vector<Eigen::Vector3d> plane_p, plane_q, plane_n;
     for (int it = 0; it < 20; ++it) {
       for (std::size_t i = 0; i < x_.size(); ++i) {
         const Eigen::Vector3d q = R * x_[i] + t;
@@ -341,24 +343,21 @@ class Search {
       std::iota(idx.begin(), idx.end(), 0);
       std::nth_element(idx.begin(), idx.begin() + static_cast<std::ptrdiff_t>(keep_ - 1), idx.end(),
                        [&](std::size_t a, std::size_t b) { return dist[a].first < dist[b].first; });
-      Eigen::Matrix<double, 6, 6> A = Eigen::Matrix<double, 6, 6>::Zero();
-      Eigen::Matrix<double, 6, 1> b = Eigen::Matrix<double, 6, 1>::Zero();
+      plane_p.clear();
+      plane_q.clear();
+      plane_n.clear();
       for (std::size_t j = 0; j < keep_; ++j) {
-        const std::size_t i = idx[j];
-        const DistanceField::Disk& k = grid_.disks[dist[i].second];
+        const DistanceField::Disk& k = grid_.disks[dist[idx[j]].second];
         const Eigen::Vector3d n(k.nx, k.ny, k.nz);
         if (n.squaredNorm() < 0.25) continue;  // a sample without a normal: no plane
-        const Eigen::Vector3d y = R * x_[i];
-        const double r = n.dot(y + t - Eigen::Vector3d(k.x, k.y, k.z));
-        Eigen::Matrix<double, 6, 1> J;
-        J << y.cross(n), n;
-        A += J * J.transpose();
-        b += J * r;
+        plane_p.push_back(R * x_[idx[j]] + t);
+        plane_q.emplace_back(k.x, k.y, k.z);
+        plane_n.push_back(n);
       }
-      const Eigen::Matrix<double, 6, 1> delta = A.ldlt().solve(-b);
-      if (!delta.allFinite()) break;
-      const Eigen::Matrix3d R2 = so3_exp(delta.head<3>()) * R;
-      const Eigen::Vector3d t2 = t + delta.tail<3>();
+      const auto step = detail::point_to_plane_step(plane_p, plane_q, plane_n);
+      if (!step) break;  // the kept points do not fix all six degrees of freedom
+      const Eigen::Matrix3d R2 = step->linear() * R;
+      const Eigen::Vector3d t2 = *step * t;
       const double e2 = error(R2, t2);
       if (!(e2 < e_now - 1e-9)) break;
       R = R2;

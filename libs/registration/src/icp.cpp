@@ -14,6 +14,7 @@
 
 #include "ignav/core/rigid.hpp"
 #include "ignav/registration/paired_point.hpp"
+#include "point_to_plane.hpp"
 
 namespace ignav::registration {
 
@@ -104,12 +105,9 @@ std::pair<std::size_t, double> SurfaceModel::nearest(const Eigen::Vector3d& p) c
   return {index, d2};
 }
 
-namespace {
 
-/// Rigid increment minimising sum (n_i . (R p_i + t - q_i))^2 about the current pose (small angles).
-/// Linearised about the points' centroid c, with the rotation scaled by their RMS radius rho, so
-/// that the six unknowns share a unit (mm) and the conditioning test means the same for any
-/// placement and size of the patch.
+namespace detail {
+
 Result<Rigid3> point_to_plane_step(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& q,
                                    const std::vector<Eigen::Vector3d>& n) {
   Eigen::Vector3d c = Eigen::Vector3d::Zero();
@@ -139,7 +137,7 @@ Result<Rigid3> point_to_plane_step(const std::vector<Eigen::Vector3d>& p, const 
   return step;
 }
 
-}  // namespace
+}  // namespace detail
 
 Result<IcpResult> icp(const SurfaceModel& model, std::span<const Eigen::Vector3d> points, const IcpOptions& o) {
   if (points.size() < 6) return fail(Errc::invalid_argument, fmt::format("ICP needs at least 6 points, got {}", points.size()));
@@ -195,7 +193,7 @@ Result<IcpResult> icp(const SurfaceModel& model, std::span<const Eigen::Vector3d
     }
     previous = rms;
     if (o.metric == IcpMetric::point_to_plane) {
-      auto step = point_to_plane_step(p, q, n);
+      auto step = detail::point_to_plane_step(p, q, n);
       if (!step) return std::unexpected(step.error());
       T = *step * T;
     } else {
