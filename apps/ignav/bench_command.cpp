@@ -32,6 +32,8 @@ struct GoIcpBench {
   double success_mm = 2.0;
   double time_limit_s = 30;
   double tolerance_mm2 = registration::GoIcpOptions{}.tolerance_mm2;
+  double outlier_fraction = registration::GoIcpOptions{}.outlier_fraction;
+  double basin_mm = registration::GoIcpOptions{}.basin_mm;
   int threads = 1;
   std::uint32_t seed = 1;
   Common common;
@@ -98,6 +100,8 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
     registration::GoIcpOptions options;
     options.time_limit_s = c.time_limit_s;
     options.tolerance_mm2 = c.tolerance_mm2;
+    options.outlier_fraction = c.outlier_fraction;
+    options.basin_mm = c.basin_mm;
     auto go = registration::go_icp(*model, *field, traced, options);
     if (!go) return std::unexpected(go.error());
     const double go_tre = tre(go->T_model_points);
@@ -128,6 +132,8 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
               {"field_build_s", field_s},
               {"field_cell_mm", field->cell_mm()},
               {"tolerance_mm2", tolerance_used},
+              {"outlier_fraction", c.outlier_fraction},
+              {"basin_mm", c.basin_mm},
               {"goicp", {{"success_rate", go_ok / n}, {"optimal_rate", optimal / n}, {"median_s", percentile(go_s, 0.5)},
                          {"p95_s", percentile(go_s, 0.95)}, {"max_s", percentile(go_s, 1.0)},
                          {"found_median_s", percentile(found_s, 0.5)}, {"found_p95_s", percentile(found_s, 0.95)},
@@ -188,15 +194,20 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   go->add_option("--time-limit-s", c->time_limit_s, "per Go-ICP run")->capture_default_str();
   go->add_option("--tolerance-mm2", c->tolerance_mm2, "optimality gap per kept point (mm^2) at which the proof stops (0: the paper's, "
                                                      "0.001 on points scaled into [-1, 1]^3)")->capture_default_str();
+  go->add_option("--outlier-fraction", c->outlier_fraction, "points Go-ICP may leave out as outliers (0: none; the traced points here have none)")
+      ->capture_default_str();
+  go->add_option("--basin-mm", c->basin_mm, "the answer's neighbourhood the proof leaves unresolved (0: split down to the finest cubes)")
+      ->capture_default_str();
   go->add_option("--threads", c->threads, "worker threads (1: one core, as the target is stated)")->capture_default_str();
   go->add_option("--seed", c->seed, "")->capture_default_str();
   add_common(*go, c->common);
   go->callback([c, &exit_code] {
     conclude("bench goicp", run_goicp_bench(*c), c->common, exit_code, [&](const json& r) {
       fmt::print("{} traced points against {} model points, {} trials, {} thread(s); distance field built in {:.2f} s; optimality "
-                 "gap {:.2f} mm^2 per point\n",
+                 "gap {:.2f} mm^2 per point; outliers allowed {:.0f} %; basin {:.1f} mm\n",
                  r["points"].get<std::size_t>(), r["model_points"].get<std::size_t>(), r["trials"].get<int>(), r["threads"].get<int>(),
-                 r["field_build_s"].get<double>(), r["tolerance_mm2"].get<double>());
+                 r["field_build_s"].get<double>(), r["tolerance_mm2"].get<double>(), 100 * r["outlier_fraction"].get<double>(),
+                 r["basin_mm"].get<double>());
       const auto& g = r["goicp"];
       fmt::print("Go-ICP: success {:.0f} %, bounds met {:.0f} %, time median {:.2f} s, p95 {:.2f} s, max {:.2f} s; the answer returned "
                  "was found after a median {:.2f} s (p95 {:.2f} s)\n",

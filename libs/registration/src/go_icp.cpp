@@ -9,7 +9,11 @@
 #include <numbers>
 #include <numeric>
 #include <queue>
+#include <cstdlib>
 #include <vector>
+#ifdef __linux__
+#include <sys/mman.h>
+#endif
 
 #include <Eigen/Dense>
 #include <fmt/format.h>
@@ -25,6 +29,28 @@ namespace ignav::registration {
 
 namespace {
 constexpr double kDiskCells = 1.0;  ///< a sample's disk radius, in cells
+
+/// Allocates in 2 MB pages where the system allows it (Linux: transparent huge pages on request).
+/// The bounds read the field's grid at random; with 4 KB pages nearly every read misses the TLB.
+template <class T>
+struct HugePages {
+  using value_type = T;
+  HugePages() = default;
+  template <class U>
+  explicit HugePages(const HugePages<U>&) {}
+  static constexpr std::size_t kPage = std::size_t{2} << 20;
+  T* allocate(std::size_t n) {
+    const std::size_t bytes = (n * sizeof(T) + kPage - 1) / kPage * kPage;
+    void* p = std::aligned_alloc(kPage, bytes);
+    if (!p) throw std::bad_alloc();
+#ifdef __linux__
+    madvise(p, bytes, MADV_HUGEPAGE);
+#endif
+    return static_cast<T*>(p);
+  }
+  void deallocate(T* p, std::size_t) { std::free(p); }
+  bool operator==(const HugePages&) const { return true; }
+};
 }  // namespace
 
 // ------------------------------------------------------------------------------------------------
@@ -36,8 +62,8 @@ struct DistanceField::Impl {
   double h = 1.0;
   double disk_mm = 1.0;
   int nx = 0, ny = 0, nz = 0;
-  std::vector<std::uint32_t> nearest;  ///< the model sample nearest each cell's centre
-  std::vector<DistanceField::Disk> disks;  ///< per model sample
+  std::vector<std::uint32_t, HugePages<std::uint32_t>> nearest;  ///< the model sample nearest each cell's centre
+  std::vector<DistanceField::Disk, HugePages<DistanceField::Disk>> disks;  ///< per model sample
   Eigen::Vector3d lower, upper;
 };
 
@@ -78,7 +104,7 @@ void squared_edt_1d(const double* f, const std::uint32_t* from_in, double* out, 
 }
 
 /// The grid cell nearest p (clamped to the grid).
-inline std::size_t cell_of(const DistanceField::Grid& g, double inv_h, const Eigen::Vector3d& p) {
+[[gnu::always_inline]] inline std::size_t cell_of(const DistanceField::Grid& g, double inv_h, const Eigen::Vector3d& p) {
   const Eigen::Vector3d c = (p - g.origin) * inv_h;
   const double x = std::clamp(c.x(), 0.0, g.nx - 1.0), y = std::clamp(c.y(), 0.0, g.ny - 1.0), z = std::clamp(c.z(), 0.0, g.nz - 1.0);
   return static_cast<std::size_t>(static_cast<int>(x + 0.5)) +
@@ -87,7 +113,7 @@ inline std::size_t cell_of(const DistanceField::Grid& g, double inv_h, const Eig
 }
 
 /// Distance from p to a sample's disk: the surface near the sample, flat, out to the disk's radius.
-inline double disk_distance(const DistanceField::Disk& k, const Eigen::Vector3d& p) {
+[[gnu::always_inline]] inline double disk_distance(const DistanceField::Disk& k, const Eigen::Vector3d& p) {
   const double vx = p.x() - k.x, vy = p.y() - k.y, vz = p.z() - k.z;
   const double along = vx * k.nx + vy * k.ny + vz * k.nz;
   const double across = std::sqrt(std::max(vx * vx + vy * vy + vz * vz - along * along, 0.0));
@@ -209,7 +235,8 @@ Result<DistanceField> DistanceField::build(const SurfaceModel& model, double cel
       }
     }
   }
-  impl->nearest = std::move(from);
+  impl->nearest.assign(from.begin(), from.end());
+  from = {};
   // A point in a cell is measured against the disk of the cell's nearest sample: the surface there,
   // taken as flat out to the radius. The radius reaches from the sample across the cell, so that a
   // point on the surface anywhere in the cell measures near zero whichever nearby sample the cell
@@ -265,6 +292,7 @@ struct RotationCube {
   Cube cube;
   double centre_error = 0;
   std::shared_ptr<const std::vector<Cube>> translations;
+  Eigen::Vector3d open_lo, open_hi;  ///< the box around the translations its inner search left open
   bool operator>(const RotationCube& o) const {
     return cube.lower > o.cube.lower || (cube.lower == o.cube.lower && centre_error > o.centre_error);
   }
@@ -278,7 +306,7 @@ class Search {
  public:
   Search(const SurfaceModel& model, const DistanceField& field, std::vector<Eigen::Vector3d> centred, std::size_t keep)
       : model_(model), field_(field), grid_(field.grid()), x_(std::move(centred)), keep_(keep), ub_(x_.size()),
-        y_(x_.size()), radius_(x_.size()), d_(x_.size()), cells_(x_.size()), order_(x_.size()), seen_(x_.size(), 0) {
+        y_(x_.size()), radius_(x_.size()), d_(x_.size()), cells_(x_.size()), disk_(x_.size()), order_(x_.size()), furthest_(x_.size()), seen_(x_.size(), 0) {
     hints_usable_ = x_.size() <= 256;
     norms_.reserve(x_.size());
     for (const auto& p : x_) norms_.push_back(p.norm());
@@ -397,14 +425,14 @@ class Search {
     // `drop` largest of them never exceeds the trimmed sum over all the points), so a cube is ruled
     // out as soon as it passes the limit. The points go in the order likeliest to get there
     // soon: first those that were furthest from the surface in the parent cube (its hints), then
-    // the rest nearest the centroid first (the least rotation radius, so the largest bounds). A
-    // cube ruled out reads 12 of 50 points on average. Only a cube left open needs every point,
-    // and its error at the centre (the upper bound).
+    // the rest nearest the centroid first (the least rotation radius, so the largest bounds). On
+    // the bench a translation cube takes 10-12 point reads on average, most of them in the cubes
+    // left open: only those need every point, and their error at the centre (the upper bound).
     const std::size_t drop = x_.size() - keep_;
-    const auto bound = [&](const Eigen::Vector3d& c, double h, double parent_lower, const Cube* parent) {
-      ++translation_cubes;
-      if (parent_lower >= limit - tolerance) return;
-      // The order: the parent's hints, then the rest nearest the centroid first.
+    // The order: the parent's hints, then the rest nearest the centroid first. The same for all
+    // eight children of a cube, so it is made once for them.
+    const std::size_t n = x_.size();
+    const auto prepare = [&](const Cube* parent) {
       std::size_t m = 0;
       ++stamp_;
       if (parent) {
@@ -413,51 +441,51 @@ class Search {
           seen_[parent->hint[k]] = stamp_;
         }
       }
-      for (std::size_t i = 0; i < x_.size(); ++i) {
+      for (std::size_t i = 0; i < n; ++i) {
         if (seen_[i] != stamp_) order_[m++] = i;
       }
+    };
+    const double threshold = limit - tolerance;
+    const auto bound = [&](const Eigen::Vector3d& c, double h, double parent_lower) {
+      ++translation_cubes;
+      if (parent_lower >= threshold) return;
       const double gamma_t = std::sqrt(3.0) * h;
-      largest_.assign(drop, 0.0);  // ascending
+      if (drop > 0) std::fill(largest_.begin(), largest_.end(), 0.0);  // ascending
       double sum = 0, dropped = 0;
-      // The grid's cells are read at random, in blocks of points: a block's cells are prefetched
-      // while the block before it is bounded, so that the reads overlap.
-      constexpr std::size_t kBlock = 8;
-      const std::size_t n = x_.size();
-      const auto issue = [&](std::size_t b) {  // a block's cells, prefetched
-        for (std::size_t j = b; j < std::min(n, b + kBlock); ++j) {
-          const std::size_t i = order_[j];
-          cells_[i] = cell_of(grid_, inv_h_, y_[i] + c);
-          __builtin_prefetch(grid_.nearest + cells_[i]);
-        }
+      // The grid's cells are read at random: a software pipeline keeps a few reads in flight. A
+      // point's cell is found and its entry prefetched kAhead points before it is bounded, and its
+      // disk kDisk points before.
+      constexpr std::size_t kAhead = 6, kDisk = 3;
+      const auto cell = [&](std::size_t j) {
+        const std::size_t i = order_[j];
+        cells_[j] = cell_of(grid_, inv_h_, y_[i] + c);
+        __builtin_prefetch(grid_.nearest + cells_[j]);
       };
-      issue(0);
-      for (std::size_t b = 0; b < n; b += kBlock) {
-        const std::size_t e = std::min(n, b + kBlock);
-        issue(e);  // the next block's reads overlap this one's
-        std::array<const DistanceField::Disk*, kBlock> disk{};
-        for (std::size_t j = b; j < e; ++j) {
-          disk[j - b] = grid_.disks + grid_.nearest[cells_[order_[j]]];
-          __builtin_prefetch(disk[j - b]);
-        }
-        for (std::size_t j = b; j < e; ++j) {
-          const std::size_t i = order_[j];
-          d_[i] = disk_distance(*disk[j - b], y_[i] + c) - radius_[i];
-        }
-        for (std::size_t j = b; j < e; ++j) {
-          const double l = std::max(d_[order_[j]] - gamma_t, 0.0);
-          const double v = l * l;
-          sum += v;
-          if (drop > 0 && v > largest_[0]) {  // keep the `drop` largest, and their sum
-            dropped += v - largest_[0];
-            std::size_t k = 0;
-            while (k + 1 < drop && largest_[k + 1] < v) {
-              largest_[k] = largest_[k + 1];
-              ++k;
-            }
-            largest_[k] = v;
+      const auto disk = [&](std::size_t j) {
+        disk_[j] = grid_.disks + grid_.nearest[cells_[j]];
+        __builtin_prefetch(disk_[j]);
+      };
+      for (std::size_t j = 0; j < std::min(n, kAhead); ++j) cell(j);
+      for (std::size_t j = 0; j < std::min(n, kDisk); ++j) disk(j);
+      for (std::size_t j = 0; j < n; ++j) {
+        if (j + kAhead < n) cell(j + kAhead);
+        if (j + kDisk < n) disk(j + kDisk);
+        const std::size_t i = order_[j];
+        const double d = disk_distance(*disk_[j], y_[i] + c) - radius_[i];
+        d_[i] = d;
+        const double l = std::max(d - gamma_t, 0.0);
+        const double v = l * l;
+        sum += v;
+        if (drop > 0 && v > largest_[0]) {  // keep the `drop` largest, and their sum
+          dropped += v - largest_[0];
+          std::size_t k = 0;
+          while (k + 1 < drop && largest_[k + 1] < v) {
+            largest_[k] = largest_[k + 1];
+            ++k;
           }
+          largest_[k] = v;
         }
-        if (sum - dropped >= limit - tolerance) return;
+        if (sum - dropped >= threshold) return;
       }
       for (std::size_t i = 0; i < x_.size(); ++i) {
         const double u = std::max(d_[i], 0.0);
@@ -472,25 +500,30 @@ class Search {
       if (lower >= limit - tolerance) return;
       Cube open{c, h, lower};
       if (hints_usable_) {  // the points furthest out, for the children
-        std::iota(order_.begin(), order_.end(), 0);
+        std::iota(furthest_.begin(), furthest_.end(), 0);
         const std::size_t k = std::min(kHints, n);
-        std::partial_sort(order_.begin(), order_.begin() + static_cast<std::ptrdiff_t>(k), order_.end(),
-                          [&](std::size_t a, std::size_t b2) { return d_[a] > d_[b2]; });
-        for (std::size_t j = 0; j < k; ++j) open.hint[j] = static_cast<std::uint8_t>(order_[j]);
+        std::nth_element(furthest_.begin(), furthest_.begin() + static_cast<std::ptrdiff_t>(k - 1), furthest_.end(),
+                         [&](std::size_t a, std::size_t b2) { return d_[a] > d_[b2]; });
+        for (std::size_t j = 0; j < k; ++j) open.hint[j] = static_cast<std::uint8_t>(furthest_[j]);
         open.hints = static_cast<std::uint8_t>(k);
       }
       (h > min_half ? queue.push(open) : leaves.push_back(open));
     };
     if (start) {
-      for (const Cube& c : *start) bound(c.centre, c.half, c.lower, &c);
+      for (const Cube& c : *start) {
+        prepare(&c);
+        bound(c.centre, c.half, c.lower);
+      }
     } else {
-      bound(t_centre_, t_half_, 0.0, nullptr);
+      prepare(nullptr);
+      bound(t_centre_, t_half_, 0.0);
     }
     while (!queue.empty() && (exhaustive || best >= limit - tolerance)) {
       const Cube cube = queue.top();
       if (cube.lower >= limit - tolerance) break;
       queue.pop();
-      for (int k = 0; k < 8; ++k) bound(cube.centre + cube.half / 2 * corner(k), cube.half / 2, cube.lower, &cube);
+      prepare(&cube);
+      for (int k = 0; k < 8; ++k) bound(cube.centre + cube.half / 2 * corner(k), cube.half / 2, cube.lower);
     }
     Inner out;
     out.lower = best;
@@ -553,8 +586,10 @@ class Search {
   std::vector<Eigen::Vector3d> y_;
   std::vector<double> radius_;
   std::vector<double> d_;  ///< per point: the field's distance at the cube's centre less its rotation radius
-  std::vector<std::size_t> cells_;  ///< per point: its cell in the grid
+  std::vector<std::size_t> cells_;  ///< per point in bound order: its cell in the grid
+  std::vector<const DistanceField::Disk*> disk_;  ///< per point in bound order: its cell's disk
   std::vector<std::size_t> order_;  ///< the order in which a bound takes the points
+  std::vector<std::size_t> furthest_;  ///< scratch: the points furthest from the surface
   std::vector<std::uint64_t> seen_;  ///< per point: the stamp of the last bound that ordered it
   std::uint64_t stamp_ = 0;
   bool hints_usable_ = false;  ///< point indices fit a hint
@@ -573,10 +608,13 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
     if (!points[i].allFinite()) return fail(Errc::invalid_argument, fmt::format("point {} is NaN or Inf", i));
   }
   if (!(o.outlier_fraction >= 0 && o.outlier_fraction <= 0.5) || !(o.tolerance_mm2 >= 0) || !(o.tolerance_mm2 > 0 || o.tolerance_normalized > 0) ||
-      !std::isfinite(o.tolerance_mm2) || !std::isfinite(o.tolerance_normalized) || !(o.time_limit_s > 0) || o.search_points < 6) {
+      !std::isfinite(o.tolerance_mm2) || !std::isfinite(o.tolerance_normalized) || !(o.time_limit_s > 0) || o.search_points < 6 ||
+      !(o.basin_mm >= 0) || !std::isfinite(o.basin_mm)) {
     return fail(Errc::invalid_argument, fmt::format("Go-ICP options: outlier fraction {} must be 0..0.5, tolerance {} mm^2 (or, at 0, the "
-                                                    "normalised {}) and time limit {} s positive, search points {} >= 6",
-                                                    o.outlier_fraction, o.tolerance_mm2, o.tolerance_normalized, o.time_limit_s, o.search_points));
+                                                    "normalised {}) and time limit {} s positive, search points {} >= 6, basin {} mm "
+                                                    "finite and >= 0",
+                                                    o.outlier_fraction, o.tolerance_mm2, o.tolerance_normalized, o.time_limit_s, o.search_points,
+                                                    o.basin_mm));
   }
   // The search runs on a spread subset of the points, centred at their centroid.
   const std::vector<Eigen::Vector3d> subset = farthest_point_sample(points, o.search_points);
@@ -592,7 +630,7 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   const Eigen::Vector3d box_centre = 0.5 * (field.lower() + field.upper());
   const auto make_search = [&] {
     Search s(model, field, centred, keep);
-    s.set_translation_domain(box_centre, 0.5 * (field.upper() - field.lower()).maxCoeff() + field.cell_mm());
+    s.set_translation_domain(box_centre, 0.5 * (field.upper() - field.lower()).maxCoeff() + field.cell_mm());  // = domain_half
     s.set_max_open(o.max_open_translations);
     return s;
   };
@@ -628,7 +666,9 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   // A first upper bound: ICP from the identity and from the centres of a coarse grid of rotations,
   // in parallel, taken in order (the same best on any number of threads).
   {
-    constexpr int kStarts = 12;  // per axis: rotation vectors 30 degrees apart, about 900 starts in the ball
+    // Per axis: rotation vectors 45 degrees apart, about 270 starts in the ball. On the bench the
+    // answer comes from them as it did from 900 starts 30 degrees apart, in a third of the time.
+    constexpr int kStarts = 8;
     struct Start {
       Eigen::Matrix3d R;
       Eigen::Vector3d t;
@@ -648,7 +688,27 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   }
 
   std::priority_queue<RotationCube, std::vector<RotationCube>, std::greater<>> queue;
-  for (int k = 0; k < 8; ++k) queue.push(RotationCube{Cube{0.5 * pi * corner(k), 0.5 * pi, 0.0}, 0.0, nullptr});
+  const double domain_half = 0.5 * (field.upper() - field.lower()).maxCoeff() + field.cell_mm();
+  const Eigen::Vector3d domain_lo = box_centre.array() - domain_half, domain_hi = box_centre.array() + domain_half;
+  for (int k = 0; k < 8; ++k) queue.push(RotationCube{Cube{0.5 * pi * corner(k), 0.5 * pi, 0.0}, 0.0, nullptr, domain_lo, domain_hi});
+  // How far the poses of a rotation cube (centre R, radius) with translations in [lo, hi] move the
+  // search points from where the best pose puts them, at most: a point moves by radius |x| from
+  // the centre rotation, and the farthest translation in a box is at one of its corners. Stops
+  // early once past `enough`.
+  const auto reach = [&](const Eigen::Matrix3d& R, double radius, const Eigen::Vector3d& lo, const Eigen::Vector3d& hi, double enough) {
+    double far = 0;
+    for (const Eigen::Vector3d& x : centred) {
+      const Eigen::Vector3d a = (R - best_R) * x - best_t;
+      double corner_far = 0;
+      for (int k = 0; k < 8; ++k) {
+        const Eigen::Vector3d t(k & 1 ? hi.x() : lo.x(), k & 2 ? hi.y() : lo.y(), k & 4 ? hi.z() : lo.z());
+        corner_far = std::max(corner_far, (a + t).squaredNorm());
+      }
+      far = std::max(far, std::sqrt(corner_far) + radius * x.norm());
+      if (far > enough) break;
+    }
+    return far;
+  };
   const double total_volume = std::pow(2 * pi, 3);
   double settled_volume = 0;
   const double finest_radius = 0.25 * field.cell_mm();  // below this, rotating further moves no point by a cell
@@ -709,6 +769,15 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
         c.radius = radius;
         c.smallest = radius * search.largest_norm() <= finest_radius;
         c.parent = &parent;
+        c.R = so3_exp(c.r);
+        // Within the answer's neighbourhood already, with the parent's open translations: set
+        // aside without a search (the parent's bound holds for it).
+        if (o.basin_mm > 0 && reach(c.R, c.radius, parent.open_lo, parent.open_hi, o.basin_mm) <= o.basin_mm) {
+          ++out.rotation_cubes;
+            unresolved.push_back(Unresolved{c.r, c.radius, parent.open_lo, parent.open_hi, cube.lower});
+          settled_volume += std::pow(2 * half, 3);
+          continue;
+        }
         children.push_back(std::move(c));
       }
     }
@@ -717,7 +786,6 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
       Search& s = workers.local();
       for (std::size_t i = range.begin(); i != range.end(); ++i) {
         Child& c = children[i];
-        c.R = so3_exp(c.r);
         c.t = box_centre;
         c.inner = s.translations(c.R, c.radius, limit, tolerance, c.t, c.parent->translations.get(), c.smallest);
         // The centre rotation at the most promising translation: an upper bound.
@@ -727,33 +795,29 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
     for (Child& c : children) {
       ++out.rotation_cubes;
       if (c.centre_error < best) refine(c.R, c.t);
-      if (c.inner.lower < best - tolerance && !c.smallest) {
-        auto open = c.inner.frontier_usable ? std::make_shared<const std::vector<Cube>>(std::move(c.inner.frontier)) : nullptr;
-        queue.push(RotationCube{Cube{c.r, c.half, c.inner.lower}, c.centre_error, std::move(open)});
+      const bool open = c.inner.lower < best - tolerance;
+      if (open && !c.smallest && o.basin_mm > 0 && c.inner.open_lo.allFinite() &&
+          reach(c.R, c.radius, c.inner.open_lo, c.inner.open_hi, o.basin_mm) <= o.basin_mm) {
+        // Within the answer's neighbourhood, with its own open translations: not split further.
+        unresolved.push_back(Unresolved{c.r, c.radius, c.inner.open_lo, c.inner.open_hi, c.inner.lower});
+        settled_volume += std::pow(2 * c.half, 3);
+      } else if (open && !c.smallest) {
+        auto frontier = c.inner.frontier_usable ? std::make_shared<const std::vector<Cube>>(std::move(c.inner.frontier)) : nullptr;
+        // Children that start from the whole domain search all of it.
+        const Eigen::Vector3d lo = frontier ? c.inner.open_lo : domain_lo, hi = frontier ? c.inner.open_hi : domain_hi;
+        queue.push(RotationCube{Cube{c.r, c.half, c.inner.lower}, c.centre_error, std::move(frontier), lo, hi});
       } else {
-        if (c.inner.lower < best - tolerance) unresolved.push_back(Unresolved{c.r, c.radius, c.inner.open_lo, c.inner.open_hi, c.inner.lower});
+        if (open) unresolved.push_back(Unresolved{c.r, c.radius, c.inner.open_lo, c.inner.open_hi, c.inner.lower});
         settled_volume += std::pow(2 * c.half, 3);
       }
     }
   }
   out.upper_bound_mm2 = best;
-  // How far those poses move the search points from where the answer puts them, at most: over the
-  // rotation cube, a point moves by radius |x| from the cube's centre rotation, and the farthest
-  // translation in a box is at one of its corners.
+  // How far those poses move the search points from where the answer puts them, at most.
   for (const Unresolved& u : unresolved) {
     if (u.lower >= best - tolerance) continue;  // ruled out by a best found later
     ++out.unresolved_cubes;
-    const Eigen::Matrix3d R = so3_exp(u.r);
-    for (const auto& p : subset) {
-      const Eigen::Vector3d x = p - centroid;
-      const Eigen::Vector3d a = (R - best_R) * x - best_t;
-      double far = 0;
-      for (int k = 0; k < 8; ++k) {
-        const Eigen::Vector3d t(k & 1 ? u.t_hi.x() : u.t_lo.x(), k & 2 ? u.t_hi.y() : u.t_lo.y(), k & 4 ? u.t_hi.z() : u.t_lo.z());
-        far = std::max(far, (a + t).norm());
-      }
-      out.unresolved_within_mm = std::max(out.unresolved_within_mm, far + u.radius * x.norm());
-    }
+    out.unresolved_within_mm = std::max(out.unresolved_within_mm, reach(so3_exp(u.r), u.radius, u.t_lo, u.t_hi, std::numeric_limits<double>::infinity()));
   }
   out.lower_bound_mm2 = queue.empty() ? best : std::min(best, queue.top().cube.lower);
   out.optimal = !stopped;

@@ -201,6 +201,43 @@ TEST(GoIcp, TheSameAnswerAndProofOnAnyNumberOfThreads) {
   EXPECT_EQ(one->optimal, many->optimal);
 }
 
+// The answer's own neighbourhood: rotation cubes whose poses all stay within basin_mm of the best
+// pose are not split further. The search then needs fewer cubes and proves the same answer, and
+// what it leaves unresolved is still reported (at least out to where those cubes reach).
+TEST(GoIcp, LeavingTheAnswersNeighbourhoodUnsplitProvesTheSameAnswerWithFewerCubes) {
+  const Scene& s = kidney();
+  std::mt19937 rng(11);
+  std::normal_distribution<double> g(0.0, 0.3);
+  Rigid3 T_points_model = Rigid3::Identity();
+  T_points_model.linear() = so3_exp(Eigen::Vector3d(-0.8, 0.3, 0.5).normalized() * 1.7);
+  T_points_model.translation() = Eigen::Vector3d(-60, 120, 15);
+  std::vector<Eigen::Vector3d> traced;
+  for (const auto& p : s.patch) traced.push_back(T_points_model * p + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  GoIcpOptions finest;
+  finest.outlier_fraction = 0;
+  finest.time_limit_s = 600;
+  finest.basin_mm = 0;
+  GoIcpOptions basin = finest;
+  basin.basin_mm = 5;
+  const auto a = go_icp(s.model, s.field, traced, finest);
+  const auto b = go_icp(s.model, s.field, traced, basin);
+  ASSERT_TRUE(a && b);
+  std::printf("finest: %.3f s, %zu rotation and %zu translation cubes, unresolved within %.2f mm; basin 5 mm: %.3f s, %zu and %zu, within "
+              "%.2f mm\n",
+              a->seconds, a->rotation_cubes, a->translation_cubes, a->unresolved_within_mm, b->seconds, b->rotation_cubes, b->translation_cubes,
+              b->unresolved_within_mm);
+  EXPECT_TRUE(a->optimal && b->optimal);
+  EXPECT_LT(tre_rms(b->T_model_points, T_points_model.inverse(), s.mesh), 1.0);
+  // Both proofs hold, so neither best can be below the other's by more than the tolerance.
+  const double gap = finest.tolerance_mm2 * 50 + 1e-9;
+  EXPECT_GE(a->upper_bound_mm2, b->upper_bound_mm2 - gap);
+  EXPECT_GE(b->upper_bound_mm2, a->upper_bound_mm2 - gap);
+  EXPECT_LT(b->translation_cubes, a->translation_cubes);
+  EXPECT_GT(b->unresolved_cubes, 0u);
+  EXPECT_GE(b->unresolved_within_mm, std::min(5.0, a->unresolved_within_mm) - 1e-9) << "the cubes set aside are reported";
+  EXPECT_LT(b->unresolved_within_mm, 8.0);
+}
+
 TEST(GoIcp, DistanceFieldAgreesWithTheKdTree) {
   const Scene& s = kidney();
   std::mt19937 rng(5);
@@ -285,6 +322,11 @@ TEST(GoIcp, BadInput) {
   EXPECT_EQ(go_icp(s.model, s.field, nan).error().code, Errc::invalid_argument);
   GoIcpOptions bad;
   bad.outlier_fraction = 0.7;
+  EXPECT_EQ(go_icp(s.model, s.field, s.patch, bad).error().code, Errc::invalid_argument);
+  bad = {};
+  bad.basin_mm = -1;
+  EXPECT_EQ(go_icp(s.model, s.field, s.patch, bad).error().code, Errc::invalid_argument);
+  bad.basin_mm = std::nan("");
   EXPECT_EQ(go_icp(s.model, s.field, s.patch, bad).error().code, Errc::invalid_argument);
   EXPECT_EQ(DistanceField::build(s.model, -1.0).error().code, Errc::invalid_argument);
   EXPECT_EQ(DistanceField::build(s.model, 1e-3).error().code, Errc::invalid_argument);  // far too many cells

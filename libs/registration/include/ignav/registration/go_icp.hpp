@@ -103,6 +103,11 @@ struct GoIcpOptions {
   /// A rotation cube's children start from the translation cubes it left open, up to this many
   /// (0: every inner search starts from the whole domain, as in the paper).
   std::size_t max_open_translations = 2048;
+  /// Rotation cubes all of whose poses (with the translations still open) move every search point
+  /// by at most this much (mm) from where the best pose puts it are not split further: the proof
+  /// leaves the answer's own neighbourhood unresolved (0: split them down to the finest cubes, as
+  /// everywhere else). Splitting there only tiles poses the bounds cannot tell from the answer.
+  double basin_mm = 5.0;
   double time_limit_s = 30.0;  ///< then the best found so far is returned, with optimal = false
   /// Called now and then with the fraction of rotation space settled (0..1); return false to stop.
   std::function<bool(double)> progress;
