@@ -117,7 +117,8 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
     const double icp_tre = plain ? tre(plain->T_model_points) : std::numeric_limits<double>::infinity();
     icp_ok += icp_tre < c.success_mm ? 1 : 0;
     trials.push_back({{"goicp_tre_mm", go_tre}, {"goicp_s", go->seconds}, {"goicp_found_s", go->seconds_to_best}, {"goicp_optimal", go->optimal},
-                      {"goicp_unresolved_within_mm", go->unresolved_within_mm}, {"icp_tre_mm", plain ? json(icp_tre) : json(nullptr)}});
+                      {"goicp_unresolved_within_mm", go->unresolved_within_mm},
+                      {"goicp_rotation_cubes", go->rotation_cubes}, {"goicp_translation_cubes", go->translation_cubes}, {"icp_tre_mm", plain ? json(icp_tre) : json(nullptr)}});
     if (!c.common.json && !c.common.quiet) {
       fmt::print(stderr, "trial {:3}: Go-ICP {:6.2f} s (answer found at {:.2f} s), TRE {:8.3f} mm{}; ICP from identity TRE {}\n", k + 1,
                  go->seconds, go->seconds_to_best, go_tre,
