@@ -51,6 +51,22 @@ const Scene& kidney() {
   return scene;
 }
 
+/// The patch as a tracker would see it: turned by the rotation vector r, moved by t, with 0.3 mm
+/// of noise per axis from the seed.
+struct Tracing {
+  Rigid3 T_points_model = Rigid3::Identity();
+  std::vector<Eigen::Vector3d> points;
+};
+Tracing trace(const Scene& s, unsigned seed, const Eigen::Vector3d& r, const Eigen::Vector3d& t) {
+  std::mt19937 rng(seed);
+  std::normal_distribution<double> g(0.0, 0.3);
+  Tracing out;
+  out.T_points_model.linear() = so3_exp(r);
+  out.T_points_model.translation() = t;
+  for (const auto& p : s.patch) out.points.push_back(out.T_points_model * p + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  return out;
+}
+
 /// TRE over the whole organ: where the estimate puts each model vertex, seen in the tracker's space.
 double tre_rms(const Rigid3& T_est, const Rigid3& T_true, const Mesh& mesh) {
   double sq = 0;
@@ -64,13 +80,8 @@ double tre_rms(const Rigid3& T_est, const Rigid3& T_true, const Mesh& mesh) {
 TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
   const Scene& s = kidney();
   std::printf("kidney: %zu samples, field cell %.2f mm, patch %zu points\n", s.model.size(), s.field.cell_mm(), s.patch.size());
-  std::mt19937 rng(3);
-  std::normal_distribution<double> g(0.0, 0.3);
-  Rigid3 T_points_model = Rigid3::Identity();  // where the tracker sees the organ
-  T_points_model.linear() = so3_exp(Eigen::Vector3d(0.4, -1.0, 0.7).normalized() * 2.2);
-  T_points_model.translation() = Eigen::Vector3d(150, -80, 40);
-  std::vector<Eigen::Vector3d> traced;
-  for (const auto& p : s.patch) traced.push_back(T_points_model * p + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  // Where the tracker sees the organ: turned by 126 degrees and 175 mm away.
+  const auto [T_points_model, traced] = trace(s, 3, Eigen::Vector3d(0.4, -1.0, 0.7).normalized() * 2.2, Eigen::Vector3d(150, -80, 40));
   const Rigid3 T_true = T_points_model.inverse();
 
   // Plain ICP from identity either gives up (its pairs collapse onto a patch) or lands far off.
@@ -106,7 +117,7 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
   EXPECT_LE(r->upper_bound_mm2 - r->lower_bound_mm2, r->tolerance_mm2 * 45 + 1e-9);
   EXPECT_GT(r->upper_bound_mm2, 1.5 * r->tolerance_mm2 * 45) << "a best error within the tolerance would stop the search at once, proving nothing";
   EXPECT_GT(r->rotation_cubes, 100u) << "the tolerance is meant to need a real search, not the first bound";
-  // What the search could not rule out lies around the answer (sized from the run: 3.9 mm), not
+  // What the search could not rule out lies around the answer (sized from the run: 5 mm, the basin_mm default), not
   // in another basin: a pose turned over or slid along the organ would move points by tens of mm.
   EXPECT_GT(r->unresolved_cubes, 0u);
   EXPECT_LT(r->unresolved_within_mm, 8.0);
@@ -138,13 +149,7 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
 // above this tracing's own error, so the stop proves little; the strict default above proves.)
 TEST(GoIcp, ThePapersToleranceStopsOnceAPoseFitsWithinIt) {
   const Scene& s = kidney();
-  std::mt19937 rng(3);
-  std::normal_distribution<double> g(0.0, 0.3);
-  Rigid3 T_points_model = Rigid3::Identity();
-  T_points_model.linear() = so3_exp(Eigen::Vector3d(0.4, -1.0, 0.7).normalized() * 2.2);
-  T_points_model.translation() = Eigen::Vector3d(150, -80, 40);
-  std::vector<Eigen::Vector3d> traced;
-  for (const auto& p : s.patch) traced.push_back(T_points_model * p + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  const auto [T_points_model, traced] = trace(s, 3, Eigen::Vector3d(0.4, -1.0, 0.7).normalized() * 2.2, Eigen::Vector3d(150, -80, 40));
   GoIcpOptions paper;
   paper.tolerance_mm2 = 0;
   const auto r = go_icp(s.model, s.field, traced, paper);
@@ -167,13 +172,7 @@ TEST(GoIcp, ThePapersToleranceStopsOnceAPoseFitsWithinIt) {
 // answer, the proof and every count are the same on one thread as on several.
 TEST(GoIcp, TheSameAnswerAndProofOnAnyNumberOfThreads) {
   const Scene& s = kidney();
-  std::mt19937 rng(11);
-  std::normal_distribution<double> g(0.0, 0.3);
-  Rigid3 T_points_model = Rigid3::Identity();
-  T_points_model.linear() = so3_exp(Eigen::Vector3d(-0.8, 0.3, 0.5).normalized() * 1.7);
-  T_points_model.translation() = Eigen::Vector3d(-60, 120, 15);
-  std::vector<Eigen::Vector3d> traced;
-  for (const auto& p : s.patch) traced.push_back(T_points_model * p + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  const auto [T_points_model, traced] = trace(s, 11, Eigen::Vector3d(-0.8, 0.3, 0.5).normalized() * 1.7, Eigen::Vector3d(-60, 120, 15));
   GoIcpOptions options;
   options.outlier_fraction = 0;  // untrimmed at the default tolerance: a real search (over 15,000 rotation cubes), kept short
   options.time_limit_s = 600;
@@ -206,13 +205,7 @@ TEST(GoIcp, TheSameAnswerAndProofOnAnyNumberOfThreads) {
 // what it leaves unresolved is still reported (at least out to where those cubes reach).
 TEST(GoIcp, LeavingTheAnswersNeighbourhoodUnsplitProvesTheSameAnswerWithFewerCubes) {
   const Scene& s = kidney();
-  std::mt19937 rng(11);
-  std::normal_distribution<double> g(0.0, 0.3);
-  Rigid3 T_points_model = Rigid3::Identity();
-  T_points_model.linear() = so3_exp(Eigen::Vector3d(-0.8, 0.3, 0.5).normalized() * 1.7);
-  T_points_model.translation() = Eigen::Vector3d(-60, 120, 15);
-  std::vector<Eigen::Vector3d> traced;
-  for (const auto& p : s.patch) traced.push_back(T_points_model * p + Eigen::Vector3d(g(rng), g(rng), g(rng)));
+  const auto [T_points_model, traced] = trace(s, 11, Eigen::Vector3d(-0.8, 0.3, 0.5).normalized() * 1.7, Eigen::Vector3d(-60, 120, 15));
   GoIcpOptions finest;
   finest.outlier_fraction = 0;
   finest.time_limit_s = 600;
