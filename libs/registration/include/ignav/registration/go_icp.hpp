@@ -25,6 +25,9 @@
 // bounds and the proof are about the surface and not about the grid. The bounds assume the field
 // changes no faster than the distance it measures, which holds to that accuracy. The result is
 // polished by point-to-plane ICP on the exact surface.
+// Rotation cubes are split until a point moves by under a quarter cell over one, or until all
+// their poses lie within basin_mm of the best pose: what stays open there is reported
+// (unresolved_cubes, unresolved_within_mm), not hidden.
 // The outer search goes in rounds: the few rotation cubes with the lowest bounds are split and
 // their children's inner searches run in parallel (TBB, as many threads as the caller's arena
 // allows), then are taken in order. The result, the counts and the proof are the same on any
