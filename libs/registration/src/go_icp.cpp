@@ -6,10 +6,11 @@
 #include <chrono>
 #include <memory>
 #include <cmath>
+#include <cstdlib>
 #include <numbers>
 #include <numeric>
+#include <new>
 #include <queue>
-#include <cstdlib>
 #include <vector>
 #ifdef __linux__
 #include <sys/mman.h>
@@ -628,9 +629,11 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   std::sort(centred.begin(), centred.end(), [](const Eigen::Vector3d& a, const Eigen::Vector3d& b) { return a.squaredNorm() < b.squaredNorm(); });
   // The traced points' centroid lies on or near the model: translations over its bounding box.
   const Eigen::Vector3d box_centre = 0.5 * (field.lower() + field.upper());
+  const double domain_half = 0.5 * (field.upper() - field.lower()).maxCoeff() + field.cell_mm();
+  const Eigen::Vector3d domain_lo = box_centre.array() - domain_half, domain_hi = box_centre.array() + domain_half;
   const auto make_search = [&] {
     Search s(model, field, centred, keep);
-    s.set_translation_domain(box_centre, 0.5 * (field.upper() - field.lower()).maxCoeff() + field.cell_mm());  // = domain_half
+    s.set_translation_domain(box_centre, domain_half);
     s.set_max_open(o.max_open_translations);
     return s;
   };
@@ -666,8 +669,9 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   // A first upper bound: ICP from the identity and from the centres of a coarse grid of rotations,
   // in parallel, taken in order (the same best on any number of threads).
   {
-    // Per axis: rotation vectors 45 degrees apart, about 270 starts in the ball. On the bench the
-    // answer comes from them as it did from 900 starts 30 degrees apart, in a third of the time.
+    // Per axis: rotation vectors 45 degrees apart, 280 starts in the ball (and the identity). On
+    // the bench the answer comes from them as it did from 912 starts 30 degrees apart, in a third
+    // of the time.
     constexpr int kStarts = 8;
     struct Start {
       Eigen::Matrix3d R;
@@ -688,8 +692,6 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
   }
 
   std::priority_queue<RotationCube, std::vector<RotationCube>, std::greater<>> queue;
-  const double domain_half = 0.5 * (field.upper() - field.lower()).maxCoeff() + field.cell_mm();
-  const Eigen::Vector3d domain_lo = box_centre.array() - domain_half, domain_hi = box_centre.array() + domain_half;
   for (int k = 0; k < 8; ++k) queue.push(RotationCube{Cube{0.5 * pi * corner(k), 0.5 * pi, 0.0}, 0.0, nullptr, domain_lo, domain_hi});
   // How far the poses of a rotation cube (centre R, radius) with translations in [lo, hi] move the
   // search points from where the best pose puts them, at most: a point moves by radius |x| from
@@ -774,7 +776,7 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
         // aside without a search (the parent's bound holds for it).
         if (o.basin_mm > 0 && reach(c.R, c.radius, parent.open_lo, parent.open_hi, o.basin_mm) <= o.basin_mm) {
           ++out.rotation_cubes;
-            unresolved.push_back(Unresolved{c.r, c.radius, parent.open_lo, parent.open_hi, cube.lower});
+          unresolved.push_back(Unresolved{c.r, c.radius, parent.open_lo, parent.open_hi, cube.lower});
           settled_volume += std::pow(2 * half, 3);
           continue;
         }
