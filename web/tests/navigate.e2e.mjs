@@ -61,6 +61,8 @@ try {
   };
 
   // The slices cross at the tip: the voxel shown is the tip's (in the grid the page was served).
+  // A loaded machine's camera can drop the pointer for a moment: wait for a picture that has it.
+  await page.waitForFunction(() => Array.isArray(window.ignav.mode.shown?.tip_lps_mm), null, { timeout: 10_000 });
   const a = await shown();
   const expected = voxelOf(a.tip_lps_mm);
   check(a.slices.every((s, i) => Math.abs(s - expected[i]) <= 1), `the slices (${a.slices}) cross at the tip (voxel ${expected})`);
