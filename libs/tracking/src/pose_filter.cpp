@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/tracking/pose_filter.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <numbers>
 
@@ -45,19 +46,17 @@ Rigid3 PoseFilter::update(const Rigid3& T, Clock::time_point stamp) {
   State next;
   next.stamp = stamp;
   next.T_raw = T;
-  // Translation: speed estimate smoothed, then a cutoff that grows with it.
+  // The speeds of translation and rotation, each smoothed, and a cutoff that grows with each.
   const Eigen::Vector3d raw_v = (T.translation() - last_->T_raw.translation()) / dt;
   const double ad = alpha(options_.derivative_cutoff_hz, dt);
   next.velocity_mm_s = last_->velocity_mm_s + ad * (raw_v - last_->velocity_mm_s);
   const double at = alpha(options_.min_cutoff_hz + options_.beta_per_mm * next.velocity_mm_s.norm(), dt);
-  next.T = Rigid3::Identity();
-  next.T.translation() = last_->T.translation() + at * (T.translation() - last_->T.translation());
-  // Rotation: the same along the geodesic from the last filtered rotation.
   const Eigen::Vector3d raw_w = so3_log(last_->T_raw.linear().transpose() * T.linear()) / dt;
   next.angular_velocity_rad_s = last_->angular_velocity_rad_s + ad * (raw_w - last_->angular_velocity_rad_s);
-  const Eigen::Vector3d step = so3_log(last_->T.linear().transpose() * T.linear());
   const double ar = alpha(options_.min_cutoff_hz + options_.beta_per_rad * next.angular_velocity_rad_s.norm(), dt);
-  next.T.linear() = last_->T.linear() * so3_exp(ar * step);
+  // One weight for the whole pose, along the screw from the last filtered pose to the measurement.
+  const double a = std::max(at, ar);
+  next.T = compose(last_->T, se3_exp(a * se3_log(compose(invert(last_->T), T))));
   last_ = next;
   return next.T;
 }

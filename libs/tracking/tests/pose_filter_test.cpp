@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/tracking/pose_filter.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -64,6 +65,32 @@ TEST(PoseFilter, RotationFollowsTheGeodesic) {
   const OneEuroOptions o;
   const double lag = 1.0 / (2 * 3.14159265358979 * (o.min_cutoff_hz + o.beta_per_rad * 0.2));
   EXPECT_NEAR(0.2 * 299 / 30.0 - w.norm(), 0.2 * lag, 0.1 * 0.2 * lag);
+}
+
+// A pointer pivoting in a divot, its frames coming at uneven times (a loaded machine drops some):
+// the filtered poses lag the true ones, yet keep the tip in the divot, so a pivot calibration on
+// them is not biased. Filtering translation and rotation each with its own cutoff put the tip
+// millimetres off.
+TEST(PoseFilter, APointerPivotingInADivotKeepsItsTipThere) {
+  const Eigen::Vector3d p_tool_tip(0, 0, -150);
+  const Eigen::Vector3d p_tracker_divot(20, -30, 480);
+  std::mt19937 rng(5);
+  std::uniform_real_distribution<double> gap(0.01, 0.3);
+  PoseFilter filter;
+  double t = 0, max_tip_off_mm = 0, max_lag_rad = 0;
+  for (int i = 0; i < 300; ++i) {
+    t += gap(rng);
+    // A cone about the tracker's z, 25 degrees wide, swept faster and slower.
+    const double phase = 2.0 * t + 0.8 * std::sin(1.3 * t);
+    Rigid3 T = Rigid3::Identity();
+    T.linear() = so3_exp(Eigen::Vector3d(0, 0, phase)) * so3_exp(Eigen::Vector3d(0.44, 0, 0)) * so3_exp(Eigen::Vector3d(0, 0, -phase));
+    T.translation() = p_tracker_divot - T.linear() * p_tool_tip;
+    const Rigid3 F = filter.update(T, at(t));
+    max_tip_off_mm = std::max(max_tip_off_mm, (F * p_tool_tip - p_tracker_divot).norm());
+    max_lag_rad = std::max(max_lag_rad, rotation_angle_rad(F, T));
+  }
+  EXPECT_LT(max_tip_off_mm, 1e-6);
+  EXPECT_GT(max_lag_rad, 0.05) << "the filter smooths: its poses are not the raw ones";
 }
 
 TEST(PoseFilter, ResetAndOutOfOrderStampsPassThrough) {

@@ -1,8 +1,16 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // A temporal filter for tracked poses: the one-euro filter (Casiez, Roussel and Vogel, CHI 2012),
 // an exponential smoother whose cutoff rises with speed, so that a still tool stops jittering and
-// a moving one lags little. Translation and rotation are filtered separately: the rotation is
-// smoothed along the geodesic from the last filtered rotation (SO(3) log/exp).
+// a moving one lags little.
+//
+// The pose is smoothed as one rigid motion: each step moves the last filtered pose a fraction of
+// the way to the new measurement along the SE(3) geodesic between them (a screw motion), with one
+// weight for translation and rotation, that of the faster of the two cutoffs. A point that stays
+// still in the tracker frame, such as a pointer's tip pivoting in a divot or held on a fiducial,
+// therefore stays still in the filtered poses too, however the frames are spaced. Filtering
+// translation and rotation separately, each with its own cutoff, would make them lag by different
+// amounts: the pointer's filtered tip would leave the divot by the rotation's lag times the shaft's
+// length, and a pivot calibration on those poses would be off.
 //
 // Speeds come from successive measurements (not from the last filtered pose, as in the paper's
 // reference code, which overstates the speed by the lag itself); so the lag it adds is exactly
