@@ -498,7 +498,7 @@ class Search {
         t_best = c;
       }
       const double lower = std::max(parent_lower, sum - dropped);
-      if (lower >= limit - tolerance) return;
+      if (lower >= threshold) return;
       Cube open{c, h, lower};
       if (hints_usable_) {  // the points furthest out, for the children
         std::iota(furthest_.begin(), furthest_.end(), 0);
@@ -519,9 +519,9 @@ class Search {
       prepare(nullptr);
       bound(t_centre_, t_half_, 0.0);
     }
-    while (!queue.empty() && (exhaustive || best >= limit - tolerance)) {
+    while (!queue.empty() && (exhaustive || best >= threshold)) {
       const Cube cube = queue.top();
-      if (cube.lower >= limit - tolerance) break;
+      if (cube.lower >= threshold) break;
       queue.pop();
       prepare(&cube);
       for (int k = 0; k < 8; ++k) bound(cube.centre + cube.half / 2 * corner(k), cube.half / 2, cube.lower);
@@ -529,7 +529,7 @@ class Search {
     Inner out;
     out.lower = best;
     const auto keep_open = [&](const Cube& c) {
-      if (c.lower >= limit - tolerance) return;
+      if (c.lower >= threshold) return;
       out.lower = std::min(out.lower, c.lower);
       out.frontier.push_back(c);
       out.open_lo = out.open_lo.cwiseMin((c.centre.array() - c.half).matrix());

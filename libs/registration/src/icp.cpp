@@ -105,7 +105,6 @@ std::pair<std::size_t, double> SurfaceModel::nearest(const Eigen::Vector3d& p) c
   return {index, d2};
 }
 
-
 namespace detail {
 
 Result<Rigid3> point_to_plane_step(const std::vector<Eigen::Vector3d>& p, const std::vector<Eigen::Vector3d>& q,
