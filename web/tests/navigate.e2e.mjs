@@ -61,9 +61,16 @@ try {
   };
 
   // The slices cross at the tip: the voxel shown is the tip's (in the grid the page was served).
-  // A loaded machine's camera can drop the pointer for a moment: wait for a picture that has it.
-  await page.waitForFunction(() => Array.isArray(window.ignav.mode.shown?.tip_lps_mm), null, { timeout: 10_000 });
-  const a = await shown();
+  // A loaded machine's camera can drop the pointer for a moment: wait for a picture that has it,
+  // and check that very picture (read again later, it may have lost the tip once more).
+  const shownWithTip = async (timeout) => {
+    const handle = await page.waitForFunction(() => {
+      const s = window.ignav.mode.shown;
+      return Array.isArray(s?.tip_lps_mm) ? s : null;
+    }, null, { timeout });
+    return handle.jsonValue();
+  };
+  const a = await shownWithTip(10_000);
   const expected = voxelOf(a.tip_lps_mm);
   check(a.slices.every((s, i) => Math.abs(s - expected[i]) <= 1), `the slices (${a.slices}) cross at the tip (voxel ${expected})`);
   // The pointer's own colour on the views, read back from the canvas: drawn while current.
@@ -82,7 +89,7 @@ try {
     { timeout: 30_000 },
   );
   await page.waitForTimeout(500);
-  const b = await shown();
+  const b = await shownWithTip(10_000);
   const after = await crops();
   await shot(page, 'navigate-moved');
   const names = ['sagittal (i)', 'coronal (j)', 'axial (k)'];
