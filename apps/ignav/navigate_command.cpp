@@ -486,6 +486,10 @@ int run_navigate(const NavigateArgs& args_in) {
         for (auto& t : frame->tools)
           if (t.tool == source->setup.pointer) t.status = ToolStatus::missing;
       if (!*first_stamp) *first_stamp = frame->stamp;
+      // The demo's script acts on a frame before the workflow takes it in: a step the script ends
+      // at this frame's time (the pivot) must not take in the frame itself, which a loaded
+      // machine's late camera may deliver from well into the next part of the motion.
+      if (script) script->observe(std::chrono::duration<double>(frame->stamp - **first_stamp).count());
       auto [setup, ready] = shared->get();
       nav::PointerView view = nav::locate_pointer(*frame, frame->stamp, setup);
       workflow->observe(view.visibility == nav::Visibility::ok ? std::optional(view.T_reference_pointer) : std::nullopt, frame->stamp);
@@ -510,8 +514,7 @@ int run_navigate(const NavigateArgs& args_in) {
         }
       }
       if (script) {
-        script->observe(std::chrono::duration<double>(frame->stamp - **first_stamp).count());
-        std::tie(setup, ready) = shared->get();  // the script may have learned the tip or the registration just now
+        std::tie(setup, ready) = shared->get();  // the workflow may have learned the registration just now
         view = nav::locate_pointer(*frame, frame->stamp, setup);
       }
       if (writer) {

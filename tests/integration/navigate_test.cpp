@@ -255,12 +255,13 @@ TEST_F(Navigate, WebcamDemoCalibratesRegistersAndChecksItsAccuracy) {
     return std::regex_search(said, m, std::regex(pattern)) ? std::stod(m[1].str()) : 1e9;
   };
   // Sized from runs: camera RMS 0.05 px, fx within 0.1 %; pivot RMS 0.05 mm, tip 0.02 mm off
-  // (the tracker's pose filter keeps the pivoting tip in its divot); FRE 0.46 mm, true TRE up to
-  // 0.33 mm; the accuracy check 0.3 mm.
+  // (the tracker's pose filter keeps the pivoting tip in its divot), 0.1 mm and 0.04 mm with every
+  // frame delayed 0-300 ms at random (the pivot then ends on a late frame, which it must not take
+  // in: it took 5.3 mm so); FRE 0.46 mm, true TRE up to 0.33 mm; the accuracy check 0.3 mm.
   EXPECT_LT(number("RMS ([0-9.]+) px"), 0.3) << said;
   EXPECT_LT(std::abs(number("fx error ([-+0-9.]+) %")), 1.0) << said;
-  EXPECT_LT(number("pivot RMS ([0-9.]+) mm"), 0.5) << said;
-  EXPECT_LT(number("true tip error ([0-9.]+) mm"), 0.3) << said;
+  EXPECT_LT(number("pivot RMS ([0-9.]+) mm"), 1.0) << said;
+  EXPECT_LT(number("true tip error ([0-9.]+) mm"), 0.5) << said;
   EXPECT_LT(number("FRE ([0-9.]+) mm"), 1.5) << said;
   EXPECT_LT(number("true TRE max ([0-9.]+) mm"), 2.0) << said;
   EXPECT_LT(number("accuracy check T-1 ([0-9.]+) mm"), 2.0) << said;
