@@ -124,7 +124,9 @@ class DemoScript {
   /// Starts the session (the pointer's motion and the script); idempotent. Until then the pointer
   /// rests at its first pose and the script waits.
   void begin();
-  /// From the tracking thread, after the workflow has seen the frame, with the session's time.
+  /// From the tracking thread, with the frame's session time, before the workflow takes the frame
+  /// in: a step ended at this time (the pivot) must not take in the frame that ended it, which a
+  /// late camera may deliver from the next part of the motion.
   void observe(double t_s);
   /// The script's phase and the true errors of what the workflows learned.
   [[nodiscard]] nlohmann::json status() const;
