@@ -5,6 +5,7 @@ import { type Session, getJson } from './api';
 import { startNavigator } from './navigator';
 import { type Voxels, loadNifti } from './nifti';
 import { startPlanner } from './planner';
+import { softwareWebgl } from './slices';
 import { setStatus } from './ui';
 import { Viewer } from './viewer';
 
@@ -16,8 +17,14 @@ declare global {
 
 window.ignav = { ready: false };
 
-function webgl2(): boolean {
-  return document.createElement('canvas').getContext('webgl2') !== null;
+/** This browser's WebGL2, asked of a context made for the question and then let go: null where
+ * there is none, else whether it draws on the CPU and the renderer's name. */
+function webgl2(): { software: boolean; renderer: string } | null {
+  const gl = document.createElement('canvas').getContext('webgl2');
+  if (!gl) return null;
+  const answer = softwareWebgl(gl);
+  gl.getExtension('WEBGL_lose_context')?.loseContext();
+  return answer;
 }
 
 async function main(): Promise<void> {
@@ -32,23 +39,29 @@ async function main(): Promise<void> {
     window.ignav.mode = startPlanner(viewer, session);
   } else {
     // Navigation works without WebGL too: the Canvas 2D views then draw from voxels read here.
+    // Where WebGL draws on the CPU, NiiVue is not started unless the address asks for it
+    // (?renderer=webgl): its volume upload and gradients keep software WebGL busy for tens of
+    // seconds, in which the page draws nothing, and the Canvas 2D views are faster there anyway.
+    const gl = webgl2();
+    const asked = new URLSearchParams(location.search).get('renderer');
     let viewer: Viewer | null = null;
     let noWebgl = '';
-    if (webgl2()) {
+    if (!gl) {
+      noWebgl = 'no WebGL views: this browser gives no WebGL2 (a machine without a GPU, or hardware acceleration turned off)';
+    } else if (gl.software && asked !== 'webgl') {
+      noWebgl = `WebGL here draws on the CPU (${gl.renderer}), so NiiVue is not started`;
+    } else {
       try {
         viewer = await Viewer.create(canvas, session.ct, { meshThicknessOn2D: Infinity });
       } catch (e) {
-        noWebgl = `NiiVue could not start (${(e as Error).message})`;
+        noWebgl = `no WebGL views: NiiVue could not start (${(e as Error).message})`;
       }
-    } else {
-      noWebgl = 'this browser gives no WebGL2 (a machine without a GPU, or hardware acceleration turned off)';
     }
-    if (!viewer) canvas.style.display = 'none';
     const voxels = viewer
       ? { data: viewer.volume.img as Voxels['data'], slope: viewer.volume.hdr?.scl_slope ?? 1, intercept: viewer.volume.hdr?.scl_inter ?? 0 }
       : await loadNifti(session.ct);
     window.ignav.viewer = viewer ?? undefined;
-    window.ignav.mode = startNavigator(viewer, session, voxels, noWebgl);
+    window.ignav.mode = startNavigator(viewer, session, voxels, { noWebgl, webglOnReload: !viewer && gl !== null && gl.software && asked !== 'webgl' });
   }
   window.ignav.ready = true;
 }

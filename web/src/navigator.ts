@@ -147,7 +147,7 @@ function percentile(values: number[], q: number): number {
 /** The renderer the URL asks for (?renderer=webgl or canvas), else Canvas 2D where WebGL runs on
  * the CPU, else WebGL. */
 function chooseRenderer(viewer: Viewer | null, noWebgl: string): { renderer: Renderer; reason: string } {
-  if (!viewer) return { renderer: 'canvas', reason: `no WebGL views: ${noWebgl}` };
+  if (!viewer) return { renderer: 'canvas', reason: noWebgl };
   const asked = new URLSearchParams(location.search).get('renderer');
   if (asked === 'webgl' || asked === 'canvas') return { renderer: asked, reason: 'as the page address asks' };
   const gl = softwareWebgl(viewer.nv.gl as WebGL2RenderingContext);
@@ -156,16 +156,24 @@ function chooseRenderer(viewer: Viewer | null, noWebgl: string): { renderer: Ren
     : { renderer: 'webgl', reason: `WebGL on ${gl.renderer}` };
 }
 
-/** The navigator on NiiVue's viewer, or (viewer null: a browser without WebGL) on the Canvas 2D
- * views alone, from the voxels the page read itself. */
-export function startNavigator(viewer: Viewer | null, session: Session, voxels: Voxels, noWebgl = ''): NavigatorMode {
+/** Why the page runs without NiiVue, and whether choosing WebGL may reload it with NiiVue (where
+ * WebGL is there but draws on the CPU). */
+export interface WithoutViewer {
+  noWebgl: string;
+  webglOnReload: boolean;
+}
+
+/** The navigator on NiiVue's viewer, or (viewer null: a browser without WebGL, or one whose WebGL
+ * is software) on the Canvas 2D views alone, from the voxels the page read itself. */
+export function startNavigator(viewer: Viewer | null, session: Session, voxels: Voxels,
+                               without: WithoutViewer = { noWebgl: '', webglOnReload: false }): NavigatorMode {
   const panel = document.getElementById('panel')!;
   const banner = document.getElementById('banner')!;
   document.getElementById('mode-title')!.textContent = `Navigating on ${session.ct.name}`;
   if (viewer) drawPlan(viewer, session.plan);
   const box = ctBounds(session.ct);
   const views = new CanvasViews(document.getElementById('views2d') as HTMLCanvasElement, session.ct, voxels.data, voxels, () => schedule());
-  const chosen = chooseRenderer(viewer, noWebgl);
+  const chosen = chooseRenderer(viewer, without.noWebgl);
   const windowTarget: WindowTarget = viewer ?? new PlainWindow(session.ct.window, session.ct.range);
 
   const mode: NavigatorMode = {
@@ -250,8 +258,14 @@ export function startNavigator(viewer: Viewer | null, session: Session, voxels: 
   const rendererChoice = el('select', { id: 'renderer' }, el('option', { value: 'webgl', textContent: 'WebGL (NiiVue)' }),
                             el('option', { value: 'canvas', textContent: 'Canvas 2D (CPU)' }));
   const rendererNote = el('div', { className: 'note', id: 'renderer-note' });
-  if (!viewer) (rendererChoice.options[0] as HTMLOptionElement).disabled = true;
+  if (!viewer && !without.webglOnReload) (rendererChoice.options[0] as HTMLOptionElement).disabled = true;
   const useRenderer = (asked: Renderer, reason: string) => {
+    if (asked === 'webgl' && !viewer && without.webglOnReload) {
+      const url = new URL(location.href);
+      url.searchParams.set('renderer', 'webgl');
+      location.assign(url.toString());  // the page again, with NiiVue started
+      return;
+    }
     const renderer = viewer ? asked : 'canvas';
     mode.renderer = renderer;
     mode.rendererReason = reason;
@@ -267,7 +281,8 @@ export function startNavigator(viewer: Viewer | null, session: Session, voxels: 
         viewer.applyPendingWindow();
       }
     }
-    rendererNote.textContent = `${reason}.` + (onCanvas ? ' Volume rendering and the CT surface show with WebGL only.' : '');
+    rendererNote.textContent = `${reason}.` + (onCanvas ? ' Volume rendering and the CT surface show with WebGL only.' : '') +
+      (without.webglOnReload ? ' Choosing WebGL reloads the page with NiiVue, which is slow here.' : '');
     schedule();
   };
   rendererChoice.onchange = () => useRenderer(rendererChoice.value as Renderer, 'as chosen here');

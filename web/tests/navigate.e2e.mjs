@@ -51,7 +51,9 @@ try {
   const voxelOf = (p) => [0, 1, 2].map((i) => Math.round((p[i] - ct.origin_lps_mm[i]) / ct.spacing_mm[i]));
   // Headless Chromium's WebGL is SwiftShader (the CPU): the page draws with Canvas 2D by itself.
   const renderer = await page.evaluate(() => ({ renderer: window.ignav.mode.renderer, reason: window.ignav.mode.rendererReason }));
-  check(renderer.renderer === 'canvas' && /SwiftShader/i.test(renderer.reason), `software WebGL: the views are drawn with Canvas 2D (${renderer.reason})`);
+  check(renderer.renderer === 'canvas' && /SwiftShader/i.test(renderer.reason) && /NiiVue is not started/.test(renderer.reason) &&
+          !(await page.evaluate(() => !!window.ignav.viewer)),
+        `software WebGL: the views are drawn with Canvas 2D, without NiiVue (${renderer.reason})`);
   const tiles = await page.evaluate(() => window.ignav.mode.tiles());
   check(['axial', 'coronal', 'sagittal', 'render'].every((k) => tiles.some((t) => t.kind === k)), 'the page shows axial, coronal, sagittal and 3D views');
   const crops = async () => {
@@ -122,6 +124,14 @@ try {
   const stats = await page.evaluate(() => window.ignav.mode.stats);
   console.log(`browser (software WebGL): ${stats.fps} fps, frame to screen p50 ${stats.latency_ms.p50.toFixed(0)} ms, p95 ${stats.latency_ms.p95.toFixed(0)} ms over ${stats.latency_ms.samples} frames`);
   check(stats.states > 100, `the page received the state stream (${stats.states} states)`);
+
+  // NiiVue can still be had here: choosing WebGL loads the page again with it.
+  check(!(await page.evaluate(() => document.querySelector('#renderer option[value=webgl]').disabled)), 'WebGL can still be chosen');
+  await Promise.all([
+    page.waitForURL(/[?&]renderer=webgl/, { timeout: 10_000 }),
+    page.selectOption('#renderer', 'webgl'),
+  ]);
+  check(true, `and choosing it reloads the page with NiiVue: ${page.url()}`);
 } catch (e) {
   failed(e);
 } finally {

@@ -52,12 +52,19 @@ for (const [compositing, flags, webgl] of browsers) {
       'navigate', '--ct', join(env('IGNAV_TEST_DATA_DIR'), 'lego_phantom_ct'), '--tracker', 'sim', '--igtl-port', '-1',
       '--exit-after', String(configurations.length * (seconds + 30) + 120), '--max-view-voxels', voxels, '--quiet',
     ]);
-    const page = await openViewer(browser, info.url);
-    await page.setViewportSize({ width: 1280, height: 800 });
-    await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 60_000 });
+    // Each renderer on a page opened for it: where WebGL is software the page starts NiiVue only
+    // when its address asks for it.
+    let page = null;
+    let pageRenderer = '';
     for (const name of configurations) {
       const s = settings[name];
-      await set(page, 'renderer', s.renderer);
+      if (pageRenderer !== s.renderer) {
+        await page?.close();
+        page = await openViewer(browser, `${info.url}?renderer=${s.renderer}`);
+        pageRenderer = s.renderer;
+        await page.setViewportSize({ width: 1280, height: 800 });
+        await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 120_000 });
+      }
       await set(page, 'show-3d', s.threeD);
       await set(page, 'drawing-scale', s.scale);
       await page.waitForTimeout(2000);
@@ -68,7 +75,7 @@ for (const [compositing, flags, webgl] of browsers) {
       const fps = ((after.draws - before.draws) * 1000) / (after.t - before.t);
       rows.push({ compositing, volume: label, views: s.views, fps, ...after.lat });
     }
-    await page.close();
+    await page?.close();
     child.kill('SIGINT');
   }
   await browser.close();
