@@ -23,8 +23,10 @@ const waitText = (page, id, pattern, timeout = 30_000) =>
 try {
   // NiiVue draws here (its meshes, its 3D view, its layouts are checked below); the Canvas 2D views
   // that software WebGL gets by default are the navigate test's.
+  // On software WebGL NiiVue's first frames with the CT take about 20 s after the page is ready
+  // (a quiet machine; the page runs no animation frame meanwhile): a loaded one may need twice that.
   const page = await openViewer(browser, `${info.url}?renderer=webgl`);
-  await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 60_000 });
+  await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 120_000 });
   check(true, 'with the simulation\'s tip and registration the pointer is shown at once');
 
   // Asking for what does not fit: a clear reason, nothing breaks.
