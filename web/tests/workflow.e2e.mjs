@@ -10,7 +10,7 @@ import { check, env, failed, finish, openBrowser, openViewer, serve, shot } from
 const plan = fileURLToPath(new URL('../../data/demo/lego_plan.mrk.json', import.meta.url));
 const keyboard = fileURLToPath(new URL('../../data/demo/keyboard.json', import.meta.url));
 const { child, info } = await serve(['navigate', '--ct', join(env('IGNAV_TEST_DATA_DIR'), 'lego_phantom_ct'), '--plan', plan, '--tracker', 'sim',
-                                     '--keyboard', keyboard, '--igtl-port', '-1', '--exit-after', '240', '--max-view-voxels', '8000000']);
+                                     '--keyboard', keyboard, '--igtl-port', '-1', '--exit-after', '240', '--max-view-voxels', '2000000']);
 const browser = await openBrowser();
 const text = (page, id) => page.locator(id).innerText();
 const waitText = (page, id, pattern, timeout = 30_000) =>
@@ -23,8 +23,11 @@ const waitText = (page, id, pattern, timeout = 30_000) =>
 try {
   // NiiVue draws here (its meshes, its 3D view, its layouts are checked below); the Canvas 2D views
   // that software WebGL gets by default are the navigate test's.
-  // On software WebGL NiiVue's first frames with the CT take about 20 s after the page is ready
-  // (a quiet machine; the page runs no animation frame meanwhile): a loaded one may need twice that.
+  // On software WebGL NiiVue's first frames with the CT take seconds after the page is ready, and
+  // the page runs no animation frame meanwhile: about 6 s for the 2 million voxels served here,
+  // about 20 s for 8 million, on a quiet machine; a loaded one may need twice that. The volume is
+  // small because every wait here runs on NiiVue's frames: the test took 153 s at 8 million, 95-98
+  // s at 2 million.
   const page = await openViewer(browser, `${info.url}?renderer=webgl`);
   await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 120_000 });
   check(true, 'with the simulation\'s tip and registration the pointer is shown at once');
