@@ -8,10 +8,14 @@ import { check, env, failed, finish, near, openBrowser, openViewer, serve, shot 
 
 const dir = mkdtempSync(join(tmpdir(), 'ignav-plan-'));
 const planPath = join(dir, 'plan.mrk.json');
-const { child, info } = await serve(['plan', join(env('IGNAV_TEST_DATA_DIR'), 'lego_phantom_ct'), '--plan', planPath, '--exit-after', '240', '--max-view-voxels', '8000000']);
+// NiiVue draws on software WebGL here, and every click and wait runs on its frames: at 8 million
+// voxels a click took 6-10 s to register (a quiet machine; the test took 62 s, 122 s in CI), at 2
+// million 2 s (21 s in all). Nothing checked depends on the resolution. Waits and clicks allow 60 s.
+const { child, info } = await serve(['plan', join(env('IGNAV_TEST_DATA_DIR'), 'lego_phantom_ct'), '--plan', planPath, '--exit-after', '240', '--max-view-voxels', '2000000']);
 const browser = await openBrowser();
 try {
   let page = await openViewer(browser, info.url);
+  page.setDefaultTimeout(60_000);
   const tiles = await page.evaluate(() => window.ignav.viewer.tiles());
   check(['axial', 'coronal', 'sagittal', 'render'].every((k) => tiles.some((t) => t.kind === k)), 'the page shows axial, coronal, sagittal and 3D views');
   const axial = tiles.find((t) => t.kind === 'axial').rect;
@@ -61,6 +65,7 @@ try {
   // Reload: the plan comes back from the file.
   await page.close();
   page = await openViewer(browser, info.url);
+  page.setDefaultTimeout(60_000);
   const reloaded = await page.evaluate(() => window.ignav.mode.plan);
   check(reloaded.fiducials.length === 2 && reloaded.trajectories.length === 1, 'after a reload the page holds the two fiducials and the trajectory');
   check(reloaded.fiducials.every((f, i) => f.label === placed[i].label && near(f.p_lps_mm, placed[i].p_lps_mm, 1e-6)), 'at the same positions');
