@@ -57,6 +57,7 @@ async function main(): Promise<void> {
         noWebgl = `no WebGL views: NiiVue could not start (${(e as Error).message})`;
       }
     }
+    if (!viewer) canvas.style.display = 'none';
     const voxels = viewer
       ? { data: viewer.volume.img as Voxels['data'], slope: viewer.volume.hdr?.scl_slope ?? 1, intercept: viewer.volume.hdr?.scl_inter ?? 0 }
       : await loadNifti(session.ct);

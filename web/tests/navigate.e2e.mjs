@@ -52,8 +52,8 @@ try {
   // Headless Chromium's WebGL is SwiftShader (the CPU): the page draws with Canvas 2D by itself.
   const renderer = await page.evaluate(() => ({ renderer: window.ignav.mode.renderer, reason: window.ignav.mode.rendererReason }));
   check(renderer.renderer === 'canvas' && /SwiftShader/i.test(renderer.reason) && /NiiVue is not started/.test(renderer.reason) &&
-          !(await page.evaluate(() => !!window.ignav.viewer)),
-        `software WebGL: the views are drawn with Canvas 2D, without NiiVue (${renderer.reason})`);
+          !(await page.evaluate(() => !!window.ignav.viewer)) && !(await page.locator('#gl').isVisible()),
+        `software WebGL: the views are drawn with Canvas 2D, without NiiVue or its canvas (${renderer.reason})`);
   const tiles = await page.evaluate(() => window.ignav.mode.tiles());
   check(['axial', 'coronal', 'sagittal', 'render'].every((k) => tiles.some((t) => t.kind === k)), 'the page shows axial, coronal, sagittal and 3D views');
   const crops = async () => {
