@@ -125,13 +125,13 @@ try {
   console.log(`browser (software WebGL): ${stats.fps} fps, frame to screen p50 ${stats.latency_ms.p50.toFixed(0)} ms, p95 ${stats.latency_ms.p95.toFixed(0)} ms over ${stats.latency_ms.samples} frames`);
   check(stats.states > 100, `the page received the state stream (${stats.states} states)`);
 
-  // NiiVue can still be had here: choosing WebGL loads the page again with it.
+  // NiiVue can still be had here: choosing WebGL loads the page again with ?renderer=webgl.
   check(!(await page.evaluate(() => document.querySelector('#renderer option[value=webgl]').disabled)), 'WebGL can still be chosen');
   await Promise.all([
     page.waitForURL(/[?&]renderer=webgl/, { timeout: 10_000 }),
     page.selectOption('#renderer', 'webgl'),
   ]);
-  check(true, `and choosing it reloads the page with NiiVue: ${page.url()}`);
+  check(true, `and choosing it loads the page again, asking for NiiVue: ${page.url()} (web_workflow_e2e runs NiiVue so)`);
 } catch (e) {
   failed(e);
 } finally {
