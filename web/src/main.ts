@@ -40,7 +40,7 @@ async function main(): Promise<void> {
   } else {
     // Navigation works without WebGL too: the Canvas 2D views then draw from voxels read here.
     // Where WebGL draws on the CPU, NiiVue is not started unless the address asks for it
-    // (?renderer=webgl): its volume upload and gradients keep software WebGL busy for tens of
+    // (?renderer=webgl): its work on the volume keeps software WebGL busy for tens of
     // seconds, in which the page draws nothing, and the Canvas 2D views are faster there anyway.
     const gl = webgl2();
     const asked = new URLSearchParams(location.search).get('renderer');
