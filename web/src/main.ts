@@ -46,10 +46,12 @@ async function main(): Promise<void> {
     const asked = new URLSearchParams(location.search).get('renderer');
     let viewer: Viewer | null = null;
     let noWebgl = '';
+    let webglOnReload = false; // WebGL is there, NiiVue not started: choosing it reloads with it
     if (!gl) {
       noWebgl = 'no WebGL views: this browser gives no WebGL2 (a machine without a GPU, or hardware acceleration turned off)';
     } else if (gl.software && asked !== 'webgl') {
       noWebgl = `WebGL here draws on the CPU (${gl.renderer}), so NiiVue is not started`;
+      webglOnReload = true;
     } else {
       try {
         viewer = await Viewer.create(canvas, session.ct, { meshThicknessOn2D: Infinity });
@@ -62,7 +64,7 @@ async function main(): Promise<void> {
       ? { data: viewer.volume.img as Voxels['data'], slope: viewer.volume.hdr?.scl_slope ?? 1, intercept: viewer.volume.hdr?.scl_inter ?? 0 }
       : await loadNifti(session.ct);
     window.ignav.viewer = viewer ?? undefined;
-    window.ignav.mode = startNavigator(viewer, session, voxels, { noWebgl, webglOnReload: !viewer && gl !== null && gl.software && asked !== 'webgl' });
+    window.ignav.mode = startNavigator(viewer, session, voxels, { noWebgl, webglOnReload });
   }
   window.ignav.ready = true;
 }
