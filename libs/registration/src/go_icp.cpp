@@ -724,10 +724,6 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
     double lower;
   };
   std::vector<Unresolved> unresolved;
-  // The proof leaves open the poses within `within` of the answer: basin_mm, or further where the
-  // smallest cubes stayed open further out. A cube all of whose poses lie within it is set aside
-  // then: splitting it could not shrink what the proof leaves open.
-  double within = o.basin_mm;
   // Rounds: the kBatch lowest-bound cubes are split, their children bounded in parallel against
   // the best error at the start of the round, then taken in order: ICP from each improved bound,
   // then kept or settled against the best as it then stands. The rounds do not depend on the
@@ -737,9 +733,11 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
     Eigen::Vector3d r;
     double half = 0, radius = 0;
     bool smallest = false;
-    /// The rotation alone keeps every search point within `within` of the answer's: the inner
-    /// search runs to the end, so that the box around its open translations is tight enough to
-    /// tell whether the whole cube lies in the answer's neighbourhood.
+    /// The rotation alone keeps every search point within basin_mm of where the best pose puts it:
+    /// the inner search runs to the end, so that the box around its open translations holds only
+    /// those it could not rule out, tight enough to tell whether the whole cube lies in the
+    /// answer's neighbourhood. (A search that stops at the first translation fitting better than
+    /// the best leaves large cubes open, and their box reaches past the basin.)
     bool near = false;
     const RotationCube* parent = nullptr;
     Eigen::Matrix3d R = Eigen::Matrix3d::Identity();
@@ -782,13 +780,13 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
         c.R = so3_exp(c.r);
         // Within the answer's neighbourhood already, with the parent's open translations: set
         // aside without a search (the parent's bound holds for it).
-        if (within > 0 && reach(c.R, c.radius, parent.open_lo, parent.open_hi, within) <= within) {
+        if (o.basin_mm > 0 && reach(c.R, c.radius, parent.open_lo, parent.open_hi, o.basin_mm) <= o.basin_mm) {
           ++out.rotation_cubes;
           unresolved.push_back(Unresolved{c.r, c.radius, parent.open_lo, parent.open_hi, cube.lower});
           settled_volume += std::pow(2 * half, 3);
           continue;
         }
-        c.near = within > 0 && reach(c.R, c.radius, best_t, best_t, within) <= within;
+        c.near = o.basin_mm > 0 && reach(c.R, c.radius, best_t, best_t, o.basin_mm) <= o.basin_mm;
         children.push_back(std::move(c));
       }
     }
@@ -807,8 +805,8 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
       ++out.rotation_cubes;
       if (c.centre_error < best) refine(c.R, c.t);
       const bool open = c.inner.lower < best - tolerance;
-      if (open && !c.smallest && within > 0 && c.inner.open_lo.allFinite() &&
-          reach(c.R, c.radius, c.inner.open_lo, c.inner.open_hi, within) <= within) {
+      if (open && !c.smallest && o.basin_mm > 0 && c.inner.open_lo.allFinite() &&
+          reach(c.R, c.radius, c.inner.open_lo, c.inner.open_hi, o.basin_mm) <= o.basin_mm) {
         // Within the answer's neighbourhood, with its own open translations: not split further.
         unresolved.push_back(Unresolved{c.r, c.radius, c.inner.open_lo, c.inner.open_hi, c.inner.lower});
         settled_volume += std::pow(2 * c.half, 3);
@@ -818,12 +816,7 @@ Result<GoIcpResult> go_icp(const SurfaceModel& model, const DistanceField& field
         const Eigen::Vector3d lo = frontier ? c.inner.open_lo : domain_lo, hi = frontier ? c.inner.open_hi : domain_hi;
         queue.push(RotationCube{Cube{c.r, c.half, c.inner.lower}, c.centre_error, std::move(frontier), lo, hi});
       } else {
-        if (open) {
-          unresolved.push_back(Unresolved{c.r, c.radius, c.inner.open_lo, c.inner.open_hi, c.inner.lower});
-          if (o.basin_mm > 0 && c.inner.open_lo.allFinite()) {
-            within = std::max(within, reach(c.R, c.radius, c.inner.open_lo, c.inner.open_hi, std::numeric_limits<double>::infinity()));
-          }
-        }
+        if (open) unresolved.push_back(Unresolved{c.r, c.radius, c.inner.open_lo, c.inner.open_hi, c.inner.lower});
         settled_volume += std::pow(2 * c.half, 3);
       }
     }

@@ -229,8 +229,8 @@ TEST(GoIcp, LeavingTheAnswersNeighbourhoodUnsplitProvesTheSameAnswerWithFewerCub
   EXPECT_GT(b->unresolved_cubes, 0u);
   EXPECT_GE(b->unresolved_within_mm, std::min(5.0, a->unresolved_within_mm) - 1e-9) << "the cubes set aside are reported";
   EXPECT_LT(b->unresolved_within_mm, 8.0);
-  // The neighbourhood grows only to what the finest search leaves open anyway (sized from the run:
-  // 5.00 mm against 3.28 mm and the 5 mm basin).
+  // What it leaves open is no wider than the basin, or than what the finest search leaves open
+  // (sized from the run: 5.00 mm against 3.28 mm and the 5 mm basin).
   EXPECT_LE(b->unresolved_within_mm, std::max(5.0, a->unresolved_within_mm) + 0.05);
 }
 

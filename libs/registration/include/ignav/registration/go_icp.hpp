@@ -110,10 +110,8 @@ struct GoIcpOptions {
   /// by at most this much (mm) from where the best pose puts it are not split further: the proof
   /// leaves the answer's own neighbourhood unresolved (0: split them down to the finest cubes, as
   /// everywhere else). Splitting there only tiles poses the bounds cannot tell from the answer.
-  /// Where the smallest cubes stay open further out than this, the neighbourhood grows to them:
-  /// splitting a cube within it cannot shrink what the proof leaves open. A rotation cube whose
-  /// rotation alone keeps the points within it searches its translations to the end, so that the
-  /// box around those left open is tight enough for the test.
+  /// A rotation cube whose rotation alone keeps the points within it searches its translations to
+  /// the end, so that the box around those left open is tight enough for the test.
   double basin_mm = 5.0;
   double time_limit_s = 30.0;  ///< then the best found so far is returned, with optimal = false
   /// Called now and then with the fraction of rotation space settled (0..1); return false to stop.
