@@ -34,6 +34,7 @@ struct GoIcpBench {
   double tolerance_mm2 = registration::GoIcpOptions{}.tolerance_mm2;
   double outlier_fraction = registration::GoIcpOptions{}.outlier_fraction;
   double basin_mm = registration::GoIcpOptions{}.basin_mm;
+  std::size_t search_points = registration::GoIcpOptions{}.search_points;
   int threads = 1;
   std::uint32_t seed = 1;
   Common common;
@@ -102,6 +103,7 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
     options.tolerance_mm2 = c.tolerance_mm2;
     options.outlier_fraction = c.outlier_fraction;
     options.basin_mm = c.basin_mm;
+    options.search_points = c.search_points;
     auto go = registration::go_icp(*model, *field, traced, options);
     if (!go) return std::unexpected(go.error());
     const double go_tre = tre(go->T_model_points);
@@ -135,6 +137,7 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
               {"tolerance_mm2", tolerance_used},
               {"outlier_fraction", c.outlier_fraction},
               {"basin_mm", c.basin_mm},
+              {"search_points", c.search_points},
               {"goicp", {{"success_rate", go_ok / n}, {"optimal_rate", optimal / n}, {"median_s", percentile(go_s, 0.5)},
                          {"p95_s", percentile(go_s, 0.95)}, {"max_s", percentile(go_s, 1.0)},
                          {"found_median_s", percentile(found_s, 0.5)}, {"found_p95_s", percentile(found_s, 0.95)},
@@ -198,6 +201,8 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   go->add_option("--outlier-fraction", c->outlier_fraction, "points Go-ICP may leave out as outliers (0: none; the traced points here have none)")
       ->capture_default_str();
   go->add_option("--basin-mm", c->basin_mm, "the answer's neighbourhood the proof leaves unresolved (0: split down to the finest cubes)")
+      ->capture_default_str();
+  go->add_option("--search-points", c->search_points, "the traced points the bounds are computed on (spread over the tracing)")
       ->capture_default_str();
   go->add_option("--threads", c->threads, "worker threads (1: one core, as the target is stated)")->capture_default_str();
   go->add_option("--seed", c->seed, "")->capture_default_str();

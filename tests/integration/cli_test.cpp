@@ -639,6 +639,29 @@ TEST_F(Cli, RunsTheRegistrationMonteCarlo) {
   EXPECT_EQ(ignav("eval registration-mc --candidates 10").exit_code, 2);  // 20 drawn from 10
 }
 
+TEST_F(Cli, BenchGoIcpReportsEachTrialWithTheOptionsItRanWith) {
+  // The paper's tolerance (0): each trial stops as soon as a pose fits that well, so this is quick.
+  const std::string kidney = (fs::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk").string();
+  const Outcome r = ignav("bench goicp --model '" + kidney + "' --trials 2 --tolerance-mm2 0 --outlier-fraction 0 --search-points 30 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["search_points"], 30);
+  EXPECT_EQ(j["outlier_fraction"], 0.0);
+  ASSERT_EQ(j["per_trial"].size(), 2u);
+  for (const auto& t : j["per_trial"]) {
+    EXPECT_TRUE(t["goicp_optimal"].get<bool>());
+    EXPECT_LT(t["goicp_tre_mm"].get<double>(), 2.0);
+    EXPECT_TRUE(t.contains("goicp_rotation_cubes") && t.contains("goicp_translation_cubes") && t.contains("goicp_unresolved_within_mm"));
+  }
+  EXPECT_EQ(j["goicp"]["success_rate"], 1.0);
+  // 0.001 on points scaled into [-1, 1]^3, for a kidney about 106 mm long: about 2.8 mm^2 per point.
+  EXPECT_NEAR(j["tolerance_mm2"].get<double>(), 2.8, 0.3);
+  // Too few points for the bounds: a clear error, no trial run.
+  const Outcome bad = ignav("bench goicp --model '" + kidney + "' --trials 1 --search-points 3 --json");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("search points 3"), std::string::npos) << bad.err;
+}
+
 TEST_F(Cli, PrintsMarkersAndBoardsAtTheirPhysicalSize) {
   const Outcome r = ignav("print marker --dictionary DICT_4X4_50 --id 3 --size-mm 50 --dpi 300 --json -o " + at("m3.png"));
   ASSERT_EQ(r.exit_code, 0) << r.err;
