@@ -42,6 +42,9 @@ struct GoIcpBench {
 
 Result<json> run_goicp_bench(const GoIcpBench& c) {
   if (c.trials < 1 || c.points < 10 || c.threads < 1) return fail(Errc::invalid_argument, "--trials >= 1, --points >= 10 and --threads >= 1");
+  if (c.search_points < 6 || c.search_points > c.points) {
+    return fail(Errc::invalid_argument, fmt::format("--search-points {}: must be from 6 (the bounds need that many) to --points ({})", c.search_points, c.points));
+  }
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(c.threads));
   auto mesh = io::read_mesh(c.model);
   if (!mesh) return std::unexpected(mesh.error());

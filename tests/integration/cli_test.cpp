@@ -656,10 +656,12 @@ TEST_F(Cli, BenchGoIcpReportsEachTrialWithTheOptionsItRanWith) {
   EXPECT_EQ(j["goicp"]["success_rate"], 1.0);
   // 0.001 on points scaled into [-1, 1]^3, for a kidney about 106 mm long: about 2.8 mm^2 per point.
   EXPECT_NEAR(j["tolerance_mm2"].get<double>(), 2.8, 0.3);
-  // Too few points for the bounds: a clear error, no trial run.
-  const Outcome bad = ignav("bench goicp --model '" + kidney + "' --trials 1 --search-points 3 --json");
-  EXPECT_EQ(bad.exit_code, 2);
-  EXPECT_NE(bad.err.find("search points 3"), std::string::npos) << bad.err;
+  // Too few points for the bounds, or more than are traced: refused before the model is read.
+  for (const char* n : {"3", "301"}) {
+    const Outcome bad = ignav("bench goicp --model '" + kidney + "' --trials 1 --search-points " + n + " --json");
+    EXPECT_EQ(bad.exit_code, 2);
+    EXPECT_NE(bad.err.find(fmt::format("--search-points {}:", n)), std::string::npos) << bad.err;
+  }
 }
 
 TEST_F(Cli, PrintsMarkersAndBoardsAtTheirPhysicalSize) {
