@@ -37,10 +37,10 @@ std::optional<Capture> DwellTrigger::add(const Eigen::Vector3d& p, Clock::time_p
   last_ = t;
   // Tracker noise on the tip (the markers' jitter times the lever to the tip) is taken out by a
   // short moving average before the radius test; the capture averages the raw samples.
-  recent_.push_back(p);
-  if (recent_.size() > options_.smoothing_samples) recent_.erase(recent_.begin());
+  recent_.emplace_back(t, p);
+  while (t - recent_.front().first > options_.smoothing) recent_.erase(recent_.begin());
   Eigen::Vector3d smooth = Eigen::Vector3d::Zero();
-  for (const auto& q : recent_) smooth += q;
+  for (const auto& q : recent_) smooth += q.second;
   smooth /= static_cast<double>(recent_.size());
   window_.push_back({t, p, smooth});
   // The hold goes on while every smoothed sample stays near their mean; when one leaves it, the

@@ -5,6 +5,7 @@
 #include "ignav/navigation/workflow.hpp"
 
 #include <filesystem>
+#include <numbers>
 #include <random>
 #include <thread>
 
@@ -125,6 +126,41 @@ TEST(DwellTrigger, AMissedFrameOrASlowTrackerKeepsTheHold) {
     for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t));
     t += 2500ms;
     for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t)) << i;
+  }
+}
+
+TEST(DwellTrigger, ALoadedTrackersFewFramesCaptureTheHoldNotTheApproach) {
+  // The tip comes down onto the point as the demo's pointer does (an arc 20 mm high over 2.5 s),
+  // then holds there; the camera sees it every 300, 150 or 33 ms. The capture is the hold.
+  const Eigen::Vector3d p(1, 2, 3);
+  for (const auto gap : {300ms, 150ms, 33ms}) {
+    DwellTrigger trigger;
+    auto t = Clock::time_point{} + 10s;
+    std::optional<Capture> c;
+    const int arriving = static_cast<int>(2.5s / gap);
+    for (int k = arriving; k > 0; --k, t += gap) {
+      const double u = 1.0 - std::chrono::duration<double>(k * gap).count() / 2.5;
+      c = trigger.add(p + Eigen::Vector3d(0, 0, 20 * std::sin(std::numbers::pi * u)), t);
+      ASSERT_FALSE(c) << "captured in the air, " << k << " frames before landing";
+    }
+    for (int i = 0; i < 100 && !c; ++i, t += gap) c = trigger.add(p, t);
+    ASSERT_TRUE(c) << "never captured at " << gap.count() << " ms a frame";
+    EXPECT_LT((c->mean - p).norm(), 0.2) << gap.count() << " ms a frame: captured " << c->mean.transpose() << " from " << c->samples << " samples";
+  }
+}
+
+TEST(DwellTrigger, AFrameOfTheTipLeavingIsNotPartOfTheHold) {
+  // A loaded machine's camera, a frame every 0.5 s: the tip held still for 0.5 s (two frames), then
+  // seen already 9 mm on its way (the demo's pointer lifts off at 25 mm/s). That is not a 1 s hold,
+  // and nothing may be captured with the leaving frames in it: a moving average over 8 frames made
+  // them look still, and the capture came out 11 mm off.
+  const Eigen::Vector3d p(1, 2, 3);
+  DwellTrigger trigger;
+  auto t = Clock::time_point{} + 10s;
+  for (const double off : {30.0, 15.0, 0.0, 0.0, 9.0, 25.0, 45.0}) {
+    const auto c = trigger.add(p + Eigen::Vector3d(off, 0, 0), t);
+    EXPECT_FALSE(c) << "captured " << (c->mean - p).norm() << " mm off, at the frame " << off << " mm away";
+    t += 500ms;
   }
 }
 

@@ -40,7 +40,10 @@ struct DwellTriggerOptions {
   /// No sample at all for this long (a stalled tracker) restarts it too. Shorter silences, without
   /// a report of the pointer missing, are a slow tracker's frames and keep the hold.
   std::chrono::duration<double> max_silence{dropouts::kMaxSilence};
-  std::size_t smoothing_samples = 8;              ///< the radius is tested on a moving average of this many samples
+  /// The radius is tested on a moving average of the samples this recent (8 frames at 30 Hz). Over
+  /// a time, not a number of frames: a loaded tracker's few frames then stand for themselves, and
+  /// a tip on its way out is not averaged into looking still.
+  std::chrono::duration<double> smoothing{0.25};
 };
 
 /// One hold of the tip, averaged.
@@ -73,7 +76,7 @@ class DwellTrigger {
     Eigen::Vector3d p, smooth;
   };
   std::vector<Sample> window_;
-  std::vector<Eigen::Vector3d> recent_;  ///< the last few raw samples, for the moving average
+  std::vector<std::pair<Clock::time_point, Eigen::Vector3d>> recent_;  ///< the raw samples within `smoothing`, for the moving average
   Clock::time_point last_{};
   bool unseen_since_last_ = false;  ///< a frame without the pointer came after the last sample
   std::optional<Eigen::Vector3d> last_capture_;
