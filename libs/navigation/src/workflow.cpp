@@ -37,8 +37,10 @@ std::optional<Capture> DwellTrigger::add(const Eigen::Vector3d& p, Clock::time_p
   last_ = t;
   // Tracker noise on the tip (the markers' jitter times the lever to the tip) is taken out by a
   // short moving average before the radius test; the capture averages the raw samples.
+  // Over the last `smoothing` of time; samples stamped after this one (the clock went back, as
+  // when a replay starts over) are dropped too, so the average stays short.
   recent_.emplace_back(t, p);
-  while (t - recent_.front().first > options_.smoothing) recent_.erase(recent_.begin());
+  while (t - recent_.front().first > options_.smoothing || recent_.front().first > t) recent_.erase(recent_.begin());
   Eigen::Vector3d smooth = Eigen::Vector3d::Zero();
   for (const auto& q : recent_) smooth += q.second;
   smooth /= static_cast<double>(recent_.size());

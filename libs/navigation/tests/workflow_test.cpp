@@ -164,6 +164,19 @@ TEST(DwellTrigger, AFrameOfTheTipLeavingIsNotPartOfTheHold) {
   }
 }
 
+TEST(DwellTrigger, AClockThatGoesBackStartsTheAverageAgain) {
+  // A replay that starts over: the samples' times jump back by a minute. The average must not keep
+  // the earlier samples (it would never shed them), and a hold at the new times still fires.
+  DwellTrigger trigger;
+  auto t = Clock::time_point{} + 70s;
+  const Eigen::Vector3d far(40, 0, 0), p(1, 2, 3);
+  for (int i = 0; i < 100; ++i, t += 10ms) EXPECT_FALSE(trigger.add(far, t));
+  t -= 60s;
+  bool fired = false;
+  for (int i = 0; i < 150 && !fired; ++i, t += 10ms) fired = trigger.add(p, t).has_value();
+  EXPECT_TRUE(fired) << "a hold after the clock went back never fired";
+}
+
 TEST(Workflow, PivotCalibrationFindsTheTipAndRefusesTooLittleRotation) {
   std::optional<Eigen::Vector3d> learned;
   Workflow w({}, {}, std::nullopt, std::nullopt, {}, {.on_tip = [&](const Eigen::Vector3d& p) { learned = p; }, .on_registration = {}});
