@@ -28,8 +28,11 @@ std::optional<Capture> DwellTrigger::add(const Eigen::Vector3d& p, Clock::time_p
     last_capture_.reset();
   }
   // Frames that did not see the pointer, and a hole longer than max_gap since the last sample: it
-  // was hidden, so the hold starts again. A hole alone is a slow tracker, up to max_silence.
-  if (!recent_.empty() && ((unseen_since_last_ && t - last_ > options_.max_gap) || t - last_ > options_.max_silence)) {
+  // was hidden, so the hold starts again. A hole alone is a slow tracker, up to max_silence. A
+  // sample stamped before the last one (the clock went back, as when a replay starts over) starts
+  // it again too: the held samples' times no longer measure the hold.
+  if (!recent_.empty() &&
+      ((unseen_since_last_ && t - last_ > options_.max_gap) || t - last_ > options_.max_silence || t < last_)) {
     window_.clear();
     recent_.clear();
   }
@@ -37,10 +40,9 @@ std::optional<Capture> DwellTrigger::add(const Eigen::Vector3d& p, Clock::time_p
   last_ = t;
   // Tracker noise on the tip (the markers' jitter times the lever to the tip) is taken out by a
   // short moving average before the radius test; the capture averages the raw samples.
-  // Over the last `smoothing` of time; samples stamped after this one (the clock went back, as
-  // when a replay starts over) are dropped too, so the average stays short.
+  // Over the last `smoothing` of time, not a number of frames.
   recent_.emplace_back(t, p);
-  while (t - recent_.front().first > options_.smoothing || recent_.front().first > t) recent_.erase(recent_.begin());
+  while (t - recent_.front().first > options_.smoothing) recent_.erase(recent_.begin());
   Eigen::Vector3d smooth = Eigen::Vector3d::Zero();
   for (const auto& q : recent_) smooth += q.second;
   smooth /= static_cast<double>(recent_.size());

@@ -165,8 +165,8 @@ TEST(DwellTrigger, AFrameOfTheTipLeavingIsNotPartOfTheHold) {
 }
 
 TEST(DwellTrigger, AClockThatGoesBackStartsTheAverageAgain) {
-  // A replay that starts over: the samples' times jump back by a minute. The average must not keep
-  // the earlier samples (it would never shed them), and a hold at the new times still fires.
+  // A replay that starts over: the samples' times jump back by a minute. The hold starts again at
+  // the new times (the earlier samples, stamped later, would otherwise never be shed), and fires.
   DwellTrigger trigger;
   auto t = Clock::time_point{} + 70s;
   const Eigen::Vector3d far(40, 0, 0), p(1, 2, 3);
@@ -175,6 +175,14 @@ TEST(DwellTrigger, AClockThatGoesBackStartsTheAverageAgain) {
   bool fired = false;
   for (int i = 0; i < 150 && !fired; ++i, t += 10ms) fired = trigger.add(p, t).has_value();
   EXPECT_TRUE(fired) << "a hold after the clock went back never fired";
+  // The same when the tip rests at one place across the jump: the hold restarts at the new times.
+  DwellTrigger still;
+  t = Clock::time_point{} + 70s;
+  for (int i = 0; i < 50; ++i, t += 10ms) EXPECT_FALSE(still.add(p, t));
+  t -= 60s;
+  fired = false;
+  for (int i = 0; i < 150 && !fired; ++i, t += 10ms) fired = still.add(p, t).has_value();
+  EXPECT_TRUE(fired) << "a tip resting across the jump never fired";
 }
 
 TEST(Workflow, PivotCalibrationFindsTheTipAndRefusesTooLittleRotation) {
