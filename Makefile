@@ -35,15 +35,19 @@ test-asan: deps
 	cmake --build --preset asan -j $(JOBS)
 	ctest --preset asan -j $(JOBS)
 
-# The OpenIGTLink decoder under libFuzzer (clang 16, ASan, UBSan), seeded with the reference
-# messages, for FUZZ_SECONDS (60 by default); a crash leaves its input in build-fuzz/.
+# The fuzz targets under libFuzzer (clang 16, ASan, UBSan), FUZZ_SECONDS each (60 by default): the
+# OpenIGTLink decoder, seeded with the reference messages, then the navigation page's commands,
+# seeded with what the page sends. A crash leaves its input in build-fuzz/.
 FUZZ_SECONDS ?= 60
 fuzz:
 	@./scripts/install-deps.sh --fuzz
 	cmake -S libs/streaming/fuzz -B build-fuzz -G Ninja -DCMAKE_CXX_COMPILER=clang++-16
 	cmake --build build-fuzz
-	mkdir -p build-fuzz/corpus && cp tests/data/openigtlink/*.bin build-fuzz/corpus/
+	mkdir -p build-fuzz/corpus build-fuzz/viewer-corpus
+	cp tests/data/openigtlink/*.bin build-fuzz/corpus/
+	cp libs/streaming/fuzz/viewer_seeds/*.json build-fuzz/viewer-corpus/
 	cd build-fuzz && ./igtl_decode_fuzz corpus -max_total_time=$(FUZZ_SECONDS) -max_len=65536
+	cd build-fuzz && ./viewer_command_fuzz viewer-corpus -max_total_time=$(FUZZ_SECONDS) -max_len=4096
 
 clean:
 	rm -rf build build-asan build-bench build-fuzz

@@ -3,6 +3,7 @@
 // recording, or an OpenIGTLink server such as PLUS) feeds one thread that records every frame and
 // streams it out over OpenIGTLink; the view loop judges, with its own clock, whether the pointer can
 // be shown as current and sends the page its tip in the image, with guidance to the plan.
+#include <algorithm>
 #include <atomic>
 #include <cmath>
 #include <mutex>
@@ -28,6 +29,7 @@
 #include "ignav/streaming/igtl_server.hpp"
 #include "ignav/streaming/igtl_tracker.hpp"
 #include "ignav/streaming/tracking_messages.hpp"
+#include "ignav/streaming/viewer_command.hpp"
 #include "ignav/tracking/replay_tracker.hpp"
 #include "demo_session.hpp"
 #include "plan.hpp"
@@ -508,7 +510,7 @@ int run_navigate(const NavigateArgs& args_in) {
           const auto& key = keyboard->hotspots()[*fired];
           std::string result = "ok";
           if (!key.action.starts_with("view.")) {  // the page's own actions are the page's to do
-            if (auto ok = apply_workflow_command(*workflow, {{"action", key.action}}); !ok) result = ok.error().message;
+            if (auto ok = apply_workflow_command(*workflow, key.action); !ok) result = ok.error().message;
           }
           keyboard_state["last"] = {{"name", key.name}, {"action", key.action}, {"seq", ++keyboard_presses}, {"result", result}};
         }
@@ -579,31 +581,48 @@ int run_navigate(const NavigateArgs& args_in) {
     log_web_event(e, quiet);
     if (script && e.kind == streaming::web::WebEvent::Kind::connected) script->begin();  // the first page sees it from the start
     if (e.kind != streaming::web::WebEvent::Kind::message) return;
-    const auto command = json::parse(e.text, nullptr, false);
-    if (command.is_discarded() || !command.contains("command")) return;
-    const std::string name = command.value("command", "");
-    const double seconds = std::clamp(command.value("seconds", 2.0), 0.0, 60.0);
-    const auto until = (Clock::now() + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(seconds))).time_since_epoch().count();
-    if (simulated && name == "sim.occlude") occluded_until_ns = until;
-    if (simulated && name == "sim.freeze") frozen_until_ns = until;
-    if (simulated && name == "sim.touch" && keyboard_tool && source->pointer_motion) {
-      const std::string key = command.value("hotspot", "");
-      for (const auto& h : keyboard_tool->hotspots)
-        if (h.name == key) source->pointer_motion->touch(source->T_tracker_keyboard * h.p_tool_mm, seconds);
+    auto* server = server_ptr.load();
+    const auto reply_error = [&](std::string_view action, const std::string& text) {
+      if (!server) return;
+      const json reply{{"type", "error"}, {"action", std::string(action)}, {"text", text}};
+      server->send(e.client, std::make_shared<const std::string>(reply.dump(-1, ' ', false, json::error_handler_t::replace)));
+    };
+    // The page's text is untrusted: checked whole, in one place, before anything acts on it.
+    const auto command = streaming::web::parse_viewer_command(e.text);
+    if (!command) {
+      if (!quiet) fmt::print(stderr, "viewer: page {} sent a command that was refused: {}\n", e.client, command.error().message);
+      return reply_error("", command.error().message);
     }
-    if (name == "workflow") {
-      auto* server = server_ptr.load();
-      if (auto ok = apply_workflow_command(*workflow, command); !ok && server) {
-        json reply{{"type", "error"}, {"action", command.value("action", "")}, {"text", ok.error().message}};
-        server->send(e.client, std::make_shared<const std::string>(reply.dump()));
-      }
+    const auto until = [](std::chrono::duration<double> d) {
+      return (Clock::now() + std::chrono::duration_cast<Clock::duration>(d)).time_since_epoch().count();
+    };
+    const auto only_simulated = [&]() {
+      if (!simulated) reply_error(streaming::web::command_name(*command), "only the simulated world takes this command");
+      return simulated;
+    };
+    if (const auto* c = std::get_if<streaming::web::SimOccludeCommand>(&*command)) {
+      if (only_simulated()) occluded_until_ns = until(c->duration);
+    } else if (const auto* f = std::get_if<streaming::web::SimFreezeCommand>(&*command)) {
+      if (only_simulated()) frozen_until_ns = until(f->duration);
+    } else if (const auto* t = std::get_if<streaming::web::SimTouchCommand>(&*command)) {
+      if (!only_simulated()) return;
+      if (!keyboard_tool || !source->pointer_motion) return reply_error("sim.touch", "this session has no virtual keyboard to touch");
+      const auto h = std::find_if(keyboard_tool->hotspots.begin(), keyboard_tool->hotspots.end(), [&](const auto& k) { return k.name == t->hotspot; });
+      if (h == keyboard_tool->hotspots.end()) return reply_error("sim.touch", fmt::format("the keyboard has no hotspot '{}'", t->hotspot));
+      source->pointer_motion->touch(source->T_tracker_keyboard * h->p_tool_mm, t->duration.count());
+    } else if (const auto* w = std::get_if<streaming::web::WorkflowCommand>(&*command)) {
+      if (auto ok = apply_workflow_command(*workflow, w->action, w->label); !ok) reply_error(w->action, ok.error().message);
     }
   };
-  streaming::web::WebServerOptions wo;
-  wo.bind_address = args.viewer.bind_address;
-  wo.port = args.viewer.port;
-  wo.static_root = *web_dir;
-  auto server = streaming::web::WebServer::start(wo, std::move(routes), on_event);
+  // A bug in a command's handling must not end the session: it is logged, and the command dropped.
+  auto on_event_guarded = [&](const streaming::web::WebEvent& e) {
+    try {
+      on_event(e);
+    } catch (const std::exception& ex) {
+      fmt::print(stderr, "viewer: internal error handling page {}'s message: {}\n", e.client, ex.what());
+    }
+  };
+  auto server = streaming::web::WebServer::start(web_server_options(args.viewer, *web_dir), std::move(routes), on_event_guarded);
   if (!server) {
     stop = true;
     tracking_thread.join();
@@ -682,7 +701,9 @@ void add_navigate_command(CLI::App& app, int& exit_code) {
                                              "data/demo/keyboard.json is a printable one");
   cmd->add_option("--validity-ms", a->validity_ms, "poses older than this are shown as stale, never as current")->capture_default_str();
   cmd->add_option("--state-hz", a->state_hz, "how often the page gets the pointer's state")->capture_default_str();
-  cmd->add_option("--igtl-port", a->igtl_port, "stream to 3D Slicer over OpenIGTLink on this port (-1: off, 0: any)")->capture_default_str();
+  cmd->add_option("--igtl-port", a->igtl_port, "stream to 3D Slicer over OpenIGTLink on this port (-1: off, 0: any)")
+      ->check(CLI::Range(-1, 65535))
+      ->capture_default_str();
   cmd->add_option("--igtl-bind", a->igtl_bind, "the address to stream on (0.0.0.0 for other machines)")->capture_default_str();
   cmd->add_option("--igtl-version", a->igtl_version, "OpenIGTLink header version: 2 (TransformStatus metadata) or 1")->capture_default_str();
   cmd->add_option("--record", a->record, "record the session as a PLUS sequence file (.igs.mha), frame by frame");

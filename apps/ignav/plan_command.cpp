@@ -66,12 +66,9 @@ int run_plan(const PlanArgs& args) {
                                                 .dump());
                     }});
 
-  streaming::web::WebServerOptions options;
-  options.bind_address = args.viewer.bind_address;
-  options.port = args.viewer.port;
-  options.static_root = *web_dir;
   const bool quiet = args.common.quiet;
-  auto server = streaming::web::WebServer::start(options, std::move(routes), [quiet](const auto& e) { log_web_event(e, quiet); });
+  auto server = streaming::web::WebServer::start(web_server_options(args.viewer, *web_dir), std::move(routes),
+                                                 [quiet](const auto& e) { log_web_event(e, quiet); });
   if (!server) return report("plan", server.error());
   const std::string url = fmt::format("http://{}:{}/", args.viewer.bind_address == "0.0.0.0" ? "127.0.0.1" : args.viewer.bind_address,
                                       (*server)->port());

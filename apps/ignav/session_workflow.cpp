@@ -74,9 +74,7 @@ json workflow_json(const nav::WorkflowStatus& s) {
           {"accuracy", accuracy}};
 }
 
-Result<void> apply_workflow_command(nav::Workflow& w, const json& command) {
-  const std::string action = command.value("action", "");
-  const std::string label = command.contains("label") && command["label"].is_string() ? command["label"].get<std::string>() : "";
+Result<void> apply_workflow_command(nav::Workflow& w, std::string_view action, const std::string& label) {
   if (action == "pivot.start") return w.start_pivot();
   if (action == "pivot.finish") return w.finish_pivot();
   if (action == "registration.start") return w.start_registration(label);

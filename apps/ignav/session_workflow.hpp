@@ -3,6 +3,9 @@
 // reads, and the page's commands ({"command": "workflow", "action": "pivot.start", ...}) applied.
 #pragma once
 
+#include <string>
+#include <string_view>
+
 #include <nlohmann/json.hpp>
 
 #include "ignav/core/result.hpp"
@@ -15,8 +18,10 @@ namespace ignav::cli {
 
 /// action: pivot.start, pivot.finish, registration.start [label: redo that fiducial],
 /// registration.skip, registration.accept, surface.start, surface.finish, accuracy.start (label),
-/// cancel. invalid_argument names an unknown action; the workflow's own refusals pass through.
-[[nodiscard]] Result<void> apply_workflow_command(navigation::Workflow& workflow, const nlohmann::json& command);
+/// cancel (streaming::web::kWorkflowActions, which the page's commands are checked against).
+/// invalid_argument names an unknown action (a keyboard's hotspot may name one); the workflow's own
+/// refusals pass through.
+[[nodiscard]] Result<void> apply_workflow_command(navigation::Workflow& workflow, std::string_view action, const std::string& label = {});
 
 /// The plan's points as the workflow takes them: fiducials, and targets with each trajectory's target.
 [[nodiscard]] std::vector<navigation::PlannedPoint> planned_fiducials(const Plan& plan);

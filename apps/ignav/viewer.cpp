@@ -32,10 +32,27 @@ std::filesystem::path executable_dir() {
 
 void add_viewer_options(CLI::App& command, ViewerOptions& options) {
   command.add_option("--port", options.port, "the viewer's HTTP port (0: any free port)")->capture_default_str();
-  command.add_option("--bind", options.bind_address, "the address to serve on; 0.0.0.0 serves other machines too")->capture_default_str();
+  command.add_option("--bind", options.bind_address,
+                     "the address to serve on; 0.0.0.0 serves other machines too, and anyone who reaches the port may read the CT and "
+                     "drive the session (docs/security.md)")
+      ->capture_default_str();
+  command.add_option("--allow-host", options.allowed_hosts,
+                     "a host name the page may be reached by, besides IP addresses and localhost (repeat for more)");
+  command.add_option("--allow-origin", options.allowed_origins,
+                     "another site whose pages may use this server, as http://name:port (repeat for more); refused by default");
   command.add_option("--web-dir", options.web_dir, "the bundled page's folder (default: $IGNAV_WEB_DIR, then share/ignav/web)");
   command.add_option("--exit-after", options.exit_after_s, "stop after this many seconds (for tests; 0: at Ctrl-C)")->check(CLI::NonNegativeNumber);
   command.add_option("--max-view-voxels", options.max_view_voxels, "the most voxels the page gets; a larger CT is halved in-plane for it (the full CT stays with ignav)")->capture_default_str();
+}
+
+streaming::web::WebServerOptions web_server_options(const ViewerOptions& options, const std::filesystem::path& web_dir) {
+  streaming::web::WebServerOptions out;
+  out.bind_address = options.bind_address;
+  out.port = options.port;
+  out.static_root = web_dir;
+  out.allowed_hosts = options.allowed_hosts;
+  out.allowed_origins = options.allowed_origins;
+  return out;
 }
 
 Result<std::filesystem::path> find_web_dir(const std::filesystem::path& option) {

@@ -10,6 +10,7 @@
 #include <memory>
 #include <mutex>
 #include <string>
+#include <vector>
 
 #include <CLI/CLI.hpp>
 #include <nlohmann/json.hpp>
@@ -26,9 +27,14 @@ struct ViewerOptions {
   std::filesystem::path web_dir;  ///< empty: IGNAV_WEB_DIR, then <exe>/../share/ignav/web
   double exit_after_s = 0;        ///< 0: serve until Ctrl-C
   std::size_t max_view_voxels = 32u << 20;  ///< the page gets a volume halved in-plane beyond this
+  std::vector<std::string> allowed_hosts;    ///< names besides IP addresses and localhost that may reach the page
+  std::vector<std::string> allowed_origins;  ///< other sites whose pages may use the server
 };
 
 void add_viewer_options(CLI::App& command, ViewerOptions& options);
+
+/// The web server's options from the viewer's: address, port, the page's folder, who may use it.
+[[nodiscard]] streaming::web::WebServerOptions web_server_options(const ViewerOptions& options, const std::filesystem::path& web_dir);
 
 /// The folder of the bundled page: the option, else $IGNAV_WEB_DIR, else share/ignav/web beside the
 /// executable's bin/ (the build tree and an install both). not_found says how to build it.

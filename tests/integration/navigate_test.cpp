@@ -2,20 +2,23 @@
 // `ignav navigate` run as a user runs it, without a browser: what it streams to 3D Slicer (read by
 // the reference OpenIGTLink library), what it records, that a recording killed mid-session keeps
 // its frames, and that a replay streams the session again and survives its end of stream.
+#include <arpa/inet.h>
 #include <fcntl.h>
+#include <netinet/in.h>
 #include <signal.h>
 #include <spawn.h>
+#include <sys/socket.h>
+#include <sys/time.h>
 
-#include <regex>
 #include <sys/wait.h>
 #include <unistd.h>
 
 #include <chrono>
+#include <cstdlib>
 #include <filesystem>
 #include <fstream>
 #include <map>
 #include <mutex>
-#include <regex>
 #include <string>
 #include <thread>
 #include <vector>
@@ -250,21 +253,28 @@ TEST_F(Navigate, WebcamDemoCalibratesRegistersAndChecksItsAccuracy) {
             dir_);
   ASSERT_EQ(p.wait(), 0) << p.stderr_text();
   const std::string said = p.stderr_text();
-  std::smatch m;
-  const auto number = [&](const std::string& pattern) {
-    return std::regex_search(said, m, std::regex(pattern)) ? std::stod(m[1].str()) : 1e9;
+  // The number between `before` and `after` where they first enclose one (no <regex>: GCC 12's
+  // header trips -Wmaybe-uninitialized in the sanitizer build).
+  const auto number = [&](const std::string& before, const std::string& after) {
+    for (auto at = said.find(before); at != std::string::npos; at = said.find(before, at + 1)) {
+      const char* start = said.c_str() + at + before.size();
+      char* end = nullptr;
+      const double v = std::strtod(start, &end);
+      if (end != start && said.compare(static_cast<std::size_t>(end - said.c_str()), after.size(), after) == 0) return v;
+    }
+    return 1e9;
   };
   // Sized from runs: camera RMS 0.05 px, fx within 0.1 %; pivot RMS 0.05 mm, tip 0.02 mm off
   // (the tracker's pose filter keeps the pivoting tip in its divot), 0.1 mm and 0.04 mm with every
   // frame delayed 0-300 ms at random (the pivot then ends on a late frame, which it must not take
   // in: it took 5.3 mm so); FRE 0.46 mm, true TRE up to 0.33 mm; the accuracy check 0.3 mm.
-  EXPECT_LT(number("RMS ([0-9.]+) px"), 0.3) << said;
-  EXPECT_LT(std::abs(number("fx error ([-+0-9.]+) %")), 1.0) << said;
-  EXPECT_LT(number("pivot RMS ([0-9.]+) mm"), 1.0) << said;
-  EXPECT_LT(number("true tip error ([0-9.]+) mm"), 0.5) << said;
-  EXPECT_LT(number("FRE ([0-9.]+) mm"), 1.5) << said;
-  EXPECT_LT(number("true TRE max ([0-9.]+) mm"), 2.0) << said;
-  EXPECT_LT(number("accuracy check T-1 ([0-9.]+) mm"), 2.0) << said;
+  EXPECT_LT(number("RMS ", " px"), 0.3) << said;
+  EXPECT_LT(std::abs(number("fx error ", " %")), 1.0) << said;
+  EXPECT_LT(number("pivot RMS ", " mm"), 1.0) << said;
+  EXPECT_LT(number("true tip error ", " mm"), 0.5) << said;
+  EXPECT_LT(number("FRE ", " mm"), 1.5) << said;
+  EXPECT_LT(number("true TRE max ", " mm"), 2.0) << said;
+  EXPECT_LT(number("accuracy check T-1 ", " mm"), 2.0) << said;
   Process info_run({"info", "--json", recording.string()}, dir_);
   ASSERT_EQ(info_run.wait(), 0) << info_run.stderr_text();
   const json rec = info_run.info();
@@ -307,6 +317,111 @@ TEST_F(Navigate, RefusesBadOptionsWithOneLine) {
     EXPECT_EQ(p.wait(), 2) << bad[0] << " " << bad[1];
     EXPECT_NE(p.stderr_text().find("ignav navigate:"), std::string::npos) << p.stderr_text();
   }
+}
+
+}  // namespace
+
+namespace {
+
+/// A WebSocket client on a plain socket, as small as the protocol allows (RFC 6455): the
+/// upgrade with a chosen Origin, masked text frames out, unmasked frames in.
+class RawWebSocket {
+ public:
+  RawWebSocket(std::uint16_t port, const std::string& origin) {
+    fd_ = ::socket(AF_INET, SOCK_STREAM, 0);
+    sockaddr_in address{};
+    address.sin_family = AF_INET;
+    address.sin_port = htons(port);
+    address.sin_addr.s_addr = htonl(INADDR_LOOPBACK);
+    timeval timeout{5, 0};
+    ::setsockopt(fd_, SOL_SOCKET, SO_RCVTIMEO, &timeout, sizeof timeout);
+    if (::connect(fd_, reinterpret_cast<const sockaddr*>(&address), sizeof address) != 0) return;
+    const std::string upgrade = fmt::format(
+        "GET /ws HTTP/1.1\r\nHost: 127.0.0.1:{}\r\nUpgrade: websocket\r\nConnection: Upgrade\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n"
+        "Sec-WebSocket-Version: 13\r\nOrigin: {}\r\n\r\n",
+        port, origin);
+    (void)::send(fd_, upgrade.data(), upgrade.size(), MSG_NOSIGNAL);
+    std::string response;
+    char c = 0;
+    while (response.find("\r\n\r\n") == std::string::npos && ::recv(fd_, &c, 1, 0) == 1) response += c;
+    status_ = response.size() > 12 ? std::atoi(response.c_str() + 9) : 0;
+  }
+  ~RawWebSocket() {
+    if (fd_ >= 0) ::close(fd_);
+  }
+  [[nodiscard]] int status() const { return status_; }
+  void send_text(const std::string& text) {
+    std::string frame{static_cast<char>(0x81)};
+    if (text.size() < 126) {
+      frame += static_cast<char>(0x80 | text.size());
+    } else {
+      frame += static_cast<char>(0x80 | 126);
+      frame += static_cast<char>(text.size() >> 8);
+      frame += static_cast<char>(text.size() & 0xff);
+    }
+    const char mask[4] = {0x12, 0x34, 0x56, 0x78};
+    frame.append(mask, 4);
+    for (std::size_t i = 0; i < text.size(); ++i) frame += static_cast<char>(text[i] ^ mask[i % 4]);
+    (void)::send(fd_, frame.data(), frame.size(), MSG_NOSIGNAL);
+  }
+  /// The next text message, or "" when the connection ends or 5 s pass.
+  std::string read_text() {
+    unsigned char head[2];
+    if (!read_exactly(head, 2)) return {};
+    std::uint64_t length = head[1] & 0x7f;
+    if (length >= 126) {
+      unsigned char ext[8];
+      const std::size_t n = length == 126 ? 2 : 8;
+      if (!read_exactly(ext, n)) return {};
+      length = 0;
+      for (std::size_t i = 0; i < n; ++i) length = (length << 8) | ext[i];
+    }
+    std::string payload(length, '\0');
+    if (!read_exactly(payload.data(), length)) return {};
+    return (head[0] & 0x0f) == 0x1 ? payload : read_text();
+  }
+
+ private:
+  bool read_exactly(void* out, std::size_t n) {
+    auto* p = static_cast<char*>(out);
+    for (std::size_t got = 0; got < n;) {
+      const ssize_t r = ::recv(fd_, p + got, n - got, 0);
+      if (r <= 0) return false;
+      got += static_cast<std::size_t>(r);
+    }
+    return true;
+  }
+  int fd_ = -1;
+  int status_ = 0;
+};
+
+// The hostile-input sweep ended `ignav navigate` (SIGABRT) with one message, and any web page could
+// drive it. Now each bad message is answered with an error and the session goes on; a foreign
+// origin does not get a socket at all.
+TEST_F(Navigate, ThePageSocketAnswersBadCommandsAndRefusesForeignOrigins) {
+  Process p(navigate({"--tracker", "sim", "--igtl-port", "-1", "--exit-after", "20"}), dir_);
+  const json info = p.info();
+  ASSERT_TRUE(info.contains("port")) << p.stderr_text();
+  const auto port = info["port"].get<std::uint16_t>();
+  RawWebSocket page(port, fmt::format("http://127.0.0.1:{}", port));
+  ASSERT_EQ(page.status(), 101) << p.stderr_text();
+  const std::string bad[] = {R"({"command":5})", R"({"command":"sim.occlude","seconds":"x"})", R"({"command":"workflow","action":5})",
+                             R"([)", R"({"command":"workflow","action":"pivot.finish","label":{"x":[1,2]}})"};
+  for (const auto& message : bad) page.send_text(message);
+  int errors = 0, states = 0;
+  for (int k = 0; k < 400 && (errors < 5 || states < 3); ++k) {
+    const std::string text = page.read_text();
+    ASSERT_FALSE(text.empty()) << "the navigator stopped answering: " << p.stderr_text();
+    const json m = json::parse(text);
+    if (m.value("type", "") == "error") ++errors;
+    if (m.value("type", "") == "state" && errors == 5) ++states;  // still streaming after the last of them
+  }
+  EXPECT_EQ(errors, 5) << p.stderr_text();
+  EXPECT_GE(states, 3);
+  EXPECT_NE(p.stderr_text().find("'seconds' must be a number from 0 to 60"), std::string::npos) << p.stderr_text();
+  RawWebSocket foreign(port, "http://evil.example");
+  EXPECT_EQ(foreign.status(), 403) << "a page from another site got the navigator's socket";
+  EXPECT_EQ(p.wait(), 0) << "the session ran to its end: " << p.stderr_text();
 }
 
 }  // namespace

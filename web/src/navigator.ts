@@ -435,7 +435,7 @@ export function startNavigator(viewer: Viewer | null, session: Session, voxels: 
     };
     ws.onmessage = (event) => {
       const message = JSON.parse(event.data as string);
-      if (message.type === 'error') workflow.showError(`${message.action}: ${message.text}`);
+      if (message.type === 'error') workflow.showError(message.action ? `${message.action}: ${message.text}` : message.text);
       if (message.type !== 'state') return;
       mode.state = message as NavState;
       mode.stats.states++;

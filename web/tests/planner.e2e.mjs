@@ -75,10 +75,20 @@ try {
 
   // A plan the server must refuse says why.
   const refused = await page.evaluate(async () => {
-    const r = await fetch('/api/plan', { method: 'POST', body: JSON.stringify({ fiducials: [{ label: 'F-1', p_lps_mm: [1, 'x', 3] }] }) });
+    const r = await fetch('/api/plan', {
+      method: 'POST',
+      headers: { 'Content-Type': 'application/json' },
+      body: JSON.stringify({ fiducials: [{ label: 'F-1', p_lps_mm: [1, 'x', 3] }] }),
+    });
     return { status: r.status, body: await r.json() };
   });
   check(refused.status === 400 && /F-1.*three finite numbers/.test(refused.body.error), `a bad plan is refused: ${refused.body.error}`);
+  // A post that does not say it is JSON (what a form on another site sends) changes nothing.
+  const untyped = await page.evaluate(async () => {
+    const r = await fetch('/api/plan', { method: 'POST', body: JSON.stringify({ fiducials: [] }) });
+    return { status: r.status, body: await r.json() };
+  });
+  check(untyped.status === 415 && /application\/json/.test(untyped.body.error), `a text/plain post is refused: ${untyped.status} ${untyped.body.error}`);
   const unchanged = JSON.parse(readFileSync(planPath, 'utf8')).markups.find((m) => m.name === 'Fiducials').controlPoints.length;
   check(unchanged === 2, 'and the saved plan is untouched');
 } catch (e) {

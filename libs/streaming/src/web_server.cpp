@@ -2,6 +2,7 @@
 #include "ignav/streaming/web_server.hpp"
 
 #include <algorithm>
+#include <cctype>
 #include <atomic>
 #include <deque>
 #include <fstream>
@@ -69,6 +70,62 @@ Result<std::filesystem::path> resolve_static(const std::filesystem::path& root, 
   if (root_end != root_real.end()) return fail(Errc::invalid_argument, fmt::format("the path '{}' leaves the served folder", url_path));
   if (!std::filesystem::is_regular_file(file, ec)) return fail(Errc::not_found, fmt::format("no file for '{}'", url_path));
   return file;
+}
+
+namespace {
+
+std::string lower(std::string_view text) {
+  std::string out(text);
+  for (char& c : out) c = static_cast<char>(std::tolower(static_cast<unsigned char>(c)));
+  return out;
+}
+
+/// A header's value as it may appear in a message: printable, at most 80 characters.
+std::string printable(std::string_view text) {
+  std::string out;
+  for (const char c : text.substr(0, 80)) out += (static_cast<unsigned char>(c) < 0x20 || static_cast<unsigned char>(c) > 0x7e) ? '?' : c;
+  return text.size() > 80 ? out + "..." : out;
+}
+
+/// The name in a Host header, without its port: "127.0.0.1:8090" -> "127.0.0.1", "[::1]:80" -> "::1".
+std::string host_name(std::string_view host) {
+  if (!host.empty() && host.front() == '[') {
+    const auto close = host.find(']');
+    return std::string(host.substr(1, close == std::string_view::npos ? std::string_view::npos : close - 1));
+  }
+  return std::string(host.substr(0, host.find(':')));
+}
+
+}  // namespace
+
+std::optional<Refusal> refuse_request(const WebServerOptions& options, const RequestHeaders& headers) {
+  if (headers.host) {
+    const std::string name = lower(host_name(*headers.host));
+    boost::system::error_code ec;
+    (void)boost::asio::ip::make_address(name, ec);
+    const bool listed = std::any_of(options.allowed_hosts.begin(), options.allowed_hosts.end(), [&](const auto& h) { return lower(h) == name; });
+    if (ec && name != "localhost" && !listed)
+      return Refusal{403, fmt::format("Host '{}' is not a name this server answers to (an IP address, localhost, or a name given with "
+                                      "--allow-host); a page whose name was made to point here is refused",
+                                      printable(*headers.host))};
+  }
+  if (headers.origin) {
+    const std::string origin = lower(*headers.origin);
+    const bool own = headers.host && origin == "http://" + lower(*headers.host);
+    const bool listed =
+        std::any_of(options.allowed_origins.begin(), options.allowed_origins.end(), [&](const auto& o) { return lower(o) == origin; });
+    if (!own && !listed)
+      return Refusal{403, fmt::format("Origin '{}' is not this server's own ({}); pages from elsewhere may not use it (--allow-origin admits one)",
+                                      printable(*headers.origin), headers.host ? "http://" + printable(*headers.host) : std::string("no Host given"))};
+  }
+  if (headers.method != "GET" && headers.method != "HEAD") {
+    std::string type = lower(headers.content_type.substr(0, headers.content_type.find(';')));  // the media type, without charset
+    type.erase(0, type.find_first_not_of(" \t"));
+    type.erase(type.find_last_not_of(" \t") + 1);
+    if (type != "application/json")
+      return Refusal{415, fmt::format("{} needs Content-Type: application/json, got '{}'", headers.method, printable(headers.content_type))};
+  }
+  return std::nullopt;
 }
 
 namespace {
@@ -242,6 +299,14 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
     const std::string target(request.target());
     const auto q = target.find('?');
     const std::string path = target.substr(0, q);
+    RequestHeaders headers{std::string(request.method_string()), std::nullopt, std::nullopt, std::string(request[http::field::content_type])};
+    if (const auto it = request.find(http::field::host); it != request.end()) headers.host = std::string(it->value());
+    if (const auto it = request.find(http::field::origin); it != request.end()) headers.origin = std::string(it->value());
+    if (auto refusal = refuse_request(server_->options, headers)) {
+      server_->emit({WebEvent::Kind::http_error, 0, peer_of(stream_.socket()),
+                     fmt::format("refused {} {}: {}", headers.method, printable(path), refusal->reason)});
+      return reply(Response::error(refusal->status, refusal->reason), false);
+    }
     if (websocket::is_upgrade(request)) {
       if (path != server_->options.websocket_path) return reply(Response::error(404, fmt::format("no WebSocket at '{}'", path)), false);
       if (server_->sockets.size() >= server_->options.max_websocket_clients)
@@ -302,7 +367,12 @@ Response WebServer::Impl::route(const Request& request) const {
   for (const auto& r : routes) {
     if (r.path != request.path) continue;
     path_known = true;
-    if (r.method == request.method) return r.handler(request);
+    if (r.method != request.method) continue;
+    try {
+      return r.handler(request);
+    } catch (const std::exception& e) {  // a handler's bug answers this request, and the server goes on
+      return Response::error(500, fmt::format("internal error in {} {}: {}", request.method, request.path, e.what()));
+    }
   }
   if (path_known) return Response::error(405, fmt::format("{} is not allowed on {}", request.method, request.path));
   if (request.method != "GET" && request.method != "HEAD") return Response::error(404, fmt::format("no route {} {}", request.method, request.path));

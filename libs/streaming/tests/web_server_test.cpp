@@ -12,6 +12,7 @@
 #include <mutex>
 #include <thread>
 #include <utility>
+#include <vector>
 
 #include <boost/asio.hpp>
 #include <boost/beast/core.hpp>
@@ -58,12 +59,16 @@ class WebServerTest : public ::testing::Test {
     server_ = std::move(*s);
   }
 
-  http::response<http::string_body> request(http::verb verb, const std::string& target, const std::string& body = {}) {
+  /// A request as a program sends it (no Origin); POST says its body is JSON unless told otherwise.
+  http::response<http::string_body> request(http::verb verb, const std::string& target, const std::string& body = {},
+                                            const std::vector<std::pair<http::field, std::string>>& headers = {}) {
     asio::io_context io;
     beast::tcp_stream stream(io);
     stream.connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), server_->port()));
     http::request<http::string_body> req{verb, target, 11};
     req.set(http::field::host, "127.0.0.1");
+    if (verb == http::verb::post) req.set(http::field::content_type, "application/json");
+    for (const auto& [field, value] : headers) req.set(field, value);
     req.body() = body;
     req.prepare_payload();
     http::write(stream, req);
@@ -140,12 +145,110 @@ struct WsClient {
     beast::get_lowest_layer(ws).connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
     ws.handshake("127.0.0.1", "/ws");
   }
+  /// A browser's upgrade: with the Host and Origin headers given; ec says whether it was taken.
+  WsClient(std::uint16_t port, const std::string& host, const std::string& origin, beast::error_code& ec) {
+    beast::get_lowest_layer(ws).connect(tcp::endpoint(asio::ip::make_address("127.0.0.1"), port));
+    ws.set_option(websocket::stream_base::decorator([origin](websocket::request_type& req) { req.set(http::field::origin, origin); }));
+    ws.handshake(host, "/ws", ec);
+  }
   std::string read() {
     beast::flat_buffer buffer;
     ws.read(buffer);
     return beast::buffers_to_string(buffer.data());
   }
 };
+
+// Any page the user opens can make the browser talk to loopback. The hostile-input sweep drove the
+// navigator from http://evil.example and overwrote a plan with a text/plain POST; both are refused.
+TEST_F(WebServerTest, RefusesForeignOriginsOnEveryKindOfRequest) {
+  start({{"POST", "/api/plan", [](const Request&) { return Response::json("{\"saved\": true}"); }},
+         {"GET", "/api/session", [](const Request&) { return Response::json("{}"); }}});
+  const std::string own = "http://127.0.0.1:" + std::to_string(server_->port());
+  for (const std::string& origin : std::vector<std::string>{"http://evil.example", "null", "http://127.0.0.1:1", "https://127.0.0.1:" + std::to_string(server_->port())}) {
+    const auto get = request(http::verb::get, "/api/session", {}, {{http::field::origin, origin}});
+    EXPECT_EQ(get.result_int(), 403u) << origin;
+    EXPECT_NE(get.body().find("Origin"), std::string::npos) << get.body();
+    EXPECT_EQ(request(http::verb::get, "/", {}, {{http::field::origin, origin}}).result_int(), 403u) << origin;
+    EXPECT_EQ(request(http::verb::post, "/api/plan", "{}", {{http::field::origin, origin}}).result_int(), 403u) << origin;
+    beast::error_code ec;
+    WsClient ws(server_->port(), "127.0.0.1:" + std::to_string(server_->port()), origin, ec);
+    EXPECT_TRUE(ec) << "the WebSocket upgrade from " << origin << " was taken";
+  }
+  EXPECT_EQ(server_->clients().size(), 0u);
+  // The server's own pages, and programs that send no Origin, are served.
+  EXPECT_EQ(request(http::verb::get, "/api/session", {}, {{http::field::origin, own}, {http::field::host, "127.0.0.1:" + std::to_string(server_->port())}})
+                .result_int(),
+            200u);
+  EXPECT_EQ(request(http::verb::post, "/api/plan", "{}").result_int(), 200u);
+  beast::error_code ec;
+  WsClient page(server_->port(), "127.0.0.1:" + std::to_string(server_->port()), own, ec);
+  EXPECT_FALSE(ec) << ec.message();
+  EXPECT_TRUE(wait_for([](const auto& ev) {
+    return std::any_of(ev.begin(), ev.end(), [](const WebEvent& e) { return e.kind == WebEvent::Kind::http_error && e.text.find("evil.example") != std::string::npos; });
+  })) << "refusals are reported to the app";
+}
+
+// DNS rebinding: evil.example made to resolve to 127.0.0.1 gives the page the same origin as the
+// server's, so only the Host header tells.
+TEST_F(WebServerTest, RefusesAForeignHostNameAndServesListedOnes) {
+  WebServerOptions options;
+  options.allowed_hosts = {"Navigator.Lab"};
+  options.allowed_origins = {"http://planner.lab:8080"};
+  start({{"GET", "/api/session", [](const Request&) { return Response::json("{}"); }}}, options);
+  const std::string port = std::to_string(server_->port());
+  const auto rebound = request(http::verb::get, "/api/session", {}, {{http::field::host, "evil.example:" + port}, {http::field::origin, "http://evil.example:" + port}});
+  EXPECT_EQ(rebound.result_int(), 403u);
+  EXPECT_NE(rebound.body().find("Host 'evil.example:" + port + "'"), std::string::npos) << rebound.body();
+  EXPECT_EQ(request(http::verb::get, "/", {}, {{http::field::host, "evil.example"}}).result_int(), 403u);
+  beast::error_code ec;
+  WsClient ws(server_->port(), "evil.example:" + port, "http://evil.example:" + port, ec);
+  EXPECT_TRUE(ec);
+  for (const std::string& host : std::vector<std::string>{"localhost:" + port, "LOCALHOST", "[::1]:" + port, "192.168.7.9:" + port, "navigator.lab:" + port})
+    EXPECT_EQ(request(http::verb::get, "/api/session", {}, {{http::field::host, host}}).result_int(), 200u) << host;
+  EXPECT_EQ(request(http::verb::get, "/api/session", {}, {{http::field::host, "127.0.0.1:" + port}, {http::field::origin, "http://planner.lab:8080"}}).result_int(),
+            200u)
+      << "a listed origin";
+}
+
+TEST_F(WebServerTest, AStateChangingRequestMustSayItIsJson) {
+  int saved = 0;
+  start({{"POST", "/api/plan", [&saved](const Request&) {
+            ++saved;
+            return Response::json("{}");
+          }}});
+  for (const std::string& type : std::vector<std::string>{"text/plain", "text/plain;charset=UTF-8", "application/x-www-form-urlencoded", "multipart/form-data; boundary=x",
+                                 "application/jsonp", ""}) {
+    const auto res = request(http::verb::post, "/api/plan", "{}", {{http::field::content_type, type}});
+    EXPECT_EQ(res.result_int(), 415u) << "'" << type << "'";
+    EXPECT_NE(res.body().find("application/json"), std::string::npos) << res.body();
+  }
+  EXPECT_EQ(saved, 0);
+  EXPECT_EQ(request(http::verb::post, "/api/plan", "{}", {{http::field::content_type, "Application/JSON; charset=utf-8"}}).result_int(), 200u);
+  EXPECT_EQ(saved, 1);
+}
+
+TEST_F(WebServerTest, AHandlerThatThrowsAnswers500AndTheServerGoesOn) {
+  start({{"GET", "/api/bug", [](const Request&) -> Response { throw std::runtime_error("a bug"); }},
+         {"GET", "/api/ok", [](const Request&) { return Response::json("{}"); }}});
+  const auto bug = request(http::verb::get, "/api/bug");
+  EXPECT_EQ(bug.result_int(), 500u);
+  EXPECT_NE(bug.body().find("a bug"), std::string::npos);
+  EXPECT_EQ(request(http::verb::get, "/api/ok").result_int(), 200u);
+}
+
+TEST(RefuseRequest, JudgesTheHeadersAlone) {
+  WebServerOptions options;
+  EXPECT_FALSE(refuse_request(options, {"GET", std::string("127.0.0.1:8090"), std::nullopt, ""}));
+  EXPECT_FALSE(refuse_request(options, {"GET", std::nullopt, std::nullopt, ""})) << "HTTP/1.0 without a Host: not a browser";
+  EXPECT_FALSE(refuse_request(options, {"GET", std::string("127.0.0.1:8090"), std::string("HTTP://127.0.0.1:8090"), ""}));
+  const auto no_host = refuse_request(options, {"GET", std::nullopt, std::string("http://127.0.0.1:8090"), ""});
+  ASSERT_TRUE(no_host);
+  EXPECT_EQ(no_host->status, 403u);
+  const auto control = refuse_request(options, {"GET", std::string("evil\x01\n.example"), std::nullopt, ""});
+  ASSERT_TRUE(control);
+  EXPECT_EQ(control->reason.find('\n'), std::string::npos) << "a header's value is printed safely";
+  EXPECT_FALSE(refuse_request(options, {"PUT", std::string("127.0.0.1"), std::nullopt, " application/json "}));
+}
 
 TEST_F(WebServerTest, BroadcastsToEveryPageAndHearsCommands) {
   start();

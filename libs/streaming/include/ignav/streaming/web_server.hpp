@@ -9,12 +9,26 @@
 // superseded by the next; messages sent to that page alone (replies to its commands) are kept
 // ahead of them, within a bound of their own. The library never logs: the app does, from the
 // event callback.
+//
+// Any page the user opens elsewhere can make the browser send requests here, so every request
+// (files, routes and the WebSocket upgrade alike) is checked before it is served:
+//  - Host must be an IP literal, "localhost" or one of allowed_hosts. A page whose own name was
+//    made to resolve to this machine (DNS rebinding) sends its own name, and gets 403.
+//  - Origin, where the request has one (browsers send it with every WebSocket upgrade and every
+//    cross-site POST), must be this server's own (http://<Host>) or one of allowed_origins;
+//    "null" (a sandboxed frame, a file:// page) is refused with the rest.
+//  - A request that changes state (any method but GET and HEAD) must say Content-Type:
+//    application/json, which a foreign page cannot send without a CORS preflight that this server
+//    never grants (a text/plain form post gets 415).
+// A program that sends no Origin (curl, Slicer's scripts, the tests) is not a browser page and is
+// served. Refusals come to the event callback as http_error.
 #pragma once
 
 #include <cstdint>
 #include <filesystem>
 #include <functional>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -64,7 +78,28 @@ struct WebServerOptions {
   std::size_t queue_messages = 16;  ///< per WebSocket client, for broadcasts and for replies each; state is sent often, so few suffice
   std::size_t max_request_body_bytes = 16u << 20;
   std::size_t max_websocket_clients = 32;
+  /// Host names the Host header may carry besides IP literals and "localhost" (case-insensitive,
+  /// without a port): the machine's own name, where a remote bind is reached by it.
+  std::vector<std::string> allowed_hosts;
+  /// Origins besides the server's own whose pages may use it ("http://planner.lab:8080").
+  std::vector<std::string> allowed_origins;
 };
+
+/// The headers a request is judged by before it is served.
+struct RequestHeaders {
+  std::string method;
+  std::optional<std::string> host;  ///< absent: HTTP/1.0 without one
+  std::optional<std::string> origin;
+  std::string content_type;
+};
+/// Why a request is refused: the status (403 for Host and Origin, 415 for the content type) and
+/// the reason, naming the header and its value.
+struct Refusal {
+  unsigned status = 403;
+  std::string reason;
+};
+/// Whether a request with these headers may be served (see the top of this file); nullopt if so.
+[[nodiscard]] std::optional<Refusal> refuse_request(const WebServerOptions& options, const RequestHeaders& headers);
 
 struct WebClientStats {
   std::uint64_t client = 0;
