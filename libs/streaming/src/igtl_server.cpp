@@ -3,10 +3,12 @@
 
 #include <sys/socket.h>
 
+#include <algorithm>
 #include <atomic>
 #include <deque>
 #include <map>
 #include <mutex>
+#include <optional>
 #include <thread>
 
 #include <boost/asio.hpp>
@@ -18,6 +20,22 @@ namespace {
 namespace asio = boost::asio;
 using tcp = asio::ip::tcp;
 
+/// The bytes of message bodies being received, across a server's connections.
+struct ReceiveBudget {
+  std::uint64_t limit = 0;
+  std::atomic<std::uint64_t> used{0};
+  bool take(std::uint64_t bytes) {
+    std::uint64_t now = used.load();
+    do {
+      if (now + bytes > limit) return false;
+    } while (!used.compare_exchange_weak(now, now + bytes));
+    return true;
+  }
+  void give(std::uint64_t bytes) { used -= bytes; }
+};
+
+constexpr std::size_t kBodyChunkBytes = 64u << 10;
+
 /// One TCP connection: reads and checks messages, writes from a bounded queue. Used by the server
 /// (one per client) and by the client.
 class Connection : public std::enable_shared_from_this<Connection> {
@@ -27,6 +45,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
     DecodeLimits limits;
     bool accept_unknown_types = false;
     int send_buffer_bytes = 0;
+    std::shared_ptr<ReceiveBudget> budget;  ///< shared by a server's connections; none on a client
   };
 
   Connection(tcp::socket socket, std::uint64_t id, Settings settings, EventHandler handler, std::function<void(std::uint64_t)> on_closed)
@@ -86,7 +105,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
 
   [[nodiscard]] ClientStats stats() const {
     std::lock_guard lock(mutex_);
-    return {id_, peer_, sent_, dropped_, queue_.size()};
+    const auto stalled = write_started_ ? std::chrono::steady_clock::now() - *write_started_ : std::chrono::steady_clock::duration{0};
+    return {id_, peer_, sent_, dropped_, queue_.size(), stalled};
   }
   [[nodiscard]] bool is_open() const {
     std::lock_guard lock(mutex_);
@@ -116,17 +136,45 @@ class Connection : public std::enable_shared_from_this<Connection> {
     if (auto ok = check_body_size(*header, settings_.limits); !ok) return shut(ok.error().message);
     if (!settings_.accept_unknown_types && !is_known_type(header->type)) return shut(fmt::format("unknown message type '{}'", header->type));
     pending_ = *header;
-    body_.resize(static_cast<std::size_t>(header->body_size));
-    asio::async_read(socket_, asio::buffer(body_), [self = shared_from_this()](const boost::system::error_code& ec, std::size_t n) {
+    body_.clear();
+    read_body();
+  }
+
+  /// The body in pieces, the buffer growing with the bytes that came (a header's claim alone costs
+  /// nothing), each piece taken from the server's budget first.
+  void read_body() {
+    const std::size_t have = body_.size();
+    const auto want = static_cast<std::size_t>(pending_.body_size);
+    if (have == want) return on_body();
+    const std::size_t piece = std::min(want - have, kBodyChunkBytes);
+    if (settings_.budget && !settings_.budget->take(piece))
+      return shut(fmt::format("the server's {} MiB for messages being received is in use (this {} of {} bytes had come); closed",
+                              settings_.budget->limit >> 20, pending_.type, have));
+    held_ += piece;
+    body_.resize(have + piece);
+    asio::async_read(socket_, asio::buffer(body_.data() + have, piece), [self = shared_from_this(), have](const boost::system::error_code& ec, std::size_t n) {
       if (ec) {
         if (ec == asio::error::operation_aborted) return;
-        return self->shut(fmt::format("the connection ended mid-message: {} of {} body bytes of {}", n, self->body_.size(), self->pending_.type));
+        return self->shut(fmt::format("the connection ended mid-message: {} of {} body bytes of {}", have + n, self->pending_.body_size,
+                                      self->pending_.type));
       }
-      auto message = decode_body(self->pending_, self->body_, self->settings_.limits);
-      if (!message) return self->shut(message.error().message);
-      self->emit({ConnectionEvent::Kind::message, self->id_, self->peer_, {}, std::move(*message)});
-      self->read_header();
+      self->read_body();
     });
+  }
+
+  void on_body() {
+    auto message = decode_body(pending_, body_, settings_.limits);
+    release_body();
+    if (!message) return shut(message.error().message);
+    emit({ConnectionEvent::Kind::message, id_, peer_, {}, std::move(*message)});
+    read_header();
+  }
+
+  void release_body() {
+    if (settings_.budget) settings_.budget->give(held_);
+    held_ = 0;
+    if (body_.capacity() > kBodyChunkBytes) Bytes().swap(body_);  // a large message's memory goes back
+    body_.clear();
   }
 
   void write_next() {
@@ -139,6 +187,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
       }
       in_flight_ = std::min<std::size_t>(queue_.size(), 64);  // gathered into one write
       for (std::size_t i = 0; i < in_flight_; ++i) buffers.push_back(asio::buffer(*queue_[i]));
+      write_started_ = std::chrono::steady_clock::now();
     }
     asio::async_write(socket_, buffers, [self = shared_from_this()](const boost::system::error_code& ec, std::size_t) {
       {
@@ -147,6 +196,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
         self->tail_queued_ = false;  // a half-sent message is always the first written
         if (!ec) self->sent_ += self->in_flight_;
         self->in_flight_ = 0;
+        self->write_started_.reset();
       }
       if (ec) {
         if (ec != asio::error::operation_aborted) self->shut(fmt::format("write failed: {}", ec.message()));
@@ -165,6 +215,7 @@ class Connection : public std::enable_shared_from_this<Connection> {
     boost::system::error_code ignored;
     socket_.shutdown(tcp::socket::shutdown_both, ignored);
     socket_.close(ignored);
+    release_body();
     if (on_closed_) on_closed_(id_);  // first, so that whoever hears the event sees it closed
     emit({ConnectionEvent::Kind::closed, id_, peer_, reason, {}});
   }
@@ -178,6 +229,8 @@ class Connection : public std::enable_shared_from_this<Connection> {
   std::array<std::uint8_t, kHeaderSize> header_{};
   Header pending_;
   Bytes body_;
+  std::uint64_t held_ = 0;  ///< bytes of the budget this connection holds (I/O thread only)
+  std::optional<std::chrono::steady_clock::time_point> write_started_;  ///< an async write pending since
   mutable std::mutex mutex_;
   std::deque<std::shared_ptr<const Bytes>> queue_;
   std::size_t in_flight_ = 0;
@@ -204,6 +257,7 @@ struct Server::Impl {
   std::map<std::uint64_t, std::shared_ptr<Connection>> connections;
   std::uint64_t next_id = 1;
   std::atomic<bool> stopped{false};
+  std::shared_ptr<ReceiveBudget> budget = std::make_shared<ReceiveBudget>();
 
   void accept() {
     acceptor.async_accept([this](const boost::system::error_code& ec, tcp::socket socket) {
@@ -215,15 +269,34 @@ struct Server::Impl {
       {
         std::lock_guard lock(mutex);
         if (connections.size() >= options.max_clients) {
-          boost::system::error_code ignored;
-          socket.close(ignored);
-          if (handler) handler({ConnectionEvent::Kind::closed, 0, "", fmt::format("refused: already {} clients", options.max_clients), {}});
-          accept();
-          return;
+          // Room is made by closing the client stalled longest, if one has been for long enough.
+          std::shared_ptr<Connection> victim;
+          ClientStats worst;
+          for (const auto& [id, other] : connections) {
+            const ClientStats st = other->stats();
+            if (st.stalled >= options.evict_stalled_after && st.stalled > worst.stalled) {
+              worst = st;
+              victim = other;
+            }
+          }
+          if (!victim) {
+            boost::system::error_code ignored;
+            socket.close(ignored);
+            if (handler)
+              handler({ConnectionEvent::Kind::closed, 0, "",
+                       fmt::format("refused a new client: already {} clients, none stalled for {} ms or more", options.max_clients,
+                                   options.evict_stalled_after.count()),
+                       {}});
+            accept();
+            return;
+          }
+          connections.erase(worst.client);  // now, so the new client fits; the close runs on this thread next
+          victim->close(fmt::format("dropped to make room for a new client: it had read nothing for {:.1f} s ({} messages queued, {} dropped)",
+                                    std::chrono::duration<double>(worst.stalled).count(), worst.queued, worst.dropped));
         }
         const std::uint64_t id = next_id++;
         c = std::make_shared<Connection>(std::move(socket), id,
-                                         Connection::Settings{options.queue_messages, options.limits, options.accept_unknown_types, options.send_buffer_bytes}, handler,
+                                         Connection::Settings{options.queue_messages, options.limits, options.accept_unknown_types, options.send_buffer_bytes, budget}, handler,
                                          [this](std::uint64_t gone) {
                                            std::lock_guard inner(mutex);
                                            connections.erase(gone);
@@ -243,6 +316,7 @@ Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options, Even
   auto impl = std::make_unique<Impl>();
   impl->options = options;
   impl->handler = std::move(on_event);
+  impl->budget->limit = options.max_receive_bytes;
   boost::system::error_code ec;
   const auto address = asio::ip::make_address(options.bind_address, ec);
   if (ec) return fail(Errc::invalid_argument, fmt::format("bind address '{}': {}", options.bind_address, ec.message()));
@@ -340,7 +414,7 @@ Result<std::unique_ptr<Client>> Client::connect(const std::string& host, std::ui
   impl->io.restart();
   Impl* raw = impl.get();
   raw->open = true;
-  raw->connection = std::make_shared<Connection>(std::move(socket), 0, Connection::Settings{1024, limits, true, 0},
+  raw->connection = std::make_shared<Connection>(std::move(socket), 0, Connection::Settings{1024, limits, true, 0, nullptr},
                                                  std::move(on_event), [raw](std::uint64_t) { raw->open = false; });
   raw->connection->start();
   raw->thread = std::thread([raw] {

@@ -5,7 +5,12 @@
 // library's client receives our transforms.
 #include "ignav/streaming/igtl_server.hpp"
 
+#include <unistd.h>
+
+#include <algorithm>
 #include <atomic>
+#include <cstdio>
+#include <fstream>
 #include <condition_variable>
 #include <mutex>
 #include <thread>
@@ -148,6 +153,155 @@ TEST(IgtlServer, AStalledClientDelaysNeitherTheSenderNorTheOthers) {
   EXPECT_EQ(fast_dropped, 0u);
   EXPECT_GT(dropped, 10000u) << "the stalled client's oldest messages are dropped, not piled up";  // 20,000 - 8,192 - what the kernel took
   for (const auto& s : (*server)->clients()) EXPECT_LE(s.queued, 8192u + 64u);
+}
+
+/// This process's resident memory (Linux), in bytes.
+std::uint64_t resident_bytes() {
+  std::ifstream statm("/proc/self/statm");
+  std::uint64_t pages = 0, resident = 0;
+  statm >> pages >> resident;
+  return resident * static_cast<std::uint64_t>(::sysconf(_SC_PAGESIZE));
+}
+
+/// A header that claims a body of `body_bytes` (CRC irrelevant: the body never comes whole).
+Bytes header_claiming(std::uint64_t body_bytes) {
+  Message m;
+  m.header.type = "IMAGE";
+  m.content.assign(16, 0);
+  Bytes bytes = *encode_message(m);
+  bytes.resize(kHeaderSize);
+  for (int i = 0; i < 8; ++i) bytes[42 + static_cast<std::size_t>(i)] = static_cast<std::uint8_t>(body_bytes >> (8 * (7 - i)));
+  return bytes;
+}
+
+// The sweep's 20 connections with 58-byte headers claiming 100 MB took the process from 556 MB to
+// 2.6 GB in 9 s, and a fresh client got 3 messages in 2 s instead of about 180. Buffers now grow
+// with the bytes that came.
+TEST(IgtlServer, AHeaderClaimingAHugeBodyCostsOnlyWhatArrives) {
+  ServerOptions o;
+  o.port = 0;
+  auto server = Server::start(o);
+  ASSERT_TRUE(server);
+  const auto before = resident_bytes();
+  boost::asio::io_context io;
+  std::vector<std::unique_ptr<boost::asio::ip::tcp::socket>> claimers;
+  const Bytes claim = header_claiming(100u << 20);
+  for (int k = 0; k < 20; ++k) {
+    auto s = std::make_unique<boost::asio::ip::tcp::socket>(io);
+    s->connect({boost::asio::ip::make_address("127.0.0.1"), (*server)->port()});
+    boost::asio::write(*s, boost::asio::buffer(claim));
+    boost::asio::write(*s, boost::asio::buffer(std::string(1000, 'x')));  // a trickle of the body
+    claimers.push_back(std::move(s));
+  }
+  for (int k = 0; k < 500 && (*server)->clients().size() < 20; ++k) std::this_thread::sleep_for(2ms);
+  std::this_thread::sleep_for(200ms);  // let the server act on the headers
+  const auto grown = static_cast<double>(resident_bytes() - std::min(before, resident_bytes()));
+  std::printf("resident memory grew by %.1f MB for 20 headers claiming 100 MB each\n", grown / 1e6);
+  EXPECT_LT(grown, 64e6) << "the claimed bodies were allocated before their bytes came";
+  // A well-behaved client beside them gets its messages at the rate they are sent.
+  Inbox inbox;
+  auto client = Client::connect("127.0.0.1", (*server)->port(), inbox.handler());
+  ASSERT_TRUE(client);
+  for (int k = 0; k < 500 && (*server)->clients().size() < 21; ++k) std::this_thread::sleep_for(2ms);
+  for (int k = 0; k < 180; ++k) (*server)->broadcast(transform_message("StylusTipToReference", k));
+  EXPECT_TRUE(inbox.wait([](const auto& ev) { return messages(ev) >= 180; }, 5s)) << messages(inbox.events);
+}
+
+TEST(IgtlServer, ClientsTogetherCannotHoldMoreThanTheReceiveBudget) {
+  ServerOptions o;
+  o.port = 0;
+  o.max_receive_bytes = 1u << 20;
+  Inbox events;
+  auto server = Server::start(o, events.handler());
+  ASSERT_TRUE(server);
+  boost::asio::io_context io;
+  std::vector<std::unique_ptr<boost::asio::ip::tcp::socket>> senders;
+  const Bytes claim = header_claiming(600u << 10);
+  for (int k = 0; k < 2; ++k) {  // 2 x 600 KiB bodies, each nearly sent: more than the 1 MiB budget
+    auto s = std::make_unique<boost::asio::ip::tcp::socket>(io);
+    s->connect({boost::asio::ip::make_address("127.0.0.1"), (*server)->port()});
+    boost::asio::write(*s, boost::asio::buffer(claim));
+    boost::system::error_code ec;
+    boost::asio::write(*s, boost::asio::buffer(std::string(590u << 10, 'x')), ec);
+    senders.push_back(std::move(s));
+  }
+  ASSERT_TRUE(events.wait([](const auto& ev) {
+    return std::any_of(ev.begin(), ev.end(), [](const auto& e) { return e.kind == ConnectionEvent::Kind::closed && e.reason.find("1 MiB") != std::string::npos; });
+  })) << "the connection that would pass the budget is closed, saying why";
+  // What the closed one held is given back: a good client still gets in and is heard.
+  Inbox inbox;
+  auto client = Client::connect("127.0.0.1", (*server)->port(), inbox.handler());
+  ASSERT_TRUE(client);
+  ASSERT_TRUE((*client)->send(transform_message("ReferenceToTracker", 1)));
+  EXPECT_TRUE(events.wait([](const auto& ev) { return messages(ev) >= 1; }));
+}
+
+// 64 connections that never read once locked every new client out. The one stalled longest now
+// makes room; a client that only listens and reads (3D Slicer) is never the one dropped.
+TEST(IgtlServer, ANewClientMakesRoomByDroppingTheLongestStalled) {
+  ServerOptions o;
+  o.port = 0;
+  o.max_clients = 4;
+  o.send_buffer_bytes = 4096;
+  o.queue_messages = 64;
+  o.evict_stalled_after = 300ms;
+  Inbox events;
+  auto server = Server::start(o, events.handler());
+  ASSERT_TRUE(server);
+  Inbox listener_inbox;  // reads everything, sends nothing
+  auto listener = Client::connect("127.0.0.1", (*server)->port(), listener_inbox.handler());
+  ASSERT_TRUE(listener);
+  boost::asio::io_context io;
+  std::vector<std::unique_ptr<boost::asio::ip::tcp::socket>> stalled;
+  for (int k = 0; k < 3; ++k) {
+    auto s = std::make_unique<boost::asio::ip::tcp::socket>(io);
+    s->open(boost::asio::ip::tcp::v4());
+    s->set_option(boost::asio::socket_base::receive_buffer_size(4096));
+    s->connect({boost::asio::ip::make_address("127.0.0.1"), (*server)->port()});
+    stalled.push_back(std::move(s));
+  }
+  for (int k = 0; k < 500 && (*server)->clients().size() < 4; ++k) std::this_thread::sleep_for(2ms);
+  ASSERT_EQ((*server)->clients().size(), 4u);
+  // Nobody stalled yet: a fifth client is refused.
+  {
+    Inbox none;
+    auto early = Client::connect("127.0.0.1", (*server)->port(), none.handler());
+    ASSERT_TRUE(early);
+    ASSERT_TRUE(events.wait([](const auto& ev) {
+      return std::any_of(ev.begin(), ev.end(), [](const auto& e) { return e.reason.find("refused a new client") != std::string::npos; });
+    }));
+  }
+  // State at 100 Hz until the stalled ones' writes have been pending long enough.
+  int k = 0;
+  const auto all_stalled = [&] {
+    int n = 0;
+    for (const auto& c : (*server)->clients()) n += c.stalled >= 400ms ? 1 : 0;
+    return n;
+  };
+  for (; k < 2000 && all_stalled() < 3; ++k) {
+    for (int m = 0; m < 10; ++m) (*server)->broadcast(transform_message("StylusTipToReference", k));
+    std::this_thread::sleep_for(10ms);
+  }
+  ASSERT_EQ(all_stalled(), 3) << "the sockets that never read should have filled";
+  Inbox newcomer_inbox;
+  auto newcomer = Client::connect("127.0.0.1", (*server)->port(), newcomer_inbox.handler());
+  ASSERT_TRUE(newcomer);
+  ASSERT_TRUE(events.wait([](const auto& ev) {
+    return std::any_of(ev.begin(), ev.end(), [](const auto& e) { return e.reason.find("dropped to make room") != std::string::npos; });
+  })) << "a stalled client is dropped, and the log says which";
+  // The newcomer and the listener both keep receiving.
+  const std::size_t listener_before = [&] {
+    std::lock_guard lock(listener_inbox.mutex);
+    return messages(listener_inbox.events);
+  }();
+  for (int m = 0; m < 100; ++m) {
+    (*server)->broadcast(transform_message("StylusTipToReference", k + m));
+    std::this_thread::sleep_for(2ms);
+  }
+  EXPECT_TRUE(newcomer_inbox.wait([](const auto& ev) { return messages(ev) >= 100; })) << messages(newcomer_inbox.events);
+  EXPECT_TRUE(listener_inbox.wait([&](const auto& ev) { return messages(ev) >= listener_before + 100; }));
+  EXPECT_TRUE((*listener)->connected()) << "the client that reads was never dropped";
+  EXPECT_EQ((*server)->clients().size(), 4u);
 }
 
 TEST(IgtlServer, AThousandMalformedMessagesEachCloseOnlyTheirConnection) {

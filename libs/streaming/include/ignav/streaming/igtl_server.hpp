@@ -8,6 +8,16 @@
 // type); a malformed one closes that connection with the reason, reported through the event
 // callback, and the server keeps serving the others. The library never logs: the app does, from
 // the callback.
+//
+// Memory follows the bytes that came, not what a header claims: a body is read in pieces of at
+// most 64 KiB, each taken from one budget shared by all clients (max_receive_bytes), so a header
+// that claims 100 MB and sends nothing costs nothing, and clients that do send cannot together
+// hold more than the budget (the one that would exceed it is closed, saying so).
+//
+// A client that only listens (3D Slicer) is never dropped for sending nothing. When max_clients
+// are connected, a new client makes room by closing the one that has been stalled longest: a write
+// to it pending (the kernel's buffer full, nothing read) for at least evict_stalled_after. Without
+// such a client the new one is refused. Both are reported as closed events with the reason.
 #pragma once
 
 #include <chrono>
@@ -42,6 +52,8 @@ struct ServerOptions {
   int send_buffer_bytes = 0;
   DecodeLimits limits;
   bool accept_unknown_types = false;  ///< otherwise an unknown message type closes the connection
+  std::uint64_t max_receive_bytes = 512ull << 20;  ///< message bodies being received, all clients together
+  std::chrono::milliseconds evict_stalled_after{2000};  ///< a client stalled this long may make room for a new one
 };
 
 struct ClientStats {
@@ -50,6 +62,7 @@ struct ClientStats {
   std::uint64_t sent = 0;     ///< messages written to the socket
   std::uint64_t dropped = 0;  ///< oldest messages dropped from a full queue
   std::size_t queued = 0;
+  std::chrono::steady_clock::duration stalled{0};  ///< how long a write to it has been pending (0: none)
 };
 
 class Server {
