@@ -384,7 +384,7 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
   pivot->add_option("poses", p->poses, "4x4 matrices (text, or a folder of files) or a PLUS recording")->required();
   pivot->add_option("--transform", p->transform, "recording: the pose to use, e.g. StylusToReference (may follow through others)");
   pivot->add_option("--method", p->method, "lsq | sphere | ransac")->capture_default_str();
-  pivot->add_option("--min-span-deg", p->min_span_deg, "least rotation about two axes (default 20)");
+  pivot->add_option("--min-span-deg", p->min_span_deg, "least rotation about two axes (default 20)")->check(finite_range(0, 180, true));
   pivot->add_option("-o,--output", p->out, "write the tip: .json (this result) or a 4x4 StylusTipToStylus text matrix");
   add_common(*pivot, p->common);
   pivot->footer("Example:\n  ignav sim tracker --motion pivot -o pivot.igs.mha\n"
@@ -405,7 +405,7 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
   auto x = std::make_shared<PosesCommand>();
   axis->add_option("poses", x->poses, "4x4 matrices (text, or a folder of files) or a PLUS recording")->required();
   axis->add_option("--transform", x->transform, "recording: the pose to use");
-  axis->add_option("--min-span-deg", x->min_span_deg, "least spin (default 30)");
+  axis->add_option("--min-span-deg", x->min_span_deg, "least spin (default 30)")->check(finite_range(0, 360, true));
   axis->add_option("-o,--output", x->out, "write the result (.json)");
   add_common(*axis, x->common);
   axis->callback([x, &exit_code] {

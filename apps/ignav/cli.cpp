@@ -7,6 +7,7 @@
 #include <cmath>
 #include <cctype>
 #include <cstdio>
+#include <cstdlib>
 #include <fstream>
 #include <sstream>
 #include <vector>
@@ -129,6 +130,33 @@ Result<BoardSpec> parse_board(const std::string& text) {
                                                   text));
 }
 
+CLI::Validator finite_range(double lo, double hi, bool lo_open) {
+  const std::string range = fmt::format("{}{:g} to {:g}", lo_open ? "above " : "", lo, hi);
+  return CLI::Validator(
+      [lo, hi, lo_open, range](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (text.empty() || end != text.c_str() + text.size() || !std::isfinite(v) || v < lo || v > hi || (lo_open && v == lo))
+          return fmt::format("'{}' is not a number from {}", text, range);
+        return {};
+      },
+      "NUMBER " + range, "finite_range");
+}
+
+void refuse_non_finite_numbers(CLI::App& app) {
+  const CLI::Validator finite(
+      [](std::string& text) -> std::string {
+        char* end = nullptr;
+        const double v = std::strtod(text.c_str(), &end);
+        if (end == text.c_str() + text.size() && !std::isfinite(v)) return fmt::format("'{}' is not a finite number", text);
+        return {};  // anything else is CLI11's to convert, or refuse
+      },
+      "", "finite");
+  for (CLI::Option* option : app.get_options())
+    if (option->get_type_name().find("FLOAT") != std::string::npos) option->check(finite);
+  for (CLI::App* sub : app.get_subcommands({})) refuse_non_finite_numbers(*sub);
+}
+
 std::string_view to_string(FileKind kind) {
   switch (kind) {
     case FileKind::volume: return "volume";
@@ -164,7 +192,9 @@ Result<FileKind> detect_kind(const std::filesystem::path& path) {
   if (std::filesystem::is_directory(path, ec)) {
     // A folder is a DICOM series, or a folder of 4x4 matrix files.
     for (const auto& entry : std::filesystem::directory_iterator(path)) {
-      if (entry.is_regular_file() && head_of(entry.path(), 132).substr(128) == "DICM") return FileKind::volume;
+      if (!entry.is_regular_file()) continue;
+      const std::string head = head_of(entry.path(), 132);  // a file under 132 bytes (a 4x4 matrix) is no DICOM Part 10 file
+      if (head.size() == 132 && head.compare(128, 4, "DICM") == 0) return FileKind::volume;
     }
     return FileKind::transforms;
   }
@@ -212,7 +242,19 @@ Result<FileKind> detect_kind(const std::filesystem::path& path) {
       while (parts >> v) first.push_back(v);
     }
     const bool matrix = first.size() >= 16 && first[12] == 0 && first[13] == 0 && first[14] == 0 && first[15] == 1;
-    return matrix ? FileKind::transforms : FileKind::points;
+    if (matrix) return FileKind::transforms;
+    // Rows of four numbers are a matrix, however broken (its reader says what is wrong with it);
+    // points have three per line (after an optional count line).
+    std::istringstream lines(no_comments);
+    for (std::string line; std::getline(lines, line);) {
+      for (char& c : line)
+        if (c == ',') c = ' ';
+      std::istringstream parts(line);
+      std::size_t count = 0;
+      for (double v = 0; parts >> v;) ++count;
+      if (count > 1) return count == 4 ? FileKind::transforms : FileKind::points;
+    }
+    return FileKind::points;
   }
   return fail(Errc::invalid_argument, fmt::format("{}: cannot tell what '{}' holds from its name", path.string(),
                                                   path.extension().string()));

@@ -133,6 +133,12 @@ struct CameraTrackerArgs {
 [[nodiscard]] Result<Eigen::Vector3d> read_tip(const std::filesystem::path& path);
 
 // Commands (one file each).
+/// A number from lo to hi (above lo when lo_open), finite: CLI11's Range lets NaN through. The
+/// error names the value and the range; CLI11 prefixes the option's name.
+[[nodiscard]] CLI::Validator finite_range(double lo, double hi, bool lo_open = false);
+/// Every floating-point option of app and its subcommands refuses NaN and Inf ("--x nan").
+void refuse_non_finite_numbers(CLI::App& app);
+
 void add_info_command(CLI::App& app, int& exit_code);
 void add_convert_command(CLI::App& app, int& exit_code);
 void add_sim_command(CLI::App& app, int& exit_code);

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ignav: the one command-line tool. `ignav <command> [<sub>] ...`, --help at every level.
+#include <csignal>
 #include <cstdio>
 #include <exception>
 
@@ -26,6 +27,10 @@ int main(int argc, char** argv) {
   ignav::cli::add_bench_command(app, exit_code);
   ignav::cli::add_plan_command(app, exit_code);
   ignav::cli::add_navigate_command(app, exit_code);
+  ignav::cli::refuse_non_finite_numbers(app);
+  // A write past a file size limit (ulimit -f) fails with EFBIG, reported by the writer, instead of
+  // the signal ending the process with a partial temporary file left behind.
+  std::signal(SIGXFSZ, SIG_IGN);
   try {
     app.parse(argc, argv);
   } catch (const CLI::CallForHelp& e) {

@@ -162,6 +162,7 @@ Result<json> run_surface(const SurfaceCommand& c) {
   if (!(c.min_coverage >= 0 && c.min_coverage <= 1)) {
     return fail(Errc::invalid_argument, fmt::format("--min-coverage {} must be a fraction 0..1", c.min_coverage));
   }
+  const auto command_start = std::chrono::steady_clock::now();  // --time-limit-s counts from here
   auto mesh = io::read_mesh(c.model);
   if (!mesh) return std::unexpected(mesh.error());
   auto traced = read_traced(c.points);
@@ -214,7 +215,10 @@ Result<json> run_surface(const SurfaceCommand& c) {
     if (!field) return std::unexpected(field.error());
     registration::GoIcpOptions go;
     go.outlier_fraction = std::clamp(1.0 - c.trim, 0.0, 0.5);
-    go.time_limit_s = c.time_limit_s;
+    // The limit is the command's: reading the model, the coverage check and the distance field
+    // come out of it, and the search gets what is left (at least its ICP starts, ~0.1 s).
+    const double spent_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - command_start).count();
+    go.time_limit_s = std::max(0.01, c.time_limit_s - spent_s);
     const bool show = !c.common.json && !c.common.quiet;
     go.progress = [show](double settled) {
       if (show) std::fprintf(stderr, "\rGo-ICP: %3.0f %% of rotations settled", 100 * settled);
@@ -238,6 +242,10 @@ Result<json> run_surface(const SurfaceCommand& c) {
                               {"translation_cubes", r->translation_cubes},
                               {"icp_runs", r->icp_runs},
                               {"seconds_to_best", r->seconds_to_best},
+                              {"search_seconds", r->seconds},
+                              {"prepare_seconds", spent_s},
+                              {"stopped_at_time_limit", !r->optimal},
+                              {"time_limit_s", c.time_limit_s},
                               {"field_cell_mm", field->cell_mm()}}}};
   }
   const double seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
@@ -306,7 +314,9 @@ void add_register_command(CLI::App& app, int& exit_code) {
   surface->add_option("--method", sc->method, "icp (from --initial) | goicp (globally optimal, no initial pose)")->capture_default_str();
   surface->add_option("--min-coverage", sc->min_coverage, "refuse tracings that cover less of the model's area than this (0: no gate)")
       ->capture_default_str();
-  surface->add_option("--time-limit-s", sc->time_limit_s, "goicp: stop the search after this long, with the best found")->capture_default_str();
+  surface->add_option("--time-limit-s", sc->time_limit_s, "goicp: stop the search after this long, with the best found")
+      ->check(finite_range(0, 86400, true))
+      ->capture_default_str();
   surface->add_option("--metric", sc->metric, "plane (point-to-plane) | point")->capture_default_str();
   surface->add_option("--initial", sc->initial, "starting T_model_points (4x4), e.g. from ignav register points");
   surface->add_option("--downsample-mm", sc->downsample_mm, "thin the points: none closer than this (0: keep all)")->capture_default_str();
@@ -324,6 +334,10 @@ void add_register_command(CLI::App& app, int& exit_code) {
                  r["rms_mm"].get<double>(), 100 * r["inlier_fraction"].get<double>(), r["points_used"].get<std::size_t>(),
                  r["points_used"].get<std::size_t>(), r["points_read"].get<std::size_t>(), r["iterations"].get<int>(),
                  r["converged"].get<bool>() ? "" : " (not converged)", r["seconds"].get<double>());
+      if (r.contains("go_icp") && r["go_icp"]["stopped_at_time_limit"].get<bool>())
+        fmt::print("Go-ICP stopped at the time limit ({:g} s, of which {:.2f} s went to reading and preparing the model): the pose is the "
+                   "best found, not proved optimal (raise --time-limit-s for a proof)\n",
+                   r["go_icp"]["time_limit_s"].get<double>(), r["go_icp"]["prepare_seconds"].get<double>());
       if (!sc->out.empty()) fmt::print("wrote {}\n", sc->out.string());
     });
   });

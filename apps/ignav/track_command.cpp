@@ -4,6 +4,7 @@
 #include <cmath>
 #include <csignal>
 #include <cstdio>
+#include <limits>
 
 #include <fmt/format.h>
 
@@ -199,13 +200,15 @@ void add_track_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--tools", c->tools, "tool definitions (JSON)")->required();
   cmd->add_option("--reference", c->reference, "report poses relative to this tool (dynamic reference frame)");
   cmd->add_option("--record", c->record, "write a PLUS sequence file (.igs.mha) frame by frame");
-  cmd->add_option("--frames", c->frames, "stop after N frames (default: until the stream ends or Ctrl-C)");
+  cmd->add_option("--frames", c->frames, "stop after N frames (default: until the stream ends or Ctrl-C)")
+      ->check(CLI::Range(1LL, std::numeric_limits<long long>::max()));
   cmd->add_flag("--json-lines", c->json_lines, "one JSON object per frame on stdout");
   cmd->add_flag("--realtime", c->realtime, "sim: deliver frames at the camera's rate");
   cmd->add_option("--size", c->size, "live camera: WIDTHxHEIGHT to ask for (default: the size in --intrinsics)");
   cmd->add_option("--fps", c->fps, "live camera: frame rate to ask for (default: the camera's)");
   cmd->add_flag("--filter", c->filter, "smooth poses with the one-euro filter (adds lag; see docs/benchmarks.md)");
-  cmd->add_option("--igtl-port", c->igtl_port, "serve the poses over OpenIGTLink on this port (18944 is the standard; 0: any)");
+  cmd->add_option("--igtl-port", c->igtl_port, "serve the poses over OpenIGTLink on this port (18944 is the standard; 0: any)")
+      ->check(CLI::Range(0, 65535));
   cmd->add_option("--igtl-bind", c->igtl_bind, "address to serve on (default loopback; 0.0.0.0 for other machines)")->capture_default_str();
   cmd->add_option("--igtl-version", c->igtl_version, "OpenIGTLink header version: 2 (TransformStatus metadata) or 1")->capture_default_str();
   add_common(*cmd, c->common);

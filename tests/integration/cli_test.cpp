@@ -509,6 +509,11 @@ TEST_F(Cli, RegistersATracedSurfaceAndMapsItsTre) {
   // tests cover the search itself).
   EXPECT_TRUE(g["go_icp"]["optimal"].get<bool>());
   EXPECT_GT(g["go_icp"]["icp_runs"].get<int>(), 100);
+  // The time limit is the command's: what reading and preparing the model took is said, and the
+  // search had the rest; a search cut short says so.
+  EXPECT_EQ(g["go_icp"]["time_limit_s"].get<double>(), 3.0);
+  EXPECT_GE(g["go_icp"]["prepare_seconds"].get<double>(), 0.0);
+  EXPECT_FALSE(g["go_icp"]["stopped_at_time_limit"].get<bool>());
   EXPECT_LE(g["go_icp"]["upper_bound_mm2"].get<double>(), g["go_icp"]["tolerance_mm2"].get<double>() * 50);
   EXPECT_LT(g["rms_mm"].get<double>(), 0.1);
   for (int row = 0; row < 3; ++row) {
@@ -710,6 +715,60 @@ TEST_F(Cli, KillingARecorderLeavesAReadableRecording) {
   EXPECT_FALSE(j["complete"].get<bool>());
   EXPECT_GT(j["frames"].get<int>(), 100);  // > 1 s at 100 Hz
   EXPECT_EQ(j["transforms"][1]["frames_ok"], j["frames"]);
+}
+
+}  // namespace
+
+namespace {
+
+/// Exit 2 with one line on stderr that holds `says`.
+void expect_refused(const Outcome& r, const std::string& says, const std::string& what) {
+  EXPECT_EQ(r.exit_code, 2) << what << ": " << r.err;
+  EXPECT_EQ(std::count(r.err.begin(), r.err.end(), '\n'), 1) << what << ": " << r.err;
+  EXPECT_NE(r.err.find(says), std::string::npos) << what << ": " << r.err;
+}
+
+// The hostile-input sweep's options that were ignored or misread: each is refused, naming itself.
+TEST_F(Cli, OptionsOutOfRangeAreRefusedByName) {
+  std::ofstream(dir_ / "poses.txt") << "1 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n";
+  for (const char* span : {"0", "-5", "nan", "inf"})
+    expect_refused(ignav(fmt::format("calibrate pivot {} --min-span-deg {}", at("poses.txt"), span)), "--min-span-deg", span);
+  expect_refused(ignav("navigate --igtl-port -5 --ct " + at("none")), "--igtl-port", "igtl-port -5");
+  expect_refused(ignav("track --camera sim --tools " + at("tools.json") + " --frames -1"), "--frames", "frames -1");
+  expect_refused(ignav("register surface --model " + at("m.stl") + " --points " + at("p.txt") + " --time-limit-s nan"), "--time-limit-s", "nan");
+  // A NaN never passes as a number, whatever the option.
+  expect_refused(ignav("sim tracker --rate nan -o " + at("x.igs.mha")), "not a finite number", "rate nan");
+}
+
+TEST_F(Cli, FilesThatAreNotWhatTheirNameSaysGetOneClearLine) {
+  // A folder of 4x4 text transforms (under 128 bytes each) crashed the DICOM sniffing.
+  fs::create_directories(dir_ / "poses");
+  for (int k = 0; k < 3; ++k) std::ofstream(dir_ / "poses" / fmt::format("{}.txt", k)) << "1 0 0 " << k << "\n0 1 0 0\n0 0 1 0\n0 0 0 1\n";
+  const Outcome folder = ignav("info --json " + at("poses"));
+  EXPECT_EQ(folder.exit_code, 0) << folder.err;
+  EXPECT_EQ(folder.err.find("internal error"), std::string::npos) << folder.err;
+  fs::create_directories(dir_ / "junk");
+  std::ofstream(dir_ / "junk" / "a") << "x";
+  const Outcome junk = ignav("info " + at("junk"));
+  EXPECT_EQ(junk.err.find("internal error"), std::string::npos) << junk.err;
+  EXPECT_NE(junk.exit_code, 0);
+  // A tool file passed as transforms says what it expected and what it found.
+  std::ofstream(dir_ / "t.json") << R"({"tools": []})";
+  expect_refused(ignav("info " + at("t.json")), "found the keys 'tools'", "tools json");
+  // A 3x4 matrix is a broken matrix, not broken points.
+  std::ofstream(dir_ / "m.txt") << "1 0 0 0\n0 1 0 0\n0 0 1 0\n";
+  expect_refused(ignav("info " + at("m.txt")), "4x4", "three rows");
+  // A truncated .nii.gz converts to nothing.
+  const Outcome made = ignav("sim phantom --spacing 2,2,2 -o " + at("ct.nii.gz"));
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  std::string bytes;
+  {
+    std::ifstream in(dir_ / "ct.nii.gz", std::ios::binary);
+    bytes.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+  }
+  std::ofstream(dir_ / "cut.nii.gz", std::ios::binary) << bytes.substr(0, bytes.size() / 2);
+  expect_refused(ignav("convert " + at("cut.nii.gz") + " " + at("out.nrrd")), "truncated", "cut nii.gz");
+  EXPECT_FALSE(fs::exists(dir_ / "out.nrrd"));
 }
 
 }  // namespace

@@ -54,12 +54,20 @@ Result<CameraIntrinsics> assemble(std::optional<double> width, std::optional<dou
     return fail(Errc::invalid_argument, fmt::format("camera_matrix is {}x{} with {} values, expected 3x3", k->second.rows,
                                                     k->second.cols, k->second.data.size()));
   }
+  for (const double size : {*width, *height})
+    if (!(size >= 1 && size <= 100000 && size == std::floor(size)))
+      return fail(Errc::invalid_argument, fmt::format("image size {}x{} px: expected whole numbers from 1 to 100000", *width, *height));
   CameraIntrinsics c;
   c.image_width = static_cast<int>(*width);
   c.image_height = static_cast<int>(*height);
   for (int i = 0; i < 9; ++i) c.K(i / 3, i % 3) = k->second.data[static_cast<std::size_t>(i)];
+  // Without distortion OpenCV's projections would fail later, far from the file; a lens without
+  // distortion is written as zeros, so a missing or empty field is refused here.
   const auto d = matrices.find("distortion_coefficients");
-  if (d != matrices.end()) {
+  if (d == matrices.end() || d->second.data.empty())
+    return fail(Errc::invalid_argument, "distortion_coefficients is missing or empty: expected 4, 5, 8, 12 or 14 numbers (for a lens "
+                                        "without distortion, five zeros: data: [0, 0, 0, 0, 0])");
+  {
     if (static_cast<std::size_t>(d->second.rows * d->second.cols) != d->second.data.size()) {
       return fail(Errc::invalid_argument, fmt::format("distortion_coefficients is {}x{} but has {} values", d->second.rows,
                                                       d->second.cols, d->second.data.size()));
@@ -88,7 +96,10 @@ Result<CameraIntrinsics> parse_json(std::string_view text) {
         !m.value("cols", json()).is_number()) {
       return fail(Errc::invalid_argument, fmt::format("{} is not an opencv-matrix (rows, cols, dt, data)", key));
     }
-    MatrixField f{m["rows"].get<int>(), m["cols"].get<int>(), {}};
+    const double rows = m["rows"].get<double>(), cols = m["cols"].get<double>();
+    if (!(rows >= 0 && rows <= 16 && cols >= 0 && cols <= 16 && rows == std::floor(rows) && cols == std::floor(cols)))
+      return fail(Errc::invalid_argument, fmt::format("{} is {}x{}: expected whole numbers of rows and columns up to 16", key, rows, cols));
+    MatrixField f{static_cast<int>(rows), static_cast<int>(cols), {}};
     for (const json& v : m["data"]) {
       if (!v.is_number()) return fail(Errc::invalid_argument, fmt::format("{} holds a non-number", key));
       f.data.push_back(v.get<double>());
@@ -141,7 +152,8 @@ Result<CameraIntrinsics> parse_camera_intrinsics_yaml(std::string_view text) {
       MatrixField& m = matrices[current_matrix];
       if (key == "rows" || key == "cols") {
         const auto v = detail::parse_int(value);
-        if (!v || *v <= 0) return fail(Errc::invalid_argument, fmt::format("line {}: {} '{}' must be positive", line_number, key, value));
+        if (!v || *v <= 0 || *v > 16)
+          return fail(Errc::invalid_argument, fmt::format("line {}: {} '{}' must be a whole number from 1 to 16", line_number, key, value));
         (key == "rows" ? m.rows : m.cols) = static_cast<int>(*v);
         continue;
       }

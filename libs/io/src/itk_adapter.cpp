@@ -5,6 +5,8 @@
 #include <algorithm>
 #include <cmath>
 #include <limits>
+#include <mutex>
+#include <optional>
 #include <type_traits>
 
 #include <itkGDCMImageIO.h>
@@ -15,9 +17,66 @@
 #include <itkMetaImageIO.h>
 #include <itkNiftiImageIO.h>
 #include <itkNrrdImageIO.h>
+#include <itkOutputWindow.h>
 
 namespace ignav::io::itk_adapter {
 namespace {
+
+/// ITK reports warnings (a read that came out short, a header it half understood) through its
+/// process-wide output window, which prints them on stderr and carries on. This one keeps them for
+/// the call on this thread that caused them, which turns them into its error, and prints nothing.
+class WarningCollector final : public itk::OutputWindow {
+ public:
+  using Self = WarningCollector;
+  using Pointer = itk::SmartPointer<Self>;
+  static Pointer New() {
+    Pointer p = new Self;
+    p->UnRegister();
+    return p;
+  }
+  void DisplayText(const char* text) override {
+    if (sink != nullptr) sink->emplace_back(text != nullptr ? text : "");
+  }
+  static thread_local std::vector<std::string>* sink;
+
+ private:
+  WarningCollector() = default;
+};
+thread_local std::vector<std::string>* WarningCollector::sink = nullptr;
+
+/// Text from ITK, GDCM or NIfTI as one line: newlines folded, ITK's "file:line:" preamble kept short.
+std::string one_line(std::string text) {
+  for (char& c : text)
+    if (c == '\n' || c == '\r' || c == '\t') c = ' ';
+  std::string out;
+  for (const char c : text)
+    if (!(c == ' ' && (out.empty() || out.back() == ' '))) out += c;
+  while (!out.empty() && out.back() == ' ') out.pop_back();
+  return out;
+}
+
+/// While alive, ITK's warnings on this thread are collected instead of printed.
+class CollectWarnings {
+ public:
+  CollectWarnings() {
+    static std::once_flag installed;
+    std::call_once(installed, [] { itk::OutputWindow::SetInstance(WarningCollector::New()); });
+    previous_ = WarningCollector::sink;
+    WarningCollector::sink = &texts_;
+  }
+  ~CollectWarnings() { WarningCollector::sink = previous_; }
+  CollectWarnings(const CollectWarnings&) = delete;
+  CollectWarnings& operator=(const CollectWarnings&) = delete;
+  /// An error made of the first warning, if there was one.
+  [[nodiscard]] std::optional<Error> as_error(const std::string& what) const {
+    if (texts_.empty()) return std::nullopt;
+    return Error{Errc::io, what + " (ITK warned: " + one_line(texts_.front()) + ")"};
+  }
+
+ private:
+  std::vector<std::string> texts_;
+  std::vector<std::string>* previous_ = nullptr;
+};
 
 using FloatImage = itk::Image<float, 3>;
 
@@ -93,17 +152,20 @@ Result<void> write_typed(const std::string& path, itk::ImageIOBase* io, const Pl
   writer->SetFileName(path);
   writer->SetInput(image);
   writer->SetUseCompression(compress);
+  const CollectWarnings warnings;
   try {
     writer->Update();
   } catch (const itk::ExceptionObject& e) {
-    return fail(Errc::io, std::string("ITK could not write the image: ") + e.GetDescription());
+    return fail(Errc::io, "ITK could not write the image: " + one_line(e.GetDescription()));
   }
+  if (auto warned = warnings.as_error("the image could not be written whole")) return std::unexpected(*warned);
   return {};
 }
 
 }  // namespace
 
 Result<PlainVolume> read_image(const std::string& path, FileFormat format) {
+  const CollectWarnings warnings;
   auto io = make_io(format);
   try {
     if (!io->CanReadFile(path.c_str())) {
@@ -124,9 +186,10 @@ Result<PlainVolume> read_image(const std::string& path, FileFormat format) {
     reader->SetImageIO(io);
     reader->SetFileName(path);
     reader->Update();
+    if (auto warned = warnings.as_error("the image could not be read whole")) return std::unexpected(*warned);
     return from_itk(reader->GetOutput(), stored);
   } catch (const itk::ExceptionObject& e) {
-    return fail(Errc::io, std::string("ITK could not read the image: ") + e.GetDescription());
+    return fail(Errc::io, "ITK could not read the image: " + one_line(e.GetDescription()));
   }
 }
 
@@ -155,6 +218,7 @@ bool is_dicom(const std::string& path) {
 }
 
 Result<DicomHeader> read_dicom_header(const std::string& path) {
+  const CollectWarnings warnings;  // GDCM's own trace stays GDCM's; ITK's warnings are kept from stderr
   auto io = itk::GDCMImageIO::New();
   DicomHeader out;
   out.file = path;
@@ -162,7 +226,7 @@ Result<DicomHeader> read_dicom_header(const std::string& path) {
     io->SetFileName(path);
     io->ReadImageInformation();
   } catch (const itk::ExceptionObject& e) {
-    return fail(Errc::io, std::string("GDCM could not read the DICOM header: ") + e.GetDescription());
+    return fail(Errc::io, "GDCM could not read the DICOM header: " + one_line(e.GetDescription()));
   }
   std::string value;
   if (io->GetValueFromTag("0020|000e", value)) out.series_uid = value;
@@ -184,6 +248,7 @@ Result<DicomHeader> read_dicom_header(const std::string& path) {
 }
 
 Result<PlainVolume> read_dicom_series(const std::vector<std::string>& sorted_files) {
+  const CollectWarnings warnings;
   auto io = itk::GDCMImageIO::New();
   auto reader = itk::ImageSeriesReader<FloatImage>::New();
   reader->SetImageIO(io);
@@ -191,8 +256,9 @@ Result<PlainVolume> read_dicom_series(const std::vector<std::string>& sorted_fil
   try {
     reader->Update();
   } catch (const itk::ExceptionObject& e) {
-    return fail(Errc::io, std::string("GDCM could not read the DICOM series: ") + e.GetDescription());
+    return fail(Errc::io, "GDCM could not read the DICOM series: " + one_line(e.GetDescription()));
   }
+  if (auto warned = warnings.as_error("the DICOM series could not be read whole")) return std::unexpected(*warned);
   return from_itk(reader->GetOutput(), scalar_type_of(io->GetComponentType()));
 }
 

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <array>
+#include <cctype>
 #include <cmath>
 #include <cstdint>
 #include <cstring>
@@ -737,6 +738,16 @@ std::string write_vtk(const Mesh& mesh, bool binary) {
 // OBJ
 // ---------------------------------------------------------------------------------------------
 
+/// The statements of Wavefront's OBJ format: polygonal, free-form and grouping and display ones.
+bool is_obj_statement(std::string_view key) {
+  static constexpr std::string_view known[] = {"v",     "vn",   "vt",       "vp",        "f",         "l",         "p",        "o",
+                                               "g",     "s",    "usemtl",   "mtllib",    "cstype",    "deg",       "bmat",     "step",
+                                               "curv",  "curv2", "surf",    "parm",      "trim",      "hole",      "scrv",     "sp",
+                                               "end",   "con",  "mg",       "bevel",     "c_interp",  "d_interp",  "lod",      "shadow_obj",
+                                               "trace_obj", "ctech", "stech", "maplib", "usemap"};
+  return std::find(std::begin(known), std::end(known), key) != std::end(known);
+}
+
 Result<Mesh> read_obj(std::string_view bytes) {
   Mesh mesh;
   std::vector<Eigen::Vector3d> file_normals;
@@ -794,8 +805,14 @@ Result<Mesh> read_obj(std::string_view bytes) {
         if (cell.size() < 2) return fail(Errc::invalid_argument, fmt::format("line {}: a line needs 2 vertices", line_number));
         mesh.lines.push_back(std::move(cell));
       }
+    } else if (!is_obj_statement(key)) {
+      // Not OBJ at all (random bytes, another format under this name): refused, not read as empty.
+      std::string shown;
+      for (const char c : key.substr(0, 24)) shown += std::isprint(static_cast<unsigned char>(c)) ? c : '?';
+      return fail(Errc::invalid_argument, fmt::format("line {}: '{}' is not an OBJ statement (v, vn, vt, f, l, o, g, s, usemtl, ...)",
+                                                      line_number, shown));
     }
-    // vt, o, g, s, usemtl, mtllib: not geometry we keep.
+    // vt, o, g, s, usemtl, mtllib and the free-form statements: not geometry we keep.
   }
   if (!file_normals.empty() &&
       std::all_of(point_normal.begin(), point_normal.end(), [](long long n) { return n >= 0; })) {
@@ -860,6 +877,9 @@ Result<Mesh> read_mesh(const std::filesystem::path& path) {
     return fail(Errc::invalid_argument, "unknown mesh format");
   }();
   if (!mesh) return fail(mesh.error(), path.string() + ": ");
+  if (mesh->points.empty())
+    return fail(Errc::invalid_argument, fmt::format("{}: the file holds no vertices (an empty mesh, or not a {} file)", path.string(),
+                                                    detail::suffix(path)));
   if (auto ok = validate(*mesh); !ok) return fail(ok.error(), path.string() + ": ");
   return mesh;
 }

@@ -19,18 +19,6 @@ namespace {
 
 constexpr std::string_view kFramePrefix = "Seq_Frame";
 
-std::optional<ScalarType> nrrd_type(std::string_view name) {
-  if (name == "uchar" || name == "unsigned char" || name == "uint8" || name == "uint8_t") return ScalarType::uint8;
-  if (name == "signed char" || name == "int8" || name == "int8_t") return ScalarType::int8;
-  if (name == "ushort" || name == "unsigned short" || name == "uint16" || name == "uint16_t") return ScalarType::uint16;
-  if (name == "short" || name == "signed short" || name == "int16" || name == "int16_t") return ScalarType::int16;
-  if (name == "uint" || name == "unsigned int" || name == "uint32" || name == "uint32_t") return ScalarType::uint32;
-  if (name == "int" || name == "signed int" || name == "int32" || name == "int32_t") return ScalarType::int32;
-  if (name == "float") return ScalarType::float32;
-  if (name == "double") return ScalarType::float64;
-  return std::nullopt;
-}
-
 std::string_view nrrd_name(ScalarType t) {
   switch (t) {
     case ScalarType::uint8: return "uint8";
@@ -88,6 +76,8 @@ Result<void> validate(const Sequence& s) {
         return fail(Errc::invalid_argument, fmt::format("frame {}: transform name '{}' is not a valid field name", i, name));
       }
       if (!t.T.allFinite()) return fail(Errc::invalid_argument, fmt::format("frame {}: {} holds NaN or Inf", i, name));
+      if ((t.T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-6)
+        return fail(Errc::invalid_argument, fmt::format("frame {}: {}'s last row is not 0 0 0 1", i, name));
     }
     for (const auto& [key, value] : f.fields) {
       if (key.find_first_of(" =:\n") != std::string::npos || value.find('\n') != std::string::npos) {
@@ -141,6 +131,10 @@ class FrameCollector {
       }
       Eigen::Matrix4d T;
       for (int i = 0; i < 16; ++i) T(i / 4, i % 4) = (*numbers)[static_cast<std::size_t>(i)];
+      // An affine transform (PLUS's ImageToProbe holds a scale, so not necessarily rigid): its last row is 0 0 0 1.
+      if ((T.row(3) - Eigen::RowVector4d(0, 0, 0, 1)).cwiseAbs().maxCoeff() > 1e-6)
+        return fail(Errc::invalid_argument, fmt::format("{}: the last row is {} {} {} {}, expected 0 0 0 1 (a 4x4 affine transform, row-major)",
+                                                        where, T(3, 0), T(3, 1), T(3, 2), T(3, 3)));
       f.frame.transforms[name].T = T;
     } else {
       f.frame.fields[std::string(field)] = std::string(value);
@@ -267,6 +261,9 @@ Result<Sequence> read_metaimage(const std::filesystem::path& path, std::string_v
     }
     s.header[std::string(key)] = std::string(value);
   }
+  if (line == 0)
+    return fail(Errc::io, bytes.empty() ? std::string("the file is empty: not a sequence (a recording keeps its header from its start)")
+                                        : std::string("not a MetaImage sequence: no complete header line"));
   s.complete = data_file.has_value();
   if (!dims || dims->size() < 3) {
     if (s.complete) return fail(Errc::invalid_argument, "DimSize is missing or has fewer than 3 values");
@@ -339,7 +336,7 @@ Result<Sequence> read_nrrd(const std::filesystem::path& path, std::string_view b
       if (!d) return std::unexpected(d.error());
       sizes = std::move(*d);
     } else if (key == "type") {
-      const auto t = nrrd_type(value);
+      const auto t = detail::nrrd_type(value);
       if (!t) return fail(Errc::invalid_argument, fmt::format("NRRD type '{}' is not supported", value));
       s.images.type = *t;
     } else if (key == "encoding") {

@@ -1,7 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "text_util.hpp"
 
+#include <unistd.h>
+
 #include <algorithm>
+#include <atomic>
+#include <cerrno>
+#include <cstdio>
+#include <cstring>
+#include <limits>
 #include <bit>
 #include <cctype>
 #include <charconv>
@@ -28,12 +35,47 @@ Result<std::string> read_file(const std::filesystem::path& path) {
   return std::move(buffer).str();
 }
 
+std::filesystem::path temporary_sibling(const std::filesystem::path& path) {
+  static std::atomic<unsigned> counter{0};
+  const auto name = fmt::format(".{}.{}-{}.partial", path.filename().string(), ::getpid(), counter++);
+  return path.has_parent_path() ? path.parent_path() / name : std::filesystem::path(name);
+}
+
 Result<void> write_file(const std::filesystem::path& path, std::string_view bytes) {
-  std::ofstream out(path, std::ios::binary | std::ios::trunc);
-  if (!out) return fail(Errc::io, fmt::format("{}: cannot open for writing", path.string()));
-  out.write(bytes.data(), static_cast<std::streamsize>(bytes.size()));
-  out.flush();
-  if (!out) return fail(Errc::io, fmt::format("{}: write failed", path.string()));
+  if (path.filename().empty()) return fail(Errc::invalid_argument, fmt::format("'{}' names a folder, not a file to write", path.string()));
+  const auto partial = temporary_sibling(path);
+  std::FILE* file = std::fopen(partial.string().c_str(), "wb");
+  if (file == nullptr) return fail(Errc::io, fmt::format("{}: cannot open for writing: {}", path.string(), std::strerror(errno)));
+  bool ok = std::fwrite(bytes.data(), 1, bytes.size(), file) == bytes.size();
+  int error = ok ? 0 : errno;
+  if (ok && std::fflush(file) != 0) {
+    ok = false;
+    error = errno;
+  }
+  if (ok && ::fsync(::fileno(file)) != 0 && errno != EINVAL) {  // EINVAL: a pipe or a special file, nothing to sync
+    ok = false;
+    error = errno;
+  }
+  if (std::fclose(file) != 0 && ok) {
+    ok = false;
+    error = errno;
+  }
+  std::error_code ec;
+  if (!ok) {
+    std::filesystem::remove(partial, ec);
+    return fail(Errc::io, fmt::format("{}: writing {} bytes failed: {}; the file was not changed", path.string(), bytes.size(),
+                                      std::strerror(error)));
+  }
+  return commit_partial(partial, path);
+}
+
+Result<void> commit_partial(const std::filesystem::path& partial, const std::filesystem::path& path) {
+  std::error_code ec;
+  std::filesystem::rename(partial, path, ec);
+  if (ec) {
+    std::filesystem::remove_all(partial, ec);
+    return fail(Errc::io, fmt::format("{}: cannot put the written file in place: {}", path.string(), ec.message()));
+  }
   return {};
 }
 
@@ -128,28 +170,56 @@ void byteswap_inplace(char* data, std::size_t element_size, std::size_t count) {
   for (std::size_t i = 0; i < count; ++i) std::reverse(data + i * element_size, data + (i + 1) * element_size);
 }
 
-Result<std::string> gunzip(std::string_view compressed) {
+Result<Inflated> inflate_all(std::string_view compressed, std::size_t keep_bytes) {
   z_stream zs{};
   // 15 + 32: accept both gzip and zlib headers.
   if (inflateInit2(&zs, 15 + 32) != Z_OK) return fail(Errc::io, "zlib: inflateInit failed");
   zs.next_in = reinterpret_cast<Bytef*>(const_cast<char*>(compressed.data()));
-  zs.avail_in = static_cast<uInt>(compressed.size());
-  std::string out;
+  Inflated out;
+  std::size_t left = compressed.size();
   char chunk[1 << 16];
   int status = Z_OK;
-  while (status == Z_OK) {
+  while (true) {
+    if (zs.avail_in == 0 && left > 0) {  // zlib counts in 32 bits: feed a large buffer in pieces
+      zs.avail_in = static_cast<uInt>(std::min<std::size_t>(left, 1u << 30));
+      left -= zs.avail_in;
+    }
     zs.next_out = reinterpret_cast<Bytef*>(chunk);
     zs.avail_out = sizeof(chunk);
     status = inflate(&zs, Z_NO_FLUSH);
-    out.append(chunk, sizeof(chunk) - zs.avail_out);
-    if (status == Z_BUF_ERROR && zs.avail_in == 0) break;
+    const std::size_t produced = sizeof(chunk) - zs.avail_out;
+    if (out.bytes.size() < keep_bytes) out.bytes.append(chunk, std::min(produced, keep_bytes - out.bytes.size()));
+    out.size += produced;
+    if (status == Z_STREAM_END) {
+      // gzip allows several members one after the other (pigz, cat a.gz b.gz); zlib streams do not.
+      const std::size_t rest = zs.avail_in + left;
+      if (rest >= 2 && static_cast<unsigned char>(zs.next_in[0]) == 0x1f && static_cast<unsigned char>(zs.next_in[1]) == 0x8b) {
+        if (inflateReset(&zs) != Z_OK) break;
+        status = Z_OK;
+        continue;
+      }
+      break;
+    }
+    if (status != Z_OK) break;
+    if (zs.avail_in == 0 && left == 0 && zs.avail_out != 0) {  // all input used, and zlib wants more
+      status = Z_BUF_ERROR;
+      break;
+    }
   }
+  const char* why = status == Z_BUF_ERROR ? "it ends before the compressed stream does (truncated)"
+                    : status == Z_DATA_ERROR ? (zs.msg ? zs.msg : "corrupt data")
+                                             : nullptr;
+  const std::string detail = why ? why : (zs.msg ? zs.msg : fmt::format("zlib status {}", status));
   inflateEnd(&zs);
-  if (status != Z_STREAM_END) {
-    return fail(Errc::io, fmt::format("compressed data is corrupt or truncated (zlib status {} after {} bytes out)",
-                                      status, out.size()));
-  }
+  if (status != Z_STREAM_END)
+    return fail(Errc::io, fmt::format("the compressed data is corrupt or truncated: {} ({} bytes came out)", detail, out.size));
   return out;
+}
+
+Result<std::string> gunzip(std::string_view compressed) {
+  auto all = inflate_all(compressed, std::numeric_limits<std::size_t>::max());
+  if (!all) return std::unexpected(all.error());
+  return std::move(all->bytes);
 }
 
 Result<std::string> gzip(std::string_view raw) {

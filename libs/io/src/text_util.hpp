@@ -3,6 +3,7 @@
 #pragma once
 
 #include <cstddef>
+#include <cstdint>
 #include <filesystem>
 #include <optional>
 #include <string>
@@ -15,8 +16,14 @@ namespace ignav::io::detail {
 
 /// The whole file as bytes; not_found or io with the path in the message.
 [[nodiscard]] Result<std::string> read_file(const std::filesystem::path& path);
-/// Writes atomically enough for our use: to path, truncating; io error on failure.
+/// Writes the bytes to a temporary file beside path and renames it over path when it is whole and
+/// synced: a write cut short (a full disk, a file size limit) leaves the old file, or none, never a
+/// partial one. io error naming the path and the system's reason.
 [[nodiscard]] Result<void> write_file(const std::filesystem::path& path, std::string_view bytes);
+/// A name beside path, in the same folder (so a rename is atomic), for writing before committing.
+[[nodiscard]] std::filesystem::path temporary_sibling(const std::filesystem::path& path);
+/// Renames partial over path; removes partial when it cannot.
+[[nodiscard]] Result<void> commit_partial(const std::filesystem::path& partial, const std::filesystem::path& path);
 
 /// Lower-case file suffix including compound ones: ".nii.gz", ".igs.mha", ".seq.nrrd", ".mrk.json".
 [[nodiscard]] std::string suffix(const std::filesystem::path& path);
@@ -39,6 +46,13 @@ void byteswap_inplace(char* data, std::size_t element_size, std::size_t count);
 
 /// gzip/zlib inflate of a whole buffer (for NRRD "encoding: gzip").
 [[nodiscard]] Result<std::string> gunzip(std::string_view compressed);
+/// Inflates all of a gzip (one member or several) or zlib stream, keeping its first keep_bytes and
+/// counting the rest: io error when the stream is corrupt or ends early.
+struct Inflated {
+  std::string bytes;      ///< the first keep_bytes that came out
+  std::uint64_t size = 0;  ///< all that came out
+};
+[[nodiscard]] Result<Inflated> inflate_all(std::string_view compressed, std::size_t keep_bytes);
 [[nodiscard]] Result<std::string> gzip(std::string_view raw);
 
 /// "%.17g"-style shortest exact text of a double.

@@ -2,6 +2,7 @@
 #include "ignav/io/tool_io.hpp"
 
 #include <cmath>
+#include <optional>
 #include <set>
 
 #include <fmt/format.h>
@@ -15,6 +16,8 @@ namespace ignav::io {
 namespace {
 
 using nlohmann::json;
+
+constexpr double kMaxMarkerSizeMm = 2000;  // a printed marker larger than a poster is a typo
 
 Result<ToolDefinition> parse_tool(const json& obj, std::string_view where) {
   if (!obj.is_object()) return fail(Errc::invalid_argument, fmt::format("{}: expected an object", where));
@@ -40,6 +43,7 @@ Result<ToolDefinition> parse_tool(const json& obj, std::string_view where) {
     return fail(Errc::invalid_argument, fmt::format("{}: \"markers\" must be a non-empty array", here));
   }
   std::set<int> seen;
+  std::optional<std::string> unposed;  // the marker without T_tool_marker, if one
   for (std::size_t i = 0; i < obj["markers"].size(); ++i) {
     const json& m = obj["markers"][i];
     const std::string at = fmt::format("{} marker {}", here, i);
@@ -51,16 +55,28 @@ Result<ToolDefinition> parse_tool(const json& obj, std::string_view where) {
     }
     MarkerDefinition marker;
     if (!m.contains("id") || !m["id"].is_number_integer()) return fail(Errc::invalid_argument, fmt::format("{}: \"id\" must be an integer", at));
-    marker.id = m["id"].get<int>();
-    if (marker.id < 0 || marker.id >= *ids) {
-      return fail(Errc::invalid_argument, fmt::format("{}: id {} is outside {} (0..{})", at, marker.id, tool.dictionary, *ids - 1));
+    const auto id = m["id"].get<long long>();  // a value past int64 wraps negative, and is refused with the rest
+    if (id < 0 || id >= *ids) {
+      return fail(Errc::invalid_argument, fmt::format("{}: id {} is outside {} (0..{})", at, m["id"].dump(), tool.dictionary, *ids - 1));
     }
+    marker.id = static_cast<int>(id);
     if (!seen.insert(marker.id).second) return fail(Errc::invalid_argument, fmt::format("{}: id {} is used twice", at, marker.id));
     if (!m.contains("size_mm") || !m["size_mm"].is_number() || !(m["size_mm"].get<double>() > 0) ||
-        !std::isfinite(m["size_mm"].get<double>())) {
-      return fail(Errc::invalid_argument, fmt::format("{}: \"size_mm\" must be a positive number", at));
+        !(m["size_mm"].get<double>() <= kMaxMarkerSizeMm)) {
+      return fail(Errc::invalid_argument, fmt::format("{}: \"size_mm\" (the printed marker's side) must be a number above 0 and at most {:g} mm, "
+                                                      "got {}",
+                                                      at, kMaxMarkerSizeMm, m.contains("size_mm") ? m["size_mm"].dump() : "none"));
     }
     marker.size_mm = m["size_mm"].get<double>();
+    if (!m.contains("T_tool_marker")) {
+      // One marker may be the tool's frame itself (the identity); two cannot both be.
+      if (unposed)
+        return fail(Errc::invalid_argument, fmt::format("{} (id {}): \"T_tool_marker\" is missing, and {} has none either: at most one marker of a "
+                                                        "tool may leave it out (that marker is then the tool's frame); give the pose of the "
+                                                        "others in it (16 numbers, row-major)",
+                                                        at, marker.id, *unposed));
+      unposed = fmt::format("{} (id {})", at, marker.id);
+    }
     if (m.contains("T_tool_marker")) {
       const json& t = m["T_tool_marker"];
       if (!t.is_array() || t.size() != 16) {
@@ -78,6 +94,7 @@ Result<ToolDefinition> parse_tool(const json& obj, std::string_view where) {
     }
     tool.markers.push_back(marker);
   }
+
   if (obj.contains("tip_mm")) {
     const json& t = obj["tip_mm"];
     if (!t.is_array() || t.size() != 3 || !t[0].is_number() || !t[1].is_number() || !t[2].is_number()) {

@@ -325,6 +325,13 @@ Result<std::vector<NamedMatrix>> parse_transforms_json(std::string_view text) {
       out.push_back(std::move(*m));
     }
   } else {
+    if (doc.is_object() && !doc.contains("matrix") && !doc.contains("T")) {
+      std::string keys;
+      for (const auto& [key, value] : doc.items()) keys += fmt::format("{}'{}'", keys.empty() ? "" : ", ", key);
+      return fail(Errc::invalid_argument, fmt::format("not a transforms file: expected {{\"transforms\": [...]}} or one transform with "
+                                                      "\"matrix\", found {}",
+                                                      keys.empty() ? std::string("an empty object") : "the keys " + keys));
+    }
     auto m = one(doc, "transform");
     if (!m) return std::unexpected(m.error());
     out.push_back(std::move(*m));

@@ -2,6 +2,7 @@
 #include "ignav/io/volume_io.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cctype>
 #include <cstdint>
 #include <cstring>
@@ -93,8 +94,25 @@ Result<void> check_metaimage_size(const std::filesystem::path& path) {
     } else if (key == "CompressedData") {
       compressed = detail::iequals(value, "True");
     } else if (key == "ElementDataFile") {
-      if (compressed || element == 0) return {};  // zlib reports its own truncation; ITK names odd types
+      if (element == 0) return {};  // ITK names the odd types
       const std::size_t need = voxels * element * channels;
+      if (compressed) {
+        // MetaIO reports a cut or garbled stream only on stderr and returns what it has: inflate
+        // it all here and compare with the header.
+        std::string external;
+        std::string_view data(bytes->data() + pos, bytes->size() - pos);
+        if (value != "LOCAL") {
+          auto raw = detail::read_file(path.parent_path() / std::string(value));
+          if (!raw) return fail(raw.error(), "the compressed data file: ");
+          external = std::move(*raw);
+          data = external;
+        }
+        auto inflated = detail::inflate_all(data, 0);
+        if (!inflated) return std::unexpected(inflated.error());
+        if (inflated->size != need)
+          return fail(Errc::io, fmt::format("the compressed image data inflates to {} bytes, but DimSize and ElementType say {}", inflated->size, need));
+        return {};
+      }
       std::size_t have = bytes->size() - pos;
       if (value != "LOCAL") {
         std::error_code ec;
@@ -110,51 +128,146 @@ Result<void> check_metaimage_size(const std::filesystem::path& path) {
   return fail(Errc::io, "MetaImage header is truncated (no ElementDataFile line)");
 }
 
-/// ITK's NIfTI reader returns short .nii files without an error; check the size the header implies.
-Result<void> check_nifti_size(const std::filesystem::path& path) {
-  if (detail::suffix(path) != ".nii") return {};  // .nii.gz: zlib reports truncation
+/// teem reads a gzip-encoded NRRD without checking the stream's end (its CRC), so a garbled one can
+/// read as valid: inflate the data whole here (attached, or one detached file) and compare its size
+/// with sizes and type. Encodings other than gzip, and layouts this does not follow (byte skips,
+/// lists of data files), are left to teem.
+Result<void> check_nrrd_compressed(const std::filesystem::path& path) {
   auto bytes = detail::read_file(path);
   if (!bytes) return std::unexpected(bytes.error());
-  const auto load = [&](std::size_t offset, std::size_t size, bool swap) -> std::int64_t {
-    char b[8] = {};
-    std::memcpy(b, bytes->data() + offset, size);
-    if (swap) std::reverse(b, b + size);
-    if (size == 2) { std::int16_t v; std::memcpy(&v, b, 2); return v; }
-    if (size == 4) { std::int32_t v; std::memcpy(&v, b, 4); return v; }
-    std::int64_t v;
-    std::memcpy(&v, b, 8);
-    return v;
+  std::size_t pos = 0;
+  std::uint64_t voxels = 1;
+  std::size_t element = 0;
+  std::string encoding = "raw", data_file;
+  while (true) {
+    const auto end = bytes->find('\n', pos);
+    if (end == std::string::npos) return {};  // teem reports a cut header
+    std::string_view line(bytes->data() + pos, end - pos);
+    pos = end + 1;
+    if (!line.empty() && line.back() == '\r') line.remove_suffix(1);
+    if (line.empty()) break;
+    if (line.front() == '#' || line.find(":=") != std::string_view::npos) continue;
+    const auto colon = line.find(':');
+    if (colon == std::string_view::npos) continue;
+    const std::string_view key = detail::trim(line.substr(0, colon));
+    const std::string_view value = detail::trim(line.substr(colon + 1));
+    if (key == "sizes") {
+      auto sizes = detail::parse_numbers(value);
+      if (!sizes) return {};
+      for (const double n : *sizes) voxels *= static_cast<std::uint64_t>(std::max(0.0, n));
+    } else if (key == "type") {
+      const auto type = detail::nrrd_type(value);
+      element = type ? size_of(*type) : 0;
+    } else if (key == "encoding") {
+      encoding = std::string(value);
+    } else if (key == "data file" || key == "datafile") {
+      data_file = std::string(value);
+    } else if (key == "byte skip" || key == "byteskip" || key == "line skip" || key == "lineskip") {
+      return {};
+    }
+  }
+  if ((encoding != "gzip" && encoding != "gz") || element == 0 || data_file.find(' ') != std::string::npos || data_file == "LIST") return {};
+  std::string external;
+  std::string_view data(bytes->data() + pos, bytes->size() - pos);
+  if (!data_file.empty()) {
+    auto raw = detail::read_file(path.parent_path() / data_file);
+    if (!raw) return fail(raw.error(), "the NRRD's data file: ");
+    external = std::move(*raw);
+    data = external;
+  }
+  auto inflated = detail::inflate_all(data, 0);
+  if (!inflated) return std::unexpected(inflated.error());
+  if (inflated->size != voxels * element)
+    return fail(Errc::io, fmt::format("the gzip data inflates to {} bytes, but sizes and type say {}", inflated->size, voxels * element));
+  return {};
+}
+
+/// ITK's NIfTI reader takes short files, a NaN or zero pixdim and a wrong magic (it then reads the
+/// file as Analyze 7.5, losing the origin) without an error, so the header is checked here first,
+/// and the whole data is inflated for .nii.gz: its size must be what the header implies.
+Result<void> check_nifti(const std::filesystem::path& path) {
+  auto file = detail::read_file(path);
+  if (!file) return std::unexpected(file.error());
+  std::string header;
+  std::uint64_t size = 0;
+  if (detail::suffix(path) == ".nii.gz") {
+    auto inflated = detail::inflate_all(*file, 544);
+    if (!inflated) return std::unexpected(inflated.error());
+    header = std::move(inflated->bytes);
+    size = inflated->size;
+  } else {
+    size = file->size();
+    header = file->substr(0, 544);
+  }
+  const std::string_view b(header);
+  const auto load = [&](std::size_t offset, std::size_t bytes, bool swap) -> std::int64_t {
+    char v[8] = {};
+    std::memcpy(v, b.data() + offset, bytes);
+    if (swap) std::reverse(v, v + bytes);
+    if (bytes == 2) { std::int16_t x; std::memcpy(&x, v, 2); return x; }
+    if (bytes == 4) { std::int32_t x; std::memcpy(&x, v, 4); return x; }
+    std::int64_t x;
+    std::memcpy(&x, v, 8);
+    return x;
   };
-  if (bytes->size() < 348) return fail(Errc::io, fmt::format("NIfTI header is truncated: {} of 348 bytes", bytes->size()));
+  const auto real = [&](std::size_t offset, std::size_t bytes, bool swap) -> double {
+    const std::int64_t raw = load(offset, bytes, swap);
+    if (bytes == 4) {
+      const auto bits = static_cast<std::int32_t>(raw);
+      float f;
+      std::memcpy(&f, &bits, 4);
+      return f;
+    }
+    double d;
+    std::memcpy(&d, &raw, 8);
+    return d;
+  };
+  if (b.size() < 348) return fail(Errc::io, fmt::format("NIfTI header is truncated: {} of 348 bytes", b.size()));
   std::int32_t header_size = static_cast<std::int32_t>(load(0, 4, false));
   const bool swap = header_size != 348 && header_size != 540;
   if (swap) header_size = static_cast<std::int32_t>(load(0, 4, true));
   std::uint64_t voxels = 1;
-  std::int64_t bitpix = 0;
+  std::int64_t bitpix = 0, ndim = 0;
   double offset = 0;
+  std::array<double, 3> pixdim{};
+  const auto printable = [](std::string_view m) {
+    std::string out;
+    for (const char c : m) out += std::isprint(static_cast<unsigned char>(c)) ? std::string(1, c) : fmt::format("\\x{:02x}", static_cast<unsigned char>(c));
+    return out;
+  };
   if (header_size == 348) {
-    const auto ndim = load(40, 2, swap);
+    if (b.substr(344, 4) != std::string_view("n+1\0", 4))
+      return fail(Errc::io, fmt::format("not a single-file NIfTI-1: the magic at byte 344 is '{}', expected 'n+1' (an Analyze 7.5 file, or a "
+                                        "corrupt header)",
+                                        printable(b.substr(344, 4))));
+    ndim = load(40, 2, swap);
     if (ndim < 1 || ndim > 7) return fail(Errc::invalid_argument, fmt::format("NIfTI dim[0] = {} is not 1..7", ndim));
     for (std::int64_t d = 1; d <= ndim; ++d) voxels *= static_cast<std::uint64_t>(std::max<std::int64_t>(1, load(40 + 2 * static_cast<std::size_t>(d), 2, swap)));
     bitpix = load(72, 2, swap);
-    std::int32_t raw = static_cast<std::int32_t>(load(108, 4, swap));
-    float f;
-    std::memcpy(&f, &raw, 4);
-    offset = f;
+    for (std::size_t d = 0; d < 3; ++d) pixdim[d] = real(80 + 4 * d, 4, swap);
+    offset = real(108, 4, swap);
   } else if (header_size == 540) {
-    if (bytes->size() < 540) return fail(Errc::io, "NIfTI-2 header is truncated");
-    const auto ndim = load(16, 8, swap);
+    if (b.size() < 540) return fail(Errc::io, "NIfTI-2 header is truncated");
+    if (b.substr(4, 4) != std::string_view("n+2\0", 4))
+      return fail(Errc::io, fmt::format("not a single-file NIfTI-2: the magic at byte 4 is '{}', expected 'n+2'", printable(b.substr(4, 4))));
+    ndim = load(16, 8, swap);
     if (ndim < 1 || ndim > 7) return fail(Errc::invalid_argument, fmt::format("NIfTI dim[0] = {} is not 1..7", ndim));
     for (std::int64_t d = 1; d <= ndim; ++d) voxels *= static_cast<std::uint64_t>(std::max<std::int64_t>(1, load(16 + 8 * static_cast<std::size_t>(d), 8, swap)));
     bitpix = load(14, 2, swap);
+    for (std::size_t d = 0; d < 3; ++d) pixdim[d] = real(112 + 8 * d, 8, swap);
     offset = static_cast<double>(load(168, 8, swap));
   } else {
     return fail(Errc::io, fmt::format("not a NIfTI file: header size field is {}, expected 348 or 540", header_size));
   }
+  for (std::size_t d = 0; d < static_cast<std::size_t>(std::min<std::int64_t>(ndim, 3)); ++d)
+    if (!std::isfinite(pixdim[d]) || pixdim[d] <= 0)
+      return fail(Errc::invalid_argument, fmt::format("NIfTI pixdim[{}] = {} is not a voxel size: expected a finite spacing above 0 mm", d + 1, pixdim[d]));
+  if (bitpix <= 0 || bitpix % 8 != 0) return fail(Errc::invalid_argument, fmt::format("NIfTI bitpix = {} is not a whole number of bytes", bitpix));
+  if (!std::isfinite(offset) || offset < 0) return fail(Errc::invalid_argument, fmt::format("NIfTI vox_offset = {} is not a byte offset", offset));
   const double need = offset + static_cast<double>(voxels) * static_cast<double>(bitpix) / 8.0;
-  if (static_cast<double>(bytes->size()) < need) {
-    return fail(Errc::io, fmt::format("image data is truncated: the header implies {} bytes, the file has {}", need,
-                                      bytes->size()));
+  if (static_cast<double>(size) < need) {
+    return fail(Errc::io, fmt::format("image data is truncated: the header implies {} bytes, the file{} has {}", need,
+                                      detail::suffix(path) == ".nii.gz" ? " inflates to" : "", size));
   }
   return {};
 }
@@ -322,7 +435,10 @@ Result<Volume> read_volume(const std::filesystem::path& path) {
       if (auto ok = check_metaimage_size(path); !ok) return fail(ok.error(), path.string() + ": ");
     }
     if (*format == itk_adapter::FileFormat::nifti) {
-      if (auto ok = check_nifti_size(path); !ok) return fail(ok.error(), path.string() + ": ");
+      if (auto ok = check_nifti(path); !ok) return fail(ok.error(), path.string() + ": ");
+    }
+    if (*format == itk_adapter::FileFormat::nrrd) {
+      if (auto ok = check_nrrd_compressed(path); !ok) return fail(ok.error(), path.string() + ": ");
     }
     auto plain = itk_adapter::read_image(path.string(), *format);
     if (!plain) return fail(plain.error(), path.string() + ": ");
@@ -354,9 +470,35 @@ Result<void> write_volume(const std::filesystem::path& path, const Volume& volum
   plain.voxels = volume.voxels;
   plain.stored_type = volume.stored_type;
   const bool compress = options.compress || detail::suffix(path) == ".nii.gz";
-  if (auto ok = itk_adapter::write_image(path.string(), *format, plain, compress); !ok) {
-    return fail(ok.error(), path.string() + ": ");
+  // ITK writes into a folder of its own beside the path, under the final name (a detached header
+  // names its data file by it), and what it wrote is checked as a reader would before each file is
+  // renamed into place, the header last: a write cut short never leaves a file at the path.
+  std::error_code ec;
+  const auto folder = detail::temporary_sibling(path);
+  if (!std::filesystem::create_directory(folder, ec))
+    return fail(Errc::io, fmt::format("{}: cannot write beside it ({}): {}", path.string(), folder.string(), ec ? ec.message() : "it exists"));
+  const auto discard = [&](const Error& why) {
+    std::filesystem::remove_all(folder, ec);
+    return fail(why, path.string() + ": ");
+  };
+  const auto inside = folder / path.filename();
+  if (auto ok = itk_adapter::write_image(inside.string(), *format, plain, compress); !ok) return discard(ok.error());
+  if (*format == itk_adapter::FileFormat::nifti) {
+    if (auto ok = check_nifti(inside); !ok) return discard({Errc::io, "the written file is incomplete (" + ok.error().message + ")"});
+  } else if (*format == itk_adapter::FileFormat::metaimage) {
+    if (auto ok = check_metaimage_size(inside); !ok) return discard({Errc::io, "the written file is incomplete (" + ok.error().message + ")"});
+  } else if (*format == itk_adapter::FileFormat::nrrd) {
+    if (auto ok = check_nrrd_compressed(inside); !ok) return discard({Errc::io, "the written file is incomplete (" + ok.error().message + ")"});
   }
+  std::vector<std::filesystem::path> written;
+  for (const auto& entry : std::filesystem::directory_iterator(folder, ec))
+    if (entry.path().filename() != path.filename()) written.push_back(entry.path());
+  written.push_back(inside);
+  for (const auto& file : written) {
+    if (auto ok = detail::commit_partial(file, (path.has_parent_path() ? path.parent_path() : std::filesystem::path(".")) / file.filename()); !ok)
+      return discard(ok.error());
+  }
+  std::filesystem::remove(folder, ec);
   return {};
 }
 

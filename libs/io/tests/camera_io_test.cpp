@@ -75,3 +75,27 @@ TEST(CameraIntrinsics, RefusesBadCameras) {
 
 }  // namespace
 }  // namespace ignav::io
+
+namespace ignav::io {
+namespace {
+
+// The sweep's intrinsics without distortion_coefficients read with exit 0, and `track` then
+// aborted inside OpenCV's reshape: refused where the file is read, saying what to write.
+TEST(CameraIntrinsics, RefusesAFileWithoutDistortion) {
+  const std::string head =
+      "%YAML:1.0\n---\nimage_width: 640\nimage_height: 480\ncamera_matrix: !!opencv-matrix\n   rows: 3\n   cols: 3\n   dt: d\n"
+      "   data: [ 500., 0., 320., 0., 500., 240., 0., 0., 1. ]\n";
+  const auto none = parse_camera_intrinsics_yaml(head);
+  ASSERT_FALSE(none);
+  EXPECT_NE(none.error().message.find("distortion_coefficients is missing"), std::string::npos) << none.error().message;
+  const auto empty = parse_camera_intrinsics_yaml(head + "distortion_coefficients: !!opencv-matrix\n   rows: 0\n   cols: 0\n   dt: d\n   data: [ ]\n");
+  ASSERT_FALSE(empty);
+  const auto zeros = parse_camera_intrinsics_yaml(head + "distortion_coefficients: !!opencv-matrix\n   rows: 1\n   cols: 5\n   dt: d\n   data: [ 0., 0., 0., 0., 0. ]\n");
+  ASSERT_TRUE(zeros) << zeros.error().message;
+  testing::TempDir dir;
+  testing::write_text(dir / "c.json", R"({"image_width": 640, "image_height": 480, "camera_matrix": {"rows": 3, "cols": 3, "dt": "d", "data": [500, 0, 320, 0, 500, 240, 0, 0, 1]}})");
+  EXPECT_FALSE(read_camera_intrinsics(dir / "c.json"));
+}
+
+}  // namespace
+}  // namespace ignav::io

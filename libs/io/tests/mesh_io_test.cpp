@@ -3,6 +3,8 @@
 
 #include <algorithm>
 #include <cmath>
+#include <random>
+#include <string>
 
 #include <gtest/gtest.h>
 
@@ -189,6 +191,42 @@ TEST(MeshIo, RefusesWrongMagicNanAndBadIndices) {
   Mesh broken = octahedron();
   broken.triangles.push_back({0, 1, 99});
   EXPECT_EQ(write_mesh(dir / "broken.ply", broken).error().code, Errc::invalid_argument);
+}
+
+}  // namespace
+}  // namespace ignav::io
+
+namespace ignav::io {
+namespace {
+
+// The sweep's 3,000 random bytes named .obj read as an empty mesh (and `convert` wrote it), and a
+// binary STL of 0 triangles was taken: a file with no vertices, or that is not OBJ, is refused.
+TEST(MeshIo, RefusesFilesThatHoldNoMesh) {
+  testing::TempDir dir;
+  std::mt19937 rng(3000);
+  std::string junk(3000, '\0');
+  for (char& c : junk) c = static_cast<char>(rng() % 256);
+  testing::write_text(dir / "junk.obj", junk);
+  const auto obj = read_mesh(dir / "junk.obj");
+  ASSERT_FALSE(obj) << "random bytes read as a mesh of " << obj->points.size() << " points";
+  EXPECT_NE(obj.error().message.find("not an OBJ statement"), std::string::npos) << obj.error().message;
+
+  std::string stl(80, ' ');
+  stl += std::string(4, '\0');  // 0 triangles, a consistent size
+  testing::write_text(dir / "empty.stl", stl);
+  const auto empty_stl = read_mesh(dir / "empty.stl");
+  ASSERT_FALSE(empty_stl);
+  EXPECT_NE(empty_stl.error().message.find("no vertices"), std::string::npos) << empty_stl.error().message;
+
+  testing::write_text(dir / "empty.ply", "ply\nformat ascii 1.0\nelement vertex 0\nproperty float x\nproperty float y\nproperty float z\nend_header\n");
+  EXPECT_FALSE(read_mesh(dir / "empty.ply"));
+  testing::write_text(dir / "comments.obj", "# only a comment\ng group\n");
+  EXPECT_FALSE(read_mesh(dir / "comments.obj"));
+  // OBJ's other statements are still read past.
+  testing::write_text(dir / "ok.obj", "mtllib a.mtl\no thing\nv 0 0 0\nv 1 0 0\nv 0 1 0\nvt 0 0\nusemtl red\ns off\nf 1 2 3\n");
+  const auto ok = read_mesh(dir / "ok.obj");
+  ASSERT_TRUE(ok) << ok.error().message;
+  EXPECT_EQ(ok->triangles.size(), 1u);
 }
 
 }  // namespace

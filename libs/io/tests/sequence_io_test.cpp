@@ -235,3 +235,28 @@ TEST(SequenceFile, TrackingFramesBecomeWireNamedTransforms) {
 
 }  // namespace
 }  // namespace ignav::io
+
+namespace ignav::io {
+namespace {
+
+TEST(SequenceIo, RefusesAnEmptyFileAndAMatrixThatIsNotAffine) {
+  testing::TempDir dir;
+  testing::write_text(dir / "empty.igs.mha", "");
+  const auto empty = read_sequence(dir / "empty.igs.mha");
+  ASSERT_FALSE(empty) << "a 0-byte recording read as " << empty->frames.size() << " frames";
+  EXPECT_NE(empty.error().message.find("empty"), std::string::npos) << empty.error().message;
+  const std::string head =
+      "ObjectType = Image\nNDims = 3\nDimSize = 0 0 1\nElementType = MET_UCHAR\n"
+      "Seq_Frame0000_StylusToTrackerTransform = 1 0 0 10 0 1 0 20 0 0 1 30 ";
+  testing::write_text(dir / "row.igs.mha", head + "0 0 0.5 1\nSeq_Frame0000_Timestamp = 0.5\nElementDataFile = LOCAL\n");
+  const auto row = read_sequence(dir / "row.igs.mha");
+  ASSERT_FALSE(row);
+  EXPECT_NE(row.error().message.find("the last row is 0 0 0.5 1, expected 0 0 0 1"), std::string::npos) << row.error().message;
+  testing::write_text(dir / "ok.igs.mha", head + "0 0 0 1\nSeq_Frame0000_Timestamp = 0.5\nElementDataFile = LOCAL\n");
+  const auto ok = read_sequence(dir / "ok.igs.mha");
+  ASSERT_TRUE(ok) << ok.error().message;
+  EXPECT_EQ(ok->frames.size(), 1u);
+}
+
+}  // namespace
+}  // namespace ignav::io

@@ -84,3 +84,26 @@ TEST(ToolDefinitions, RefusesBadDefinitionsNamingThePlace) {
 
 }  // namespace
 }  // namespace ignav::io
+
+namespace ignav::io {
+namespace {
+
+TEST(ToolDefinitions, RefusesAbsurdSizesAndUnposedMarkers) {
+  const auto refused = [](const std::string& text, const std::string& says) {
+    const auto r = parse_tool_definitions(text);
+    ASSERT_FALSE(r) << text;
+    EXPECT_NE(r.error().message.find(says), std::string::npos) << r.error().message;
+  };
+  refused(R"({"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 1e308}]})", "at most 2000 mm, got 1e+308");
+  refused(R"({"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 4294967297, "size_mm": 30}]})", "outside DICT_4X4_50");
+  refused(R"({"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 30}, {"id": 2, "size_mm": 30},
+             {"id": 3, "size_mm": 30, "T_tool_marker": [1,0,0,50, 0,1,0,0, 0,0,1,0, 0,0,0,1]}]})",
+          "marker 1 (id 2): \"T_tool_marker\" is missing, and tool 'S' marker 0 (id 1) has none either");
+  // One marker without a pose is the tool's frame itself, alone or with others posed in it.
+  EXPECT_TRUE(parse_tool_definitions(R"({"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 30}]})"));
+  EXPECT_TRUE(parse_tool_definitions(R"({"name": "S", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 30},
+             {"id": 2, "size_mm": 30, "T_tool_marker": [1,0,0,50, 0,1,0,0, 0,0,1,0, 0,0,0,1]}]})"));
+}
+
+}  // namespace
+}  // namespace ignav::io

@@ -1,9 +1,15 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/io/volume_io.hpp"
 
+#include <sys/resource.h>
+
 #include <algorithm>
+#include <csignal>
 #include <cmath>
+#include <cstring>
+#include <limits>
 #include <random>
+#include <vector>
 
 #include <gtest/gtest.h>
 
@@ -205,5 +211,132 @@ TEST(VolumeIo, EncodingNiftiRefusesAnEmptyOrInconsistentVolume) {
   ASSERT_FALSE(bad);
   EXPECT_NE(bad.error().message.find("voxels for"), std::string::npos);
 }
+}  // namespace
+}  // namespace ignav::io
+
+namespace ignav::io {
+namespace {
+
+/// A volume large enough that a cut or a flipped byte lands in its compressed data.
+Volume textured_volume() {
+  Volume v;
+  v.dimensions = {48, 40, 12};
+  v.spacing_mm = Eigen::Vector3d(0.8, 0.8, 1.5);
+  v.origin_lps_mm = Eigen::Vector3d(-20, 10, -100);
+  v.stored_type = ScalarType::int16;
+  v.voxels.resize(v.voxel_count());
+  std::mt19937 rng(11);
+  std::uniform_int_distribution<int> d(-1000, 2000);
+  for (auto& x : v.voxels) x = static_cast<float>(d(rng));
+  return v;
+}
+
+// The hostile-input sweep found a truncated .nii.gz converting with half its voxels wrong, and a
+// truncated or garbled compressed .mha read with garbage: every compressed format is now inflated
+// whole and its size checked against the header before ITK reads it.
+TEST(VolumeIo, RefusesTruncatedOrGarbledCompressedFiles) {
+  testing::TempDir dir;
+  VolumeWriteOptions compressed;
+  compressed.compress = true;
+  for (const char* ext : {".nii.gz", ".mha", ".nrrd"}) {
+    const auto path = dir / (std::string("c") + ext);
+    ASSERT_TRUE(write_volume(path, textured_volume(), compressed)) << ext;
+    ASSERT_TRUE(read_volume(path)) << ext;
+    const std::string good = testing::read_text(path);
+    for (const double fraction : {0.97, 0.7, 0.4}) {
+      testing::write_text(path, good.substr(0, static_cast<std::size_t>(fraction * static_cast<double>(good.size()))));
+      const auto v = read_volume(path);
+      ASSERT_FALSE(v) << ext << " cut to " << fraction;
+      EXPECT_EQ(v.error().code, Errc::io) << ext << ": " << v.error().message;
+      EXPECT_EQ(v.error().message.find('\n'), std::string::npos) << "one line: " << v.error().message;
+    }
+    std::mt19937 rng(5);
+    int refused = 0;
+    for (int trial = 0; trial < 20; ++trial) {
+      std::string garbled = good;
+      const std::size_t from = good.size() / 2;
+      for (int k = 0; k < 8; ++k) garbled[from + rng() % (good.size() - from - 8)] ^= static_cast<char>(1 + rng() % 255);
+      testing::write_text(path, garbled);
+      refused += read_volume(path) ? 0 : 1;
+    }
+    EXPECT_EQ(refused, 20) << ext << ": garbled compressed data read as valid";
+  }
+}
+
+/// Writes float `value` over the 4 bytes at `offset` of a file.
+void patch_float(const std::filesystem::path& path, std::size_t offset, float value) {
+  std::string bytes = testing::read_text(path);
+  std::memcpy(bytes.data() + offset, &value, 4);
+  testing::write_text(path, bytes);
+}
+
+TEST(VolumeIo, RefusesANiftiWithoutAVoxelSizeOrMagic) {
+  testing::TempDir dir;
+  const auto path = dir / "p.nii";
+  for (const float bad : {std::nanf(""), 0.0f, -1.0f, std::numeric_limits<float>::infinity()}) {
+    ASSERT_TRUE(write_volume(path, oblique_volume(ScalarType::int16)));
+    patch_float(path, 84, bad);  // pixdim[2]
+    const auto v = read_volume(path);
+    ASSERT_FALSE(v) << "pixdim[2] = " << bad << " read with spacing " << (v ? Eigen::RowVector3d(v->spacing_mm.transpose()) : Eigen::RowVector3d::Zero());
+    EXPECT_NE(v.error().message.find("pixdim[2]"), std::string::npos) << v.error().message;
+  }
+  ASSERT_TRUE(write_volume(path, oblique_volume(ScalarType::int16)));
+  std::string bytes = testing::read_text(path);
+  bytes.replace(344, 4, std::string("n+x\0", 4));
+  testing::write_text(path, bytes);
+  const auto analyze = read_volume(path);
+  ASSERT_FALSE(analyze) << "a corrupted magic was read (as Analyze 7.5, its origin lost)";
+  EXPECT_NE(analyze.error().message.find("magic"), std::string::npos) << analyze.error().message;
+}
+
+/// While alive, files this process writes may not grow past `bytes` (ulimit -f); SIGXFSZ is
+/// ignored, so a write past it fails with EFBIG instead of ending the process.
+class FileSizeLimit {
+ public:
+  explicit FileSizeLimit(rlim_t bytes) {
+    previous_handler_ = std::signal(SIGXFSZ, SIG_IGN);
+    ::getrlimit(RLIMIT_FSIZE, &previous_);
+    rlimit limited = previous_;
+    limited.rlim_cur = bytes;
+    ::setrlimit(RLIMIT_FSIZE, &limited);
+  }
+  ~FileSizeLimit() {
+    ::setrlimit(RLIMIT_FSIZE, &previous_);
+    std::signal(SIGXFSZ, previous_handler_);
+  }
+
+ private:
+  rlimit previous_{};
+  void (*previous_handler_)(int) = SIG_DFL;
+};
+
+// A write cut short (a full disk, ulimit -f) once left a partial .nii.gz or .mha at the path that
+// then read back as valid. Writers now write beside the path and rename when whole.
+TEST(VolumeIo, AWriteCutShortLeavesTheOldFileOrNone) {
+  testing::TempDir dir;
+  const Volume big = textured_volume();  // 46 kB of int16 voxels; about as much compressed (they are random)
+  for (const char* ext : {".nii.gz", ".nii", ".mha", ".mhd", ".nrrd", ".nhdr"}) {
+    const auto fresh = dir / (std::string("fresh") + ext);
+    const auto kept = dir / (std::string("kept") + ext);
+    ASSERT_TRUE(write_volume(kept, oblique_volume(ScalarType::int16))) << ext;
+    const std::string before = testing::read_text(kept);
+    {
+      const FileSizeLimit limit(16 << 10);
+      const auto a = write_volume(fresh, big);
+      ASSERT_FALSE(a) << ext << ": a write past the file size limit reported success";
+      EXPECT_EQ(a.error().code, Errc::io) << a.error().message;
+      const auto b = write_volume(kept, big);
+      ASSERT_FALSE(b) << ext;
+    }
+    EXPECT_FALSE(std::filesystem::exists(fresh)) << ext << ": a partial file was left at the path";
+    EXPECT_EQ(testing::read_text(kept), before) << ext << ": the old file was changed";
+    ASSERT_TRUE(read_volume(kept)) << ext;
+  }
+  std::vector<std::string> left;
+  for (const auto& e : std::filesystem::directory_iterator(dir.path()))
+    if (e.path().filename().string().starts_with(".")) left.push_back(e.path().filename().string());
+  EXPECT_TRUE(left.empty()) << "temporary files left behind: " << ::testing::PrintToString(left);
+}
+
 }  // namespace
 }  // namespace ignav::io
