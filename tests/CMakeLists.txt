@@ -13,6 +13,20 @@ if(IGNAV_BUILD_APPS)
   target_include_directories(navigate_cli_tests SYSTEM PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
   target_link_directories(navigate_cli_tests PRIVATE ${OpenIGTLink_LIBRARY_DIRS})
   target_link_libraries(navigate_cli_tests PRIVATE ${OpenIGTLink_LIBRARIES})
+
+  # `make test-asan` compiles with flags under which GCC 12 warns where this build does not
+  # (-Wmaybe-uninitialized inside <regex> once broke it, unseen). The integration tests, the files
+  # with no such warning silenced, are compiled here a second time with the sanitizers' flags
+  # (compiled only, never linked or run), so that the default build, and CI, catch it.
+  if(NOT IGNAV_SANITIZE)
+    add_library(ignav_sanitizer_compile_check OBJECT integration/cli_test.cpp integration/navigate_test.cpp)
+    target_link_libraries(ignav_sanitizer_compile_check PRIVATE nlohmann_json::nlohmann_json fmt::fmt opencv_imgcodecs Eigen3::Eigen
+                                                                ignav::streaming GTest::gtest $<BUILD_INTERFACE:ignav_warnings>)
+    target_include_directories(ignav_sanitizer_compile_check SYSTEM PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
+    target_compile_definitions(ignav_sanitizer_compile_check PRIVATE IGNAV_CLI="" IGNAV_WEB_DIR="" IGNAV_TEST_DATA_DIR=""
+                                                                     IGNAV_TEST_DATA_SOURCE="" IGNAV_SOURCE_DIR="" IGNAV_BINARY_DIR="")
+    target_compile_options(ignav_sanitizer_compile_check PRIVATE -fsanitize=address,undefined -fno-omit-frame-pointer -fno-sanitize-recover=undefined)
+  endif()
 endif()
 
 add_test(NAME dependency_graph COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-deps.sh ${PROJECT_SOURCE_DIR})
