@@ -12,4 +12,7 @@ ignav_add_module(io
 # ITK lists /usr/include among its include directories, which breaks libstdc++'s #include_next.
 set(ignav_itk_includes ${ITK_INCLUDE_DIRS})
 list(REMOVE_ITEM ignav_itk_includes /usr/include)
+# The adapter silences GDCM's trace (gdcm::Trace, in gdcmCommon); ITK's GDCM module found GDCM.
+list(APPEND ignav_itk_includes ${ITKGDCM_INCLUDE_DIRS})
+target_link_libraries(ignav_io PRIVATE gdcmCommon)
 set_source_files_properties(src/itk_adapter.cpp PROPERTIES INCLUDE_DIRECTORIES "${ignav_itk_includes}")

@@ -752,6 +752,15 @@ TEST_F(Cli, FilesThatAreNotWhatTheirNameSaysGetOneClearLine) {
   const Outcome junk = ignav("info " + at("junk"));
   EXPECT_EQ(junk.err.find("internal error"), std::string::npos) << junk.err;
   EXPECT_NE(junk.exit_code, 0);
+  // A damaged DICOM slice: GDCM's hundreds of warning lines are not printed, ignav's one line is.
+  fs::create_directories(dir_ / "damaged");
+  {
+    std::ifstream in(kLegoCt / "126.dcm", std::ios::binary);
+    std::string slice((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    for (std::size_t i = 300; i < 700; ++i) slice[i] = static_cast<char>(slice[i] ^ 0x55);
+    std::ofstream(dir_ / "damaged" / "126.dcm", std::ios::binary) << slice;
+  }
+  expect_refused(ignav("info " + at("damaged")), "126.dcm", "damaged DICOM");
   // A tool file passed as transforms says what it expected and what it found.
   std::ofstream(dir_ / "t.json") << R"({"tools": []})";
   expect_refused(ignav("info " + at("t.json")), "found the keys 'tools'", "tools json");

@@ -9,6 +9,7 @@
 #include <optional>
 #include <type_traits>
 
+#include <gdcmTrace.h>
 #include <itkGDCMImageIO.h>
 #include <itkImage.h>
 #include <itkImageFileReader.h>
@@ -52,15 +53,30 @@ std::string one_line(std::string text) {
   for (const char c : text)
     if (!(c == ' ' && (out.empty() || out.back() == ' '))) out += c;
   while (!out.empty() && out.back() == ' ') out.pop_back();
+  // "ITK ERROR: GDCMImageIO(0x55...): Cannot read requested file": the object's address says nothing.
+  if (const auto at = out.find("ITK ERROR: "); at != std::string::npos)
+    if (const auto close = out.find("): ", at); close != std::string::npos) out.erase(at, close + 3 - at);
   return out;
+}
+
+/// Once per process: ITK's output window becomes the collector, and GDCM's trace is silenced. GDCM
+/// prints a warning on stderr for every odd element of a damaged file (hundreds of lines); what it
+/// could not read reaches us as ITK's exception, which becomes ignav's one line.
+void quiet_third_party_output() {
+  static std::once_flag done;
+  std::call_once(done, [] {
+    itk::OutputWindow::SetInstance(WarningCollector::New());
+    gdcm::Trace::WarningOff();
+    gdcm::Trace::ErrorOff();
+    gdcm::Trace::DebugOff();
+  });
 }
 
 /// While alive, ITK's warnings on this thread are collected instead of printed.
 class CollectWarnings {
  public:
   CollectWarnings() {
-    static std::once_flag installed;
-    std::call_once(installed, [] { itk::OutputWindow::SetInstance(WarningCollector::New()); });
+    quiet_third_party_output();
     previous_ = WarningCollector::sink;
     WarningCollector::sink = &texts_;
   }
@@ -209,6 +225,7 @@ Result<void> write_image(const std::string& path, FileFormat format, const Plain
 }
 
 bool is_dicom(const std::string& path) {
+  quiet_third_party_output();
   auto io = itk::GDCMImageIO::New();
   try {
     return io->CanReadFile(path.c_str());
