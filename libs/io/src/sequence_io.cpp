@@ -67,6 +67,14 @@ std::string frame_lines(const SequenceFrame& frame, std::size_t index, std::stri
   return out;
 }
 
+/// A sequence without images marks each frame ImageStatus = INVALID (PLUS's layout, and ours when
+/// written); the mark says nothing more, so it is not kept as a frame field.
+void drop_no_image_marks(Sequence& s) {
+  if (s.images.width * s.images.height > 0) return;
+  for (SequenceFrame& f : s.frames)
+    if (const auto it = f.fields.find("ImageStatus"); it != f.fields.end() && it->second == "INVALID") f.fields.erase(it);
+}
+
 Result<void> validate(const Sequence& s) {
   for (std::size_t i = 0; i < s.frames.size(); ++i) {
     const SequenceFrame& f = s.frames[i];
@@ -217,6 +225,7 @@ Result<Sequence> read_metaimage(const std::filesystem::path& path, std::string_v
   std::size_t line = 0;
   bool compressed = false;
   bool big_endian = false;
+  bool other_type = false;
   std::size_t channels = 1;
   while (pos < bytes.size()) {
     const auto end = bytes.find('\n', pos);
@@ -243,9 +252,15 @@ Result<Sequence> read_metaimage(const std::filesystem::path& path, std::string_v
       if (!d) return std::unexpected(d.error());
       dims = std::move(*d);
     } else if (key == "ElementType") {
+      // PLUS writes tracker-only sequences (DimSize 0 0 N) with MET_OTHER: no pixels, no pixel type.
+      other_type = value == "MET_OTHER";
       const auto t = detail::met_type(value);
-      if (!t) return fail(Errc::invalid_argument, fmt::format("ElementType '{}' is not supported", value));
-      s.images.type = *t;
+      if (!t && !other_type)
+        return fail(Errc::invalid_argument,
+                    fmt::format("ElementType '{}' is not supported (MET_UCHAR, MET_CHAR, MET_USHORT, MET_SHORT, MET_UINT, MET_INT, MET_FLOAT, "
+                                "MET_DOUBLE, or MET_OTHER without images)",
+                                value));
+      if (t) s.images.type = *t;
     } else if (key == "CompressedData") {
       compressed = detail::iequals(value, "True");
     } else if (key == "BinaryDataByteOrderMSB" || key == "ElementByteOrderMSB") {
@@ -275,6 +290,9 @@ Result<Sequence> read_metaimage(const std::filesystem::path& path, std::string_v
   s.frames = std::move(*frames);
   s.images.width = (*dims)[0];
   s.images.height = (*dims)[1];
+  if (other_type && s.images.width * s.images.height > 0)
+    return fail(Errc::invalid_argument, fmt::format("ElementType MET_OTHER names no pixel type, but DimSize gives images of {}x{}",
+                                                    s.images.width, s.images.height));
   if (s.images.width * s.images.height > 0 && s.complete) {
     std::string external;
     std::string_view data;
@@ -290,6 +308,7 @@ Result<Sequence> read_metaimage(const std::filesystem::path& path, std::string_v
   } else {
     s.images.width = s.images.height = 0;
   }
+  drop_no_image_marks(s);
   return s;
 }
 
@@ -374,6 +393,7 @@ Result<Sequence> read_nrrd(const std::filesystem::path& path, std::string_view b
                              return it != f.fields.end() && it->second == "INVALID";
                            });
   if (placeholder) s.images = SequenceImages{};
+  drop_no_image_marks(s);
   return s;
 }
 
@@ -390,9 +410,16 @@ std::string metaimage_header(std::size_t width, std::size_t height, ScalarType t
                              const std::map<std::string, std::string>& extra, std::string_view frame_count) {
   std::string out = "ObjectType = Image\nNDims = 3\nAnatomicalOrientation = RAI\nBinaryData = True\n"
                     "BinaryDataByteOrderMSB = False\nCenterOfRotation = 0 0 0\nCompressedData = False\n";
+  // Without images PLUS writes MET_OTHER and XX for the ultrasound fields, and so does ignav, so
+  // that PLUS and Slicer's Sequences module take the file as theirs.
+  const bool images = width * height > 0;
   out += fmt::format("DimSize = {} {} {}\n", width, height, frame_count);
-  out += fmt::format("ElementNumberOfChannels = 1\nElementSpacing = 1 1 1\nElementType = {}\n", detail::met_name(type));
+  out += fmt::format("ElementNumberOfChannels = 1\nElementSpacing = 1 1 1\nElementType = {}\n", images ? detail::met_name(type) : "MET_OTHER");
   out += "Kinds = domain domain list\nOffset = 0 0 0\nTransformMatrix = 1 0 0 0 1 0 0 0 1\n";
+  if (!images) {
+    for (const char* key : {"UltrasoundImageOrientation", "UltrasoundImageType"})
+      if (!extra.contains(key)) out += fmt::format("{} = XX\n", key);
+  }
   static const std::set<std::string> kOwn{"ObjectType", "NDims", "AnatomicalOrientation", "BinaryData",
                                           "BinaryDataByteOrderMSB", "CenterOfRotation", "CompressedData", "DimSize",
                                           "ElementNumberOfChannels", "ElementSpacing", "ElementType", "Kinds",
@@ -443,7 +470,11 @@ Result<void> write_sequence(const std::filesystem::path& path, const Sequence& s
   if (*format == SequenceFormat::metaimage) {
     out = metaimage_header(has_images ? im.width : 0, has_images ? im.height : 0, im.type, sequence.header,
                            std::to_string(sequence.frames.size()));
-    for (std::size_t i = 0; i < sequence.frames.size(); ++i) out += frame_lines(sequence.frames[i], i, " = ");
+    for (std::size_t i = 0; i < sequence.frames.size(); ++i) {
+      SequenceFrame f = sequence.frames[i];
+      if (!has_images) f.fields.try_emplace("ImageStatus", "INVALID");  // as PLUS marks a frame without an image
+      out += frame_lines(f, i, " = ");
+    }
     out += "ElementDataFile = LOCAL\n";
     if (has_images) out.append(reinterpret_cast<const char*>(im.pixels.data()), im.pixels.size());
   } else {
@@ -540,7 +571,9 @@ Result<void> SequenceWriter::append(const SequenceFrame& frame) {
   Sequence one;
   one.frames.push_back(frame);
   if (auto ok = validate(one); !ok) return fail(ok.error(), fmt::format("frame {}: ", frames_));
-  const std::string text = frame_lines(frame, frames_, " = ");
+  SequenceFrame marked = frame;
+  marked.fields.try_emplace("ImageStatus", "INVALID");  // a recording holds no images, as PLUS marks it
+  const std::string text = frame_lines(marked, frames_, " = ");
   if (std::fwrite(text.data(), 1, text.size(), file_) != text.size() || std::fflush(file_) != 0) {
     return fail(Errc::io, fmt::format("{}: writing frame {} failed: {}", path_.string(), frames_, std::strerror(errno)));
   }

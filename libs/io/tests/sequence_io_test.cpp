@@ -260,3 +260,72 @@ TEST(SequenceIo, RefusesAnEmptyFileAndAMatrixThatIsNotAffine) {
 
 }  // namespace
 }  // namespace ignav::io
+
+namespace ignav::io {
+namespace {
+
+const std::filesystem::path kPlusSequences = std::filesystem::path(IGNAV_TEST_DATA_SOURCE) / "plus_sequences";
+
+// A tracking-only recording in PLUS's own layout (MET_OTHER, DimSize 0 0 N, XX ultrasound fields,
+// ImageStatus INVALID per frame) was refused: "ElementType 'MET_OTHER' is not supported".
+TEST(SequenceFile, ReadsPlusTrackerOnlyAndCompressedImageLayouts) {
+  const auto tracker = read_sequence(kPlusSequences / "tracker_only.seq.mha");
+  ASSERT_TRUE(tracker) << tracker.error().message;
+  ASSERT_EQ(tracker->frames.size(), 3u);
+  EXPECT_EQ(tracker->images.width * tracker->images.height, 0u);
+  EXPECT_EQ(tracker->header.at("UltrasoundImageOrientation"), "XX");
+  const auto& f1 = tracker->frames[1];
+  EXPECT_EQ(f1.transforms.at("StylusToTracker").status, ToolStatus::invalid);
+  EXPECT_EQ(tracker->frames[2].transforms.at("StylusToTracker").T(0, 3), 12.0);
+  EXPECT_EQ(tracker->frames[0].transforms.at("ReferenceToTracker").T(2, 3), -1510.0);
+  EXPECT_DOUBLE_EQ(tracker->frames[2].timestamp_s, 3.6);
+  EXPECT_EQ(f1.fields.at("FrameNumber"), "101");
+  EXPECT_EQ(f1.fields.at("UnfilteredTimestamp"), "3.548000");
+  EXPECT_FALSE(f1.fields.contains("ImageStatus")) << "the no-image mark is layout, not data";
+
+  const auto images = read_sequence(kPlusSequences / "images_compressed.igs.mha");
+  ASSERT_TRUE(images) << images.error().message;
+  EXPECT_EQ(images->images.width, 4u);
+  EXPECT_EQ(images->images.height, 3u);
+  ASSERT_EQ(images->images.pixels.size(), 36u);
+  for (std::size_t i = 0; i < 36; ++i) EXPECT_EQ(images->images.pixels[i], static_cast<std::uint8_t>((7 * i) % 256)) << i;
+  EXPECT_EQ(images->frames[0].fields.at("ImageStatus"), "OK");
+
+  // MET_OTHER names no pixel type: with images it is refused.
+  testing::TempDir dir;
+  std::string text = testing::read_text(kPlusSequences / "tracker_only.seq.mha");
+  text.replace(text.find("DimSize = 0 0 3"), 15, "DimSize = 2 2 3");
+  testing::write_text(dir / "odd.seq.mha", text);
+  const auto odd = read_sequence(dir / "odd.seq.mha");
+  ASSERT_FALSE(odd);
+  EXPECT_NE(odd.error().message.find("MET_OTHER"), std::string::npos) << odd.error().message;
+}
+
+// What ignav writes without images is PLUS's layout, whole file or frame by frame, and reads back.
+TEST(SequenceFile, WritesTrackerOnlyFilesAsPlusDoes) {
+  testing::TempDir dir;
+  const Sequence s = sample(3, false);
+  ASSERT_TRUE(write_sequence(dir / "rec.seq.mha", s));
+  auto writer = SequenceWriter::open(dir / "live.igs.mha");
+  ASSERT_TRUE(writer) << writer.error().message;
+  for (const auto& f : s.frames) ASSERT_TRUE(writer->append(f));
+  ASSERT_TRUE(writer->close());
+  for (const char* name : {"rec.seq.mha", "live.igs.mha"}) {
+    const std::string text = testing::read_text(dir / name);
+    for (const char* line : {"ElementType = MET_OTHER\n", "Kinds = domain domain list\n", "UltrasoundImageOrientation = XX\n",
+                             "UltrasoundImageType = XX\n", "Seq_Frame0002_ImageStatus = INVALID\n", "DimSize = 0 0 3"})
+      EXPECT_NE(text.find(line), std::string::npos) << name << " lacks " << line;
+    const auto back = read_sequence(dir / name);
+    ASSERT_TRUE(back) << name << ": " << back.error().message;
+    expect_same(s, *back);
+    EXPECT_EQ(back->frames[0].fields.size(), 1u) << "only FrameNumber comes back";
+  }
+  // With images the pixel type is written, and no XX.
+  ASSERT_TRUE(write_sequence(dir / "img.igs.mha", sample(2, true)));
+  const std::string with_images = testing::read_text(dir / "img.igs.mha");
+  EXPECT_NE(with_images.find("ElementType = MET_USHORT\n"), std::string::npos);
+  EXPECT_EQ(with_images.find("= XX"), std::string::npos);
+}
+
+}  // namespace
+}  // namespace ignav::io
