@@ -330,8 +330,11 @@ json view_state(const nav::PointerView& view, const std::optional<TrackingFrame>
 /// <Pointer>TipTo<Reference>, and the tip in image space as <Pointer>TipToRas (RAS, as Slicer's
 /// scene is). A tool that is not seen goes out as INVALID (header v2), never as its last pose.
 /// Before the pointer is calibrated and registered only the first two go out.
+/// What goes to OpenIGTLink for one frame: the pointer relative to the reference always; its tip
+/// once the tip is calibrated (as PLUS streams StylusTipToReference after the pivot calibration);
+/// the tip in image space (RAS) once the image is registered too; the reference in the tracker.
 Result<std::vector<streaming::igtl::Bytes>> outgoing_messages(const TrackingFrame& frame, const nav::PointerView& view, const nav::PointerSetup& setup,
-                                                             bool registered, std::uint16_t header_version, double wall_time_s) {
+                                                             bool tip_known, bool registered, std::uint16_t header_version, double wall_time_s) {
   std::vector<streaming::igtl::Bytes> out;
   const streaming::igtl::TrackingMessageOptions options{.header_version = header_version, .wall_time_s = wall_time_s};
   const bool seen = view.visibility == nav::Visibility::ok || view.visibility == nav::Visibility::stale;
@@ -348,10 +351,8 @@ Result<std::vector<streaming::igtl::Bytes>> outgoing_messages(const TrackingFram
   TrackingFrame tracker{frame.stamp, frame.tracker, {}};
   for (const auto& t : frame.tools)
     if (t.tool == setup.reference) tracker.tools.push_back(t);
-  if (!registered) {  // no tip and no image space yet: the tools alone
-    relative.tools.resize(1);
-    image.tools.clear();
-  }
+  if (!tip_known) relative.tools.resize(1);            // no tip yet: the pointer's markers alone
+  if (!tip_known || !registered) image.tools.clear();  // no image space yet
   for (const TrackingFrame* f : {&relative, &image, &tracker}) {
     if (f->tools.empty()) continue;
     auto m = streaming::igtl::tracking_messages(*f, options);
@@ -540,7 +541,7 @@ int run_navigate(const NavigateArgs& args_in) {
       if (igtl) {
         const double wall = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
                             std::chrono::duration<double>(Clock::now() - frame->stamp).count();
-        if (auto messages = outgoing_messages(*frame, view, setup, ready, static_cast<std::uint16_t>(args.igtl_version), wall))
+        if (auto messages = outgoing_messages(*frame, view, setup, ready || shared->tip_known(), ready, static_cast<std::uint16_t>(args.igtl_version), wall))
           for (auto& m : *messages) igtl->broadcast(std::make_shared<const streaming::igtl::Bytes>(std::move(m)));
       }
       std::lock_guard lock(mutex);

@@ -295,9 +295,18 @@ TEST_F(Navigate, NavigatesOnAnotherIgnavsOpenIgtLinkStream) {
   const int port = info["igtl_port"].get<int>();
   std::ofstream(dir_ / "tip.txt") << "1 0 0 0\n0 1 0 -160\n0 0 1 0\n0 0 0 1\n";
   const fs::path recording = dir_ / "received.igs.mha";
-  Process p(navigate({"--tracker", fmt::format("igtl:127.0.0.1:{}", port), "--tip", (dir_ / "tip.txt").string(), "--igtl-port", "-1", "--record",
+  Process p(navigate({"--tracker", fmt::format("igtl:127.0.0.1:{}", port), "--tip", (dir_ / "tip.txt").string(), "--igtl-port", "0", "--igtl-version", "1", "--record",
                       recording.string(), "--exit-after", "5"}),
             dir_);
+  // It streams on too: with the tip known and no registration, the tip relative to the reference
+  // goes out (as PLUS streams it after a pivot calibration), the tip in image space does not.
+  const json relay = p.info();
+  ASSERT_TRUE(relay.contains("igtl_port")) << p.stderr_text();
+  std::map<std::string, int> relayed;
+  for (const auto& r : receive_with_reference_library(relay["igtl_port"].get<std::uint16_t>(), 1500ms)) ++relayed[r.name];
+  EXPECT_GT(relayed["StylusTipToReference"], 20) << "the tip is on the wire once it is calibrated";
+  EXPECT_EQ(relayed["StylusTipToRas"], 0) << "image space waits for the registration";
+  EXPECT_GT(relayed["StylusToReference"], 20);
   ASSERT_EQ(p.wait(), 0) << p.stderr_text();
   Process info_run({"info", "--json", recording.string()}, dir_);
   ASSERT_EQ(info_run.wait(), 0) << info_run.stderr_text();
