@@ -5,6 +5,7 @@
 #include <csignal>
 #include <cstdio>
 #include <limits>
+#include <optional>
 
 #include <fmt/format.h>
 
@@ -127,6 +128,7 @@ Result<json> run_track(const TrackCommand& c) {
   }
   std::signal(SIGINT, [](int) { g_stop = 1; });
   std::vector<std::size_t> ok_frames(tracker.tools().size(), 0);
+  std::vector<std::size_t> hidden_by_reference(tracker.tools().size(), 0);  // seen, but the reference was not
   std::size_t frames = 0;
   std::optional<Clock::time_point> first;
   std::string ended;
@@ -151,22 +153,35 @@ Result<json> run_track(const TrackCommand& c) {
       if (auto ok = writer->append(io::to_sequence_frame(*frame, t)); !ok) return std::unexpected(ok.error());
     }
     json line{{"timestamp_s", t}, {"tools", json::array()}};
+    // The reference's own state this frame: a tool it hides is said to be hidden by it.
+    std::optional<ToolStatus> reference_status;
+    for (const auto& e : tracker.last()->tools)
+      if (!c.reference.empty() && e.tool.name == c.reference) reference_status = e.status;
+    if (reference_status) line["reference"] = {{"name", c.reference}, {"status", std::string(to_string(*reference_status))}};
     for (std::size_t i = 0; i < frame->tools.size(); ++i) {
       const ToolPose& pose = frame->tools[i];
       if (pose.status == ToolStatus::ok && i < ok_frames.size()) ++ok_frames[i];
       // Quality from the per-tool estimate (the reference is not among the reported tools).
       double rms = 0, rival = 0;
       int markers = 0;
+      ToolStatus own = pose.status;
       for (const auto& e : tracker.last()->tools) {
         if (e.tool == pose.tool) {
           rms = e.rms_px;
           rival = e.second_rms_px;
           markers = e.markers;
+          own = e.status;
         }
       }
       json tool{{"name", pose.tool.name}, {"status", std::string(to_string(pose.status))}, {"rms_px", rms},
                 {"rival_rms_px", rival}, {"markers", markers}};
       if (pose.status == ToolStatus::ok) tool["T"] = to_json_row_major(pose.T_tracker_tool.matrix());
+      if (pose.status != ToolStatus::ok && own == ToolStatus::ok && reference_status && *reference_status != ToolStatus::ok) {
+        // Seen clearly itself; no pose relative to a reference that is not.
+        tool["own_status"] = std::string(to_string(own));
+        tool["reason"] = fmt::format("the reference {} is {}", c.reference, to_string(*reference_status));
+        if (i < hidden_by_reference.size()) ++hidden_by_reference[i];
+      }
       line["tools"].push_back(std::move(tool));
     }
     if (c.json_lines) fmt::print("{}\n", line.dump());
@@ -183,7 +198,9 @@ Result<json> run_track(const TrackCommand& c) {
   std::size_t k = 0;
   for (const auto& name : names) {
     if (!c.reference.empty() && name.name == c.reference) continue;
-    per_tool.push_back({{"name", name.name}, {"frames_ok", k < ok_frames.size() ? ok_frames[k] : 0}});
+    per_tool.push_back({{"name", name.name},
+                        {"frames_ok", k < ok_frames.size() ? ok_frames[k] : 0},
+                        {"frames_reference_not_ok", k < hidden_by_reference.size() ? hidden_by_reference[k] : 0}});
     ++k;
   }
   summary["tools"] = per_tool;

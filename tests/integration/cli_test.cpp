@@ -344,6 +344,27 @@ TEST_F(Cli, TracksRenderedFramesAgainstTheTruthWrittenBesideThem) {
     for (int i : {3, 7, 11}) EXPECT_NEAR(T[i].get<double>(), T_true[i].get<double>(), 3.0) << "frame " << f;  // mm
   }
   EXPECT_EQ(f, 10u);
+  // Relative to a reference that is never in view, the stylus has no pose, and each line says why:
+  // the reference's state, while the stylus itself was seen.
+  std::ofstream(dir_ / "with_reference.json") << R"({"tools": [
+    {"name": "Reference", "dictionary": "DICT_4X4_50", "markers": [{"id": 30, "size_mm": 60}]},
+    {"name": "Stylus", "dictionary": "DICT_4X4_50", "markers": [{"id": 5, "size_mm": 40},
+      {"id": 6, "size_mm": 40, "T_tool_marker": [1,0,0,60, 0,1,0,0, 0,0,1,0, 0,0,0,1]}]}]})";
+  const Outcome rel = ignav("track --camera '" + (dir_ / "frames").string() + "/*.png' --intrinsics " + at("frames/camera_true.yml") +
+                            " --tools " + at("with_reference.json") + " --reference Reference --json-lines");
+  ASSERT_EQ(rel.exit_code, 0) << rel.err;
+  std::istringstream rel_lines(rel.out);
+  std::size_t explained = 0;
+  for (std::string line; std::getline(rel_lines, line);) {
+    const json frame = json::parse(line);
+    if (!frame.contains("tools")) continue;  // the summary
+    EXPECT_EQ(frame["reference"]["status"], "MISSING") << line;
+    const json& stylus = frame["tools"][0];
+    EXPECT_EQ(stylus["status"], "MISSING") << line;
+    EXPECT_EQ(stylus["own_status"], "OK") << line;
+    explained += stylus.value("reason", "") == "the reference Reference is MISSING";
+  }
+  EXPECT_EQ(explained, 10u) << rel.out;
 }
 
 TEST_F(Cli, PivotCalibratesTheSimulatedStylusThroughTheFrameGraph) {
