@@ -158,12 +158,12 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   auto* igtl = bench->add_subcommand("igtl", "OpenIGTLink on loopback: tracking frame to message latency, flood throughput, many clients");
   auto io = std::make_shared<IgtlBenchOptions>();
   auto icommon = std::make_shared<Common>();
-  igtl->add_option("--messages", io->messages, "latency: messages at --rate-hz")->capture_default_str();
-  igtl->add_option("--rate-hz", io->rate_hz, "latency: send rate")->capture_default_str();
+  igtl->add_option("--messages", io->messages, "latency: messages at --rate-hz")->check(finite_range(1, 1e9))->capture_default_str();
+  igtl->add_option("--rate-hz", io->rate_hz, "latency: send rate")->check(finite_range(0, 1e6, true))->capture_default_str();
   igtl->add_option("--flood", io->flood, "throughput: messages sent as fast as possible")->capture_default_str();
-  igtl->add_option("--clients", io->clients, "many clients: how many")->capture_default_str();
-  igtl->add_option("--clients-rate-hz", io->clients_rate_hz, "many clients: send rate")->capture_default_str();
-  igtl->add_option("--clients-seconds", io->clients_seconds, "many clients: for how long")->capture_default_str();
+  igtl->add_option("--clients", io->clients, "many clients: how many")->check(finite_range(1, 1000))->capture_default_str();
+  igtl->add_option("--clients-rate-hz", io->clients_rate_hz, "many clients: send rate")->check(finite_range(0, 1e6, true))->capture_default_str();
+  igtl->add_option("--clients-seconds", io->clients_seconds, "many clients: for how long")->check(finite_range(0, 3600, true))->capture_default_str();
   add_common(*igtl, *icommon);
   igtl->callback([io, icommon, &exit_code] {
     conclude("bench igtl", run_igtl_bench(*io), *icommon, exit_code, [&](const json& r) {
@@ -193,21 +193,21 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   auto* go = bench->add_subcommand("goicp", "Go-ICP from random poses against plain ICP from the identity: success rates and times");
   auto c = std::make_shared<GoIcpBench>();
   go->add_option("--model", c->model, "model surface (e.g. tests/data/organ_meshes/Kidney_kidney.vtk)")->required();
-  go->add_option("--model-points", c->model_points, "sample the surface to about this many points")->capture_default_str();
-  go->add_option("--points", c->points, "traced points (at most)")->capture_default_str();
-  go->add_option("--trials", c->trials, "random initial poses")->capture_default_str();
-  go->add_option("--noise-mm", c->noise_mm, "per-axis noise on the traced points")->capture_default_str();
-  go->add_option("--success-mm", c->success_mm, "a trial succeeds when the TRE over the organ is below this")->capture_default_str();
-  go->add_option("--time-limit-s", c->time_limit_s, "per Go-ICP run")->capture_default_str();
+  go->add_option("--model-points", c->model_points, "sample the surface to about this many points")->check(finite_range(100, 1e8))->capture_default_str();
+  go->add_option("--points", c->points, "traced points (at most)")->check(finite_range(6, 1e7))->capture_default_str();
+  go->add_option("--trials", c->trials, "random initial poses")->check(finite_range(1, 1e6))->capture_default_str();
+  go->add_option("--noise-mm", c->noise_mm, "per-axis noise on the traced points")->check(finite_range(0, 100))->capture_default_str();
+  go->add_option("--success-mm", c->success_mm, "a trial succeeds when the TRE over the organ is below this")->check(finite_range(0, 1000, true))->capture_default_str();
+  go->add_option("--time-limit-s", c->time_limit_s, "per Go-ICP run")->check(finite_range(0, 86400, true))->capture_default_str();
   go->add_option("--tolerance-mm2", c->tolerance_mm2, "optimality gap per kept point (mm^2) at which the proof stops (0: the paper's, "
-                                                     "0.001 on points scaled into [-1, 1]^3)")->capture_default_str();
-  go->add_option("--outlier-fraction", c->outlier_fraction, "points Go-ICP may leave out as outliers (0: none; the traced points here have none)")
+                                                     "0.001 on points scaled into [-1, 1]^3)")->check(finite_range(0, 1e6))->capture_default_str();
+  go->add_option("--outlier-fraction", c->outlier_fraction, "points Go-ICP may leave out as outliers (0: none; the traced points here have none)")->check(finite_range(0, 0.5))
       ->capture_default_str();
-  go->add_option("--basin-mm", c->basin_mm, "the answer's neighbourhood the proof leaves unresolved (0: split down to the finest cubes)")
+  go->add_option("--basin-mm", c->basin_mm, "the answer's neighbourhood the proof leaves unresolved (0: split down to the finest cubes)")->check(finite_range(0, 1000))
       ->capture_default_str();
   go->add_option("--search-points", c->search_points, "the traced points the bounds are computed on (spread over the tracing)")
       ->capture_default_str();
-  go->add_option("--threads", c->threads, "worker threads (1: one core, as the target is stated)")->capture_default_str();
+  go->add_option("--threads", c->threads, "worker threads (1: one core, as the target is stated)")->check(finite_range(1, 1024))->capture_default_str();
   go->add_option("--seed", c->seed, "")->capture_default_str();
   add_common(*go, c->common);
   go->callback([c, &exit_code] {

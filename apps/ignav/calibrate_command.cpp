@@ -358,7 +358,7 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
   camera->add_option("--images", c->images, "image files, a glob in quotes: 'calib/*.png'")->required();
   camera->add_option("--board", c->board, "chessboard:COLSxROWS (inner corners) | charuco:SQUARESXxSQUARESY:MARKER_MM[:DICT]")
       ->required();
-  camera->add_option("--square-mm", c->square_mm, "edge of one square, measured on the print")->required();
+  camera->add_option("--square-mm", c->square_mm, "edge of one square, measured on the print")->check(finite_range(0, 1000, true))->required();
   camera->add_option("-o,--output", c->out, "write the intrinsics (OpenCV YAML .yml or JSON .json)");
   add_common(*camera, c->common);
   camera->footer("Examples:\n  ignav calibrate camera --images 'calib/*.png' --board chessboard:9x6 --square-mm 25 -o camera.yml\n"
@@ -461,10 +461,10 @@ void add_calibrate_command(CLI::App& app, int& exit_code) {
   check->add_option("--dictionary", k->pattern.dictionary, "the pattern's dictionary")->capture_default_str();
   check->add_option("--id-a", k->pattern.id_a, "left marker")->capture_default_str();
   check->add_option("--id-b", k->pattern.id_b, "right marker (turned 90 degrees)")->capture_default_str();
-  check->add_option("--marker-mm", k->pattern.marker_mm, "marker edge, measured on the print")->capture_default_str();
-  check->add_option("--distance-mm", k->pattern.distance_mm, "between the markers' centres, measured on the print")->capture_default_str();
-  check->add_option("--max-distance-error-mm", k->thresholds.max_distance_error_mm, "pass limit on the median")->capture_default_str();
-  check->add_option("--max-angle-error-deg", k->thresholds.max_angle_error_deg, "pass limit on the median")->capture_default_str();
+  check->add_option("--marker-mm", k->pattern.marker_mm, "marker edge, measured on the print")->check(finite_range(0, 2000, true))->capture_default_str();
+  check->add_option("--distance-mm", k->pattern.distance_mm, "between the markers' centres, measured on the print")->check(finite_range(0, 10000, true))->capture_default_str();
+  check->add_option("--max-distance-error-mm", k->thresholds.max_distance_error_mm, "pass limit on the median")->check(finite_range(0, 1000, true))->capture_default_str();
+  check->add_option("--max-angle-error-deg", k->thresholds.max_angle_error_deg, "pass limit on the median")->check(finite_range(0, 180, true))->capture_default_str();
   add_common(*check, k->common);
   check->footer("Example:\n  ignav print check-pattern -o check.png      # print at 100 %, measure it\n"
                 "  ignav calibrate camera-check --intrinsics camera.yml --images 'check/*.png'");

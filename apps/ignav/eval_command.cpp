@@ -467,7 +467,7 @@ void add_eval_command(CLI::App& app, int& exit_code) {
   accuracy->add_option("--camera", a->camera, "sim | INDEX | DEVICE (live: you place the plates at each prompt)")->capture_default_str();
   accuracy->add_option("--intrinsics", a->intrinsics, "camera.yml (live camera)");
   accuracy->add_option("--size", a->size, "sim: WIDTHxHEIGHT")->capture_default_str();
-  accuracy->add_option("--frames", a->frames, "frames per location (ignav averages them; the paper's method uses the first)")
+  accuracy->add_option("--frames", a->frames, "frames per location (ignav averages them; the paper's method uses the first)")->check(finite_range(1, 1e7))
       ->capture_default_str();
   accuracy->add_option("--seed", a->seed, "noise and target seed")->capture_default_str();
   add_common(*accuracy, a->common);
@@ -496,11 +496,11 @@ void add_eval_command(CLI::App& app, int& exit_code) {
   auto* mc = eval->add_subcommand("registration-mc", "paired-point registration's errors against the number of points, by Monte Carlo");
   auto q = std::make_shared<McCommand>();
   mc->add_option("--model", q->model, "candidate points from this mesh's vertices (default: an organ-sized ellipsoid)");
-  mc->add_option("--candidates", q->candidates, "candidate points, spread over the model")->capture_default_str();
-  mc->add_option("--min-points", q->min_points, "fewest registration points")->capture_default_str();
-  mc->add_option("--max-points", q->max_points, "most registration points")->capture_default_str();
-  mc->add_option("--repetitions", q->repetitions, "per N")->capture_default_str();
-  mc->add_option("--fle-mm", q->fle_mm, "RMS fiducial localisation error")->capture_default_str();
+  mc->add_option("--candidates", q->candidates, "candidate points, spread over the model")->check(finite_range(3, 1e6))->capture_default_str();
+  mc->add_option("--min-points", q->min_points, "fewest registration points")->check(finite_range(3, 1e6))->capture_default_str();
+  mc->add_option("--max-points", q->max_points, "most registration points")->check(finite_range(3, 1e6))->capture_default_str();
+  mc->add_option("--repetitions", q->repetitions, "per N")->check(finite_range(1, 1e7))->capture_default_str();
+  mc->add_option("--fle-mm", q->fle_mm, "RMS fiducial localisation error")->check(finite_range(0, 100))->capture_default_str();
   mc->add_option("--seed", q->seed, "")->capture_default_str();
   mc->add_option("--plot", q->plot, "write the errors against N as a PNG");
   mc->add_option("-o,--output", q->csv, "write the table as CSV");
@@ -529,7 +529,7 @@ void add_eval_command(CLI::App& app, int& exit_code) {
   rate->add_option("--intrinsics", r->intrinsics, "camera.yml (live camera)");
   rate->add_option("--tools", r->tools, "tool definitions (sim: the README's Reference and Stylus)");
   rate->add_option("--size", r->size, "sim: WIDTHxHEIGHT")->capture_default_str();
-  rate->add_option("--frames", r->frames, "transforms to acquire")->capture_default_str();
+  rate->add_option("--frames", r->frames, "transforms to acquire")->check(finite_range(1, 1e7))->capture_default_str();
   rate->add_flag("--filter", r->filter, "with the one-euro filter");
   rate->add_option("-o,--output", r->out, "write the transforms at the end (PLUS .igs.mha)");
   add_common(*rate, r->common);

@@ -700,8 +700,8 @@ void add_navigate_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--registration", a->registration, "T_image_reference (ReferenceToImage, LPS), a 4x4 file from ignav register");
   cmd->add_option("--keyboard", a->keyboard, "a virtual keyboard: a tool file whose tool has hotspots (rest the tip on one to press it); "
                                              "data/demo/keyboard.json is a printable one");
-  cmd->add_option("--validity-ms", a->validity_ms, "poses older than this are shown as stale, never as current")->capture_default_str();
-  cmd->add_option("--state-hz", a->state_hz, "how often the page gets the pointer's state")->capture_default_str();
+  cmd->add_option("--validity-ms", a->validity_ms, "poses older than this are shown as stale, never as current")->check(finite_range(0, 60000, true))->capture_default_str();
+  cmd->add_option("--state-hz", a->state_hz, "how often the page gets the pointer's state")->check(finite_range(0, 1000, true))->capture_default_str();
   cmd->add_option("--igtl-port", a->igtl_port, "stream to 3D Slicer over OpenIGTLink on this port (-1: off, 0: any)")
       ->check(CLI::Range(-1, 65535))
       ->capture_default_str();

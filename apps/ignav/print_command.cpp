@@ -64,8 +64,8 @@ void add_print_command(CLI::App& app, int& exit_code) {
   auto* marker = print->add_subcommand("marker", "one ArUco marker (the black square is --size-mm wide)");
   marker->add_option("--dictionary", c->dictionary, "OpenCV dictionary")->capture_default_str();
   marker->add_option("--id", c->ids, "marker id")->expected(1);
-  marker->add_option("--size-mm", c->size_mm, "edge of the black square")->capture_default_str();
-  marker->add_option("--dpi", c->dpi, "printer resolution")->capture_default_str();
+  marker->add_option("--size-mm", c->size_mm, "edge of the black square")->check(finite_range(0, 2000, true))->capture_default_str();
+  marker->add_option("--dpi", c->dpi, "printer resolution")->check(finite_range(0, 4800, true))->capture_default_str();
   marker->add_option("-o,--output", c->out, "PNG file")->required();
   add_common(*marker, c->common);
   marker->callback([c, &exit_code] {
@@ -79,10 +79,10 @@ void add_print_command(CLI::App& app, int& exit_code) {
   });
 
   auto* board = print->add_subcommand("chessboard", "a checkerboard for ignav calibrate camera");
-  board->add_option("--cols", c->cols, "inner corners across")->capture_default_str();
-  board->add_option("--rows", c->rows, "inner corners down")->capture_default_str();
-  board->add_option("--square-mm", c->square_mm, "edge of one square")->capture_default_str();
-  board->add_option("--dpi", c->dpi, "printer resolution")->capture_default_str();
+  board->add_option("--cols", c->cols, "inner corners across")->check(finite_range(2, 1000))->capture_default_str();
+  board->add_option("--rows", c->rows, "inner corners down")->check(finite_range(2, 1000))->capture_default_str();
+  board->add_option("--square-mm", c->square_mm, "edge of one square")->check(finite_range(0, 1000, true))->capture_default_str();
+  board->add_option("--dpi", c->dpi, "printer resolution")->check(finite_range(0, 4800, true))->capture_default_str();
   board->add_option("-o,--output", c->out, "PNG file")->required();
   add_common(*board, c->common);
   board->callback([c, &exit_code] {
@@ -96,12 +96,12 @@ void add_print_command(CLI::App& app, int& exit_code) {
   });
 
   auto* charuco = print->add_subcommand("charuco", "a ChArUco board for ignav calibrate camera (OpenCV 4.6 layout)");
-  charuco->add_option("--squares-x", c->squares_x, "squares across")->capture_default_str();
-  charuco->add_option("--squares-y", c->squares_y, "squares down")->capture_default_str();
-  charuco->add_option("--square-mm", c->charuco_square_mm, "edge of one square")->capture_default_str();
-  charuco->add_option("--marker-mm", c->marker_mm, "edge of each marker")->capture_default_str();
+  charuco->add_option("--squares-x", c->squares_x, "squares across")->check(finite_range(2, 1000))->capture_default_str();
+  charuco->add_option("--squares-y", c->squares_y, "squares down")->check(finite_range(2, 1000))->capture_default_str();
+  charuco->add_option("--square-mm", c->charuco_square_mm, "edge of one square")->check(finite_range(0, 1000, true))->capture_default_str();
+  charuco->add_option("--marker-mm", c->marker_mm, "edge of each marker")->check(finite_range(0, 2000, true))->capture_default_str();
   charuco->add_option("--dictionary", c->dictionary, "OpenCV dictionary")->capture_default_str();
-  charuco->add_option("--dpi", c->dpi, "printer resolution")->capture_default_str();
+  charuco->add_option("--dpi", c->dpi, "printer resolution")->check(finite_range(0, 4800, true))->capture_default_str();
   charuco->add_option("-o,--output", c->out, "PNG file")->required();
   add_common(*charuco, c->common);
   charuco->footer("Then: ignav calibrate camera --board charuco:7x5:22:DICT_4X4_50 --square-mm 30 ...");
@@ -120,9 +120,9 @@ void add_print_command(CLI::App& app, int& exit_code) {
   check->add_option("--dictionary", c->check.dictionary, "OpenCV dictionary")->capture_default_str();
   check->add_option("--id-a", c->check.id_a, "left marker")->capture_default_str();
   check->add_option("--id-b", c->check.id_b, "right marker (turned 90 degrees)")->capture_default_str();
-  check->add_option("--marker-mm", c->check.marker_mm, "marker edge")->capture_default_str();
-  check->add_option("--distance-mm", c->check.distance_mm, "between the markers' centres")->capture_default_str();
-  check->add_option("--dpi", c->dpi, "printer resolution")->capture_default_str();
+  check->add_option("--marker-mm", c->check.marker_mm, "marker edge")->check(finite_range(0, 2000, true))->capture_default_str();
+  check->add_option("--distance-mm", c->check.distance_mm, "between the markers' centres")->check(finite_range(0, 10000, true))->capture_default_str();
+  check->add_option("--dpi", c->dpi, "printer resolution")->check(finite_range(0, 4800, true))->capture_default_str();
   check->add_option("-o,--output", c->out, "PNG file")->required();
   add_common(*check, c->common);
   check->callback([c, &exit_code] {

@@ -280,9 +280,9 @@ void add_register_command(CLI::App& app, int& exit_code) {
   points->add_option("--transform", c->transform, "with a recording: the pointer's pose, e.g. StylusToReference");
   points->add_option("--tip", c->tip, "with a recording: StylusTipToStylus 4x4 file, or the JSON of ignav calibrate pivot");
   points->add_option("--targets", c->targets, "targets in image space: predicted TRE at each");
-  points->add_option("--fle-mm", c->fle_mm, "RMS fiducial localisation error for the prediction (default: estimated from FRE)");
-  points->add_option("--dwell-radius-mm", c->dwell.radius_mm, "a dwell: the tip within this radius")->capture_default_str();
-  points->add_option("--dwell-s", c->dwell.min_duration_s, "... for at least this long")->capture_default_str();
+  points->add_option("--fle-mm", c->fle_mm, "RMS fiducial localisation error for the prediction (default: estimated from FRE)")->check(finite_range(0, 100));
+  points->add_option("--dwell-radius-mm", c->dwell.radius_mm, "a dwell: the tip within this radius")->check(finite_range(0, 100, true))->capture_default_str();
+  points->add_option("--dwell-s", c->dwell.min_duration_s, "... for at least this long")->check(finite_range(0, 3600, true))->capture_default_str();
   points->add_option("-o,--output", c->out, "write T_fixed_moving: 4x4 text, .json (MovingToFixed) or ITK .tfm");
   add_common(*points, c->common);
   points->footer("Examples:\n  ignav register points --fixed plan.mrk.json --moving touched.fcsv --targets targets.mrk.json\n"
@@ -319,10 +319,10 @@ void add_register_command(CLI::App& app, int& exit_code) {
       ->capture_default_str();
   surface->add_option("--metric", sc->metric, "plane (point-to-plane) | point")->capture_default_str();
   surface->add_option("--initial", sc->initial, "starting T_model_points (4x4), e.g. from ignav register points");
-  surface->add_option("--downsample-mm", sc->downsample_mm, "thin the points: none closer than this (0: keep all)")->capture_default_str();
-  surface->add_option("--trim", sc->trim, "keep this fraction of the closest pairs (0.3..1)")->capture_default_str();
-  surface->add_option("--max-distance-mm", sc->max_distance_mm, "ignore pairs further apart");
-  surface->add_option("--iterations", sc->iterations, "at most")->capture_default_str();
+  surface->add_option("--downsample-mm", sc->downsample_mm, "thin the points: none closer than this (0: keep all)")->check(finite_range(0, 1000))->capture_default_str();
+  surface->add_option("--trim", sc->trim, "keep this fraction of the closest pairs (0.3..1)")->check(finite_range(0.3, 1))->capture_default_str();
+  surface->add_option("--max-distance-mm", sc->max_distance_mm, "ignore pairs further apart")->check(finite_range(0, 1e6, true));
+  surface->add_option("--iterations", sc->iterations, "at most")->check(finite_range(1, 1e6))->capture_default_str();
   surface->add_option("-o,--output", sc->out, "write T_model_points (4x4 text)");
   add_common(*surface, sc->common);
   surface->footer("Examples:\n  ignav register surface --model liver.vtk --points traced.txt --initial T_points.txt --trim 0.9 -o T.txt\n"

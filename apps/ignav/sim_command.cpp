@@ -377,10 +377,10 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   phantom->add_option("--truth", p->truth, "ground truth JSON (fiducials, targets, T_lps_phantom; LPS mm)");
   phantom->add_option("--fiducials", p->fiducials, "also write fiducials and targets as Slicer markups (.mrk.json)");
   phantom->add_option("--seed", p->options.seed, "noise seed")->capture_default_str();
-  phantom->add_option("--noise-hu", p->options.noise_hu, "CT noise sigma (HU)")->capture_default_str();
-  phantom->add_option("--supersampling", p->options.supersampling, "samples per axis at surfaces (partial volume)")
+  phantom->add_option("--noise-hu", p->options.noise_hu, "CT noise sigma (HU)")->check(finite_range(0, 10000))->capture_default_str();
+  phantom->add_option("--supersampling", p->options.supersampling, "samples per axis at surfaces (partial volume)")->check(finite_range(1, 16))
       ->capture_default_str();
-  phantom->add_option("--tilt-deg", p->options.tilt_deg, "angled scan: tilt about two axes")->capture_default_str();
+  phantom->add_option("--tilt-deg", p->options.tilt_deg, "angled scan: tilt about two axes")->check(finite_range(-90, 90))->capture_default_str();
   add_common(*phantom, p->common);
   phantom->footer("Example:\n  ignav sim phantom --scan angled -o angled.nrrd --truth angled.json");
   phantom->callback([p, &exit_code] {
@@ -394,13 +394,13 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   auto* tracker = sim_cmd->add_subcommand("tracker", "record a simulated optical tracker (a pointer and a reference)");
   auto t = std::make_shared<TrackerCommand>();
   tracker->add_option("--motion", t->motion, "pivot | dwell | trace | free")->capture_default_str();
-  tracker->add_option("--duration", t->duration_s, "seconds")->capture_default_str();
-  tracker->add_option("--rate", t->rate_hz, "frames per second")->capture_default_str();
+  tracker->add_option("--duration", t->duration_s, "seconds")->check(finite_range(0, 86400, true))->capture_default_str();
+  tracker->add_option("--rate", t->rate_hz, "frames per second")->check(finite_range(0, 1000, true))->capture_default_str();
   tracker->add_option("--fle-mm", t->fle_mm, "marker localization error sigma: S or X,Y,Z (tracker axes)")->capture_default_str();
-  tracker->add_option("--dropout", t->dropout, "chance per frame that a tool drops out (bursts of ~5 frames)")
+  tracker->add_option("--dropout", t->dropout, "chance per frame that a tool drops out (bursts of ~5 frames)")->check(finite_range(0, 1))
       ->capture_default_str();
-  tracker->add_option("--latency-ms", t->latency_ms, "measurement to output delay")->capture_default_str();
-  tracker->add_option("--jitter-ms", t->jitter_ms, "frame time jitter sigma")->capture_default_str();
+  tracker->add_option("--latency-ms", t->latency_ms, "measurement to output delay")->check(finite_range(0, 10000))->capture_default_str();
+  tracker->add_option("--jitter-ms", t->jitter_ms, "frame time jitter sigma")->check(finite_range(0, 10000))->capture_default_str();
   tracker->add_option("--seed", t->seed, "noise seed")->capture_default_str();
   tracker->add_flag("--realtime", t->realtime, "emit frames at the tracker's pace (wall clock)");
   tracker->add_option("-o,--output", t->out, "PLUS sequence file (.igs.mha), written frame by frame")->required();
@@ -413,16 +413,16 @@ void add_sim_command(CLI::App& app, int& exit_code) {
                      "chessboard:COLSxROWS (inner corners) | charuco:SQUARESXxSQUARESY:MARKER_MM[:DICT] | check (the calibration "
                      "check pattern, ignav print check-pattern)")
       ->capture_default_str();
-  camera->add_option("--square-mm", cam->square_mm, "square edge")->capture_default_str();
-  camera->add_option("--views", cam->views, "number of images")->capture_default_str();
+  camera->add_option("--square-mm", cam->square_mm, "square edge")->check(finite_range(0, 1000, true))->capture_default_str();
+  camera->add_option("--views", cam->views, "number of images")->check(finite_range(1, 10000))->capture_default_str();
   camera->add_option("--size", cam->size, "WIDTHxHEIGHT (640x480, 1280x720)")->capture_default_str();
-  camera->add_option("--fov-deg", cam->fov_deg, "horizontal field of view")->capture_default_str();
-  camera->add_option("--noise", cam->noise, "sensor noise sigma, grey levels")->capture_default_str();
-  camera->add_option("--blur-px", cam->blur_px, "defocus sigma")->capture_default_str();
+  camera->add_option("--fov-deg", cam->fov_deg, "horizontal field of view")->check(finite_range(0, 179, true))->capture_default_str();
+  camera->add_option("--noise", cam->noise, "sensor noise sigma, grey levels")->check(finite_range(0, 255))->capture_default_str();
+  camera->add_option("--blur-px", cam->blur_px, "defocus sigma")->check(finite_range(0, 100))->capture_default_str();
   camera->add_option("--seed", cam->seed, "pose and noise seed")->capture_default_str();
   camera->add_option("--tools", cam->tools, "render tracking frames of these tools (tool JSON) instead of a board: frame_NNNN.png");
   camera->add_option("--reference", cam->reference, "with --tools: this tool stays still");
-  camera->add_option("--rate", cam->rate_hz, "with --tools: frames per second of the scene")->capture_default_str();
+  camera->add_option("--rate", cam->rate_hz, "with --tools: frames per second of the scene")->check(finite_range(0, 1000, true))->capture_default_str();
   camera->add_option("-o,--output", cam->out, "folder for the images, truth.json and camera_true.yml")->required();
   add_common(*camera, cam->common);
   camera->footer("Examples:\n  ignav sim camera --board chessboard:9x6 --square-mm 25 --views 15 -o calib/\n"

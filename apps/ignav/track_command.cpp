@@ -222,7 +222,7 @@ void add_track_command(CLI::App& app, int& exit_code) {
   cmd->add_flag("--json-lines", c->json_lines, "one JSON object per frame on stdout");
   cmd->add_flag("--realtime", c->realtime, "sim: deliver frames at the camera's rate");
   cmd->add_option("--size", c->size, "live camera: WIDTHxHEIGHT to ask for (default: the size in --intrinsics)");
-  cmd->add_option("--fps", c->fps, "live camera: frame rate to ask for (default: the camera's)");
+  cmd->add_option("--fps", c->fps, "live camera: frame rate to ask for (default: the camera's)")->check(finite_range(0, 1000, true));
   cmd->add_flag("--filter", c->filter, "smooth poses with the one-euro filter (adds lag; see docs/benchmarks.md)");
   cmd->add_option("--igtl-port", c->igtl_port, "serve the poses over OpenIGTLink on this port (18944 is the standard; 0: any)")
       ->check(CLI::Range(0, 65535));

@@ -14,6 +14,7 @@
 
 #include <fmt/format.h>
 
+#include "cli.hpp"
 #include "ignav/imaging/isosurface.hpp"
 #include "ignav/io/volume_io.hpp"
 
@@ -42,7 +43,7 @@ void add_viewer_options(CLI::App& command, ViewerOptions& options) {
                      "another site whose pages may use this server, as http://name:port (repeat for more); refused by default");
   command.add_option("--web-dir", options.web_dir, "the bundled page's folder (default: $IGNAV_WEB_DIR, then share/ignav/web)");
   command.add_option("--exit-after", options.exit_after_s, "stop after this many seconds (for tests; 0: at Ctrl-C)")->check(CLI::NonNegativeNumber);
-  command.add_option("--max-view-voxels", options.max_view_voxels, "the most voxels the page gets; a larger CT is halved in-plane for it (the full CT stays with ignav)")->capture_default_str();
+  command.add_option("--max-view-voxels", options.max_view_voxels, "the most voxels the page gets; a larger CT is halved in-plane for it (the full CT stays with ignav)")->check(finite_range(1, 1e12))->capture_default_str();
 }
 
 streaming::web::WebServerOptions web_server_options(const ViewerOptions& options, const std::filesystem::path& web_dir) {

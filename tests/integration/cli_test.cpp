@@ -757,8 +757,11 @@ TEST_F(Cli, OptionsOutOfRangeAreRefusedByName) {
   expect_refused(ignav("navigate --igtl-port -5 --ct " + at("none")), "--igtl-port", "igtl-port -5");
   expect_refused(ignav("track --camera sim --tools " + at("tools.json") + " --frames -1"), "--frames", "frames -1");
   expect_refused(ignav("register surface --model " + at("m.stl") + " --points " + at("p.txt") + " --time-limit-s nan"), "--time-limit-s", "nan");
-  // A NaN never passes as a number, whatever the option.
-  expect_refused(ignav("sim tracker --rate nan -o " + at("x.igs.mha")), "not a finite number", "rate nan");
+  // A NaN never passes as a number, whatever the option: one with a range, and one without (HU).
+  expect_refused(ignav("sim tracker --rate nan -o " + at("x.igs.mha")), "--rate: 'nan' is not a number from above 0 to 1000", "rate nan");
+  expect_refused(ignav("navigate --surface-threshold nan --ct " + at("none")), "--surface-threshold: 'nan' is not a finite number", "HU nan");
+  expect_refused(ignav("register surface --model " + at("m.stl") + " --points " + at("p.txt") + " --trim 0.1"), "--trim", "trim 0.1");
+  expect_refused(ignav("sim camera --views 0 -o " + at("frames")), "--views", "views 0");
 }
 
 TEST_F(Cli, FilesThatAreNotWhatTheirNameSaysGetOneClearLine) {
