@@ -280,7 +280,13 @@ TEST_F(Navigate, WebcamDemoCalibratesRegistersAndChecksItsAccuracy) {
   const json rec = info_run.info();
   std::map<std::string, int> ok;
   for (const auto& t : rec["transforms"]) ok[t["name"]] = t["frames_ok"];
-  EXPECT_GT(ok["StylusToReference"], 600) << "the webcam's 30 Hz for most of a minute: " << rec.dump();
+  // Every rendered frame is recorded, and the stylus is seen in nearly all of them. How many frames
+  // a minute gives depends on the machine: the webcam's 30 Hz where the tracking keeps up, 497
+  // frames (8.3 Hz) under AddressSanitizer with a second test beside it, every one with the stylus.
+  // So the count's bound is a floor of 5 Hz, and the stylus is checked frame for frame.
+  const int frames = rec["frames"].get<int>();
+  EXPECT_GT(frames, 300) << rec.dump();
+  EXPECT_GT(ok["StylusToReference"], 0.9 * frames) << "the stylus is seen in nearly every frame: " << rec.dump();
   EXPECT_GT(ok["StylusTipToStylus"], 0) << "the learned tip is recorded once known";
   EXPECT_GT(ok["ReferenceToImage"], 0) << "and the registration";
 }

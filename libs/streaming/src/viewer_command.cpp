@@ -54,9 +54,32 @@ Result<std::string> text_of(const json& message, std::string_view command, std::
   return it->get<std::string>();
 }
 
+/// How deep arrays and objects nest in JSON text (outside its strings). nlohmann parses any depth
+/// but prints and compares recursively, so a deep message would overflow the stack later.
+std::size_t nesting_depth(std::string_view text) {
+  std::size_t depth = 0, deepest = 0;
+  bool in_string = false, escaped = false;
+  for (const char c : text) {
+    if (in_string) {
+      if (escaped) escaped = false;
+      else if (c == '\\') escaped = true;
+      else if (c == '"') in_string = false;
+    } else if (c == '"') {
+      in_string = true;
+    } else if (c == '[' || c == '{') {
+      deepest = std::max(deepest, ++depth);
+    } else if ((c == ']' || c == '}') && depth > 0) {
+      --depth;
+    }
+  }
+  return deepest;
+}
+
 Result<ViewerCommand> parse(std::string_view text, const ViewerCommandLimits& limits) {
   if (text.size() > limits.max_message_bytes)
     return fail(Errc::protocol, fmt::format("a command of {} bytes, over the {} a command may have", text.size(), limits.max_message_bytes));
+  if (const std::size_t depth = nesting_depth(text); depth > limits.max_depth)
+    return fail(Errc::protocol, fmt::format("the command nests {} levels deep; a command has at most {}", depth, limits.max_depth));
   const json message = json::parse(text.begin(), text.end(), nullptr, /*allow_exceptions=*/false);
   if (message.is_discarded()) return fail(Errc::protocol, "the command is not valid JSON");
   if (!message.is_object()) return fail(Errc::protocol, fmt::format("a command must be a JSON object, got {}", shown(message)));

@@ -105,9 +105,18 @@ TEST(ViewerCommand, RefusesWrongTypesRangesAndUnknownFields) {
 TEST(ViewerCommand, BytesThatAreNotUtf8OrNestDeeplyAreErrors) {
   const auto bad_utf8 = parse_viewer_command("{\"command\":\"sim.touch\",\"hotspot\":\"\xff\xfe\"}");
   EXPECT_FALSE(bad_utf8);
+  // 20,000 levels: nlohmann parses them, but printing the value in the error recursed past the
+  // stack (AddressSanitizer found it). Refused before parsing, by depth.
   const auto deep = parse_viewer_command(std::string(20'000, '[') + std::string(20'000, ']'));
   ASSERT_FALSE(deep);
   EXPECT_EQ(deep.error().code, ignav::Errc::protocol);
+  EXPECT_NE(deep.error().message.find("nests 20000 levels deep"), std::string::npos) << deep.error().message;
+  const auto in_field = parse_viewer_command(R"({"command":"sim.touch","hotspot":)" + std::string(5000, '[') + std::string(5000, ']') + "}");
+  ASSERT_FALSE(in_field);
+  EXPECT_NE(in_field.error().message.find("levels deep"), std::string::npos) << in_field.error().message;
+  // Brackets inside strings are text, not nesting.
+  const auto label = parse_viewer_command(R"({"command":"workflow","action":"accuracy.start","label":"[[[[[[[[[[[[[[[[[[[[[[[[\"{{{{{{{{{{{{{{{{{{{"})");
+  ASSERT_TRUE(label) << label.error().message;
 }
 
 // Seeded random mutations of good commands: every one is read or refused, never thrown.

@@ -51,6 +51,7 @@ struct ViewerCommandLimits {
   double max_seconds = 60.0;           ///< the longest a simulated occlusion, stall or touch may last
   std::size_t max_text_bytes = 256;    ///< label and hotspot names
   std::size_t max_message_bytes = 64u << 10;
+  std::size_t max_depth = 16;  ///< arrays and objects within each other (a command needs 1 or 2)
 };
 
 /// Errc::protocol for text that is not a JSON object or names no known command; invalid_argument
