@@ -35,6 +35,19 @@ Result<std::string> read_file(const std::filesystem::path& path) {
   return std::move(buffer).str();
 }
 
+Result<std::string> read_prefix(const std::filesystem::path& path, std::size_t max_bytes) {
+  std::error_code ec;
+  if (!std::filesystem::exists(path, ec)) return fail(Errc::not_found, fmt::format("{}: no such file", path.string()));
+  if (std::filesystem::is_directory(path, ec)) return fail(Errc::invalid_argument, fmt::format("{}: is a folder, expected a file", path.string()));
+  std::ifstream in(path, std::ios::binary);
+  if (!in) return fail(Errc::io, fmt::format("{}: cannot open for reading", path.string()));
+  std::string out(max_bytes, '\0');
+  in.read(out.data(), static_cast<std::streamsize>(max_bytes));
+  if (in.bad()) return fail(Errc::io, fmt::format("{}: read error", path.string()));
+  out.resize(static_cast<std::size_t>(in.gcount()));
+  return out;
+}
+
 std::filesystem::path temporary_sibling(const std::filesystem::path& path) {
   static std::atomic<unsigned> counter{0};
   const auto name = fmt::format(".{}.{}-{}.partial", path.filename().string(), ::getpid(), counter++);

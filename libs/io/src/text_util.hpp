@@ -16,6 +16,8 @@ namespace ignav::io::detail {
 
 /// The whole file as bytes; not_found or io with the path in the message.
 [[nodiscard]] Result<std::string> read_file(const std::filesystem::path& path);
+/// At most the first max_bytes of the file (a header), with read_file's errors.
+[[nodiscard]] Result<std::string> read_prefix(const std::filesystem::path& path, std::size_t max_bytes);
 /// Writes the bytes to a temporary file beside path and renames it over path when it is whole and
 /// synced: a write cut short (a full disk, a file size limit) leaves the old file, or none, never a
 /// partial one. io error naming the path and the system's reason.

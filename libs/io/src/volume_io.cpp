@@ -133,7 +133,10 @@ Result<void> check_metaimage_size(const std::filesystem::path& path) {
 /// with sizes and type. Encodings other than gzip, and layouts this does not follow (byte skips,
 /// lists of data files), are left to teem.
 Result<void> check_nrrd_compressed(const std::filesystem::path& path) {
-  auto bytes = detail::read_file(path);
+  // The header alone first (a raw NRRD, the common kind, is not read twice); the whole file only
+  // when its data is attached gzip.
+  constexpr std::size_t kHeaderBytes = 1u << 20;
+  auto bytes = detail::read_prefix(path, kHeaderBytes);
   if (!bytes) return std::unexpected(bytes.error());
   std::size_t pos = 0;
   std::uint64_t voxels = 1;
@@ -167,6 +170,11 @@ Result<void> check_nrrd_compressed(const std::filesystem::path& path) {
     }
   }
   if ((encoding != "gzip" && encoding != "gz") || element == 0 || data_file.find(' ') != std::string::npos || data_file == "LIST") return {};
+  if (data_file.empty() && bytes->size() == kHeaderBytes) {
+    auto whole = detail::read_file(path);
+    if (!whole) return std::unexpected(whole.error());
+    bytes = std::move(whole);
+  }
   std::string external;
   std::string_view data(bytes->data() + pos, bytes->size() - pos);
   if (!data_file.empty()) {
@@ -186,18 +194,22 @@ Result<void> check_nrrd_compressed(const std::filesystem::path& path) {
 /// file as Analyze 7.5, losing the origin) without an error, so the header is checked here first,
 /// and the whole data is inflated for .nii.gz: its size must be what the header implies.
 Result<void> check_nifti(const std::filesystem::path& path) {
-  auto file = detail::read_file(path);
-  if (!file) return std::unexpected(file.error());
   std::string header;
   std::uint64_t size = 0;
   if (detail::suffix(path) == ".nii.gz") {
+    auto file = detail::read_file(path);
+    if (!file) return std::unexpected(file.error());
     auto inflated = detail::inflate_all(*file, 544);
     if (!inflated) return std::unexpected(inflated.error());
     header = std::move(inflated->bytes);
     size = inflated->size;
-  } else {
-    size = file->size();
-    header = file->substr(0, 544);
+  } else {  // the header and the file's size: the voxels are ITK's to read
+    auto head = detail::read_prefix(path, 544);
+    if (!head) return std::unexpected(head.error());
+    header = std::move(*head);
+    std::error_code ec;
+    size = std::filesystem::file_size(path, ec);
+    if (ec) return fail(Errc::io, fmt::format("cannot tell its size: {}", ec.message()));
   }
   const std::string_view b(header);
   const auto load = [&](std::size_t offset, std::size_t bytes, bool swap) -> std::int64_t {
