@@ -31,6 +31,13 @@ endif()
 
 add_test(NAME dependency_graph COMMAND bash ${PROJECT_SOURCE_DIR}/scripts/check-deps.sh ${PROJECT_SOURCE_DIR})
 
+# `make bench`'s script, every step once on tiny inputs: each benchmark binary, `ignav bench igtl`
+# and the viewer in Chromium must run, answer correctly and print its ratios.
+if(IGNAV_BUILD_BENCHMARKS AND IGNAV_BUILD_APPS AND NOT IGNAV_SANITIZE)
+  add_test(NAME bench_script COMMAND ${CMAKE_COMMAND} -E env BENCH_SMOKE=1 bash ${PROJECT_SOURCE_DIR}/scripts/bench.sh ${PROJECT_BINARY_DIR})
+  set_tests_properties(bench_script PROPERTIES TIMEOUT 600 RESOURCE_LOCK browser)
+endif()
+
 # Packaging: install into the build tree, then build and run a find_package(ignav) consumer.
 if(IGNAV_INSTALL AND NOT IGNAV_SANITIZE)  # the consumer is not built with sanitizers
   set(_prefix ${PROJECT_BINARY_DIR}/packaging/prefix)

@@ -13,6 +13,7 @@ target_compile_definitions(ignav PRIVATE IGNAV_DEMO_CT="${PROJECT_BINARY_DIR}/te
                                          IGNAV_DEMO_KEYBOARD="${PROJECT_SOURCE_DIR}/data/demo/keyboard.json"
                                          IGNAV_DEMO_WEBCAM_TOOLS="${PROJECT_SOURCE_DIR}/data/demo/webcam_tools.json")
 target_link_directories(ignav PRIVATE ${OpenIGTLink_LIBRARY_DIRS})
+add_dependencies(ignav ignav_test_data)  # the demo's CT is unpacked by every build that has the app
 if(IGNAV_INSTALL)
   install(TARGETS ignav)
 endif()

@@ -7,21 +7,26 @@
 // the e2e tests use); compositing in software with WebGL still on SwiftShader; and no WebGL at
 // all, as Chromium runs on a machine without a GPU once its SwiftShader fallback is gone (Canvas
 // 2D only). `make bench` runs it; it prints a table.
-//   IGNAV=... IGNAV_WEB_DIR=... CHROMIUM=... IGNAV_TEST_DATA_DIR=... node tests/viewer.bench.mjs [seconds]
+// `smoke` after the seconds runs one browser, the halved volume and the Canvas 2D renderer only
+// (scripts/bench.sh's CI run).
+//   IGNAV=... IGNAV_WEB_DIR=... CHROMIUM=... IGNAV_TEST_DATA_DIR=... node tests/viewer.bench.mjs [seconds [smoke]]
 import { join } from 'node:path';
 import { chromium } from 'playwright-core';
 import { env, openViewer, serve } from './harness.mjs';
 
 const seconds = Number(process.argv[2] ?? 10);
-const browsers = [
+const smoke = process.argv[3] === 'smoke';
+const allBrowsers = [
   ['SwiftShader', ['--enable-unsafe-swiftshader', '--use-angle=swiftshader'], true],
   ['software', ['--enable-unsafe-swiftshader', '--use-angle=swiftshader', '--disable-gpu-compositing'], true],
   ['no WebGL', ['--disable-gpu', '--disable-software-rasterizer'], false],
 ];
-const volumes = [
+const browsers = smoke ? allBrowsers.slice(0, 1) : allBrowsers;
+const allVolumes = [
   ['full CT (512x512x108)', '33554432', ['canvas', 'canvas half', 'webgl 3D', 'webgl', 'webgl half']],
   ['halved (256x256x108)', '8000000', ['canvas', 'webgl half']],
 ];
+const volumes = smoke ? [[allVolumes[1][0], allVolumes[1][1], ['canvas']]] : allVolumes;
 const settings = {
   canvas: { renderer: 'canvas', threeD: true, scale: '1', views: 'Canvas 2D: 3 planes + 3D' },
   'canvas half': { renderer: 'canvas', threeD: true, scale: '0.5', views: 'Canvas 2D: same, half res' },
@@ -67,7 +72,7 @@ for (const [compositing, flags, webgl] of browsers) {
       }
       await set(page, 'show-3d', s.threeD);
       await set(page, 'drawing-scale', s.scale);
-      await page.waitForTimeout(2000);
+      await page.waitForTimeout(smoke ? 200 : 2000);
       const before = await page.evaluate(() => ({ draws: window.ignav.mode.stats.draws, t: performance.now() }));
       await page.evaluate(() => window.ignav.mode.resetStats());
       await page.waitForTimeout(seconds * 1000);
@@ -84,3 +89,9 @@ console.log('\nviewer: headless Chromium at 1280x800, WebGL on SwiftShader; simu
 console.log('browser      volume                  views                           fps   frame-to-screen p50    p95    max (ms)');
 for (const r of rows)
   console.log(`${r.compositing.padEnd(13)}${r.volume.padEnd(24)}${r.views.padEnd(30)}${r.fps.toFixed(1).padStart(5)}    ${r.p50.toFixed(0).padStart(8)} ${r.p95.toFixed(0).padStart(9)} ${r.max.toFixed(0).padStart(6)}`);
+// A configuration that drew nothing, or measured no latency, is a broken page, not a slow one.
+const broken = rows.filter((r) => !(r.fps > 0) || !Number.isFinite(r.p95));
+if (broken.length > 0 || rows.length === 0) {
+  console.error(`viewer bench: ${broken.length} of ${rows.length} configurations drew no frame or measured no latency`);
+  process.exitCode = 1;
+}

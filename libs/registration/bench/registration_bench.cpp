@@ -159,6 +159,7 @@ Eigen::Matrix4d ours_once(benchmark::State& state) {
   return r->T_model_points.matrix();
 }
 
+#ifdef IGNAV_BENCH_PCL  // only where PCL is installed (make bench)
 void BM_IcpVsPcl_Ours(benchmark::State& state) {
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   Eigen::Matrix4d T;
@@ -171,6 +172,9 @@ void BM_IcpVsPcl_Pcl(benchmark::State& state) {
   for (auto _ : state) r = pcl.align(scene().traced, kIterations);
   report(state, r.T);
 }
+BENCHMARK(BM_IcpVsPcl_Ours)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_IcpVsPcl_Pcl)->Unit(benchmark::kMillisecond);
+#endif
 void BM_IcpVsOpen3d_Ours(benchmark::State& state) {
   tbb::global_control one(tbb::global_control::max_allowed_parallelism, 1);
   Eigen::Matrix4d T;
@@ -206,8 +210,6 @@ void BM_IcpCold_Only(benchmark::State& state) {
   }
   report(state, T);
 }
-BENCHMARK(BM_IcpVsPcl_Ours)->Unit(benchmark::kMillisecond);
-BENCHMARK(BM_IcpVsPcl_Pcl)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IcpVsOpen3d_Ours)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IcpVsOpen3d_Open3d)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_IcpPointToPoint_Only)->Unit(benchmark::kMillisecond);
