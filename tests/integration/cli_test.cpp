@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "ignav/io/sequence_io.hpp"
 #include "ignav/streaming/igtl_server.hpp"
 
 namespace {
@@ -36,9 +37,10 @@ struct Outcome {
   std::string err;
 };
 
-/// Runs `ignav <args>` through the shell, capturing stdout and stderr.
-Outcome ignav(const std::string& args) {
-  const fs::path err_file = fs::path(::testing::TempDir()) / fmt::format("ignav_stderr_{}", getpid());
+/// Runs `ignav <args>` through the shell, capturing stdout and stderr (written to `err_file` as
+/// it comes, for a test that reads it while the command runs).
+Outcome ignav(const std::string& args, fs::path err_file = {}) {
+  if (err_file.empty()) err_file = fs::path(::testing::TempDir()) / fmt::format("ignav_stderr_{}", getpid());
   const std::string command = fmt::format("'{}' {} 2>'{}'", IGNAV_CLI, args, err_file.string());
   Outcome r;
   FILE* pipe = popen(command.c_str(), "r");
@@ -294,7 +296,8 @@ TEST_F(Cli, EvalTrackingAccuracyPrintsTheTableAndMeetsItsTarget) {
   ASSERT_EQ(j["locations"].size(), 27u);
   EXPECT_EQ(j["locations"][0]["location"], "r1a@5");
   EXPECT_EQ(j["ignav"]["locations_measured"], 27);
-  EXPECT_LT(j["ignav"]["median_mm"].get<double>(), 2.0);
+  // Seeds 1-8 at 6 frames: median 0.24-0.41 mm (the target is 2 mm).
+  EXPECT_LT(j["ignav"]["median_mm"].get<double>(), 0.8);
   EXPECT_TRUE(j["target_met"].get<bool>());
   const Outcome table = ignav("eval tracking-accuracy --frames 2");
   ASSERT_EQ(table.exit_code, 0) << table.err;
@@ -309,12 +312,34 @@ TEST_F(Cli, EvalTrackingRateWritesEveryTransformAtTheEnd) {
   ASSERT_EQ(r.exit_code, 0) << r.err;
   const json j = json::parse(r.out);
   EXPECT_EQ(j["frames"], 200);
-  EXPECT_GT(j["rate_hz"].get<double>(), 0.0);
-  EXPECT_GE(j["latency_ms"]["p95"].get<double>(), j["latency_ms"]["median"].get<double>());
+  // The rate is the frames over the time they took, and the latency's order statistics are ordered
+  // and positive: a rate or a percentile computed from the wrong numbers breaks one of these.
+  const double seconds = j["seconds"].get<double>();
+  ASSERT_GT(seconds, 0.0);
+  EXPECT_NEAR(j["rate_hz"].get<double>(), 200 / seconds, 1e-6 * j["rate_hz"].get<double>());
+  const json& lat = j["latency_ms"];
+  EXPECT_GT(lat["median"].get<double>(), 0.0);
+  EXPECT_LE(lat["median"].get<double>(), lat["p95"].get<double>());
+  EXPECT_LE(lat["p95"].get<double>(), lat["p99"].get<double>());
+  EXPECT_LE(lat["p99"].get<double>(), lat["max"].get<double>());
+  EXPECT_LT(lat["max"].get<double>(), 1000 * seconds);  // no frame waits longer than the whole run
   EXPECT_GT(j["ok_fraction"].get<double>(), 0.95);
   const json rec = json::parse(ignav("info --json " + at("rate.igs.mha")).out);
   EXPECT_EQ(rec["frames"], 200);
   EXPECT_EQ(rec["transforms"][0]["name"], "StylusToReference");
+  // The recording holds the moving stylus at the times it was tracked, within the run.
+  auto sequence = ignav::io::read_sequence(dir_ / "rate.igs.mha");
+  ASSERT_TRUE(sequence) << sequence.error().message;
+  ASSERT_EQ(sequence->frames.size(), 200u);
+  double travelled_mm = 0;
+  for (std::size_t i = 1; i < sequence->frames.size(); ++i) {
+    const auto& a = sequence->frames[i - 1];
+    const auto& b = sequence->frames[i];
+    EXPECT_GT(b.timestamp_s, a.timestamp_s) << "frame " << i;
+    travelled_mm += (b.transforms.at("StylusToReference").T.block<3, 1>(0, 3) - a.transforms.at("StylusToReference").T.block<3, 1>(0, 3)).norm();
+  }
+  EXPECT_LE(sequence->frames.back().timestamp_s - sequence->frames.front().timestamp_s, seconds);
+  EXPECT_GT(travelled_mm, 1.0);
   const Outcome filtered = ignav("eval tracking-rate --frames 50 --filter --json");
   ASSERT_EQ(filtered.exit_code, 0) << filtered.err;
   EXPECT_GT(json::parse(filtered.out)["filter_lag_ms_at_100_mm_s"].get<double>(), 0.0);
@@ -611,16 +636,30 @@ TEST_F(Cli, StreamsTrackingOverOpenIgtLink) {
     {"name": "Reference", "dictionary": "DICT_4X4_50", "markers": [{"id": 1, "size_mm": 60}]},
     {"name": "Stylus", "dictionary": "DICT_4X4_50", "markers": [{"id": 5, "size_mm": 40},
       {"id": 6, "size_mm": 40, "T_tool_marker": [1,0,0,60, 0,1,0,0, 0,0,1,0, 0,0,0,1]}]}]})";
-  const int port = 20000 + static_cast<int>(getpid() % 30000);
+  const fs::path err_file = dir_ / "track_stderr.txt";
   Outcome r;
+  // Port 0: the server takes a free port and says which on stderr.
   std::thread run([&] {
-    r = ignav(fmt::format("track --camera sim --tools {} --reference Reference --frames 90 --realtime --igtl-port {}", at("tools.json"), port));
+    r = ignav(fmt::format("track --camera sim --tools {} --reference Reference --frames 90 --realtime --igtl-port 0 --record {}", at("tools.json"),
+                          at("track.igs.mha")),
+              err_file);
   });
+  const std::string announced = "OpenIGTLink server on 127.0.0.1:";
+  int port = 0;
+  for (int attempt = 0; attempt < 1000 && port == 0; ++attempt) {
+    std::ifstream in(err_file);
+    const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+    if (const auto at_port = text.find(announced); at_port != std::string::npos && text.find('\n', at_port) != std::string::npos) {
+      port = std::stoi(text.substr(at_port + announced.size()));
+    } else {
+      std::this_thread::sleep_for(std::chrono::milliseconds(10));
+    }
+  }
   std::mutex mutex;
   std::vector<ignav::streaming::igtl::Message> received;
   std::atomic<bool> closed{false};
   std::unique_ptr<ignav::streaming::igtl::Client> client;
-  for (int attempt = 0; attempt < 250 && !client; ++attempt) {
+  for (int attempt = 0; port > 0 && attempt < 250 && !client; ++attempt) {
     auto c = ignav::streaming::igtl::Client::connect("127.0.0.1", static_cast<std::uint16_t>(port), [&](const ignav::streaming::igtl::ConnectionEvent& e) {
       std::lock_guard lock(mutex);
       if (e.kind == ignav::streaming::igtl::ConnectionEvent::Kind::message) received.push_back(e.message);
@@ -633,18 +672,35 @@ TEST_F(Cli, StreamsTrackingOverOpenIgtLink) {
     }
   }
   run.join();
+  ASSERT_GT(port, 0) << "no port announced: " << r.err;
   ASSERT_TRUE(client) << "could not connect to ignav track's server: " << r.err;
   EXPECT_EQ(r.exit_code, 0) << r.err;
   for (int k = 0; k < 100 && !closed; ++k) std::this_thread::sleep_for(std::chrono::milliseconds(10));
+  auto recorded = ignav::io::read_sequence(dir_ / "track.igs.mha");
+  ASSERT_TRUE(recorded) << recorded.error().message;
   std::lock_guard lock(mutex);
   ASSERT_GE(received.size(), 10u) << r.err;
+  // Each pose on the wire is one the tracker recorded (float32 on the wire): a matrix sent
+  // transposed, inverted or relative to the wrong frame matches none of them.
+  int matched = 0;
   for (const auto& m : received) {
     EXPECT_EQ(m.header.type, "TRANSFORM");
     EXPECT_EQ(m.header.device_name, "StylusToReference");
     ASSERT_EQ(m.metadata.size(), 1u);
     EXPECT_EQ(m.metadata[0].key, "TransformStatus");
+    if (m.metadata[0].value != "OK") continue;
+    auto T = ignav::streaming::igtl::decode_transform(m.content);
+    ASSERT_TRUE(T) << T.error().message;
+    double closest = 1e9;
+    for (const auto& frame : recorded->frames) {
+      const auto it = frame.transforms.find("StylusToReference");
+      if (it != frame.transforms.end()) closest = std::min(closest, (it->second.T - *T).cwiseAbs().maxCoeff());
+    }
+    EXPECT_LT(closest, 1e-3) << "a streamed pose the recording does not hold:\n" << *T;
+    matched += closest < 1e-3;
   }
-  EXPECT_NE(r.err.find("OpenIGTLink server on 127.0.0.1:" + std::to_string(port)), std::string::npos) << r.err;
+  EXPECT_GE(matched, 10);
+  EXPECT_NE(r.err.find(announced + std::to_string(port)), std::string::npos) << r.err;
 }
 
 TEST_F(Cli, RunsTheRegistrationMonteCarlo) {

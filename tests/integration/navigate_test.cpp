@@ -153,6 +153,30 @@ std::vector<Received> receive_with_reference_library(std::uint16_t port, std::ch
   return out;
 }
 
+/// StylusTipToReference must be StylusToReference with the simulated stylus's tip offset
+/// (0, -160, 0) applied, rotation equal: checks every pair with the same stamp (either may have
+/// been dropped on its own) and returns how many there were.
+int tips_paired_with_offset(const std::vector<Received>& received) {
+  std::map<double, const Received*> pose_at;
+  for (const auto& r : received) {
+    if (r.name == "StylusToReference") pose_at[r.timestamp] = &r;
+  }
+  int paired = 0;
+  for (const auto& tip : received) {
+    if (tip.name != "StylusTipToReference") continue;
+    const auto it = pose_at.find(tip.timestamp);
+    if (it == pose_at.end()) continue;
+    ++paired;
+    const auto& a = it->second->m;
+    const auto& b = tip.m;
+    for (int r = 0; r < 3; ++r) {
+      EXPECT_NEAR(b[r][3], a[r][3] - 160.0f * a[r][1], 0.02) << "at " << tip.timestamp << " s, row " << r;
+      for (int c = 0; c < 3; ++c) EXPECT_NEAR(b[r][c], a[r][c], 1e-6) << "at " << tip.timestamp << " s, rotation " << r << c;
+    }
+  }
+  return paired;
+}
+
 TEST_F(Navigate, StreamsPlusNamedTransformsThatTheReferenceLibraryReads) {
   Process p(navigate({"--tracker", "sim", "--sim-rate-hz", "120", "--igtl-port", "0", "--igtl-version", "1", "--exit-after", "30"}), dir_);
   const json info = p.info();
@@ -171,20 +195,7 @@ TEST_F(Navigate, StreamsPlusNamedTransformsThatTheReferenceLibraryReads) {
   for (std::size_t k = 1; k < poses.size(); ++k) steps.push_back(poses[k]->timestamp - poses[k - 1]->timestamp);
   std::nth_element(steps.begin(), steps.begin() + static_cast<std::ptrdiff_t>(steps.size() / 2), steps.end());
   EXPECT_NEAR(1.0 / steps[steps.size() / 2], 120.0, 6.0);
-  // StylusTipToReference is StylusToReference with the tip offset (0, -160, 0) applied: paired by
-  // their stamps, as either may have been dropped on its own.
-  std::map<double, const Received*> pose_at;
-  for (const Received* r : poses) pose_at[r->timestamp] = r;
-  int paired = 0;
-  for (const Received* tip : by_name["StylusTipToReference"]) {
-    const auto it = pose_at.find(tip->timestamp);
-    if (it == pose_at.end()) continue;
-    ++paired;
-    const auto& a = it->second->m;
-    const auto& b = tip->m;
-    for (int r = 0; r < 3; ++r) EXPECT_NEAR(b[r][3], a[r][3] - 160.0f * a[r][1], 0.02) << "at " << tip->timestamp << " s, row " << r;
-  }
-  EXPECT_GT(paired, 100);
+  EXPECT_GT(tips_paired_with_offset(received), 100);
   p.kill_now();
 }
 
@@ -309,8 +320,10 @@ TEST_F(Navigate, NavigatesOnAnotherIgnavsOpenIgtLinkStream) {
   const json relay = p.info();
   ASSERT_TRUE(relay.contains("igtl_port")) << p.stderr_text();
   std::map<std::string, int> relayed;
-  for (const auto& r : receive_with_reference_library(relay["igtl_port"].get<std::uint16_t>(), 1500ms)) ++relayed[r.name];
+  const auto relayed_messages = receive_with_reference_library(relay["igtl_port"].get<std::uint16_t>(), 1500ms);
+  for (const auto& r : relayed_messages) ++relayed[r.name];
   EXPECT_GT(relayed["StylusTipToReference"], 20) << "the tip is on the wire once it is calibrated";
+  EXPECT_GT(tips_paired_with_offset(relayed_messages), 20) << "with the tip given in --tip applied to the pose received";
   EXPECT_EQ(relayed["StylusTipToRas"], 0) << "image space waits for the registration";
   EXPECT_GT(relayed["StylusToReference"], 20);
   ASSERT_EQ(p.wait(), 0) << p.stderr_text();

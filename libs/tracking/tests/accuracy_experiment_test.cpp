@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The teaching paper's accuracy experiment in simulation: ignav's target is a median TRE below 2 mm
-// over the 27 locations and at least five times lower than the paper's method in the same run.
+// over the 27 locations and at least five times lower than the paper's method in the same run. The
+// bounds below are tighter than the target, sized from seeds 1-10 (10 frames per location): ignav's
+// median 0.26-0.59 mm, p95 1.0-3.1 mm; the paper's median 4.5-7.7 mm, 10.6-18.9 times ignav's.
 #include "ignav/tracking/accuracy_experiment.hpp"
 
 #include <cmath>
@@ -26,8 +28,9 @@ TEST(AccuracyExperiment, MeetsTheTargetInSimulation) {
   std::printf("paper median %.2f p95 %.2f (%d)  ignav median %.2f p95 %.2f (%d)\n", result->paper.median_mm, result->paper.p95_mm,
               result->paper.measured, result->ignav.median_mm, result->ignav.p95_mm, result->ignav.measured);
   EXPECT_EQ(result->ignav.measured, 27);
-  EXPECT_LT(result->ignav.median_mm, 2.0);
-  EXPECT_GE(result->paper.median_mm, 5.0 * result->ignav.median_mm);
+  EXPECT_LT(result->ignav.median_mm, 0.8);
+  EXPECT_LT(result->ignav.p95_mm, 4.5);
+  EXPECT_GE(result->paper.median_mm, 8.0 * result->ignav.median_mm);
 }
 
 }  // namespace
