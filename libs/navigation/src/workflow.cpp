@@ -124,6 +124,7 @@ struct Workflow::Impl {
   std::vector<Eigen::Vector3d> trace;
   std::atomic<double> search_progress{0.0};
   std::atomic<std::uint64_t> search_generation{0};  ///< a search whose number is not this one was cancelled
+  std::uint64_t running_search = 0;                  ///< under the mutex: the search whose thread runs (0: none)
   std::jthread search;
 
   void learned_registration(const std::optional<Rigid3>& T, std::string by) {
@@ -462,11 +463,13 @@ Result<void> Workflow::finish_trace() {
   I.search_progress = 0.0;
   const std::uint64_t id = ++I.search_generation;
   previous = std::move(I.search);
+  I.running_search = id;
   I.search = std::jthread([this, id, points = std::move(*thinned), surface = I.surface] {
     auto& J = *impl_;
     registration::GoIcpOptions o = J.options.go_icp;
-    o.progress = [&J, id](double f) {
+    o.progress = [&J, id, caller = std::move(o.progress)](double f) {
       J.search_progress = f;
+      if (caller && !caller(f)) return false;
       return J.search_generation == id;
     };
     // Go-ICP bounds in parallel; it leaves one core to tracking, recording and the page.
@@ -474,6 +477,7 @@ Result<void> Workflow::finish_trace() {
     Result<registration::GoIcpResult> result = fail(Errc::invalid_argument, "Go-ICP did not run");
     arena.execute([&] { result = registration::go_icp(*surface.model, *surface.field, points, o); });
     std::lock_guard done(J.mutex);
+    if (J.running_search == id) J.running_search = 0;  // cancelled or not; a newer search's stays
     auto& st = J.status.surface;
     if (J.search_generation != id || st.state != StepState::computing) return;  // cancelled: the status says so already
     J.status.active = Step::none;
@@ -528,6 +532,7 @@ WorkflowStatus Workflow::status() const {
   s.p_pointer_tip = impl_->tip;
   s.T_image_reference = impl_->T_image_reference;
   if (s.surface.state == StepState::computing) s.surface.search_progress = impl_->search_progress;
+  s.surface.search_running = impl_->running_search != 0;
   return s;
 }
 

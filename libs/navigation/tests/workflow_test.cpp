@@ -4,6 +4,7 @@
 // its refusals.
 #include "ignav/navigation/workflow.hpp"
 
+#include <atomic>
 #include <filesystem>
 #include <numbers>
 #include <random>
@@ -445,28 +446,83 @@ TEST(Workflow, SurfaceTracingIsGatedOnCoverageThenRegisteredByGoIcp) {
   EXPECT_LT(worst, 2.0) << "the largest error over the kidney";
 }
 
+// Left alone, the search registers (so the scene is one Go-ICP solves). Cancelled, its result is
+// dropped and Go-ICP itself stops: the caller's progress callback (slowed by 1 ms a call; the search
+// makes about a thousand) is called at most once after the cancel, where a cancel that does not
+// reach the search would see it called until the search ends.
 TEST(Workflow, CancellingASearchLeavesTheRegistrationAlone) {
   auto mesh = io::read_mesh(std::filesystem::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk");
   ASSERT_TRUE(mesh);
   auto model = registration::SurfaceModel::from_mesh(*mesh, 1.0);
   auto field = registration::DistanceField::build(*model);
   ASSERT_TRUE(model && field);
-  bool called = false;
-  Workflow w({}, {}, kTip, std::nullopt, {}, {.on_tip = {}, .on_registration = [&](const std::optional<Rigid3>&) { called = true; }});
-  w.set_surface({std::make_shared<registration::SurfaceModel>(*model), std::make_shared<registration::DistanceField>(*field)});
-  ASSERT_TRUE(w.start_trace());
-  auto t = Clock::time_point{} + 100s;
-  for (const auto& p : mesh->points) {
-    w.observe(pose_with_tip_at(p), t);
-    t += 10ms;
-  }
-  ASSERT_TRUE(w.finish_trace());
-  w.cancel();
-  EXPECT_EQ(w.status().surface.state, StepState::pending);
-  std::this_thread::sleep_for(200ms);
-  EXPECT_TRUE(w.start_pivot()) << w.status().surface.message;
-  EXPECT_FALSE(called);
-  EXPECT_FALSE(w.status().registered);
+  Rigid3 T_reference_image = Rigid3::Identity();
+  T_reference_image.linear() = so3_exp(Eigen::Vector3d(0.7, -0.9, 0.4).normalized() * 1.2);
+  T_reference_image.translation() = Eigen::Vector3d(30, -10, 15);
+  struct Outcome {
+    int called = 0;
+    int progress_calls = 0;
+    int progress_calls_after_cancel = 0;
+    WorkflowStatus status;
+  };
+  const auto search = [&](bool cancel) {
+    std::atomic<int> called{0};
+    std::atomic<int> progress_calls{0};
+    WorkflowOptions options;
+    options.go_icp.progress = [&](double) {
+      ++progress_calls;
+      std::this_thread::sleep_for(1ms);
+      return true;
+    };
+    Workflow w({}, {}, kTip, std::nullopt, options, {.on_tip = {}, .on_registration = [&](const std::optional<Rigid3>&) { ++called; }});
+    w.set_surface({std::make_shared<registration::SurfaceModel>(*model), std::make_shared<registration::DistanceField>(*field)});
+    EXPECT_TRUE(w.start_trace());
+    // The kidney traced with the reference turned 1.2 rad and moved 30 mm from the image, with
+    // 0.4 mm of noise: the true pose fits with more error than the tolerance, so the search has
+    // to prove it (with less, the first ICP already meets the tolerance and the search is over).
+    std::mt19937 rng(7);
+    std::normal_distribution<double> noise(0.0, 0.4);
+    auto t = Clock::time_point{} + 100s;
+    for (const auto& p : mesh->points) {
+      const Eigen::Vector3d traced = T_reference_image * p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
+      w.observe(pose_with_tip_at(traced), t);
+      t += 10ms;
+    }
+    EXPECT_TRUE(w.finish_trace());
+    EXPECT_TRUE(w.status().surface.search_running);
+    Outcome out;
+    if (cancel) {
+      const auto started = std::chrono::steady_clock::now() + 60s;
+      while (progress_calls == 0 && std::chrono::steady_clock::now() < started) std::this_thread::sleep_for(1ms);  // under way
+      w.cancel();
+      out.progress_calls_after_cancel = -progress_calls;
+      EXPECT_EQ(w.status().surface.state, StepState::pending);
+      EXPECT_TRUE(w.start_pivot()) << "a cancelled search does not hold the session: " << w.status().surface.message;
+    }
+    const auto give_up = std::chrono::steady_clock::now() + 120s;
+    while (w.status().surface.search_running && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(5ms);
+    EXPECT_FALSE(w.status().surface.search_running) << "the search thread did not end";
+    out.called = called;
+    out.progress_calls = progress_calls;
+    out.progress_calls_after_cancel += progress_calls;
+    out.status = w.status();
+    return out;
+  };
+  const Outcome alone = search(false);
+  EXPECT_EQ(alone.called, 1);
+  EXPECT_EQ(alone.status.surface.state, StepState::done) << alone.status.surface.message;
+  ASSERT_TRUE(alone.status.T_image_reference);
+  double worst_mm = 0;  // over the kidney: each traced point mapped back next to where it was
+  for (const auto& p : mesh->points) worst_mm = std::max(worst_mm, (*alone.status.T_image_reference * (T_reference_image * p) - p).norm());
+  EXPECT_LT(worst_mm, 2.0);
+  EXPECT_GT(alone.progress_calls, 10) << "the search reports its progress as it goes";
+  const Outcome cancelled = search(true);
+  EXPECT_EQ(cancelled.called, 0);
+  EXPECT_GT(cancelled.progress_calls, 0);
+  EXPECT_LE(cancelled.progress_calls_after_cancel, 1);
+  EXPECT_FALSE(cancelled.status.registered);
+  EXPECT_EQ(cancelled.status.active, Step::pivot);
+  EXPECT_EQ(cancelled.status.surface.state, StepState::pending);
 }
 
 }  // namespace

@@ -1,7 +1,9 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/tracking/tracker.hpp"
 
+#include <algorithm>
 #include <chrono>
+#include <optional>
 #include <filesystem>
 
 #include <gtest/gtest.h>
@@ -130,17 +132,23 @@ TEST(ReplayTracker, RefusesRecordingsWithoutTrackerTransforms) {
   EXPECT_EQ(ReplayTracker::open("/no/such/file.igs.mha").error().code, Errc::not_found);
 }
 
+// The truth served is the frame's own: with no FLE the measured pose is the truth exactly, on a
+// moving tool, so a truth from the frame before or after is caught.
 TEST(SimulatedTrackerSource, ServesTheSimulatedTrackerWithItsTruth) {
   sim::SimulatedTrackerOptions options;
   options.rate_hz = 100;
-  Rigid3 T = Rigid3::Identity();
-  T.translation() = Eigen::Vector3d(0, 0, 1000);
-  SimulatedTrackerSource source({sim::SimulatedTool{FrameId{"Reference"}, {{0, 0, 0}, {50, 0, 0}, {0, 40, 0}}, sim::static_motion(T, 1)}},
+  options.fle = sim::FleModel::isotropic(0.0);
+  sim::FreeMotionOptions motion;
+  motion.centre.translation() = Eigen::Vector3d(0, 0, 1000);
+  motion.duration_s = 1.0;
+  SimulatedTrackerSource source({sim::SimulatedTool{FrameId{"Reference"}, {{0, 0, 0}, {50, 0, 0}, {0, 40, 0}}, sim::free_motion(motion)}},
                                 options, SimulatedSourceOptions{.realtime = false, .end_after_s = 0.5});
   EXPECT_FALSE(source.next_frame(milliseconds(0)));
   ASSERT_TRUE(source.connect());
   ASSERT_TRUE(source.start_tracking());
   int frames = 0;
+  double smallest_step_mm = 1e9;
+  std::optional<Rigid3> previous;
   for (;;) {
     auto f = source.next_frame(milliseconds(0));
     if (!f) {
@@ -149,10 +157,45 @@ TEST(SimulatedTrackerSource, ServesTheSimulatedTrackerWithItsTruth) {
     }
     ++frames;
     ASSERT_TRUE(source.last_truth());
-    EXPECT_LT(translation_distance_mm(f->tools[0].T_tracker_tool, source.last_truth()->T_tracker_tool_true[0]), 2.0);
+    const Rigid3& truth = source.last_truth()->T_tracker_tool_true[0];
+    EXPECT_LT(translation_distance_mm(f->tools[0].T_tracker_tool, truth), 1e-6) << "frame " << frames;
+    EXPECT_LT(rotation_angle_rad(f->tools[0].T_tracker_tool, truth), 1e-9) << "frame " << frames;
+    if (previous) smallest_step_mm = std::min(smallest_step_mm, translation_distance_mm(*previous, truth));
+    previous = truth;
   }
   EXPECT_EQ(frames, 51);  // t = 0 .. 0.5 s at 100 Hz
+  EXPECT_GT(smallest_step_mm, 0.01) << "the tool moves between frames, so an off-by-one truth would differ";
   EXPECT_EQ(source.state(), TrackerState::fault);
+}
+
+// With the default FLE (0.1, 0.1, 0.25 mm), the pose of a 3-marker tool at 1 m is off its truth
+// by what the fit makes of that. Seeds 1-10, 51 frames each: the mean error at its origin marker
+// is 0.22-0.26 mm per seed and 0.236 mm pooled, the worst frame 0.45-0.91 mm. The pooled mean's
+// bounds catch an FLE left out, applied twice or scaled by the wrong axis.
+TEST(SimulatedTrackerSource, ItsNoiseIsTheFleModelsThroughTheFit) {
+  double worst_mm = 0;
+  double sum_mm = 0;
+  int frames = 0;
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    sim::SimulatedTrackerOptions options;
+    options.rate_hz = 100;
+    options.seed = seed;
+    Rigid3 T = Rigid3::Identity();
+    T.translation() = Eigen::Vector3d(0, 0, 1000);
+    SimulatedTrackerSource source({sim::SimulatedTool{FrameId{"Reference"}, {{0, 0, 0}, {50, 0, 0}, {0, 40, 0}}, sim::static_motion(T, 1)}},
+                                  options, SimulatedSourceOptions{.realtime = false, .end_after_s = 0.5});
+    ASSERT_TRUE(source.connect());
+    ASSERT_TRUE(source.start_tracking());
+    for (auto f = source.next_frame(milliseconds(0)); f; f = source.next_frame(milliseconds(0)), ++frames) {
+      const double e = translation_distance_mm(f->tools[0].T_tracker_tool, source.last_truth()->T_tracker_tool_true[0]);
+      worst_mm = std::max(worst_mm, e);
+      sum_mm += e;
+    }
+  }
+  ASSERT_EQ(frames, 510);
+  EXPECT_GT(sum_mm / frames, 0.20);
+  EXPECT_LT(sum_mm / frames, 0.28);
+  EXPECT_LT(worst_mm, 1.2);
 }
 
 }  // namespace

@@ -135,6 +135,9 @@ struct SurfaceStatus {
   std::optional<double> coverage;   ///< traced area / model area
   double min_coverage = 0.28;
   double search_progress = 0.0;     ///< Go-ICP: the fraction of rotation space settled
+  /// A Go-ICP thread is still running: true while computing, and after a cancel until the search
+  /// has noticed it and stopped (its result is then dropped).
+  bool search_running = false;
   std::optional<registration::GoIcpResult> result;
   std::string message;
 };
@@ -180,6 +183,8 @@ struct WorkflowOptions {
   double min_coverage = 0.28;      ///< the touch-based registration study's gate
   std::size_t min_trace_points = 30;
   double accuracy_capture_mm = 15.0;  ///< the accuracy check takes a hold this close to its point
+  /// The surface search's options. Its progress callback, if set, is called on the search's thread
+  /// as well as the workflow's own (which stops the search on cancel); returning false stops it too.
   registration::GoIcpOptions go_icp;
 };
 
