@@ -279,13 +279,15 @@ TEST_F(Navigate, WebcamDemoCalibratesRegistersAndChecksItsAccuracy) {
   // (the tracker's pose filter keeps the pivoting tip in its divot), 0.1 mm and 0.04 mm with every
   // frame delayed 0-300 ms at random (the pivot then ends on a late frame, which it must not take
   // in: it took 5.3 mm so); FRE 0.46 mm, true TRE up to 0.33 mm; the accuracy check 0.3 mm.
-  EXPECT_LT(number("RMS ", " px"), 0.3) << said;
-  EXPECT_LT(std::abs(number("fx error ", " %")), 1.0) << said;
-  EXPECT_LT(number("pivot RMS ", " mm"), 1.0) << said;
-  EXPECT_LT(number("true tip error ", " mm"), 0.5) << said;
-  EXPECT_LT(number("FRE ", " mm"), 1.5) << said;
-  EXPECT_LT(number("true TRE max ", " mm"), 2.0) << said;
-  EXPECT_LT(number("accuracy check T-1 ", " mm"), 2.0) << said;
+  // Three more runs here gave the same to the digits printed (fx error -0.02 %, the check 0.27-0.28
+  // mm). Each bound is about twice the worst seen, the delayed frames included.
+  EXPECT_LT(number("RMS ", " px"), 0.1) << said;
+  EXPECT_LT(std::abs(number("fx error ", " %")), 0.25) << said;
+  EXPECT_LT(number("pivot RMS ", " mm"), 0.2) << said;
+  EXPECT_LT(number("true tip error ", " mm"), 0.1) << said;
+  EXPECT_LT(number("FRE ", " mm"), 0.7) << said;
+  EXPECT_LT(number("true TRE max ", " mm"), 0.6) << said;
+  EXPECT_LT(number("accuracy check T-1 ", " mm"), 0.6) << said;
   Process info_run({"info", "--json", recording.string()}, dir_);
   ASSERT_EQ(info_run.wait(), 0) << info_run.stderr_text();
   const json rec = info_run.info();

@@ -105,19 +105,15 @@ TEST(HandEye, ExactWhereOpenCv46Fails) {
   // Four exact stations whose motions turn by more than 90 degrees: a quaternion's scalar part
   // changes sign between the gripper's and the camera's motion unless the signs are aligned, and
   // near-half-turns make Tsai's modified Rodrigues vectors ill-conditioned. OpenCV 4.6 (before
-  // opencv/opencv#24897) breaks on such data; every ignav solver recovers X to 1e-9.
+  // opencv/opencv#24897) breaks on such data; every ignav solver recovers X to 1e-9. OpenCV's
+  // errors are printed for the record, not asserted: the test is about ours, and it must not fail
+  // on the day Debian ships an OpenCV with the fix.
   const Stations s = exact_stations({Eigen::Vector3d(0, 0, 0), Eigen::Vector3d(2.6, 0.3, 0.1), Eigen::Vector3d(-0.4, 2.9, 0.2),
                                      Eigen::Vector3d(0.5, -0.3, 3.0)},
                                     Eigen::Vector3d(40, 30, 20));
   expect_every_solver_exact(s);
   const char* names[] = {"TSAI", "PARK", "HORAUD", "ANDREFF", "DANIILIDIS"};
-  int broken = 0;
-  for (int m = 0; m < 5; ++m) {
-    const double e = opencv_error(s, m);
-    std::printf("OpenCV %s: largest entry error %.3g\n", names[m], e);
-    broken += e > 1e-3 ? 1 : 0;
-  }
-  EXPECT_GE(broken, 1) << "this case is meant to show where OpenCV 4.6 fails";
+  for (int m = 0; m < 5; ++m) std::printf("OpenCV %s: largest entry error %.3g\n", names[m], opencv_error(s, m));
 }
 
 /// The stations of OpenCV's own regression test for issue 24871 (tests/data/handeye/), as Rigid3.

@@ -36,6 +36,40 @@ Volume ball(const Eigen::Matrix3d& direction, const Eigen::Vector3d& spacing, co
   return v;
 }
 
+/// The CT's value at a point (trilinear; NaN outside the grid).
+double value_at(const Volume& v, const Eigen::Vector3d& p_lps) {
+  const Eigen::Vector3d ijk = v.T_lps_ijk().inverse() * p_lps;
+  const Eigen::Vector3d lo = ijk.array().floor();
+  for (int a = 0; a < 3; ++a) {
+    if (lo[a] < 0 || lo[a] + 1 >= static_cast<double>(v.dimensions[a])) return NAN;
+  }
+  const Eigen::Vector3d f = ijk - lo;
+  double sum = 0;
+  for (int c = 0; c < 8; ++c) {
+    const std::size_t i = static_cast<std::size_t>(lo.x()) + (c & 1), j = static_cast<std::size_t>(lo.y()) + ((c >> 1) & 1),
+                      k = static_cast<std::size_t>(lo.z()) + ((c >> 2) & 1);
+    const double w = ((c & 1) ? f.x() : 1 - f.x()) * ((c & 2) ? f.y() : 1 - f.y()) * ((c & 4) ? f.z() : 1 - f.z());
+    sum += w * v.voxels[v.index(i, j, k)];
+  }
+  return sum;
+}
+
+/// Of every 20th triangle, the fraction whose centre has the volume above `threshold` a step
+/// inward (against its normal, from the winding) and below it a step outward.
+double fraction_straddling(const Volume& v, const Mesh& mesh, double threshold, double step_mm) {
+  int straddles = 0, checked = 0;
+  for (std::size_t t = 0; t < mesh.triangles.size(); t += 20) {
+    const auto& [a, b, c] = mesh.triangles[t];
+    const Eigen::Vector3d n = (mesh.points[b] - mesh.points[a]).cross(mesh.points[c] - mesh.points[a]).normalized();
+    const Eigen::Vector3d centre = (mesh.points[a] + mesh.points[b] + mesh.points[c]) / 3;
+    const double inside = value_at(v, centre - step_mm * n), outside = value_at(v, centre + step_mm * n);
+    if (std::isnan(inside) || std::isnan(outside)) continue;
+    ++checked;
+    straddles += inside > threshold && outside < threshold;
+  }
+  return checked > 0 ? static_cast<double>(straddles) / checked : 0.0;
+}
+
 void expect_ball(const Isosurface& s, const Eigen::Vector3d& centre, double tolerance_mm) {
   ASSERT_GT(s.mesh.triangles.size(), 500u);
   double worst = 0;
@@ -79,6 +113,12 @@ TEST(Isosurface, TheLegoCtAtPlasticAndAtAir) {
   EXPECT_EQ(plastic->block_in_plane, 2) << "512 x 512 x 108 voxels averaged to at most 8 million";
   std::printf("LEGO CT at -300 HU: %zu triangles, %.0f cm^2\n", plastic->mesh.triangles.size(), plastic->area_mm2 / 100);
   EXPECT_GT(plastic->mesh.triangles.size(), 10000u);
+  // It lies at the threshold, wound outward: 0.3 mm either side of a triangle the full-resolution
+  // CT is above -300 HU inside and below it outside for 81 % of the triangles (the rest are on the
+  // CT's noise and the 2x averaging; wound the other way, none would be). The area is golden:
+  // 3914 cm^2 here.
+  EXPECT_GT(fraction_straddling(*ct, plastic->mesh, -300.0, 0.3), 0.7);
+  EXPECT_NEAR(plastic->area_mm2 / 100, 3914, 0.03 * 3914);
   // Every vertex lies inside the CT's field.
   const Affine3 T = ct->T_lps_ijk();
   const Affine3 inv = T.inverse();
@@ -89,7 +129,7 @@ TEST(Isosurface, TheLegoCtAtPlasticAndAtAir) {
       EXPECT_LE(ijk[a], static_cast<double>(ct->dimensions[a]));
     }
   }
-  // Above the plastic (bone-like 2000 HU) there is less surface, and nothing at all above the maximum.
+  // Nothing at all above the CT's maximum.
   EXPECT_FALSE(isosurface(*ct, {.threshold = 1e6}));
 }
 

@@ -1,6 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/io/transform_io.hpp"
 
+#include <fstream>
+#include <iterator>
+#include <sstream>
+#include <string>
+
 #include <Eigen/Geometry>
 #include <gtest/gtest.h>
 
@@ -69,6 +74,40 @@ TEST(ItkTransform, ImportInvertsTheResamplingDirection) {
       "Parameters: 1 0 0 0 1 0 0 0 1 10 0 0\nFixedParameters: 0 0 0\n");
   ASSERT_TRUE(T) << T.error().message;
   EXPECT_NEAR((*T)(0, 3), -10.0, 1e-12);
+}
+
+// ITK's documentation of MatrixOffsetTransformBase (Affine, Euler3D, VersorRigid3D alike): the file's
+// transform maps a point x of the fixed space to M (x - c) + c + t in the moving space, with M
+// row-major first in Parameters, t after it and the centre c in FixedParameters; Euler3D's angle
+// about z turns x towards y (right-handed). The imported T_fixed_moving must map each moving point
+// back to the fixed point it came from; a rotation imported uninverted sends it elsewhere.
+TEST(ItkTransform, ARotationMeansWhatItkDocumentsItToMean) {
+  const auto affine = parse_itk_transform(
+      "#Insight Transform File V1.0\n#Transform 0\nTransform: AffineTransform_double_3_3\n"
+      "Parameters: 0 -1 0 1 0 0 0 0 1 10 0 0\nFixedParameters: 0 0 0\n");
+  ASSERT_TRUE(affine) << affine.error().message;
+  // Fixed (1, 0, 0) -> moving M (1, 0, 0) + t = (10, 1, 0).
+  EXPECT_LT(((*affine) * Eigen::Vector4d(10, 1, 0, 1) - Eigen::Vector4d(1, 0, 0, 1)).norm(), 1e-12) << *affine;
+  const auto euler = parse_itk_transform(
+      "#Insight Transform File V1.0\nTransform: Euler3DTransform_double_3_3\nParameters: 0 0 1.5707963267948966 0 0 0\n"
+      "FixedParameters: 5 0 0 0\n");
+  ASSERT_TRUE(euler) << euler.error().message;
+  // Fixed (6, 0, 0) -> moving Rz(90) (1, 0, 0) + (5, 0, 0) = (5, 1, 0); inverted it would be (4, 0, 0).
+  EXPECT_LT(((*euler) * Eigen::Vector4d(5, 1, 0, 1) - Eigen::Vector4d(6, 0, 0, 1)).norm(), 1e-12) << *euler;
+  // Export writes the resampling direction back: the file's parameters are M and t again.
+  testing::TempDir dir;
+  ASSERT_TRUE(write_itk_transform(dir / "affine.tfm", *affine));
+  std::ifstream in(dir / "affine.tfm");
+  const std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  const auto at = text.find("Parameters: ");
+  ASSERT_NE(at, std::string::npos) << text;
+  std::istringstream parameters(text.substr(at + 12));
+  const double expected[12] = {0, -1, 0, 1, 0, 0, 0, 0, 1, 10, 0, 0};
+  for (int k = 0; k < 12; ++k) {
+    double v = 0;
+    parameters >> v;
+    EXPECT_NEAR(v, expected[k], 1e-12) << "parameter " << k << " of\n" << text;
+  }
 }
 
 TEST(ItkTransform, CentreOfRotationAndRigidTypes) {

@@ -51,8 +51,11 @@ TEST(Coverage, ReconstructedAreaFollowsTheTracedExtent) {
     ASSERT_TRUE(c) << c.error().message;
     std::printf("share %.2f: %zu points, spacing %.2f mm, covered %.3f (true %.3f), %zu triangles\n", share, traced->size(), c->spacing_mm,
                 c->fraction, truth, c->triangles);
-    // Within a quarter of the true fraction (sized from these runs); never more than the truth by much.
-    EXPECT_NEAR(c->fraction, truth, 0.25 * truth) << share;
+    // One-sided, as the gate needs: overstating the coverage lets a too-small tracing through, so
+    // at most 3 % over the truth; understating it only asks for more tracing, so 10 % under is
+    // allowed. Seeds 1-8 gave 0.95-1.00 (4 %), 0.96-0.99 (15 %), 0.94-0.96 (40 %) of the truth.
+    EXPECT_LE(c->fraction, 1.03 * truth) << share;
+    EXPECT_GE(c->fraction, 0.90 * truth) << share;
   }
 }
 

@@ -142,7 +142,13 @@ TEST(IgtlServer, AStalledClientDelaysNeitherTheSenderNorTheOthers) {
     longest_broadcast_ms = std::max(longest_broadcast_ms, std::chrono::duration<double, std::milli>(std::chrono::steady_clock::now() - before).count());
     if (k % 20 == 19) std::this_thread::sleep_until(start + std::chrono::milliseconds(k / 20 + 1));
   }
-  std::printf("longest broadcast call %.3f ms\n", longest_broadcast_ms);
+  const double sending_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count();
+  std::printf("longest broadcast call %.3f ms; %d messages sent in %.2f s (paced for 1 s)\n", longest_broadcast_ms, kMessages, sending_s);
+  // The sender is not held up: a broadcast only queues (a send that waited on the stalled socket
+  // would never return, and one that waited with a timeout would show it here). The bounds are
+  // far above this machine's (under 1 ms a call, 1.0 s in all) so that a loaded one passes too.
+  EXPECT_LT(longest_broadcast_ms, 250.0);
+  EXPECT_LT(sending_s, 4.0);
   // The fast client gets everything (its queue keeps up); the stalled one's queue overflows.
   ASSERT_TRUE(fast.wait([](const auto& ev) { return messages(ev) >= kMessages; }, 30s)) << messages(fast.events);
   std::uint64_t dropped = 0, fast_dropped = 0;

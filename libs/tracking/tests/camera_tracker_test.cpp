@@ -71,11 +71,17 @@ TEST(CameraTracker, ASlowReaderMakesTheSimulatedWebcamDropFrames) {
   auto first = (*source)->grab(std::chrono::milliseconds(1000));
   ASSERT_TRUE(first);
   std::this_thread::sleep_for(std::chrono::milliseconds(500));
+  const auto asked = Clock::now();
   auto late = (*source)->grab(std::chrono::milliseconds(1000));
+  const auto delivered = Clock::now();
   ASSERT_TRUE(late);
   const double gap_s = std::chrono::duration<double>(late->stamp - first->stamp).count();
   EXPECT_GT(gap_s, 0.45) << "the frames in between were dropped, not delivered late";
-  EXPECT_LT(std::chrono::duration<double>(Clock::now() - late->stamp).count(), 0.1) << "the frame delivered is a current one";
+  // The frame delivered is the one due when it was asked for (or the next): its stamp lies within
+  // one frame period before the call and no later than its return, however loaded the machine.
+  const double before_call_s = std::chrono::duration<double>(asked - late->stamp).count();
+  EXPECT_LE(before_call_s, 1.0 / 30.0 + 1e-3) << "a stale frame";
+  EXPECT_LE(late->stamp, delivered) << "a frame from the future";
   EXPECT_TRUE((*source)->truth()[1].isApprox(T, 1e-12)) << "a scripted tool follows its motion";
 }
 
