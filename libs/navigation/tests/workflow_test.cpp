@@ -221,6 +221,29 @@ TEST(Workflow, PivotCalibrationFindsTheTipAndRefusesTooLittleRotation) {
   EXPECT_EQ(s.active, Step::none);
 }
 
+TEST(Workflow, APivotWhoseTipSlipsIsRefusedOnItsRms) {
+  std::optional<Eigen::Vector3d> learned;
+  Workflow w({}, {}, std::nullopt, std::nullopt, {}, {.on_tip = [&](const Eigen::Vector3d& p) { learned = p; }, .on_registration = {}});
+  ASSERT_TRUE(w.start_pivot());
+  Feeder f{w};
+  // Enough rotation, but the tip wanders 3 mm in the divot: the fit's RMS is over the 2 mm allowed.
+  const Eigen::Vector3d pivot(10, -20, 300);
+  std::mt19937 rng(5);
+  std::normal_distribution<double> slip(0.0, 3.0);
+  for (int i = 0; i < 800; ++i, f.t += 10ms)
+    w.observe(pose_with_tip_at(pivot + Eigen::Vector3d(slip(rng), slip(rng), slip(rng)), Eigen::Vector3d(0.5 * std::sin(i * 0.02), 0.5 * std::cos(i * 0.031), 0.2)), f.t);
+  ASSERT_TRUE(w.finish_pivot());
+  const auto s = w.status();
+  EXPECT_EQ(s.pivot.state, StepState::refused);
+  ASSERT_TRUE(s.pivot.result);
+  EXPECT_GT(s.pivot.result->rms_mm, 2.0);
+  EXPECT_NE(s.pivot.message.find("the RMS is"), std::string::npos) << s.pivot.message;
+  EXPECT_NE(s.pivot.message.find("more than 2.00 mm"), std::string::npos) << s.pivot.message;
+  EXPECT_FALSE(learned);
+  EXPECT_FALSE(s.tip_known);
+  EXPECT_EQ(s.active, Step::none);
+}
+
 struct Phantom {
   std::vector<PlannedPoint> fiducials{{"F-1", {0, 0, 0}}, {"F-2", {60, 0, 0}}, {"F-3", {0, 50, 0}}, {"F-4", {10, 20, 40}}, {"F-5", {50, 40, 30}}};
   std::vector<PlannedPoint> targets{{"T-1", {30, 25, 15}}, {"far", {200, 200, 200}}};
@@ -336,6 +359,26 @@ TEST(Workflow, ATouchOnTheWrongPointIsRefused) {
   EXPECT_LT(*s.fre_mm, 0.2);
 }
 
+TEST(Workflow, AFitThatFailsOnCollinearFiducialsIsRefusedAndLearnsNothing) {
+  // Three fiducials on one line: the rotation about it is not determined.
+  const std::vector<PlannedPoint> line{{"F-1", {0, 0, 0}}, {"F-2", {50, 0, 0}}, {"F-3", {100, 0, 0}}};
+  bool called = false;
+  Workflow w(line, {}, kTip, std::nullopt, {}, {.on_tip = {}, .on_registration = [&](const std::optional<Rigid3>&) { called = true; }});
+  ASSERT_TRUE(w.start_registration());
+  Feeder f{w};
+  Eigen::Vector3d at(0, 0, 30);
+  for (const auto& fiducial : line) {
+    f.move(at, fiducial.p_image, 0.5);
+    f.hold(fiducial.p_image, 1.3);
+    at = fiducial.p_image;
+  }
+  const auto s = w.status();
+  EXPECT_EQ(s.registration.state, StepState::refused);
+  EXPECT_NE(s.registration.message.find("registration on 3 touches failed"), std::string::npos) << s.registration.message;
+  EXPECT_FALSE(s.registered);
+  EXPECT_FALSE(called);
+}
+
 TEST(Workflow, SkippingAndAcceptingEarly) {
   const Phantom ph;
   Workflow w(ph.fiducials, ph.targets, kTip, std::nullopt);
@@ -383,6 +426,58 @@ TEST(Workflow, AccuracyCheckMeasuresTheErrorAtAKnownPoint) {
   EXPECT_NEAR(s.accuracy.checks[0].error_mm, 1.5, 0.1);
   EXPECT_NEAR(s.accuracy.checks[0].error_lps.x(), 1.5, 0.1);
   EXPECT_EQ(s.active, Step::none);
+}
+
+TEST(Workflow, AnAccuracyTouchBeyondTheCaptureDistanceIsNotTaken) {
+  const Phantom ph;
+  Workflow w(ph.fiducials, ph.targets, kTip, ph.T_image_reference);
+  ASSERT_TRUE(w.start_accuracy("T-1"));
+  Feeder f{w};
+  const Eigen::Vector3d p = ph.in_reference(ph.targets[0].p_image);
+  // Held 16 mm from T-1 (the capture distance is 15 mm): not a touch of T-1, however long.
+  const Eigen::Vector3d beyond = p + ph.T_image_reference.linear().transpose() * Eigen::Vector3d(16, 0, 0);
+  f.hold(beyond, 3.0);
+  EXPECT_EQ(w.status().accuracy.state, StepState::running);
+  EXPECT_TRUE(w.status().accuracy.checks.empty());
+  // 14 mm off counts, and says so: the check reports the error, it does not hide a large one.
+  const Eigen::Vector3d within = p + ph.T_image_reference.linear().transpose() * Eigen::Vector3d(14, 0, 0);
+  f.move(beyond, within, 0.3);
+  f.hold(within, 1.3);
+  const auto s = w.status();
+  ASSERT_EQ(s.accuracy.state, StepState::done);
+  ASSERT_EQ(s.accuracy.checks.size(), 1u);
+  EXPECT_NEAR(s.accuracy.checks[0].error_mm, 14.0, 0.1);
+  EXPECT_NEAR(s.accuracy.checks[0].error_lps.x(), 14.0, 0.1);
+}
+
+TEST(Workflow, AGoIcpThatFailsIsRefusedWithItsReason) {
+  auto mesh = io::read_mesh(std::filesystem::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk");
+  ASSERT_TRUE(mesh);
+  auto model = registration::SurfaceModel::from_mesh(*mesh, 1.0);
+  auto field = registration::DistanceField::build(*model);
+  ASSERT_TRUE(model && field);
+  WorkflowOptions options;
+  options.go_icp.outlier_fraction = 0.9;  // Go-ICP takes 0 to 0.5: it refuses to run
+  bool called = false;
+  Workflow w({}, {}, kTip, std::nullopt, options, {.on_tip = {}, .on_registration = [&](const std::optional<Rigid3>&) { called = true; }});
+  w.set_surface({std::make_shared<registration::SurfaceModel>(*model), std::make_shared<registration::DistanceField>(*field)});
+  ASSERT_TRUE(w.start_trace());
+  auto t = Clock::time_point{} + 100s;
+  for (const auto& p : mesh->points) {
+    w.observe(pose_with_tip_at(p), t);
+    t += 10ms;
+  }
+  ASSERT_TRUE(w.finish_trace());
+  const auto give_up = std::chrono::steady_clock::now() + 60s;
+  while (w.status().surface.search_running && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(2ms);
+  const auto s = w.status();
+  EXPECT_EQ(s.surface.state, StepState::refused);
+  EXPECT_NE(s.surface.message.find("Go-ICP failed"), std::string::npos) << s.surface.message;
+  EXPECT_NE(s.surface.message.find("0.9"), std::string::npos) << "the value refused is named: " << s.surface.message;
+  EXPECT_FALSE(s.registered);
+  EXPECT_FALSE(called);
+  EXPECT_EQ(s.active, Step::none);
+  EXPECT_TRUE(w.start_trace()) << "the session goes on";
 }
 
 TEST(Workflow, SurfaceTracingIsGatedOnCoverageThenRegisteredByGoIcp) {
