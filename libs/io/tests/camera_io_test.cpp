@@ -2,6 +2,7 @@
 #include "ignav/io/camera_io.hpp"
 
 #include <gtest/gtest.h>
+#include <opencv2/core.hpp>
 
 #include "temp_dir.hpp"
 
@@ -46,6 +47,51 @@ TEST(CameraIntrinsics, ReadsOpenCvsOwnLayout) {
   EXPECT_EQ(c->K(1, 2), 360.0);
   EXPECT_EQ(c->distortion.size(), 5u);
   EXPECT_EQ(*c->rms_px, 0.25);
+}
+
+// Against OpenCV itself: what we write, cv::FileStorage reads to the same values (the layout
+// ignav calibrate camera's users load in their own OpenCV code), and what cv::FileStorage writes,
+// we read, in YAML and in JSON.
+TEST(CameraIntrinsics, OpenCvsFileStorageReadsOursAndWeReadItsFiles) {
+  testing::TempDir dir;
+  const CameraIntrinsics c = webcam();
+  for (const char* name : {"ours.yml", "ours.json"}) {
+    ASSERT_TRUE(write_camera_intrinsics(dir / name, c));
+    cv::FileStorage fs((dir / name).string(), cv::FileStorage::READ);
+    ASSERT_TRUE(fs.isOpened()) << name;
+    EXPECT_EQ(static_cast<int>(fs["image_width"]), 640) << name;
+    EXPECT_EQ(static_cast<int>(fs["image_height"]), 480) << name;
+    cv::Mat K, D;
+    fs["camera_matrix"] >> K;
+    fs["distortion_coefficients"] >> D;
+    ASSERT_EQ(K.rows, 3) << name;
+    ASSERT_EQ(K.cols, 3) << name;
+    ASSERT_EQ(K.type(), CV_64F) << name;
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(K.at<double>(r, k), c.K(r, k)) << name << " K(" << r << "," << k << ")";
+    ASSERT_EQ(D.total(), c.distortion.size()) << name;
+    for (std::size_t i = 0; i < c.distortion.size(); ++i) EXPECT_EQ(D.at<double>(static_cast<int>(i)), c.distortion[i]) << name << " D" << i;
+    EXPECT_EQ(static_cast<double>(fs["avg_reprojection_error"]), 0.31) << name;
+  }
+  const cv::Mat K = (cv::Mat_<double>(3, 3) << 912.3456789012345, 0, 641.25, 0, 910.5, 359.75, 0, 0, 1);
+  const cv::Mat D = (cv::Mat_<double>(1, 8) << 0.1, -0.2, 1e-3, -2e-4, 0.05, 0.01, -0.02, 0.003);
+  for (const char* name : {"opencv.yml", "opencv.json"}) {
+    {
+      cv::FileStorage fs((dir / name).string(), cv::FileStorage::WRITE);
+      fs << "image_width" << 1280 << "image_height" << 720 << "camera_matrix" << K << "distortion_coefficients" << D
+         << "avg_reprojection_error" << 0.125;
+    }
+    const auto back = read_camera_intrinsics(dir / name);
+    ASSERT_TRUE(back) << name << ": " << back.error().message;
+    EXPECT_EQ(back->image_width, 1280) << name;
+    EXPECT_EQ(back->image_height, 720) << name;
+    for (int r = 0; r < 3; ++r)
+      for (int k = 0; k < 3; ++k) EXPECT_EQ(back->K(r, k), K.at<double>(r, k)) << name;
+    ASSERT_EQ(back->distortion.size(), 8u) << name;
+    for (int i = 0; i < 8; ++i) EXPECT_EQ(back->distortion[static_cast<std::size_t>(i)], D.at<double>(i)) << name;
+    ASSERT_TRUE(back->rms_px) << name;
+    EXPECT_EQ(*back->rms_px, 0.125) << name;
+  }
 }
 
 TEST(CameraIntrinsics, RefusesBadCameras) {

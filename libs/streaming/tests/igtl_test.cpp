@@ -95,6 +95,88 @@ TEST(IgtlGolden, StringStatusCommand) {
   EXPECT_EQ(*encode_command(*c), cm.content);
 }
 
+/// Big-endian bytes of an unsigned value, `n` of them.
+Bytes be(std::uint64_t v, int n) {
+  Bytes out;
+  for (int i = n - 1; i >= 0; --i) out.push_back(static_cast<std::uint8_t>(v >> (8 * i)));
+  return out;
+}
+void append(Bytes& to, const Bytes& more) { to.insert(to.end(), more.begin(), more.end()); }
+void append(Bytes& to, const std::string& text, std::size_t padded_to = 0) {
+  to.insert(to.end(), text.begin(), text.end());
+  to.resize(to.size() + (padded_to > text.size() ? padded_to - text.size() : 0), 0);
+}
+
+// Our encoders against bytes laid out by hand from the specification (the reference library in
+// Debian, 1.11, has no COMMAND messages): STRING is encoding u16, length u16, the text; COMMAND and
+// RTS_COMMAND are id u32, name char[128] zero-padded, encoding u16, length u32, the text; all
+// big-endian. A version-2 message adds the 12-byte extended header (its size 12, metadata header
+// size, metadata size, message id), and after the content the metadata header (count; key size,
+// encoding, value size per entry) and the keys and values; the header's CRC covers the whole body.
+TEST(IgtlGolden, StringAndRtsCommandEncodeToTheSpecifiedBytes) {
+  const Message reference = golden("string__test_string_message.bin");
+  const auto welcome = decode_string(reference.content);
+  ASSERT_TRUE(welcome);
+  EXPECT_EQ(*encode_string(*welcome), reference.content) << "the reference library's own STRING content";
+
+  const std::string utf8 = "Zielpunkt erreicht \xc3\xa4";  // UTF-8 (MIBenum 106), 21 bytes
+  Bytes string_content = be(106, 2);
+  append(string_content, be(utf8.size(), 2));
+  append(string_content, utf8);
+  EXPECT_EQ(*encode_string({106, utf8}), string_content);
+  EXPECT_EQ(decode_string(string_content)->value, utf8);
+
+  const Command reply{42, "ACK_StartTracking", 3, "<Command Status=\"SUCCESS\"/>"};
+  Bytes command_content = be(42, 4);
+  append(command_content, reply.name, 128);
+  append(command_content, be(3, 2));
+  append(command_content, be(reply.content.size(), 4));
+  append(command_content, reply.content);
+  ASSERT_EQ(command_content.size(), 4u + 128 + 2 + 4 + reply.content.size());
+  EXPECT_EQ(*encode_command(reply), command_content);
+
+  Message m;
+  m.header.version = 2;
+  m.header.type = "RTS_COMMAND";
+  m.header.device_name = "ignav";
+  m.header.timestamp = 0x00000000499602D4ull;
+  m.message_id = 9;
+  m.metadata = {{"Status", 3, "SUCCESS"}};
+  m.content = command_content;
+  Bytes body = be(12, 2);  // extended header: its size, metadata header size, metadata size, message id
+  append(body, be(2 + 8, 2));
+  append(body, be(6 + 7, 4));
+  append(body, be(9, 4));
+  append(body, command_content);
+  append(body, be(1, 2));  // metadata header: the count, then per entry key size, encoding, value size
+  append(body, be(6, 2));
+  append(body, be(3, 2));
+  append(body, be(7, 4));
+  append(body, std::string("Status"));
+  append(body, std::string("SUCCESS"));
+  Bytes expected = be(2, 2);
+  append(expected, std::string("RTS_COMMAND"), 12);
+  append(expected, std::string("ignav"), 20);
+  append(expected, be(0x00000000499602D4ull, 8));
+  append(expected, be(body.size(), 8));
+  append(expected, be(crc64(body), 8));
+  append(expected, body);
+  const auto encoded = encode_message(m);
+  ASSERT_TRUE(encoded) << encoded.error().message;
+  EXPECT_EQ(*encoded, expected);
+  const auto decoded = decode_message(expected);
+  ASSERT_TRUE(decoded) << decoded.error().message;
+  EXPECT_EQ(decoded->header.type, "RTS_COMMAND");
+  EXPECT_EQ(decoded->message_id, 9u);
+  ASSERT_EQ(decoded->metadata.size(), 1u);
+  EXPECT_EQ(decoded->metadata[0].value, "SUCCESS");
+  const auto back = decode_command(decoded->content);
+  ASSERT_TRUE(back);
+  EXPECT_EQ(back->id, 42u);
+  EXPECT_EQ(back->name, reply.name);
+  EXPECT_EQ(back->content, reply.content);
+}
+
 TEST(IgtlGolden, TrackingDataAndPoints) {
   const Message tm = golden("tdata__test_tdata_message.bin");
   const auto t = decode_tdata(tm.content);
