@@ -46,19 +46,21 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
     return fail(Errc::invalid_argument, fmt::format("--search-points {}: must be from 6 (the bounds need that many) to --points ({})", c.search_points, c.points));
   }
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(c.threads));
-  auto mesh = io::read_mesh(c.model);
+  auto mesh = io::read_mesh_or_points(c.model);
   if (!mesh) return std::unexpected(mesh.error());
-  // The model sampled to about the asked number of points.
-  double area = 0;
-  for (const auto& t : mesh->triangles) area += 0.5 * (mesh->points[t[1]] - mesh->points[t[0]]).cross(mesh->points[t[2]] - mesh->points[t[0]]).norm();
-  if (!(area > 0)) return fail(Errc::invalid_argument, fmt::format("{}: the mesh has no surface area", c.model.string()));
-  double spacing = std::sqrt(area / static_cast<double>(c.model_points));
-  auto model = registration::SurfaceModel::from_mesh(*mesh, spacing);
-  if (!model) return std::unexpected(model.error());
-  for (int refine = 0; refine < 3; ++refine) {
-    spacing *= std::sqrt(static_cast<double>(model->size()) / static_cast<double>(c.model_points));
-    model = registration::SurfaceModel::from_mesh(*mesh, spacing);
-    if (!model) return std::unexpected(model.error());
+  // A mesh is sampled to about the asked number of points; a point cloud is taken as it is.
+  auto model = registration::SurfaceModel::from_mesh(*mesh, 1.0);
+  if (!model) return fail(model.error(), c.model.string() + ": ");
+  if (model->kind() == registration::ModelKind::mesh) {
+    double area = 0;
+    for (const auto& t : mesh->triangles) area += 0.5 * (mesh->points[t[1]] - mesh->points[t[0]]).cross(mesh->points[t[2]] - mesh->points[t[0]]).norm();
+    if (!(area > 0)) return fail(Errc::invalid_argument, fmt::format("{}: the mesh has no surface area", c.model.string()));
+    double spacing = std::sqrt(area / static_cast<double>(c.model_points));
+    for (int refine = 0; refine < 4; ++refine) {
+      model = registration::SurfaceModel::from_mesh(*mesh, spacing);
+      if (!model) return std::unexpected(model.error());
+      spacing *= std::sqrt(static_cast<double>(model->size()) / static_cast<double>(c.model_points));
+    }
   }
   const auto field_start = std::chrono::steady_clock::now();
   auto field = registration::DistanceField::build(*model);
@@ -132,6 +134,7 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
   }
   const double n = c.trials;
   return json{{"model_points", model->size()},
+              {"model_kind", model->kind() == registration::ModelKind::point_cloud ? "point_cloud" : "mesh"},
               {"points", patch.size()},
               {"trials", c.trials},
               {"threads", c.threads},
@@ -192,7 +195,8 @@ void add_bench_command(CLI::App& app, int& exit_code) {
 
   auto* go = bench->add_subcommand("goicp", "Go-ICP from random poses against plain ICP from the identity: success rates and times");
   auto c = std::make_shared<GoIcpBench>();
-  go->add_option("--model", c->model, "model surface (e.g. tests/data/organ_meshes/Kidney_kidney.vtk)")->required();
+  go->add_option("--model", c->model, "model: a mesh (e.g. tests/data/organ_meshes/Kidney_kidney.vtk) or a point cloud (x y z text with "
+                                     "an optional count line, as Go-ICP's demo data; a PLY without faces)")->required();
   go->add_option("--model-points", c->model_points, "sample the surface to about this many points")->check(finite_range(100, 1e8))->capture_default_str();
   go->add_option("--points", c->points, "traced points (at most)")->check(finite_range(6, 1e7))->capture_default_str();
   go->add_option("--trials", c->trials, "random initial poses")->check(finite_range(1, 1e6))->capture_default_str();
@@ -212,9 +216,10 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   add_common(*go, c->common);
   go->callback([c, &exit_code] {
     conclude("bench goicp", run_goicp_bench(*c), c->common, exit_code, [&](const json& r) {
-      fmt::print("{} traced points against {} model points, {} trials, {} thread(s); distance field built in {:.2f} s; optimality "
+      fmt::print("{} traced points against {} model points ({}), {} trials, {} thread(s); distance field built in {:.2f} s; optimality "
                  "gap {:.2f} mm^2 per point; outliers allowed {:.0f} %; basin {:.1f} mm\n",
-                 r["points"].get<std::size_t>(), r["model_points"].get<std::size_t>(), r["trials"].get<int>(), r["threads"].get<int>(),
+                 r["points"].get<std::size_t>(), r["model_points"].get<std::size_t>(),
+                 r["model_kind"] == "point_cloud" ? "a point cloud: distances to its points" : "a mesh, sampled", r["trials"].get<int>(), r["threads"].get<int>(),
                  r["field_build_s"].get<double>(), r["tolerance_mm2"].get<double>(), 100 * r["outlier_fraction"].get<double>(),
                  r["basin_mm"].get<double>());
       const auto& g = r["goicp"];

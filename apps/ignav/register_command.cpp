@@ -6,6 +6,7 @@
 #include <cmath>
 #include <cstdio>
 #include <fstream>
+#include <optional>
 
 #include <fmt/format.h>
 #include <fmt/ranges.h>
@@ -163,7 +164,7 @@ Result<json> run_surface(const SurfaceCommand& c) {
     return fail(Errc::invalid_argument, fmt::format("--min-coverage {} must be a fraction 0..1", c.min_coverage));
   }
   const auto command_start = std::chrono::steady_clock::now();  // --time-limit-s counts from here
-  auto mesh = io::read_mesh(c.model);
+  auto mesh = io::read_mesh_or_points(c.model);
   if (!mesh) return std::unexpected(mesh.error());
   auto traced = read_traced(c.points);
   if (!traced) return std::unexpected(traced.error());
@@ -192,16 +193,31 @@ Result<json> run_surface(const SurfaceCommand& c) {
   }
   const auto start = std::chrono::steady_clock::now();
   auto model = registration::SurfaceModel::from_mesh(*mesh, 0.5);
-  if (!model) return std::unexpected(model.error());
-  // Enough of the organ traced? The reconstructed area of the tracing against the model's.
-  auto coverage = registration::tracing_coverage(*traced, model->surface_area_mm2());
-  if (!coverage) return std::unexpected(coverage.error());
-  if (coverage->fraction < c.min_coverage) {
-    return fail(Errc::ill_conditioned, fmt::format("the tracing covers {:.0f} % of the model's surface ({:.0f} of {:.0f} mm^2), below the "
+  if (!model) return fail(model.error(), c.model.string() + ": ");
+  const bool cloud = model->kind() == registration::ModelKind::point_cloud;
+  // Enough of the organ traced? The reconstructed area of the tracing against the model's (for a
+  // point cloud, the area of the surface reconstructed from its points the same way).
+  double model_area_mm2 = model->surface_area_mm2();
+  if (cloud) {
+    auto area = registration::estimate_cloud_area_mm2(mesh->points);
+    if (!area && c.min_coverage > 0) {
+      return fail(area.error(), "the model is a point cloud whose surface area could not be reconstructed for the coverage gate "
+                                "(--min-coverage 0 skips the gate): ");
+    }
+    model_area_mm2 = area ? *area : 0.0;
+  }
+  std::optional<registration::Coverage> coverage;
+  if (model_area_mm2 > 0) {
+    auto measured = registration::tracing_coverage(*traced, model_area_mm2);
+    if (!measured) return std::unexpected(measured.error());
+    coverage = *measured;
+  }
+  if (c.min_coverage > 0 && coverage && coverage->fraction < c.min_coverage) {
+    return fail(Errc::ill_conditioned, fmt::format("the tracing covers {:.0f} % of the model's surface ({:.0f} of {:.0f} mm^2{}), below the "
                                                    "{:.0f} % needed (--min-coverage): trace a larger part of the organ, or lower the gate "
                                                    "knowingly",
-                                                   100 * coverage->fraction, coverage->traced_area_mm2, model->surface_area_mm2(),
-                                                   100 * c.min_coverage));
+                                                   100 * coverage->fraction, coverage->traced_area_mm2, model_area_mm2,
+                                                   cloud ? ", reconstructed from the model's points" : "", 100 * c.min_coverage));
   }
   json result;
   Rigid3 T = Rigid3::Identity();
@@ -209,7 +225,8 @@ Result<json> run_surface(const SurfaceCommand& c) {
     auto r = registration::icp(*model, *traced, options);
     if (!r) return std::unexpected(r.error());
     T = r->T_model_points;
-    result = json{{"rms_mm", r->rms_mm}, {"inlier_fraction", r->inlier_fraction}, {"iterations", r->iterations}, {"converged", r->converged}};
+    result = json{{"rms_mm", r->rms_mm}, {"inlier_fraction", r->inlier_fraction}, {"iterations", r->iterations}, {"converged", r->converged},
+                  {"metric_used", r->metric == registration::IcpMetric::point_to_plane ? "plane" : "point"}};
   } else {
     auto field = registration::DistanceField::build(*model);
     if (!field) return std::unexpected(field.error());
@@ -253,17 +270,27 @@ Result<json> run_surface(const SurfaceCommand& c) {
     if (auto ok = io::write_matrices(c.out, {T.matrix()}); !ok) return std::unexpected(ok.error());
   }
   result["T_model_points"] = to_json_row_major(T.matrix());
-  result["coverage"] = coverage->fraction;
-  result["coverage_detail"] = {{"traced_area_mm2", coverage->traced_area_mm2},
-                               {"model_area_mm2", model->surface_area_mm2()},
+  result["coverage"] = coverage ? json(coverage->fraction) : json(nullptr);
+  result["coverage_detail"] = {{"traced_area_mm2", coverage ? json(coverage->traced_area_mm2) : json(nullptr)},
+                               {"model_area_mm2", model_area_mm2},
                                {"min_coverage", c.min_coverage},
-                               {"spacing_mm", coverage->spacing_mm}};
+                               {"spacing_mm", coverage ? json(coverage->spacing_mm) : json(nullptr)}};
+  // Which model the distances (Go-ICP's bound, ICP's pairs) were measured to.
+  result["model"] = {{"kind", cloud ? "point_cloud" : "mesh"},
+                     {"triangles", mesh->triangles.size()},
+                     {"points", mesh->points.size()},
+                     {"samples", model->size()},
+                     {"normals", model->has_normals()},
+                     {"area_mm2", model_area_mm2},
+                     {"area_from", cloud ? "the surface reconstructed from the points" : "the mesh"},
+                     {"distances_to", cloud ? (model->has_normals() ? "the points, each a small disk along its normal" : "the points themselves")
+                                            : "the mesh surface, sampled every 0.5 mm with the faces' normals"}};
   result["seconds"] = seconds;
   result["points_read"] = read;
   result["points_used"] = traced->size();
   result["method"] = c.method;
   result["metric"] = c.metric;
-  result["model_area_mm2"] = model->surface_area_mm2();
+  result["model_area_mm2"] = model_area_mm2;
   return result;
 }
 
@@ -309,7 +336,8 @@ void add_register_command(CLI::App& app, int& exit_code) {
 
   auto* surface = reg->add_subcommand("surface", "register traced points to a model surface (ICP, Go-ICP), with a coverage gate");
   auto sc = std::make_shared<SurfaceCommand>();
-  surface->add_option("--model", sc->model, "model surface: STL, PLY, VTK, OBJ")->required();
+  surface->add_option("--model", sc->model, "model: a mesh (STL, PLY, VTK, OBJ) or a point cloud (x y z text, markups, a PLY/VTK without faces)")
+      ->required();
   surface->add_option("--points", sc->points, "traced points: x y z text (optional count line), markups, PLY or VTK")->required();
   surface->add_option("--method", sc->method, "icp (from --initial) | goicp (globally optimal, no initial pose)")->capture_default_str();
   surface->add_option("--min-coverage", sc->min_coverage, "refuse tracings that cover less of the model's area than this (0: no gate)")
@@ -329,7 +357,21 @@ void add_register_command(CLI::App& app, int& exit_code) {
                   "  ignav register surface --model kidney.vtk --points traced.txt --method goicp --trim 0.9 --json");
   surface->callback([sc, &exit_code] {
     conclude("register surface", run_surface(*sc), sc->common, exit_code, [&](const json& r) {
-      fmt::print("coverage {:.0f} % of the model's surface\n", 100 * r["coverage"].get<double>());
+      const auto& m = r["model"];
+      if (m["kind"] == "point_cloud") {
+        fmt::print("model: a point cloud of {} points{}; distances (Go-ICP's bound, ICP's pairs) are to {}\n", m["points"].get<std::size_t>(),
+                   m["normals"].get<bool>() ? " with normals" : "", m["distances_to"].get<std::string>());
+      } else {
+        fmt::print("model: a mesh of {} triangles; distances are to {}\n", m["triangles"].get<std::size_t>(), m["distances_to"].get<std::string>());
+      }
+      if (r["coverage"].is_null()) {
+        fmt::print("coverage not measured (the model's area is unknown)\n");
+      } else {
+        fmt::print("coverage {:.0f} % of the model's surface{}\n", 100 * r["coverage"].get<double>(),
+                   m["kind"] == "point_cloud" ? " (its area reconstructed from its points)" : "");
+      }
+      if (r.contains("metric_used") && r["metric_used"] != r["metric"])
+        fmt::print("ICP ran point to point: the model has no normals for point to plane\n");
       fmt::print("RMS {:.3f} mm over {:.0f} % of {} points ({} of {} after thinning), {} iterations{}, {:.2f} s\n",
                  r["rms_mm"].get<double>(), 100 * r["inlier_fraction"].get<double>(), r["points_used"].get<std::size_t>(),
                  r["points_used"].get<std::size_t>(), r["points_read"].get<std::size_t>(), r["iterations"].get<int>(),

@@ -566,6 +566,58 @@ TEST_F(Cli, RegistersATracedSurfaceAndMapsItsTre) {
     for (int col = 0; col < 3; ++col) EXPECT_NEAR(g["T_model_points"][row * 4 + col].get<double>(), R_far(row, col), 2e-3);
     EXPECT_NEAR(g["T_model_points"][row * 4 + 3].get<double>(), t_far(row), 0.3);
   }
+  // The dome as a point cloud, as a scan gives it: 81 x 81 points 1.5 mm apart and no faces, in
+  // Go-ICP's own text layout (a count line, then x y z) and as a PLY of vertices only. The bound
+  // measures distances to the points, the output says so, and the far tracing is found again (to
+  // about the cloud's spacing: the traced points lie between the model's).
+  constexpr int kCloud = 81;
+  {
+    std::ofstream xyz(dir_ / "dome_cloud.txt");
+    xyz << kCloud * kCloud << "\n";
+    for (int i = 0; i < kCloud; ++i) {
+      for (int k = 0; k < kCloud; ++k) xyz << (i - 40) * 1.5 << " " << (k - 40) * 1.5 << " " << height((i - 40) * 1.5, (k - 40) * 1.5) << "\n";
+    }
+  }
+  ASSERT_EQ(ignav("convert " + at("dome_cloud.txt") + " " + at("dome_cloud.ply")).exit_code, 0) << "points to a PLY without faces";
+  for (const char* cloud : {"dome_cloud.txt", "dome_cloud.ply"}) {
+    const Outcome c = ignav("register surface --model " + at(cloud) + " --points " + at("far.txt") + " --method goicp --min-coverage 0.1 --time-limit-s 3 --json");
+    ASSERT_EQ(c.exit_code, 0) << cloud << ": " << c.err;
+    const json k = json::parse(c.out);
+    EXPECT_EQ(k["model"]["kind"], "point_cloud") << cloud;
+    EXPECT_EQ(k["model"]["points"], kCloud * kCloud) << cloud;
+    EXPECT_EQ(k["model"]["triangles"], 0) << cloud;
+    EXPECT_FALSE(k["model"]["normals"].get<bool>()) << cloud;
+    EXPECT_EQ(k["model"]["distances_to"], "the points themselves") << cloud;
+    // Its area reconstructed from the points: the dome's 120 x 120 mm and its bumps.
+    EXPECT_GT(k["model_area_mm2"].get<double>(), 0.9 * 120 * 120) << cloud;
+    EXPECT_LT(k["model_area_mm2"].get<double>(), 1.3 * 120 * 120) << cloud;
+    EXPECT_GT(k["coverage"].get<double>(), 0.12) << cloud;
+    // The error where it matters: each traced point mapped by the estimate against the truth.
+    Eigen::Matrix4d T_est;
+    for (int e = 0; e < 16; ++e) T_est(e / 4, e % 4) = k["T_model_points"][e].get<double>();
+    double sq = 0;
+    int count = 0;
+    for (double x = -40; x <= 10; x += 1.3) {
+      for (double y = -30; y <= 30; y += 1.3, ++count) {
+        const Eigen::Vector3d truth(x, y, height(x, y));
+        const Eigen::Vector3d q = R_far.transpose() * (truth - t_far);
+        sq += ((T_est.topLeftCorner<3, 3>() * q + T_est.col(3).head<3>()) - truth).squaredNorm();
+      }
+    }
+    std::printf("%s: TRE %.2f mm over the tracing, RMS %.2f mm, optimal %d\n", cloud, std::sqrt(sq / count), k["rms_mm"].get<double>(),
+                k["go_icp"]["optimal"].get<bool>());
+    // 1.61 mm here from the best found in 3 s, 1.37 mm in 5 s (the proof at the default tolerance
+    // takes longer on points than on the mesh): distances to points 1.5 mm apart let the tracing
+    // slide along the smooth dome for almost no cost, which a mesh's planes do not. A wrong basin
+    // would be tens of mm off; the bound leaves room for a loaded machine's shorter search.
+    EXPECT_LT(std::sqrt(sq / count), 3.0) << cloud;
+    const Outcome human = ignav("register surface --model " + at(cloud) + " --points " + at("traced.txt") + " --initial " + at("T.txt") +
+                                " --min-coverage 0.1");
+    ASSERT_EQ(human.exit_code, 0) << human.err;
+    EXPECT_NE(human.out.find("model: a point cloud of 6561 points; distances (Go-ICP's bound, ICP's pairs) are to the points themselves"),
+              std::string::npos) << human.out;
+    EXPECT_NE(human.out.find("ICP ran point to point"), std::string::npos) << human.out;
+  }
   EXPECT_EQ(ignav("register surface --model " + at("dome.obj") + " --points " + at("traced.txt") + " --method magic").exit_code, 2);
   EXPECT_EQ(ignav("register surface --model " + at("dome.obj") + " --points " + at("traced.txt") + " --method goicp --initial " + at("T.txt")).exit_code,
             2);

@@ -1,5 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/io/mesh_io.hpp"
+#include "ignav/io/point_set_io.hpp"
 
 #include <algorithm>
 #include <array>
@@ -882,6 +883,16 @@ Result<Mesh> read_mesh(const std::filesystem::path& path) {
                                                     detail::suffix(path)));
   if (auto ok = validate(*mesh); !ok) return fail(ok.error(), path.string() + ": ");
   return mesh;
+}
+
+Result<Mesh> read_mesh_or_points(const std::filesystem::path& path) {
+  if (is_mesh_file(path) || !is_point_set_file(path)) return read_mesh(path);  // read_mesh names what it expected
+  auto points = read_points(path);
+  if (!points) return std::unexpected(points.error());
+  if (points->empty()) return fail(Errc::invalid_argument, fmt::format("{}: the file holds no points", path.string()));
+  Mesh cloud;
+  cloud.points = std::move(*points);
+  return cloud;
 }
 
 Result<void> write_mesh(const std::filesystem::path& path, const Mesh& mesh, const MeshWriteOptions& options) {

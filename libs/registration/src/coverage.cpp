@@ -73,4 +73,19 @@ Result<Coverage> tracing_coverage(std::span<const Eigen::Vector3d> points, doubl
   }
 }
 
+Result<double> estimate_cloud_area_mm2(std::span<const Eigen::Vector3d> points, std::size_t max_points) {
+  if (points.size() > max_points && max_points >= 10) {
+    // Every k-th point: the cloud's density kept, in linear time.
+    const std::size_t stride = (points.size() + max_points - 1) / max_points;
+    std::vector<Eigen::Vector3d> spread;
+    for (std::size_t i = 0; i < points.size(); i += stride) spread.push_back(points[i]);
+    auto c = tracing_coverage(spread, 1.0);
+    if (!c) return std::unexpected(c.error());
+    return c->traced_area_mm2;
+  }
+  auto c = tracing_coverage(points, 1.0);
+  if (!c) return std::unexpected(c.error());
+  return c->traced_area_mm2;
+}
+
 }  // namespace ignav::registration

@@ -20,8 +20,10 @@ namespace ignav::registration {
 
 struct SurfaceModel::Impl {
   std::vector<Eigen::Vector3d> points;
-  std::vector<Eigen::Vector3d> normals;
+  std::vector<Eigen::Vector3d> normals;  ///< zero vectors for a point cloud without normals
   double area_mm2 = 0.0;
+  ModelKind kind = ModelKind::mesh;
+  bool has_normals = true;
   // nanoflann's dataset interface
   [[nodiscard]] std::size_t kdtree_get_point_count() const { return points.size(); }
   [[nodiscard]] double kdtree_get_pt(std::size_t i, std::size_t d) const { return points[i][static_cast<Eigen::Index>(d)]; }
@@ -33,8 +35,45 @@ struct SurfaceModel::Impl {
   std::unique_ptr<Tree> tree;
 };
 
+Result<SurfaceModel> SurfaceModel::from_points(std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals) {
+  constexpr std::size_t kMinPoints = 10;
+  if (points.size() < kMinPoints) {
+    return fail(Errc::invalid_argument, fmt::format("a point cloud model needs at least {} points, got {}", kMinPoints, points.size()));
+  }
+  if (!normals.empty() && normals.size() != points.size()) {
+    return fail(Errc::invalid_argument, fmt::format("{} normals for {} points: give one per point, or none", normals.size(), points.size()));
+  }
+  auto impl = std::make_shared<Impl>();
+  impl->kind = ModelKind::point_cloud;
+  impl->has_normals = !normals.empty();
+  impl->points.assign(points.begin(), points.end());
+  impl->normals.resize(points.size(), Eigen::Vector3d::Zero());
+  for (std::size_t i = 0; i < points.size(); ++i) {
+    if (!points[i].allFinite()) return fail(Errc::invalid_argument, fmt::format("model point {} is NaN or Inf", i));
+    if (impl->has_normals) {
+      const double length = normals[i].norm();
+      if (!(length > 1e-12) || !std::isfinite(length)) {
+        return fail(Errc::invalid_argument, fmt::format("model point {} has a normal of length {} (a unit direction is needed)", i, length));
+      }
+      impl->normals[i] = normals[i] / length;
+    }
+  }
+  Eigen::Vector3d lo = impl->points[0], hi = impl->points[0];
+  for (const auto& p : impl->points) {
+    lo = lo.cwiseMin(p);
+    hi = hi.cwiseMax(p);
+  }
+  if (!((hi - lo).norm() > 0)) return fail(Errc::invalid_argument, "every point of the model cloud is the same point");
+  impl->tree = std::make_unique<Impl::Tree>(3, *impl, nanoflann::KDTreeSingleIndexAdaptorParams(16));
+  return SurfaceModel(std::move(impl));
+}
+
 Result<SurfaceModel> SurfaceModel::from_mesh(const Mesh& mesh, double spacing_mm) {
-  if (mesh.triangles.empty()) return fail(Errc::invalid_argument, "the model mesh has no triangles (a surface is needed)");
+  if (mesh.triangles.empty()) {
+    if (mesh.points.empty()) return fail(Errc::invalid_argument, "the model has neither triangles nor points");
+    return from_points(mesh.points, mesh.normals.size() == mesh.points.size() ? std::span<const Eigen::Vector3d>(mesh.normals)
+                                                                               : std::span<const Eigen::Vector3d>{});
+  }
   if (!(spacing_mm > 0) || !std::isfinite(spacing_mm)) {
     return fail(Errc::invalid_argument, fmt::format("surface sampling {} mm must be positive", spacing_mm));
   }
@@ -69,6 +108,8 @@ Result<SurfaceModel> SurfaceModel::from_mesh(const Mesh& mesh, double spacing_mm
 }
 
 std::size_t SurfaceModel::size() const { return impl_->points.size(); }
+ModelKind SurfaceModel::kind() const { return impl_->kind; }
+bool SurfaceModel::has_normals() const { return impl_->has_normals; }
 const Eigen::Vector3d& SurfaceModel::point(std::size_t i) const { return impl_->points[i]; }
 const Eigen::Vector3d& SurfaceModel::normal(std::size_t i) const { return impl_->normals[i]; }
 double SurfaceModel::surface_area_mm2() const { return impl_->area_mm2; }
@@ -150,6 +191,9 @@ Result<IcpResult> icp(const SurfaceModel& model, std::span<const Eigen::Vector3d
   }
   if (!is_rigid(o.initial.matrix())) return fail(Errc::invalid_argument, "the initial transform is not rigid");
   IcpResult out;
+  // Point-to-plane needs the model's normals; a point cloud without them is matched point to point.
+  const IcpMetric metric = o.metric == IcpMetric::point_to_plane && !model.has_normals() ? IcpMetric::point_to_point : o.metric;
+  out.metric = metric;
   Rigid3 T = o.initial;
   std::vector<std::size_t> match(points.size());
   std::vector<double> d2(points.size());
@@ -174,7 +218,7 @@ Result<IcpResult> icp(const SurfaceModel& model, std::span<const Eigen::Vector3d
       p.push_back(T * points[i]);
       q.push_back(model.point(match[i]));
       n.push_back(model.normal(match[i]));
-      sum += o.metric == IcpMetric::point_to_plane ? std::pow(n.back().dot(q.back() - p.back()), 2) : d2[i];
+      sum += metric == IcpMetric::point_to_plane ? std::pow(n.back().dot(q.back() - p.back()), 2) : d2[i];
     }
     if (p.size() < 6) {
       return fail(Errc::ill_conditioned, fmt::format("only {} points lie within {} mm of the model; start closer (an initial "
@@ -191,7 +235,7 @@ Result<IcpResult> icp(const SurfaceModel& model, std::span<const Eigen::Vector3d
       break;
     }
     previous = rms;
-    if (o.metric == IcpMetric::point_to_plane) {
+    if (metric == IcpMetric::point_to_plane) {
       auto step = detail::point_to_plane_step(p, q, n);
       if (!step) return std::unexpected(step.error());
       T = *step * T;

@@ -144,6 +144,69 @@ TEST(GoIcp, FindsAFarTurnedTracingWithoutAnInitialAlignment) {
               p->rotation_cubes, p->translation_cubes, p->unresolved_cubes, p->unresolved_within_mm);
 }
 
+// A point-cloud model (the kidney's vertices, no faces, no normals, as Go-ICP's demo data and
+// scans come): the field measures distances to the points themselves, the final polish runs point
+// to point, and the far-turned tracing is found as on the mesh.
+TEST(GoIcp, FindsTheTracingOnAPointCloudModel) {
+  const Scene& s = kidney();
+  Mesh cloud;
+  cloud.points = s.mesh.points;
+  auto model = SurfaceModel::from_mesh(cloud);
+  ASSERT_TRUE(model) << model.error().message;
+  EXPECT_EQ(model->kind(), ModelKind::point_cloud);
+  EXPECT_FALSE(model->has_normals());
+  EXPECT_EQ(model->size(), s.mesh.points.size());
+  EXPECT_EQ(model->surface_area_mm2(), 0.0);
+  auto field = DistanceField::build(*model);
+  ASSERT_TRUE(field) << field.error().message;
+  // Far from a point the field is the distance to the nearest point, not to a plane through it.
+  const Eigen::Vector3d above = s.mesh.points[0] + Eigen::Vector3d(0, 0, 40);
+  double nearest = 1e9;
+  for (const auto& p : s.mesh.points) nearest = std::min(nearest, (p - above).norm());
+  EXPECT_NEAR(field->distance(above), nearest, 0.05 * nearest);
+  const auto [T_points_model, traced] = trace(s, 3, Eigen::Vector3d(0.4, -1.0, 0.7).normalized() * 2.2, Eigen::Vector3d(150, -80, 40));
+  const Rigid3 T_true = T_points_model.inverse();
+  GoIcpOptions o;
+  o.tolerance_mm2 = 0.1;  // the tracing's 0.3 mm noise measured to points (not planes) is ~0.25 mm^2 at the truth
+  o.time_limit_s = 600;
+  const auto r = go_icp(*model, *field, traced, o);
+  ASSERT_TRUE(r) << r.error().message;
+  std::printf("Go-ICP on the vertex cloud: %.3f s, %zu rotation cubes, optimal %d, RMS %.3f mm, TRE %.3f mm\n", r->seconds, r->rotation_cubes,
+              r->optimal, r->rms_mm, tre_rms(r->T_model_points, T_true, s.mesh));
+  EXPECT_TRUE(r->optimal);
+  EXPECT_GT(r->rotation_cubes, 100u);
+  EXPECT_LT(tre_rms(r->T_model_points, T_true, s.mesh), 1.5);
+  // ICP on it is point to point, whatever was asked.
+  IcpOptions from_answer;
+  from_answer.initial = r->T_model_points;
+  const auto polish = icp(*model, traced, from_answer);
+  ASSERT_TRUE(polish) << polish.error().message;
+  EXPECT_EQ(polish->metric, IcpMetric::point_to_point);
+  EXPECT_LT(tre_rms(polish->T_model_points, T_true, s.mesh), 1.5);
+}
+
+TEST(GoIcp, PointCloudModelsRefuseWhatCannotBeOne) {
+  std::vector<Eigen::Vector3d> few(9, Eigen::Vector3d::Zero());
+  EXPECT_NE(SurfaceModel::from_points(few).error().message.find("at least 10 points, got 9"), std::string::npos);
+  std::vector<Eigen::Vector3d> same(20, Eigen::Vector3d(1, 2, 3));
+  EXPECT_NE(SurfaceModel::from_points(same).error().message.find("the same point"), std::string::npos);
+  std::vector<Eigen::Vector3d> line;
+  for (int i = 0; i < 20; ++i) line.emplace_back(i, 0.5 * i, 0);
+  line[7].y() = std::nan("");
+  EXPECT_NE(SurfaceModel::from_points(line).error().message.find("point 7"), std::string::npos);
+  line[7].y() = 3.5;
+  std::vector<Eigen::Vector3d> normals(19, Eigen::Vector3d::UnitZ());
+  EXPECT_NE(SurfaceModel::from_points(line, normals).error().message.find("19 normals for 20 points"), std::string::npos);
+  normals.push_back(Eigen::Vector3d::Zero());
+  EXPECT_NE(SurfaceModel::from_points(line, normals).error().message.find("point 19 has a normal of length 0"), std::string::npos);
+  normals.back() = Eigen::Vector3d(0, 0, 2);
+  const auto with_normals = SurfaceModel::from_points(line, normals);
+  ASSERT_TRUE(with_normals) << with_normals.error().message;
+  EXPECT_TRUE(with_normals->has_normals());
+  EXPECT_NEAR(with_normals->normal(19).norm(), 1.0, 1e-12);
+  EXPECT_EQ(SurfaceModel::from_mesh(Mesh{}).error().code, Errc::invalid_argument);
+}
+
 // With the paper's own tolerance (an MSE of 0.001 on points scaled into [-1, 1]^3) the search stops
 // as soon as a pose fits within it: here at once, and the pose is the true one. (The tolerance is
 // above this tracing's own error, so the stop proves little; the strict default above proves.)

@@ -16,6 +16,11 @@ namespace ignav::io {
 /// for NaN/Inf coordinates, out-of-range indices or inconsistent counts (the values named).
 [[nodiscard]] Result<Mesh> read_mesh(const std::filesystem::path& path);
 
+/// A surface model for registration: a mesh file as read_mesh reads it, or a point set file
+/// (x y z text with an optional count line, .mrk.json, .fcsv; see point_set_io.hpp) as a point
+/// cloud, a Mesh with points only. A PLY or VTK without faces is a point cloud too.
+[[nodiscard]] Result<Mesh> read_mesh_or_points(const std::filesystem::path& path);
+
 struct MeshWriteOptions {
   bool binary = true;  ///< STL, PLY and VTK; OBJ is always text
 };

@@ -34,4 +34,9 @@ struct Coverage {
 [[nodiscard]] Result<Coverage> tracing_coverage(std::span<const Eigen::Vector3d> points, double model_area_mm2,
                                                 const CoverageOptions& options = {});
 
+/// The area of the surface a point cloud samples, reconstructed as tracing_coverage reconstructs a
+/// tracing's (the model's side of the coverage gate when the model is a point cloud). Clouds of
+/// more than max_points are thinned to every k-th point first. Errors as tracing_coverage's.
+[[nodiscard]] Result<double> estimate_cloud_area_mm2(std::span<const Eigen::Vector3d> points, std::size_t max_points = 20000);
+
 }  // namespace ignav::registration

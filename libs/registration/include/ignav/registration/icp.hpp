@@ -21,20 +21,36 @@
 
 namespace ignav::registration {
 
-/// The model surface as points with normals, searchable for the closest point.
+/// What a SurfaceModel was built from, and so what its distances measure.
+enum class ModelKind {
+  mesh,         ///< a triangle mesh's surface, densely sampled, each sample with its face's normal
+  point_cloud,  ///< the points as given (a scan, Go-ICP's demo data): distances to the points
+};
+
+/// The model surface as points (with normals where known), searchable for the closest point.
 class SurfaceModel {
  public:
   /// Samples every triangle of the mesh so that no part of the surface is further than about
-  /// spacing_mm from a sample (vertices included), each sample with its face's normal.
-  /// invalid_argument for a mesh without triangles or a non-positive spacing.
+  /// spacing_mm from a sample (vertices included), each sample with its face's normal. A mesh
+  /// without triangles (a PLY or VTK of points, x y z text read as a mesh) is a point cloud: its
+  /// points as they are, with the file's normals if every point has one (else none, and ICP on it
+  /// is point-to-point). invalid_argument for a mesh without points, non-finite points or normals
+  /// of the wrong count, a non-positive spacing, or a point cloud of fewer than 10 points.
   [[nodiscard]] static Result<SurfaceModel> from_mesh(const Mesh& mesh, double spacing_mm = 0.5);
+  /// A point cloud model; normals empty (none) or one per point.
+  [[nodiscard]] static Result<SurfaceModel> from_points(std::span<const Eigen::Vector3d> points, std::span<const Eigen::Vector3d> normals = {});
+  [[nodiscard]] ModelKind kind() const;
+  /// Every sample has a normal (a mesh's, or a point cloud's given ones): point-to-plane works.
+  [[nodiscard]] bool has_normals() const;
   [[nodiscard]] std::size_t size() const;
   /// Index of the sample nearest p, and its squared distance.
   std::pair<std::size_t, double> nearest(const Eigen::Vector3d& p) const;
   /// The same, faster when sample `hint` is already close to p (e.g. p's match a moment ago).
   std::pair<std::size_t, double> nearest(const Eigen::Vector3d& p, std::size_t hint) const;
   [[nodiscard]] const Eigen::Vector3d& point(std::size_t i) const;
-  [[nodiscard]] const Eigen::Vector3d& normal(std::size_t i) const;
+  [[nodiscard]] const Eigen::Vector3d& normal(std::size_t i) const;  ///< zero where the sample has none
+  /// The mesh's area; for a point cloud 0 (unknown; estimate_cloud_area_mm2 in coverage.hpp
+  /// reconstructs one).
   [[nodiscard]] double surface_area_mm2() const;
 
  private:
@@ -56,6 +72,8 @@ struct IcpOptions {
 
 struct IcpResult {
   Rigid3 T_model_points = Rigid3::Identity();  ///< maps the points into model space
+  /// The metric used: point-to-plane asked of a model without normals runs point-to-point.
+  IcpMetric metric = IcpMetric::point_to_plane;
   double rms_mm = 0.0;                          ///< over the pairs used in the last iteration
   double inlier_fraction = 0.0;                 ///< pairs used / points
   int iterations = 0;
