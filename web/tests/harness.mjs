@@ -48,14 +48,24 @@ export async function openBrowser({ webgl = true } = {}) {
   });
 }
 
-/** A page at the URL, waited on until the viewer says it is ready (or failed). */
+/** A page at the URL, waited on until the viewer says it is ready (or failed). Loading it must
+ * print no error to the console: a failed request (the browser's own favicon fetch included, which
+ * no response handler sees) shows there as "Failed to load resource". */
 export async function openViewer(browser, url) {
   const page = await browser.newPage({ viewport: { width: 1024, height: 640 } });
   page.on('pageerror', (e) => console.error(`page error: ${e.message}`));
+  const loadErrors = [];
+  const onConsole = (m) => {
+    if (m.type() === 'error') loadErrors.push(`${m.text()} (${m.location()?.url ?? ''})`);
+  };
+  page.on('console', onConsole);
   await page.goto(url);
   await page.waitForFunction(() => window.ignav && (window.ignav.ready || window.ignav.error), null, { timeout: 90_000 });
   const error = await page.evaluate(() => window.ignav.error);
   if (error) throw new Error(`the viewer failed: ${error}`);
+  await page.waitForTimeout(300);  // the favicon is fetched after the load event
+  page.off('console', onConsole);
+  check(loadErrors.length === 0, `${new URL(url).pathname}${new URL(url).search} loads with no console error${loadErrors.length ? `: ${loadErrors.join('; ')}` : ''}`);
   return page;
 }
 
