@@ -345,6 +345,27 @@ TEST_F(Cli, EvalTrackingRateWritesEveryTransformAtTheEnd) {
   EXPECT_GT(json::parse(filtered.out)["filter_lag_ms_at_100_mm_s"].get<double>(), 0.0);
 }
 
+// OpenCV's own sample views (tests/data/opencv_chessboard_left, docs/calibration.md). OpenCV's
+// sample refines corners in a 23 x 23 px window, wider than the squares of some views, and moves
+// 15 corners on the board's outer columns by 0.8-6.4 px (left02, 07, 09, 13); its calibration
+// then says fx 536.1 at an RMS of 0.41 px. ignav's window follows the squares: fx 533.09, RMS
+// 0.177 px, and its stated sigma (0.58 px) matches the jackknife over views (0.60 px).
+TEST_F(Cli, CalibratesOpenCvsSampleViewsWithTheirCornersInPlace) {
+  const fs::path data = fs::path(IGNAV_TEST_DATA_SOURCE) / "opencv_chessboard_left";
+  const Outcome r = ignav("calibrate camera --images '" + (data / "left*.jpg").string() + "' --board chessboard:9x6 --square-mm 25 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["views_used"].size(), 13u);
+  EXPECT_LT(j["rms_px"].get<double>(), 0.25);
+  for (const auto& v : j["views_used"]) EXPECT_LT(v["rms_px"].get<double>(), 0.3) << v["image"];
+  // Within 2 sigma of 533.1 (536.1, what the displaced corners give, is 5 sigma away).
+  const double fx = j["fx"].get<double>(), sigma = j["sigma_fx_fy_cx_cy_px"][0].get<double>();
+  EXPECT_NEAR(fx, 533.1, 1.2);
+  EXPECT_GT(sigma, 0.3);
+  EXPECT_LT(sigma, 1.2);
+  EXPECT_NEAR(j["fy"].get<double>(), 533.1, 1.2);
+}
+
 TEST_F(Cli, TracksRenderedFramesAgainstTheTruthWrittenBesideThem) {
   std::ofstream(dir_ / "tools.json") << R"({"tools": [
     {"name": "Stylus", "dictionary": "DICT_4X4_50", "markers": [{"id": 5, "size_mm": 40},
