@@ -7,6 +7,7 @@
 // adds volume rendering and the CT's surface.
 import type { CtDescription, Plan } from './api';
 import type { Vec3 } from './geometry';
+import { type LabelRequest, type PlacedLabel, placeLabels } from './labels';
 import { PALETTE, css } from './palette';
 import type { ViewKind } from './viewer';
 
@@ -188,6 +189,8 @@ export class CanvasViews extends SliceGeometry {
   /** The 3D view's camera: turned about the patient's S axis, and raised above the axial plane. */
   azimuth = 0.6;
   elevation = 0.35;
+  /** The plan's labels as last drawn in each slice view, and how many were asked for (tests read it). */
+  readonly lastLabels: Partial<Record<string, { placed: PlacedLabel[]; requested: number }>> = {};
   private readonly voxels: Voxels;
   private readonly slope: number;
   private readonly intercept: number;
@@ -357,11 +360,16 @@ export class CanvasViews extends SliceGeometry {
     const slicePlane = this.lpsOf(this.ijkOnSlice(image.kind, 0.5, 0.5, image.index))[normal];
     const near = (p: Vec3) => Math.abs(p[normal] - slicePlane) <= 3;
     g.font = `${Math.round(11 * pixel)}px system-ui, sans-serif`;
+    // Markers first; their labels after, placed so that none prints over another or over a marker.
+    const requests: LabelRequest[] = [];
+    const alphas: number[] = [];
     const marker = (p: Vec3, radius: number, colour: string, label: string, selected: boolean) => {
       const [x, y] = screen(p);
-      g.globalAlpha = near(p) ? 1 : 0.35;
+      const close = near(p);
+      g.globalAlpha = close ? 1 : 0.35;
       g.beginPath();
-      g.arc(x, y, Math.max(2 * pixel, radius * mm), 0, 2 * Math.PI);
+      const r = Math.max(2 * pixel, radius * mm);
+      g.arc(x, y, r, 0, 2 * Math.PI);
       g.fillStyle = colour;
       g.fill();
       if (selected) {
@@ -371,7 +379,8 @@ export class CanvasViews extends SliceGeometry {
         g.arc(x, y, Math.max(5 * pixel, radius * mm + 4 * pixel), 0, 2 * Math.PI);
         g.stroke();
       }
-      g.fillText(label, x + Math.max(4 * pixel, radius * mm + 3 * pixel), y - 3 * pixel);
+      requests.push({ text: label, x, y, radius: selected ? Math.max(5 * pixel, radius * mm + 4 * pixel) : r, priority: (selected ? 2 : 0) + (close ? 1 : 0) });
+      alphas.push(close ? 1 : 0.35);
       g.globalAlpha = 1;
     };
     for (const f of scene.plan.fiducials) marker(f.p_lps_mm, 1.5, FIDUCIAL, f.label, false);
@@ -388,6 +397,15 @@ export class CanvasViews extends SliceGeometry {
       marker(t.target_lps_mm, 1.6, PATH, t.label, t.label === scene.selected);
     }
     for (const t of scene.plan.targets) marker(t.p_lps_mm, 2.0, TARGET, t.label, t.label === scene.selected);
+    const colours = [...scene.plan.fiducials.map(() => FIDUCIAL), ...scene.plan.trajectories.map(() => PATH), ...scene.plan.targets.map(() => TARGET)];
+    const labels = placeLabels(requests, (text) => g.measureText(text).width, 11 * pixel, 3 * pixel);
+    for (const l of labels) {
+      g.globalAlpha = alphas[l.request];
+      g.fillStyle = colours[l.request];
+      g.fillText(l.text, l.x, l.y);
+    }
+    g.globalAlpha = 1;
+    this.lastLabels[image.kind] = { placed: labels, requested: requests.length };
     // The crosshair and the pointer: only for a pose that is current.
     if (scene.tip && scene.pointing) {
       const [cx, cy] = screen(scene.tip);

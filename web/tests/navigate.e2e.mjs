@@ -121,6 +121,49 @@ try {
   await shot(page, 'navigate-stale');
   await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 10_000 });
 
+  // The plan's labels in the slices: none over another label or over another point's marker
+  // (the demo plan's F-6/F-7 and F-1/F-2 lie close together, and Path-1's target beside F-2).
+  const labels = await page.evaluate(() => window.ignav.mode.views.lastLabels);
+  const overlap = (a, b) => a.left < b.right && b.left < a.right && a.top < b.bottom && b.top < a.bottom;
+  for (const kind of ['axial', 'coronal', 'sagittal']) {
+    const l = labels[kind];
+    const clashes = [];
+    for (let i = 0; i < (l?.placed.length ?? 0); i++)
+      for (let j = i + 1; j < l.placed.length; j++) if (overlap(l.placed[i].box, l.placed[j].box)) clashes.push(`${l.placed[i].text}/${l.placed[j].text}`);
+    check(l && l.placed.length > 0 && clashes.length === 0, `the ${kind} view's ${l?.placed.length} of ${l?.requested} plan labels print apart${clashes.length ? `: ${clashes.join(', ')}` : ''}`);
+  }
+
+  // The readout's numbers, against the geometry of the tip drawn and the plan: the distance to the
+  // selected target, then along the trajectory (depth to go, distance off the line, angle).
+  const plan = await page.evaluate(() => window.ignav.session.plan);
+  const sub = (a, b) => a.map((v, i) => v - b[i]);
+  const dotp = (a, b) => a.reduce((sum, v, i) => sum + v * b[i], 0);
+  const len = (a) => Math.hypot(...a);
+  const reading = () => page.evaluate(() => ({ tip: window.ignav.mode.shown.tip_lps_mm, text: document.querySelector('#readout').innerText,
+                                                detail: document.querySelector('#readout-detail').innerText }));
+  const target = plan.targets[0];
+  await page.click(`#goto-${target.label}`);
+  await page.waitForFunction((label) => document.querySelector('#readout').innerText.endsWith(`mm to ${label}`) && window.ignav.mode.shown.visible, target.label,
+                             { timeout: 10_000 });
+  const r1 = await reading();
+  const said = Number(r1.text.split(' ')[0]);
+  const distance = len(sub(target.p_lps_mm, r1.tip));
+  check(r1.tip && Math.abs(said - distance) <= 0.051, `the readout "${r1.text}" is the tip's distance to ${target.label} (${distance.toFixed(2)} mm)`);
+  check(/^move /.test(r1.detail), `with the direction to move: "${r1.detail}"`);
+  const path = plan.trajectories[0];
+  await page.click(`#goto-${path.label}`);
+  await page.waitForFunction((label) => document.querySelector('#readout').innerText.endsWith(`along ${label}`) && window.ignav.mode.shown.visible, path.label,
+                             { timeout: 10_000 });
+  const r2 = await reading();
+  const axis = sub(path.target_lps_mm, path.entry_lps_mm).map((v, _, a) => v / len(a));
+  const toTarget = sub(path.target_lps_mm, r2.tip);
+  const depth = dotp(toTarget, axis);
+  const lateral = len(sub(toTarget, axis.map((v) => v * depth)));
+  const numbers = r2.detail.match(/^([\d.]+) mm off the path .*, (\d+)° off its direction$/);
+  check(r2.tip && Math.abs(Number(r2.text.split(' ')[0]) - depth) <= 0.051, `"${r2.text}": the depth to go along ${path.label} (${depth.toFixed(2)} mm)`);
+  check(numbers && Math.abs(Number(numbers[1]) - lateral) <= 0.051, `"${r2.detail}": the tip's distance off the line (${lateral.toFixed(2)} mm)`);
+  await page.click(`#goto-${target.label}`);
+
   const stats = await page.evaluate(() => window.ignav.mode.stats);
   console.log(`browser (software WebGL): ${stats.fps} fps, frame to screen p50 ${stats.latency_ms.p50.toFixed(0)} ms, p95 ${stats.latency_ms.p95.toFixed(0)} ms over ${stats.latency_ms.samples} frames`);
   check(stats.states > 100, `the page received the state stream (${stats.states} states)`);
@@ -132,6 +175,17 @@ try {
     page.selectOption('#renderer', 'webgl'),
   ]);
   check(true, `and choosing it loads the page again, asking for NiiVue: ${page.url()} (web_workflow_e2e runs NiiVue so)`);
+
+  // The server stops: the page says there is no connection, shows no pointer, and keeps trying.
+  await page.waitForFunction(() => window.ignav?.ready && window.ignav.mode?.shown?.visible, null, { timeout: 90_000 });
+  child.kill('SIGINT');
+  await page.waitForFunction(() => window.ignav.mode.shown.banner === 'NO CONNECTION TO IGNAV', null, { timeout: 15_000 }).catch(() => {});
+  const gone = await page.evaluate(() => ({ shown: window.ignav.mode.shown, status: document.querySelector('#status').innerText,
+                                            banner: !document.querySelector('#banner').hidden }));
+  check(gone.shown.banner === 'NO CONNECTION TO IGNAV' && gone.banner && !gone.shown.visible && gone.shown.tip_lps_mm === null,
+        `with the server stopped the page shows "${gone.shown.banner}" and no pointer`);
+  check(/connection lost; retrying/.test(gone.status), `and its status line says "${gone.status}"`);
+  await shot(page, 'navigate-no-connection');
 } catch (e) {
   failed(e);
 } finally {

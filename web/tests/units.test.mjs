@@ -11,14 +11,14 @@ import { build } from 'esbuild';
 
 const here = dirname(fileURLToPath(import.meta.url));
 const bundled = await build({
-  stdin: { contents: "export { SliceGeometry } from './slices'; export { parseNifti } from './nifti';", resolveDir: join(here, '..', 'src'), loader: 'ts' },
+  stdin: { contents: "export { SliceGeometry } from './slices'; export { parseNifti } from './nifti'; export { placeLabels } from './labels';", resolveDir: join(here, '..', 'src'), loader: 'ts' },
   bundle: true,
   format: 'esm',
   platform: 'neutral',
   write: false,
   logLevel: 'error',
 });
-const { SliceGeometry, parseNifti } = await import(`data:text/javascript;base64,${Buffer.from(bundled.outputFiles[0].text).toString('base64')}`);
+const { SliceGeometry, parseNifti, placeLabels } = await import(`data:text/javascript;base64,${Buffer.from(bundled.outputFiles[0].text).toString('base64')}`);
 
 const ctOf = (direction, dimensions = [6, 5, 4], spacing = [0.5, 0.7, 2], origin = [10, -20, 30]) => ({
   name: 'test', url: '', dimensions, spacing_mm: spacing, origin_lps_mm: origin, direction, window: { min: 0, max: 1 }, range: { min: 0, max: 1 },
@@ -140,4 +140,42 @@ test('refuses a file that is not what the session describes, saying why', () => 
   assert.throws(() => parseNifti(nifti({ dims: [3, 2, 3] }), ct), /3 x 2 x 3 voxels; the session says 3 x 2 x 2/);
   assert.throws(() => parseNifti(nifti({ datatype: 1024, bits: 64 }), ct), /voxel type 1024 is not one this page reads/);
   assert.throws(() => parseNifti(nifti().slice(0, 360), ct), /12 voxels of 2 bytes from byte 352 do not fit its 360 bytes/);
+});
+
+// The plan's labels (F-6 and F-7 a few pixels apart, Path-1 over F-2): none prints over another
+// label or over another marker; the selected one keeps its usual place; in a crowd the labels
+// that do not fit are left out, never drawn on top.
+test('labels of nearby markers do not overlap', () => {
+  const width = (text) => 6 * text.length;
+  const overlap = (a, b) => a.left < b.right && b.left < a.right && a.top < b.bottom && b.top < a.bottom;
+  const check = (requests, placed) => {
+    for (let i = 0; i < placed.length; i++) {
+      for (let j = i + 1; j < placed.length; j++) assert.ok(!overlap(placed[i].box, placed[j].box), `${placed[i].text} over ${placed[j].text}`);
+      requests.forEach((r, k) => {
+        if (k === placed[i].request) return;
+        const m = { left: r.x - r.radius, top: r.y - r.radius, right: r.x + r.radius, bottom: r.y + r.radius };
+        assert.ok(!overlap(placed[i].box, m), `${placed[i].text} over the marker of ${r.text}`);
+      });
+    }
+  };
+  const pair = [
+    { text: 'F-6', x: 100, y: 100, radius: 3, priority: 1 },
+    { text: 'F-7', x: 106, y: 102, radius: 3, priority: 1 },
+    { text: 'F-2', x: 200, y: 50, radius: 3, priority: 1 },
+    { text: 'Path-1', x: 203, y: 49, radius: 3, priority: 1 },
+  ];
+  const placed = placeLabels(pair, width, 11, 3);
+  assert.equal(placed.length, 4);
+  check(pair, placed);
+  // The selected point's label is placed first, at its usual place (right of and above it).
+  const selected = [{ ...pair[0], priority: 1 }, { ...pair[1], priority: 3 }];
+  const first = placeLabels(selected, width, 11, 3);
+  const seven = first.find((p) => p.text === 'F-7');
+  assert.equal(seven.x, 106 + 3 + 3);
+  assert.equal(seven.y, 102 - 3 - 3);
+  // Twelve markers on one spot: some labels are left out, the rest apart.
+  const crowd = Array.from({ length: 12 }, (_, i) => ({ text: `F-${i + 1}`, x: 300 + (i % 2), y: 300, radius: 2, priority: 0 }));
+  const few = placeLabels(crowd, width, 11, 3);
+  assert.ok(few.length >= 4 && few.length < 12, `${few.length} of 12 placed`);
+  for (let i = 0; i < few.length; i++) for (let j = i + 1; j < few.length; j++) assert.ok(!overlap(few[i].box, few[j].box));
 });
