@@ -13,6 +13,7 @@
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <opencv2/imgcodecs.hpp>
 
 #include "cli.hpp"
 #include "ignav/core/rigid.hpp"
@@ -30,7 +31,9 @@
 #include "ignav/streaming/igtl_tracker.hpp"
 #include "ignav/streaming/tracking_messages.hpp"
 #include "ignav/streaming/viewer_command.hpp"
+#include "ignav/tracking/camera_tracker.hpp"
 #include "ignav/tracking/replay_tracker.hpp"
+#include "ignav/tracking/tracker_view.hpp"
 #include "demo_session.hpp"
 #include "plan.hpp"
 #include "session_workflow.hpp"
@@ -73,9 +76,42 @@ struct NavigateArgs {
   Common common;
 };
 
+/// The page's tracker view: the latest camera image with its markers and tools drawn, as a JPEG,
+/// redrawn at most every 250 ms on the tracking thread (about 1 ms at 320 px).
+class TrackerViewFeed {
+ public:
+  TrackerViewFeed() {
+    std::vector<std::uint8_t> bytes;
+    cv::imencode(".jpg", tracking::tracker_view_placeholder("waiting for the camera"), bytes);
+    jpeg_ = std::make_shared<const std::string>(bytes.begin(), bytes.end());
+  }
+  void observe(const cv::Mat& image, const tracking::MarkerFrame& frame, const std::vector<io::ToolDefinition>& tools,
+               const io::CameraIntrinsics& intrinsics) {
+    const auto now = Clock::now();
+    if (now - last_ < std::chrono::milliseconds(250)) return;
+    last_ = now;
+    const cv::Mat view = tracking::draw_tracker_view(image, frame, tools, intrinsics);
+    std::vector<std::uint8_t> bytes;
+    if (view.empty() || !cv::imencode(".jpg", view, bytes, {cv::IMWRITE_JPEG_QUALITY, 80})) return;
+    auto encoded = std::make_shared<const std::string>(bytes.begin(), bytes.end());
+    std::lock_guard lock(mutex_);
+    jpeg_ = std::move(encoded);
+  }
+  [[nodiscard]] std::shared_ptr<const std::string> jpeg() const {
+    std::lock_guard lock(mutex_);
+    return jpeg_;
+  }
+
+ private:
+  mutable std::mutex mutex_;
+  std::shared_ptr<const std::string> jpeg_;
+  Clock::time_point last_{};  ///< the tracking thread's only
+};
+
 /// What the tracker is, with what the navigation needs from it.
 struct Source {
   std::unique_ptr<tracking::Tracker> tracker;
+  tracking::CameraTracker* camera = nullptr;  ///< the same tracker when it is a camera's: the page's tracker view
   nav::PointerSetup setup;
   std::string description;
   std::string registration_source;  ///< where T_image_reference came from
@@ -236,6 +272,7 @@ Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArg
     auto webcam = make_webcam_demo(ct, plan, IGNAV_DEMO_WEBCAM_TOOLS, keyboard, args.pointer, args.reference);
     if (!webcam) return std::unexpected(webcam.error());
     Source src;
+    src.camera = webcam->camera_tracker;
     src.tracker = std::move(webcam->tracker);
     src.setup.reference = FrameId{""};  // poses arrive relative to the reference
     src.description = webcam->description;
@@ -267,6 +304,7 @@ Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArg
                                                         args.tools.string()));
     }
     Source src;
+    src.camera = camera->get();
     src.tracker = std::move(*camera);
     src.setup.reference = FrameId{""};  // the camera tracker reports poses relative to the reference
     src.description = fmt::format("camera {}", device);
@@ -471,6 +509,16 @@ int run_navigate(const NavigateArgs& args_in) {
   std::uint64_t keyboard_presses = 0;
   const auto first_stamp = std::make_shared<std::optional<Clock::time_point>>();
 
+  // The camera's view for the page, a few times a second: the image with what was found on it.
+  TrackerViewFeed tracker_view;
+  if (source->camera) {
+    const auto& marker_tracker = source->camera->marker_tracker();
+    source->camera->set_observer([&tracker_view, tools = marker_tracker.tools(), intrinsics = marker_tracker.camera()](const cv::Mat& image,
+                                                                                                                      const tracking::MarkerFrame& frame) {
+      tracker_view.observe(image, frame, tools, intrinsics);
+    });
+  }
+
   std::thread tracking_thread([&] {
     while (!stop) {
       const auto now_ns = Clock::now().time_since_epoch().count();
@@ -564,7 +612,8 @@ int run_navigate(const NavigateArgs& args_in) {
                   {"registration", source->registration_source},
                   {"validity_ms", args.validity_ms},
                   {"igtl_port", igtl ? igtl->port() : 0},
-                  {"recording", args.record.string()}};
+                  {"recording", args.record.string()},
+                  {"tracker_view", source->camera != nullptr}};
   if (keyboard_tool) {
     json keys = json::array();
     for (const auto& h : keyboard_tool->hotspots) keys.push_back({{"name", h.name}, {"action", h.action}});
@@ -575,6 +624,8 @@ int run_navigate(const NavigateArgs& args_in) {
   routes.push_back({"GET", "/api/volume.nii", [&](const Request&) { return Response::bytes(served->nifti, "application/octet-stream"); }});
   SurfaceServer surfaces(*volume);
   routes.push_back({"GET", "/api/isosurface", [&](const Request& r) { return surfaces.get(r.query); }});
+  if (source->camera)
+    routes.push_back({"GET", "/api/tracker-view.jpg", [&](const Request&) { return Response::bytes(tracker_view.jpeg(), "image/jpeg"); }});
   const bool quiet = args.common.quiet;
   const bool simulated = source->simulated;
   std::atomic<streaming::web::WebServer*> server_ptr{nullptr};  // set once the server runs

@@ -120,7 +120,9 @@ Result<WebcamDemo> make_webcam_demo(const Volume& ct, const Plan& plan, const st
   if (!marker_tracker) return std::unexpected(marker_tracker.error());
 
   WebcamDemo demo;
-  demo.tracker = std::make_unique<tracking::CameraTracker>(std::move(*source), std::move(*marker_tracker));
+  auto camera_tracker = std::make_unique<tracking::CameraTracker>(std::move(*source), std::move(*marker_tracker));
+  demo.camera_tracker = camera_tracker.get();
+  demo.tracker = std::move(camera_tracker);
   demo.pointer_motion = touchable;
   demo.timeline = session->timeline;
   demo.gate = session->gate;

@@ -17,6 +17,7 @@
 #include "ignav/io/camera_io.hpp"
 #include "ignav/io/tool_io.hpp"
 #include "ignav/sim/simulated_camera.hpp"
+#include "ignav/tracking/camera_tracker.hpp"
 #include "ignav/tracking/tracker.hpp"
 #include "plan.hpp"
 
@@ -32,6 +33,7 @@ struct WebcamCalibration {
 
 struct WebcamDemo {
   std::unique_ptr<tracking::Tracker> tracker;  ///< poses relative to the reference
+  tracking::CameraTracker* camera_tracker = nullptr;  ///< the same tracker, as the camera's (for the page's view)
   std::shared_ptr<TouchableMotion> pointer_motion;
   std::shared_ptr<HeldMotion> gate;  ///< the session's motion, started with the script
   DemoTimeline timeline;

@@ -74,6 +74,8 @@ export interface NavigatorMode {
   send: (command: object) => void;
   /** Starts the latency statistics afresh (a benchmark's measuring window). */
   resetStats: () => void;
+  /** Camera images of the tracker view loaded so far (0 when the tracker is not a camera). */
+  trackerViewLoads: number;
 }
 
 const IN_PROGRESS: Record<string, string> = { pivot: 'PIVOT CALIBRATION', registration: 'REGISTRATION', surface: 'SURFACE REGISTRATION', accuracy: 'ACCURACY CHECK' };
@@ -188,6 +190,7 @@ export function startNavigator(viewer: Viewer | null, session: Session, voxels: 
     connected: false,
     send: () => {},
     resetStats: () => {},
+    trackerViewLoads: 0,
   };
 
   // The panel: what is tracked, the readout, the choice of target, the window, and for the
@@ -210,6 +213,24 @@ export function startNavigator(viewer: Viewer | null, session: Session, voxels: 
   if (!mode.selected) choose.append(el('div', { className: 'note', textContent: 'The plan has no targets; plan some with ignav plan.' }));
 
   const workflow = workflowPanel(session.plan, (command) => mode.send(command));
+
+  // What the camera sees (a camera tracker only): its image a few times a second, with the markers
+  // found outlined and numbered and each tool's axes, so that a user can check the setup.
+  const cameraView: HTMLElement[] = [];
+  if (session.tracker_view === true) {
+    const image = el('img', { id: 'tracker-view', alt: 'the camera image with the markers found', className: 'tracker-view' }) as HTMLImageElement;
+    const refresh = () => {
+      image.src = `/api/tracker-view.jpg?t=${Date.now()}`;
+    };
+    image.onload = () => {
+      mode.trackerViewLoads++;
+      setTimeout(refresh, 250);
+    };
+    image.onerror = () => setTimeout(refresh, 2000); // the server is gone for now; the connection status says so
+    refresh();
+    cameraView.push(el('h2', { textContent: 'Camera' }), image,
+                    el('div', { className: 'note', textContent: 'Markers found are outlined with their ids, in their tool\'s colour (grey: no tool); each tracked tool shows its axes.' }));
+  }
 
   const sim = el('fieldset', {}, el('legend', { textContent: 'Simulated tracker' }));
   const keyboard = session.keyboard as KeyboardDescription | undefined;
@@ -298,6 +319,7 @@ export function startNavigator(viewer: Viewer | null, session: Session, voxels: 
     el('h2', { textContent: 'Tip' }),
     readout,
     detail,
+    ...cameraView,
     choose,
     workflow.element,
     ...(keyboard ? [keyboardBox] : []),

@@ -121,6 +121,19 @@ try {
   await shot(page, 'navigate-stale');
   await page.waitForFunction(() => window.ignav.mode.shown.visible, null, { timeout: 10_000 });
 
+  // The camera's view beside the views: the simulated webcam's image with the markers outlined,
+  // refreshed a few times a second.
+  const loadsBefore = await page.evaluate(() => window.ignav.mode.trackerViewLoads);
+  await page.waitForTimeout(2000);
+  const cameraView = await page.evaluate(() => {
+    const img = document.querySelector('#tracker-view');
+    return img && { width: img.naturalWidth, height: img.naturalHeight, shown: img.getBoundingClientRect().width, loads: window.ignav.mode.trackerViewLoads };
+  });
+  check(cameraView && cameraView.width === 320 && cameraView.height === 240 && cameraView.shown > 100,
+        `the panel shows the camera's view (${cameraView?.width}x${cameraView?.height}, ${cameraView?.shown?.toFixed(0)} px wide)`);
+  check(cameraView && cameraView.loads - loadsBefore >= 3, `refreshed a few times a second (${cameraView ? cameraView.loads - loadsBefore : 0} images in 2 s)`);
+  await page.locator('#tracker-view').screenshot({ path: `${artifacts()}/navigate-camera-view.png` });
+
   // The plan's labels in the slices: none over another label or over another point's marker
   // (the demo plan's F-6/F-7 and F-1/F-2 lie close together, and Path-1's target beside F-2).
   const labels = await page.evaluate(() => window.ignav.mode.views.lastLabels);

@@ -20,6 +20,8 @@ try {
   const mode = await page.evaluate(() => ({ renderer: window.ignav.mode.renderer, reason: window.ignav.mode.rendererReason, viewer: !!window.ignav.viewer }));
   check(mode.renderer === 'canvas' && /no WebGL/.test(mode.reason) && !mode.viewer, `navigation runs on the Canvas 2D views alone (${mode.reason})`);
   check(await page.evaluate(() => document.querySelector('#renderer option[value=webgl]').disabled), 'and the WebGL renderer cannot be chosen');
+  check(await page.evaluate(() => document.querySelector('#tracker-view') === null && window.ignav.session.tracker_view === false),
+        'the simulated optical tracker has no camera image to show');
 
   const ctInfo = await page.evaluate(() => window.ignav.session.ct);
   const voxelOf = (p) => [0, 1, 2].map((i) => Math.round((p[i] - ctInfo.origin_lps_mm[i]) / ctInfo.spacing_mm[i]));

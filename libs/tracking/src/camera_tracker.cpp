@@ -195,6 +195,7 @@ Result<TrackingFrame> CameraTracker::do_next(std::chrono::milliseconds timeout) 
   auto frame = tracker_.track(image->value, image->stamp);
   if (!frame) return fail(frame.error(), source_->describe() + ": ");
   last_ = std::move(*frame);
+  if (observer_) observer_(image->value, *last_);
   return last_->tracking;
 }
 

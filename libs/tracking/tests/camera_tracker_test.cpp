@@ -1,7 +1,10 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/tracking/camera_tracker.hpp"
 
+#include <algorithm>
+#include <cmath>
 #include <filesystem>
+#include <optional>
 #include <thread>
 #include <numbers>
 
@@ -9,6 +12,7 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "ignav/core/rigid.hpp"
+#include "ignav/tracking/tracker_view.hpp"
 
 namespace ignav::tracking {
 namespace {
@@ -52,6 +56,67 @@ TEST(CameraTracker, TracksTheSimulatedSceneRelativeToTheReference) {
   // 40 frames of a swaying two-marker pointer beside a 60 mm reference, 400-480 mm away.
   EXPECT_LT(worst_mm, 3.0);
   EXPECT_LT(worst_rad, 0.035);
+}
+
+// The observer sees every image with what was found in it, and the tracker view draws that: the
+// image scaled to 320 px, each marker outlined in its tool's colour (grey for a marker of no tool),
+// each tracked tool's axes at its origin.
+TEST(CameraTracker, ItsObserverAndTheTrackerViewShowWhatWasFound) {
+  const auto camera = sim::PinholeCamera::webcam();
+  auto source = SimulatedCameraSource::create(camera, tools());
+  ASSERT_TRUE(source);
+  auto marker_tracker = MarkerTracker::create(tools(), camera.intrinsics());
+  ASSERT_TRUE(marker_tracker);
+  CameraTracker tracker(std::move(*source), std::move(*marker_tracker));
+  int observed = 0;
+  cv::Mat last_image;
+  std::optional<MarkerFrame> last_frame;
+  tracker.set_observer([&](const cv::Mat& image, const MarkerFrame& frame) {
+    ++observed;
+    last_image = image;
+    last_frame = frame;
+  });
+  ASSERT_TRUE(tracker.connect());
+  ASSERT_TRUE(tracker.start_tracking());
+  for (int i = 0; i < 3; ++i) ASSERT_TRUE(tracker.next_frame(milliseconds(100)));
+  EXPECT_EQ(observed, 3);
+  ASSERT_TRUE(last_frame);
+  ASSERT_GE(last_frame->markers.size(), 2u);
+  EXPECT_EQ(last_image.cols, 640);
+
+  // A marker of no tool (id 42) drawn where nothing else is: grey, where the tools' are coloured.
+  MarkerFrame frame = *last_frame;
+  frame.markers.push_back({42, {Eigen::Vector2d(20, 20), Eigen::Vector2d(80, 20), Eigen::Vector2d(80, 80), Eigen::Vector2d(20, 80)}});
+  const cv::Mat view = draw_tracker_view(last_image, frame, tracker.marker_tracker().tools(), tracker.marker_tracker().camera());
+  ASSERT_EQ(view.cols, 320);
+  ASSERT_EQ(view.rows, 240);
+  ASSERT_EQ(view.type(), CV_8UC3);
+  const auto pixel = [&](const Eigen::Vector2d& p) { return view.at<cv::Vec3b>(static_cast<int>(std::lround(p.y() / 2)), static_cast<int>(std::lround(p.x() / 2))); };
+  const auto coloured = [](const cv::Vec3b& c) { return std::max({c[0], c[1], c[2]}) - std::min({c[0], c[1], c[2]}) > 60; };
+  for (const auto& m : last_frame->markers) {
+    const Eigen::Vector2d mid = (m.corners_px[0] + m.corners_px[1]) / 2;  // the middle of its top side, on the outline
+    EXPECT_TRUE(coloured(pixel(mid))) << "marker " << m.id << " outlined in its tool's colour";
+  }
+  const cv::Vec3b grey = pixel(Eigen::Vector2d(50, 20));
+  EXPECT_FALSE(coloured(grey));
+  EXPECT_NEAR(grey[0], 150, 40) << "a marker of no tool is outlined grey";
+  // Each tracked tool's x axis (red) starts at its origin.
+  for (std::size_t t = 0; t < frame.tools.size(); ++t) {
+    if (frame.tools[t].status != ToolStatus::ok) continue;
+    const Eigen::Vector3d origin = frame.tools[t].T_camera_tool.translation();
+    const Eigen::Vector2d at = camera.project(origin);
+    int red = 0;
+    for (int dy = -3; dy <= 3; ++dy)
+      for (int dx = -3; dx <= 3; ++dx) {
+        const cv::Vec3b c = pixel(at + 2.0 * Eigen::Vector2d(dx, dy));
+        red += c[2] > 180 && c[1] < 120 && c[0] < 120;
+      }
+    EXPECT_GT(red, 0) << "tool " << t << ": no axis drawn at its origin";
+  }
+  EXPECT_TRUE(draw_tracker_view(cv::Mat(), frame, tracker.marker_tracker().tools(), tracker.marker_tracker().camera()).empty());
+  const cv::Mat placeholder = tracker_view_placeholder("waiting for the camera");
+  EXPECT_EQ(placeholder.cols, 320);
+  EXPECT_EQ(placeholder.rows, 240);
 }
 
 // A slow reader does not slow the scene: a live camera drops the frames nobody took, and the

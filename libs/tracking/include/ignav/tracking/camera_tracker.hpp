@@ -3,6 +3,8 @@
 // the camera tracker that turns their frames into tool poses behind the Tracker interface.
 #pragma once
 
+#include <functional>
+
 #include <filesystem>
 #include <map>
 #include <memory>
@@ -90,6 +92,11 @@ class CameraTracker final : public Tracker {
   /// The full result of the last frame (markers, per-tool quality).
   [[nodiscard]] const std::optional<MarkerFrame>& last() const { return last_; }
   [[nodiscard]] CameraSource& source() { return *source_; }
+  [[nodiscard]] const MarkerTracker& marker_tracker() const { return tracker_; }
+  /// Called on the tracking thread with every image and what was found in it (a tracker view, a
+  /// recording of the images). Set it before tracking starts; it must be quick and must not throw.
+  using Observer = std::function<void(const cv::Mat& image, const MarkerFrame& frame)>;
+  void set_observer(Observer observer) { observer_ = std::move(observer); }
 
  protected:
   Result<void> do_connect() override { return source_->open(); }
@@ -100,6 +107,7 @@ class CameraTracker final : public Tracker {
   std::unique_ptr<CameraSource> source_;
   MarkerTracker tracker_;
   std::optional<MarkerFrame> last_;
+  Observer observer_;
 };
 
 }  // namespace ignav::tracking

@@ -88,6 +88,7 @@ class MarkerTracker {
   [[nodiscard]] MarkerFrame solve(std::vector<MarkerObservation> markers, Clock::time_point stamp);
 
   [[nodiscard]] const std::vector<io::ToolDefinition>& tools() const { return tools_; }
+  [[nodiscard]] const io::CameraIntrinsics& camera() const { return camera_; }
 
  private:
   MarkerTracker(std::vector<io::ToolDefinition> tools, const io::CameraIntrinsics& camera, const MarkerTrackerOptions& options,
