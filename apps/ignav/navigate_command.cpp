@@ -112,6 +112,7 @@ class TrackerViewFeed {
 struct Source {
   std::unique_ptr<tracking::Tracker> tracker;
   tracking::CameraTracker* camera = nullptr;  ///< the same tracker when it is a camera's: the page's tracker view
+  std::optional<sim::WorkingVolume> working_volume;  ///< sim: where the simulated tracker sees, for the page's view of it
   nav::PointerSetup setup;
   std::string description;
   std::string registration_source;  ///< where T_image_reference came from
@@ -178,7 +179,9 @@ Result<Source> simulated_source(const Volume& ct, const Plan& plan, const Naviga
   o.rate_hz = args.sim_rate_hz;
   o.fle = sim::FleModel{Eigen::Vector3d(0.1, 0.1, 0.25)};
   o.dropout_probability = args.sim_dropout;
+  o.working_volume = sim::WorkingVolume{};  // a Polaris-like cone: the page shows it with the tools in it
   Source s;
+  s.working_volume = o.working_volume;
   s.tracker = std::make_unique<tracking::SimulatedTrackerSource>(std::move(tools), o,
                                                                  tracking::SimulatedSourceOptions{.realtime = true, .end_after_s = std::nullopt});
   s.pointer_motion = touchable;
@@ -342,8 +345,13 @@ json view_state(const nav::PointerView& view, const std::optional<TrackingFrame>
     const auto wall = std::chrono::system_clock::now() - std::chrono::duration_cast<std::chrono::system_clock::duration>(Clock::now() - latest->stamp);
     s["frame_wall_ms"] = std::chrono::duration<double, std::milli>(wall.time_since_epoch()).count();
     json tools = json::array();
-    for (const auto& t : latest->tools) tools.push_back({{"name", t.tool.name}, {"status", std::string(to_string(t.status))}});
+    for (const auto& t : latest->tools) {
+      json tool{{"name", t.tool.name}, {"status", std::string(to_string(t.status))}};
+      if (t.status == ToolStatus::ok) tool["p_mm"] = json_xyz(t.T_tracker_tool.translation());  // in frame tools_frame
+      tools.push_back(std::move(tool));
+    }
     s["tools"] = tools;
+    s["tools_frame"] = latest->tracker.name;
   }
   if (view.visibility != nav::Visibility::ok) return s;  // nothing to show as current
   s["tip_lps_mm"] = json_xyz(view.tip_image);
@@ -614,6 +622,12 @@ int run_navigate(const NavigateArgs& args_in) {
                   {"igtl_port", igtl ? igtl->port() : 0},
                   {"recording", args.record.string()},
                   {"tracker_view", source->camera != nullptr}};
+  if (source->working_volume) {
+    session["working_volume"] = {{"near_mm", source->working_volume->near_mm},
+                                 {"far_mm", source->working_volume->far_mm},
+                                 {"half_angle_rad", source->working_volume->half_angle_rad},
+                                 {"frame", "Tracker"}};
+  }
   if (keyboard_tool) {
     json keys = json::array();
     for (const auto& h : keyboard_tool->hotspots) keys.push_back({{"name", h.name}, {"action", h.action}});

@@ -5,7 +5,8 @@
 // so, in red, over everything.
 import type { Session } from './api';
 import { MeshBuilder, type Vec3, add, lpsToRas, scale } from './geometry';
-import { PALETTE, type Rgba } from './palette';
+import { type LabelRequest, placeLabels } from './labels';
+import { PALETTE, type Rgba, css } from './palette';
 import { drawPlan } from './planner';
 import type { Voxels } from './nifti';
 import { CanvasViews, softwareWebgl } from './slices';
@@ -35,7 +36,9 @@ export interface NavState {
   tracker: string;
   tracker_error?: string;
   frame_wall_ms?: number;
-  tools?: Array<{ name: string; status: string }>;
+  /** Every tool with its status; p_mm (where it is, frame tools_frame) when it is tracked. */
+  tools?: Array<{ name: string; status: string; p_mm?: Vec3 }>;
+  tools_frame?: string;
   tip_lps_mm?: Vec3;
   pointing_lps?: Vec3;
   targets?: TargetGuidance[];
@@ -76,6 +79,8 @@ export interface NavigatorMode {
   resetStats: () => void;
   /** Camera images of the tracker view loaded so far (0 when the tracker is not a camera). */
   trackerViewLoads: number;
+  /** The simulated tracker's view: the tools drawn in it last, and whether each is inside its volume. */
+  trackerVolume: { name: string; inside: boolean }[];
 }
 
 const IN_PROGRESS: Record<string, string> = { pivot: 'PIVOT CALIBRATION', registration: 'REGISTRATION', surface: 'SURFACE REGISTRATION', accuracy: 'ACCURACY CHECK' };
@@ -191,6 +196,7 @@ export function startNavigator(viewer: Viewer | null, session: Session, voxels: 
     send: () => {},
     resetStats: () => {},
     trackerViewLoads: 0,
+    trackerVolume: [],
   };
 
   // The panel: what is tracked, the readout, the choice of target, the window, and for the
@@ -231,6 +237,68 @@ export function startNavigator(viewer: Viewer | null, session: Session, voxels: 
     cameraView.push(el('h2', { textContent: 'Camera' }), image,
                     el('div', { className: 'note', textContent: 'Markers found are outlined with their ids, in their tool\'s colour (grey: no tool); each tracked tool shows its axes.' }));
   }
+  // The simulated optical tracker's working volume (a cone along its z axis, from near to far) seen
+  // from above and from the side, with every tool it tracks in it.
+  const volume = session.working_volume as { near_mm: number; far_mm: number; half_angle_rad: number } | undefined;
+  const volumeCanvas = volume ? (el('canvas', { id: 'tracker-volume', width: 300, height: 130, className: 'tracker-view' }) as HTMLCanvasElement) : null;
+  if (volume && volumeCanvas) {
+    cameraView.push(el('h2', { textContent: 'Tracker' }), volumeCanvas,
+                    el('div', { className: 'note', textContent: `The tracker's working volume (${volume.near_mm}-${volume.far_mm} mm, ±${Math.round((volume.half_angle_rad * 180) / Math.PI)}°) from above and from the side; each tool where it is seen.` }));
+  }
+  const drawVolume = (s: NavState | null) => {
+    if (!volume || !volumeCanvas) return;
+    const g = volumeCanvas.getContext('2d')!;
+    const W = volumeCanvas.width;
+    const H = volumeCanvas.height;
+    g.fillStyle = '#1d2127';
+    g.fillRect(0, 0, W, H);
+    const spread = volume.far_mm * Math.tan(volume.half_angle_rad);
+    const panel = (left: number, title: string, across: 0 | 1) => {
+      const w = W / 2 - 8;
+      // depth (z) runs left to right, the other axis up and down; the tracker sits at the left.
+      const sx = (w - 10) / volume.far_mm;
+      const sy = (H - 24) / (2 * spread);
+      const scale = Math.min(sx, sy);
+      const x0 = left + 5;
+      const y0 = H / 2 + 6;
+      const at = (z: number, a: number): [number, number] => [x0 + z * scale, y0 + a * scale];
+      const near = volume.near_mm * Math.tan(volume.half_angle_rad);
+      g.strokeStyle = '#6d7a8c';
+      g.fillStyle = 'rgba(109, 122, 140, 0.18)';
+      g.beginPath();
+      g.moveTo(...at(volume.near_mm, -near));
+      g.lineTo(...at(volume.far_mm, -spread));
+      g.lineTo(...at(volume.far_mm, spread));
+      g.lineTo(...at(volume.near_mm, near));
+      g.closePath();
+      g.fill();
+      g.stroke();
+      g.fillStyle = '#c9d1dc';
+      g.font = '10px system-ui, sans-serif';
+      g.fillText(title, left + 5, 11);
+      g.fillRect(x0 - 3, y0 - 3, 6, 6); // the tracker
+      const drawn: { name: string; inside: boolean }[] = [];
+      const labels: LabelRequest[] = [];
+      for (const t of s?.tools ?? []) {
+        const p = t.p_mm;
+        if (!p) continue;
+        const [x, y] = at(p[2], p[across]);
+        const inside = p[2] >= volume.near_mm && p[2] <= volume.far_mm && Math.atan2(Math.hypot(p[0], p[1]), p[2]) <= volume.half_angle_rad;
+        g.fillStyle = t.name === session.pointer ? css(PALETTE.pointer) : '#7fd0ff';
+        g.beginPath();
+        g.arc(x, y, 3, 0, 2 * Math.PI);
+        g.fill();
+        if (across === 0) labels.push({ text: t.name, x, y, radius: 3, priority: t.name === session.pointer ? 1 : 0 });
+        drawn.push({ name: t.name, inside });
+      }
+      g.fillStyle = '#c9d1dc';
+      for (const l of placeLabels(labels, (text) => g.measureText(text).width, 10, 2)) g.fillText(l.text, l.x, l.y);
+      return drawn;
+    };
+    const above = panel(0, 'from above (x, z)', 0);
+    panel(W / 2, 'from the side (y, z)', 1);
+    mode.trackerVolume = above;
+  };
 
   const sim = el('fieldset', {}, el('legend', { textContent: 'Simulated tracker' }));
   const keyboard = session.keyboard as KeyboardDescription | undefined;
@@ -443,6 +511,7 @@ export function startNavigator(viewer: Viewer | null, session: Session, voxels: 
       }
     }
     toolList.textContent = (s?.tools ?? []).map((t) => `${t.name}: ${t.status}`).join(' · ');
+    drawVolume(s);
     const st = mode.stats;
     stats.textContent = `${st.fps} fps · frame to screen ${st.latency_ms.p50.toFixed(0)} ms (p95 ${st.latency_ms.p95.toFixed(0)}) · ${st.states} states`;
   };

@@ -22,6 +22,14 @@ try {
   check(await page.evaluate(() => document.querySelector('#renderer option[value=webgl]').disabled), 'and the WebGL renderer cannot be chosen');
   check(await page.evaluate(() => document.querySelector('#tracker-view') === null && window.ignav.session.tracker_view === false),
         'the simulated optical tracker has no camera image to show');
+  // Its working volume instead, with the tools in it (drawn from above and from the side).
+  await page.waitForFunction(() => window.ignav.mode.trackerVolume.length >= 2, null, { timeout: 10_000 }).catch(() => {});
+  const inVolume = await page.evaluate(() => ({ canvas: !!document.querySelector('#tracker-volume'), tools: window.ignav.mode.trackerVolume,
+                                                volume: window.ignav.session.working_volume }));
+  const names = inVolume.tools.map((t) => t.name);
+  check(inVolume.canvas && inVolume.volume?.near_mm === 500 && names.includes('Stylus') && names.includes('Reference') && inVolume.tools.every((t) => t.inside),
+        `the panel shows the tracker's working volume with ${names.join(', ')} inside it`);
+  await page.locator('#tracker-volume').screenshot({ path: `${artifacts()}/nowebgl-tracker-volume.png` });
 
   const ctInfo = await page.evaluate(() => window.ignav.session.ct);
   const voxelOf = (p) => [0, 1, 2].map((i) => Math.round((p[i] - ctInfo.origin_lps_mm[i]) / ctInfo.spacing_mm[i]));
