@@ -2,6 +2,7 @@
 #include "ignav/tracking/marker_tracker.hpp"
 
 #include <algorithm>
+#include <limits>
 #include <cmath>
 #include <set>
 
@@ -250,15 +251,32 @@ MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::
       }
       return std::sqrt(sum / static_cast<double>(projected.size()));
     };
-    // Refine every distinct candidate on all corners of the tool, then rank them.
+    // Refine candidates on all corners of the tool, then rank them. Candidates are taken in the
+    // order of how well they already fit all corners, and one that lies within a few degrees and
+    // millimetres of a candidate already refined is not refined again (it reaches the same
+    // minimum): the several markers of a tool give nearly the same right pose, and refining each
+    // was most of the pose's cost.
     struct Solution {
       Rigid3 T;
       double rms;
     };
+    std::vector<std::pair<double, std::size_t>> order;
+    order.reserve(candidates.size());
+    for (std::size_t c = 0; c < candidates.size(); ++c) {
+      order.emplace_back(candidates[c].translation().z() > 0 ? rms_of(candidates[c]) : std::numeric_limits<double>::infinity(), c);
+    }
+    std::sort(order.begin(), order.end());
     std::vector<Solution> solutions;
-    for (const Rigid3& c : candidates) {
+    std::vector<Rigid3> refined_from;
+    for (const auto& [unrefined_rms, c] : order) {
+      const Rigid3& start = candidates[c];
+      const bool covered = std::any_of(refined_from.begin(), refined_from.end(), [&](const Rigid3& r) {
+        return rotation_angle_rad(r, start) < 0.05 && translation_distance_mm(r, start) < 5.0;
+      });
+      if (covered) continue;
+      refined_from.push_back(start);
       cv::Vec3d rvec, tvec;
-      to_cv(c, rvec, tvec);
+      to_cv(start, rvec, tvec);
       cv::solvePnPRefineLM(object, image, K_, D_, rvec, tvec);
       const Rigid3 refined = to_rigid3(rvec, tvec);
       if (refined.translation().z() <= 0) continue;  // behind the camera
