@@ -291,6 +291,16 @@ TEST(SequenceFile, ReadsPlusTrackerOnlyAndCompressedImageLayouts) {
   for (std::size_t i = 0; i < 36; ++i) EXPECT_EQ(images->images.pixels[i], static_cast<std::uint8_t>((7 * i) % 256)) << i;
   EXPECT_EQ(images->frames[0].fields.at("ImageStatus"), "OK");
 
+  // The NRRD form in its smallest layout (no type, encoding or data; space dimension 2).
+  const auto nrrd = read_sequence(kPlusSequences / "tracker_only_minimal.igs.nrrd");
+  ASSERT_TRUE(nrrd) << nrrd.error().message;
+  ASSERT_EQ(nrrd->frames.size(), 3u);
+  EXPECT_EQ(nrrd->images.width * nrrd->images.height, 0u);
+  EXPECT_DOUBLE_EQ(nrrd->frames[1].timestamp_s, 1.55);
+  EXPECT_EQ(nrrd->frames[1].transforms.at("StylusToReference").T(2, 3), 3.25);
+  EXPECT_EQ(nrrd->frames[1].transforms.at("StylusToReference").status, ToolStatus::ok);
+  EXPECT_EQ(nrrd->frames[2].transforms.at("StylusToReference").status, ToolStatus::invalid);
+
   // MET_OTHER names no pixel type: with images it is refused.
   testing::TempDir dir;
   std::string text = testing::read_text(kPlusSequences / "tracker_only.seq.mha");

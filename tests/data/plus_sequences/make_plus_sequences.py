@@ -1,6 +1,6 @@
 #!/usr/bin/env python3
 # SPDX-License-Identifier: BSD-3-Clause
-# Writes the two PLUS-layout sequence files beside this script, from PLUS's description of the
+# Writes the PLUS-layout sequence files beside this script, from PLUS's description of the
 # sequence metafile (FileSequenceFile in PLUS's user manual) and of what PLUS writes for a tracker
 # without a video device (ElementType MET_OTHER, DimSize 0 0 N, UltrasoundImageOrientation and
 # UltrasoundImageType XX, Seq_FrameNNNN_ImageStatus INVALID). Made by ignav; no PLUS file is copied.
@@ -55,3 +55,15 @@ text = header((4, 3, 3), "MET_UCHAR", ["UltrasoundImageOrientation = MF", "Ultra
 text += frames(3, True) + ["ElementDataFile = LOCAL"]
 with open(os.path.join(here, "images_compressed.igs.mha"), "wb") as f:
     f.write(("\n".join(text) + "\n").encode() + packed)
+
+# A tracker alone as a NRRD sequence in its smallest form, as 3D Slicer's Sequences module and PLUS
+# read it: NRRD0004 with dimension 3, kinds "domain domain list", sizes 0 0 N, space dimension 2,
+# no type, encoding or data, and every per-frame field as a key:=value line.
+lines = ["NRRD0004", "dimension: 3", "kinds: domain domain list", "sizes: 0 0 3", "space dimension: 2"]
+for k in range(3):
+    p = "Seq_Frame%04d_" % k
+    lines.append(p + "Timestamp:=%g" % (1.5 + 0.05 * k))
+    lines.append(p + "StylusToReferenceTransform:=1 0 0 0 0 1 0 0 0 0 1 %g 0 0 0 1" % (2.5 + 0.75 * k))
+    lines.append(p + "StylusToReferenceTransformStatus:=%s" % ("INVALID" if k == 2 else "OK"))
+with open(os.path.join(here, "tracker_only_minimal.igs.nrrd"), "w", newline="\n") as f:
+    f.write("\n".join(lines) + "\n\n")
