@@ -6,6 +6,7 @@
 #include <chrono>
 #include <cmath>
 #include <numbers>
+#include <optional>
 #include <random>
 
 #include <fmt/format.h>
@@ -25,6 +26,8 @@ using nlohmann::json;
 
 struct GoIcpBench {
   std::filesystem::path model;
+  std::filesystem::path data;  ///< a data cloud registered as it lies (Go-ICP's demo), instead of patches of the model
+  std::filesystem::path truth; ///< with --data: T_model_data, for the error of the answer
   std::size_t model_points = 175000;
   std::size_t points = 300;
   int trials = 20;
@@ -39,6 +42,60 @@ struct GoIcpBench {
   std::uint32_t seed = 1;
   Common common;
 };
+
+/// --data: the data cloud as given (as Go-ICP's demo registers data_bunny.txt to model_bunny.txt),
+/// spread down to --points by farthest-point sampling, registered --trials times (for the time;
+/// the answer is the same each time) with no initial pose.
+Result<json> run_goicp_on_data(const GoIcpBench& c, const Mesh& mesh, const registration::SurfaceModel& model,
+                               const registration::DistanceField& field, double field_s) {
+  auto data = io::read_mesh_or_points(c.data);
+  if (!data) return std::unexpected(data.error());
+  const auto points = registration::farthest_point_sample(data->points, c.points);
+  std::optional<Rigid3> truth;
+  if (!c.truth.empty()) {
+    auto T = read_rigid_file(c.truth, "--true");
+    if (!T) return std::unexpected(T.error());
+    truth = *T;
+  }
+  std::vector<double> seconds;
+  json trials = json::array();
+  registration::GoIcpResult last;
+  for (int k = 0; k < c.trials; ++k) {
+    registration::GoIcpOptions options;
+    options.time_limit_s = c.time_limit_s;
+    options.tolerance_mm2 = c.tolerance_mm2;
+    options.outlier_fraction = c.outlier_fraction;
+    options.basin_mm = c.basin_mm;
+    options.search_points = std::min(c.search_points, points.size());
+    auto go = registration::go_icp(model, field, points, options);
+    if (!go) return std::unexpected(go.error());
+    seconds.push_back(go->seconds);
+    last = *go;
+    trials.push_back({{"goicp_s", go->seconds}, {"goicp_optimal", go->optimal}, {"rms_mm", go->rms_mm}});
+  }
+  json out{{"model_points", model.size()},
+           {"model_kind", model.kind() == registration::ModelKind::point_cloud ? "point_cloud" : "mesh"},
+           {"data", c.data.string()},
+           {"data_points_read", data->points.size()},
+           {"points", points.size()},
+           {"trials", c.trials},
+           {"threads", c.threads},
+           {"field_build_s", field_s},
+           {"tolerance_mm2", last.tolerance_mm2},
+           {"optimal", last.optimal},
+           {"rms_mm", last.rms_mm},
+           {"median_s", percentile(seconds, 0.5)},
+           {"max_s", percentile(seconds, 1.0)},
+           {"T_model_data", to_json_row_major(last.T_model_points.matrix())},
+           {"per_trial", trials}};
+  if (truth) {
+    double sq = 0;  // over the model's points: where the answer puts each, against the truth
+    for (const auto& p : mesh.points) sq += (last.T_model_points * (truth->inverse() * p) - p).squaredNorm();
+    out["error_rms"] = std::sqrt(sq / static_cast<double>(mesh.points.size()));
+    out["rotation_error_rad"] = rotation_angle_rad(last.T_model_points, *truth);
+  }
+  return out;
+}
 
 Result<json> run_goicp_bench(const GoIcpBench& c) {
   if (c.trials < 1 || c.points < 10 || c.threads < 1) return fail(Errc::invalid_argument, "--trials >= 1, --points >= 10 and --threads >= 1");
@@ -66,6 +123,7 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
   auto field = registration::DistanceField::build(*model);
   if (!field) return std::unexpected(field.error());
   const double field_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - field_start).count();
+  if (!c.data.empty()) return run_goicp_on_data(c, *mesh, *model, *field, field_s);
   // The traced region: the 55 % of the model below a plane across its second-longest extent,
   // thinned until about `points` remain.
   Eigen::Vector3d lo = mesh->points[0], hi = mesh->points[0];
@@ -214,8 +272,23 @@ void add_bench_command(CLI::App& app, int& exit_code) {
   go->add_option("--threads", c->threads, "worker threads (1: one core, as the target is stated)")->check(finite_range(1, 1024))->capture_default_str();
   go->add_option("--seed", c->seed, "")->capture_default_str();
   add_common(*go, c->common);
+  go->add_option("--data", c->data, "register this data cloud as it lies (Go-ICP's demo: data_bunny.txt to model_bunny.txt), "
+                                   "spread to --points, instead of random patches of the model");
+  go->add_option("--true", c->truth, "with --data: the true T_model_data (4x4 text), for the answer's error");
   go->callback([c, &exit_code] {
-    conclude("bench goicp", run_goicp_bench(*c), c->common, exit_code, [&](const json& r) {
+    const bool on_data = !c->data.empty();
+    conclude("bench goicp", run_goicp_bench(*c), c->common, exit_code, [&, on_data](const json& r) {
+      if (on_data) {
+        fmt::print("{} of {} data points against {} model points ({}), {} run(s), {} thread(s): Go-ICP median {:.3f} s, max {:.3f} s, {}, "
+                   "RMS {:.4g}{}\n",
+                   r["points"].get<std::size_t>(), r["data_points_read"].get<std::size_t>(), r["model_points"].get<std::size_t>(),
+                   r["model_kind"].get<std::string>(), r["trials"].get<int>(), r["threads"].get<int>(), r["median_s"].get<double>(),
+                   r["max_s"].get<double>(), r["optimal"].get<bool>() ? "bounds met" : "stopped at the time limit", r["rms_mm"].get<double>(),
+                   r.contains("error_rms") ? fmt::format(", error against --true {:.4g} (rotation {:.3f} deg)", r["error_rms"].get<double>(),
+                                                         r["rotation_error_rad"].get<double>() * 180 / 3.14159265358979)
+                                           : "");
+        return;
+      }
       fmt::print("{} traced points against {} model points ({}), {} trials, {} thread(s); distance field built in {:.2f} s; optimality "
                  "gap {:.2f} mm^2 per point; outliers allowed {:.0f} %; basin {:.1f} mm\n",
                  r["points"].get<std::size_t>(), r["model_points"].get<std::size_t>(),

@@ -794,6 +794,46 @@ TEST_F(Cli, RunsTheRegistrationMonteCarlo) {
   EXPECT_EQ(ignav("eval registration-mc --candidates 10").exit_code, 2);  // 20 drawn from 10
 }
 
+// --data: a data cloud registered as it lies, as Go-ICP's own demo does (model_bunny.txt against
+// data_bunny.txt), here the kidney's vertices and half of them turned 115 degrees and moved, in
+// Go-ICP's text layout, with the truth to judge the answer by.
+TEST_F(Cli, BenchGoIcpRegistersAGivenDataCloudLikeGoIcpsDemo) {
+  const std::string kidney = (fs::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk").string();
+  ASSERT_EQ(ignav("convert '" + kidney + "' " + at("model.xyz")).exit_code, 0);
+  const Outcome info = ignav("info --json '" + kidney + "'");
+  const json bounds = json::parse(info.out)["bounds_mm"];
+  const double split = bounds["min"][1].get<double>() + 0.55 * (bounds["max"][1].get<double>() - bounds["min"][1].get<double>());
+  Eigen::Matrix4d T_data_model = Eigen::Matrix4d::Identity();
+  T_data_model.topLeftCorner<3, 3>() = Eigen::AngleAxisd(2.0, Eigen::Vector3d(0.4, -1.0, 0.7).normalized()).toRotationMatrix();
+  T_data_model.topRightCorner<3, 1>() = Eigen::Vector3d(150, -80, 40);
+  std::ifstream model(dir_ / "model.xyz");
+  std::vector<Eigen::Vector3d> half;
+  for (std::string line; std::getline(model, line);) {
+    if (line.empty() || line[0] == '#') continue;
+    std::istringstream in(line);
+    Eigen::Vector3d p;
+    in >> p.x() >> p.y() >> p.z();
+    if (p.y() < split) half.push_back((T_data_model * p.homogeneous()).head<3>());
+  }
+  {
+    std::ofstream data(dir_ / "data.txt");
+    data << half.size() << "\n";
+    for (const auto& p : half) data << fmt::format("{} {} {}\n", p.x(), p.y(), p.z());
+    std::ofstream truth(dir_ / "T_true.txt");
+    truth << T_data_model.inverse().format(Eigen::IOFormat(Eigen::FullPrecision)) << "\n";
+  }
+  const Outcome r = ignav("bench goicp --model " + at("model.xyz") + " --data " + at("data.txt") + " --true " + at("T_true.txt") +
+                         " --points 100 --trials 1 --tolerance-mm2 0.1 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  EXPECT_EQ(j["model_kind"], "point_cloud");
+  EXPECT_EQ(j["points"], 100);
+  EXPECT_EQ(j["data_points_read"].get<std::size_t>(), half.size());
+  EXPECT_LT(j["error_rms"].get<double>(), 1.0) << r.out;
+  EXPECT_LT(j["rotation_error_rad"].get<double>(), 0.01);
+  EXPECT_EQ(ignav("bench goicp --model " + at("model.xyz") + " --data " + at("nothing.txt")).exit_code, 2);
+}
+
 TEST_F(Cli, BenchGoIcpReportsEachTrialWithTheOptionsItRanWith) {
   // The paper's tolerance (0): each trial stops as soon as a pose fits that well, so this is quick.
   const std::string kidney = (fs::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk").string();
