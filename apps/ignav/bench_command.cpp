@@ -46,17 +46,9 @@ struct GoIcpBench {
 /// --data: the data cloud as given (as Go-ICP's demo registers data_bunny.txt to model_bunny.txt),
 /// spread down to --points by farthest-point sampling, registered --trials times (for the time;
 /// the answer is the same each time) with no initial pose.
-Result<json> run_goicp_on_data(const GoIcpBench& c, const Mesh& mesh, const registration::SurfaceModel& model,
-                               const registration::DistanceField& field, double field_s) {
-  auto data = io::read_mesh_or_points(c.data);
-  if (!data) return std::unexpected(data.error());
-  const auto points = registration::farthest_point_sample(data->points, c.points);
-  std::optional<Rigid3> truth;
-  if (!c.truth.empty()) {
-    auto T = read_rigid_file(c.truth, "--true");
-    if (!T) return std::unexpected(T.error());
-    truth = *T;
-  }
+Result<json> run_goicp_on_data(const GoIcpBench& c, const Mesh& mesh, const Mesh& data, const std::optional<Rigid3>& truth,
+                               const registration::SurfaceModel& model, const registration::DistanceField& field, double field_s) {
+  const auto points = registration::farthest_point_sample(data.points, c.points);
   std::vector<double> seconds;
   json trials = json::array();
   registration::GoIcpResult last;
@@ -76,7 +68,7 @@ Result<json> run_goicp_on_data(const GoIcpBench& c, const Mesh& mesh, const regi
   json out{{"model_points", model.size()},
            {"model_kind", model.kind() == registration::ModelKind::point_cloud ? "point_cloud" : "mesh"},
            {"data", c.data.string()},
-           {"data_points_read", data->points.size()},
+           {"data_points_read", data.points.size()},
            {"points", points.size()},
            {"trials", c.trials},
            {"threads", c.threads},
@@ -105,6 +97,19 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
   tbb::global_control limit(tbb::global_control::max_allowed_parallelism, static_cast<std::size_t>(c.threads));
   auto mesh = io::read_mesh_or_points(c.model);
   if (!mesh) return std::unexpected(mesh.error());
+  // --data and --true are read before the model's field is built, so that a bad file fails at once.
+  Mesh data;
+  std::optional<Rigid3> truth;
+  if (!c.data.empty()) {
+    auto read = io::read_mesh_or_points(c.data);
+    if (!read) return std::unexpected(read.error());
+    data = std::move(*read);
+    if (!c.truth.empty()) {
+      auto T = read_rigid_file(c.truth, "--true");
+      if (!T) return std::unexpected(T.error());
+      truth = *T;
+    }
+  }
   // A mesh is sampled to about the asked number of points; a point cloud is taken as it is.
   auto model = registration::SurfaceModel::from_mesh(*mesh, 1.0);
   if (!model) return fail(model.error(), c.model.string() + ": ");
@@ -123,7 +128,7 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
   auto field = registration::DistanceField::build(*model);
   if (!field) return std::unexpected(field.error());
   const double field_s = std::chrono::duration<double>(std::chrono::steady_clock::now() - field_start).count();
-  if (!c.data.empty()) return run_goicp_on_data(c, *mesh, *model, *field, field_s);
+  if (!c.data.empty()) return run_goicp_on_data(c, *mesh, data, truth, *model, *field, field_s);
   // The traced region: the 55 % of the model below a plane across its second-longest extent,
   // thinned until about `points` remain.
   Eigen::Vector3d lo = mesh->points[0], hi = mesh->points[0];

@@ -13,7 +13,6 @@
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
 
 #include "cli.hpp"
 #include "ignav/core/rigid.hpp"
@@ -74,38 +73,6 @@ struct NavigateArgs {
   bool tracker_given = false;  ///< --tracker on the command line (the demo's default is the webcam)
   ViewerOptions viewer;
   Common common;
-};
-
-/// The page's tracker view: the latest camera image with its markers and tools drawn, as a JPEG,
-/// redrawn at most every 250 ms on the tracking thread (about 1 ms at 320 px).
-class TrackerViewFeed {
- public:
-  TrackerViewFeed() {
-    std::vector<std::uint8_t> bytes;
-    cv::imencode(".jpg", tracking::tracker_view_placeholder("waiting for the camera"), bytes);
-    jpeg_ = std::make_shared<const std::string>(bytes.begin(), bytes.end());
-  }
-  void observe(const cv::Mat& image, const tracking::MarkerFrame& frame, const std::vector<io::ToolDefinition>& tools,
-               const io::CameraIntrinsics& intrinsics) {
-    const auto now = Clock::now();
-    if (now - last_ < std::chrono::milliseconds(250)) return;
-    last_ = now;
-    const cv::Mat view = tracking::draw_tracker_view(image, frame, tools, intrinsics);
-    std::vector<std::uint8_t> bytes;
-    if (view.empty() || !cv::imencode(".jpg", view, bytes, {cv::IMWRITE_JPEG_QUALITY, 80})) return;
-    auto encoded = std::make_shared<const std::string>(bytes.begin(), bytes.end());
-    std::lock_guard lock(mutex_);
-    jpeg_ = std::move(encoded);
-  }
-  [[nodiscard]] std::shared_ptr<const std::string> jpeg() const {
-    std::lock_guard lock(mutex_);
-    return jpeg_;
-  }
-
- private:
-  mutable std::mutex mutex_;
-  std::shared_ptr<const std::string> jpeg_;
-  Clock::time_point last_{};  ///< the tracking thread's only
 };
 
 /// What the tracker is, with what the navigation needs from it.
@@ -518,13 +485,10 @@ int run_navigate(const NavigateArgs& args_in) {
   const auto first_stamp = std::make_shared<std::optional<Clock::time_point>>();
 
   // The camera's view for the page, a few times a second: the image with what was found on it.
-  TrackerViewFeed tracker_view;
+  std::optional<tracking::TrackerViewFeed> tracker_view;
   if (source->camera) {
-    const auto& marker_tracker = source->camera->marker_tracker();
-    source->camera->set_observer([&tracker_view, tools = marker_tracker.tools(), intrinsics = marker_tracker.camera()](const cv::Mat& image,
-                                                                                                                      const tracking::MarkerFrame& frame) {
-      tracker_view.observe(image, frame, tools, intrinsics);
-    });
+    tracker_view.emplace(source->camera->marker_tracker().tools(), source->camera->marker_tracker().camera());
+    source->camera->set_observer([&tracker_view](const cv::Mat& image, const tracking::MarkerFrame& frame) { tracker_view->observe(image, frame); });
   }
 
   std::thread tracking_thread([&] {
@@ -639,7 +603,7 @@ int run_navigate(const NavigateArgs& args_in) {
   SurfaceServer surfaces(*volume);
   routes.push_back({"GET", "/api/isosurface", [&](const Request& r) { return surfaces.get(r.query); }});
   if (source->camera)
-    routes.push_back({"GET", "/api/tracker-view.jpg", [&](const Request&) { return Response::bytes(tracker_view.jpeg(), "image/jpeg"); }});
+    routes.push_back({"GET", "/api/tracker-view.jpg", [&](const Request&) { return Response::bytes(tracker_view->jpeg(), "image/jpeg"); }});
   const bool quiet = args.common.quiet;
   const bool simulated = source->simulated;
   std::atomic<streaming::web::WebServer*> server_ptr{nullptr};  // set once the server runs

@@ -31,6 +31,32 @@ Rigid3 pose_with_tip_at(const Eigen::Vector3d& p, const Eigen::Vector3d& axis_an
   return T;
 }
 
+/// The kidney (SciKit-Surgery's model) and its surface for the workflow, built once for these tests.
+struct Kidney {
+  Mesh mesh;
+  SurfaceTarget surface;
+};
+const Kidney& kidney() {
+  static const Kidney k = [] {
+    auto mesh = io::read_mesh(std::filesystem::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk");
+    EXPECT_TRUE(mesh) << mesh.error().message;
+    if (!mesh) return Kidney{};
+    auto model = registration::SurfaceModel::from_mesh(*mesh, 1.0);
+    auto field = model ? registration::DistanceField::build(*model) : Result<registration::DistanceField>(std::unexpected(model.error()));
+    EXPECT_TRUE(model && field);
+    if (!model || !field) return Kidney{};
+    return Kidney{*mesh, {std::make_shared<registration::SurfaceModel>(std::move(*model)), std::make_shared<registration::DistanceField>(std::move(*field))}};
+  }();
+  return k;
+}
+
+/// Waits (up to 60 s) until the workflow's Go-ICP thread has ended; false if it has not.
+bool wait_for_search(const Workflow& w) {
+  const auto give_up = std::chrono::steady_clock::now() + std::chrono::seconds(60);
+  while (w.status().surface.search_running && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(std::chrono::milliseconds(2));
+  return !w.status().surface.search_running;
+}
+
 struct Feeder {
   Workflow& w;
   Clock::time_point t = Clock::time_point{} + 1000s;
@@ -451,25 +477,21 @@ TEST(Workflow, AnAccuracyTouchBeyondTheCaptureDistanceIsNotTaken) {
 }
 
 TEST(Workflow, AGoIcpThatFailsIsRefusedWithItsReason) {
-  auto mesh = io::read_mesh(std::filesystem::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk");
-  ASSERT_TRUE(mesh);
-  auto model = registration::SurfaceModel::from_mesh(*mesh, 1.0);
-  auto field = registration::DistanceField::build(*model);
-  ASSERT_TRUE(model && field);
+  const Kidney& k = kidney();
+  ASSERT_TRUE(k.surface.model && k.surface.field);
   WorkflowOptions options;
   options.go_icp.outlier_fraction = 0.9;  // Go-ICP takes 0 to 0.5: it refuses to run
   bool called = false;
   Workflow w({}, {}, kTip, std::nullopt, options, {.on_tip = {}, .on_registration = [&](const std::optional<Rigid3>&) { called = true; }});
-  w.set_surface({std::make_shared<registration::SurfaceModel>(*model), std::make_shared<registration::DistanceField>(*field)});
+  w.set_surface(k.surface);
   ASSERT_TRUE(w.start_trace());
   auto t = Clock::time_point{} + 100s;
-  for (const auto& p : mesh->points) {
+  for (const auto& p : k.mesh.points) {
     w.observe(pose_with_tip_at(p), t);
     t += 10ms;
   }
   ASSERT_TRUE(w.finish_trace());
-  const auto give_up = std::chrono::steady_clock::now() + 60s;
-  while (w.status().surface.search_running && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(2ms);
+  ASSERT_TRUE(wait_for_search(w));
   const auto s = w.status();
   EXPECT_EQ(s.surface.state, StepState::refused);
   EXPECT_NE(s.surface.message.find("Go-ICP failed"), std::string::npos) << s.surface.message;
@@ -481,12 +503,8 @@ TEST(Workflow, AGoIcpThatFailsIsRefusedWithItsReason) {
 }
 
 TEST(Workflow, SurfaceTracingIsGatedOnCoverageThenRegisteredByGoIcp) {
-  auto mesh = io::read_mesh(std::filesystem::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk");
-  ASSERT_TRUE(mesh) << mesh.error().message;
-  auto model = registration::SurfaceModel::from_mesh(*mesh, 1.0);
-  ASSERT_TRUE(model);
-  auto field = registration::DistanceField::build(*model);
-  ASSERT_TRUE(field);
+  const Kidney& k = kidney();
+  ASSERT_TRUE(k.surface.model && k.surface.field);
   Rigid3 T_image_reference = Rigid3::Identity();
   T_image_reference.linear() = so3_exp(Eigen::Vector3d(0.2, 0.9, -0.4));
   T_image_reference.translation() = Eigen::Vector3d(90, -30, 60);
@@ -499,15 +517,15 @@ TEST(Workflow, SurfaceTracingIsGatedOnCoverageThenRegisteredByGoIcp) {
   ASSERT_FALSE(refused);
   EXPECT_NE(refused.error().message.find("crosses 5000"), std::string::npos) << refused.error().message;
   EXPECT_EQ(w.status().surface.message, "nothing in the volume crosses 5000");
-  w.set_surface({std::make_shared<registration::SurfaceModel>(*model), std::make_shared<registration::DistanceField>(*field)});
-  Eigen::Vector3d lo = mesh->points[0], hi = mesh->points[0];
-  for (const auto& p : mesh->points) {
+  w.set_surface(k.surface);
+  Eigen::Vector3d lo = k.mesh.points[0], hi = k.mesh.points[0];
+  for (const auto& p : k.mesh.points) {
     lo = lo.cwiseMin(p);
     hi = hi.cwiseMax(p);
   }
   auto t = Clock::time_point{} + 100s;
   const auto trace = [&](double fraction_in_y) {
-    for (const auto& p : mesh->points)
+    for (const auto& p : k.mesh.points)
       if (p.y() < lo.y() + fraction_in_y * (hi.y() - lo.y())) {
         w.observe(pose_with_tip_at(T_image_reference.inverse() * p), t);
         t += 10ms;
@@ -537,7 +555,7 @@ TEST(Workflow, SurfaceTracingIsGatedOnCoverageThenRegisteredByGoIcp) {
   EXPECT_EQ(s.registered_by, "surface");
   EXPECT_GT(*s.surface.coverage, 0.28);
   double worst = 0;
-  for (const auto& p : mesh->points) worst = std::max(worst, (*learned * (T_image_reference.inverse() * p) - p).norm());
+  for (const auto& p : k.mesh.points) worst = std::max(worst, (*learned * (T_image_reference.inverse() * p) - p).norm());
   EXPECT_LT(worst, 2.0) << "the largest error over the kidney";
 }
 
@@ -546,11 +564,8 @@ TEST(Workflow, SurfaceTracingIsGatedOnCoverageThenRegisteredByGoIcp) {
 // makes about a thousand) is called at most once after the cancel, where a cancel that does not
 // reach the search would see it called until the search ends.
 TEST(Workflow, CancellingASearchLeavesTheRegistrationAlone) {
-  auto mesh = io::read_mesh(std::filesystem::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk");
-  ASSERT_TRUE(mesh);
-  auto model = registration::SurfaceModel::from_mesh(*mesh, 1.0);
-  auto field = registration::DistanceField::build(*model);
-  ASSERT_TRUE(model && field);
+  const Kidney& k = kidney();
+  ASSERT_TRUE(k.surface.model && k.surface.field);
   Rigid3 T_reference_image = Rigid3::Identity();
   T_reference_image.linear() = so3_exp(Eigen::Vector3d(0.7, -0.9, 0.4).normalized() * 1.2);
   T_reference_image.translation() = Eigen::Vector3d(30, -10, 15);
@@ -570,7 +585,7 @@ TEST(Workflow, CancellingASearchLeavesTheRegistrationAlone) {
       return true;
     };
     Workflow w({}, {}, kTip, std::nullopt, options, {.on_tip = {}, .on_registration = [&](const std::optional<Rigid3>&) { ++called; }});
-    w.set_surface({std::make_shared<registration::SurfaceModel>(*model), std::make_shared<registration::DistanceField>(*field)});
+    w.set_surface(k.surface);
     EXPECT_TRUE(w.start_trace());
     // The kidney traced with the reference turned 1.2 rad and moved 30 mm from the image, with
     // 0.4 mm of noise: the true pose fits with more error than the tolerance, so the search has
@@ -578,7 +593,7 @@ TEST(Workflow, CancellingASearchLeavesTheRegistrationAlone) {
     std::mt19937 rng(7);
     std::normal_distribution<double> noise(0.0, 0.4);
     auto t = Clock::time_point{} + 100s;
-    for (const auto& p : mesh->points) {
+    for (const auto& p : k.mesh.points) {
       const Eigen::Vector3d traced = T_reference_image * p + Eigen::Vector3d(noise(rng), noise(rng), noise(rng));
       w.observe(pose_with_tip_at(traced), t);
       t += 10ms;
@@ -594,9 +609,7 @@ TEST(Workflow, CancellingASearchLeavesTheRegistrationAlone) {
       EXPECT_EQ(w.status().surface.state, StepState::pending);
       EXPECT_TRUE(w.start_pivot()) << "a cancelled search does not hold the session: " << w.status().surface.message;
     }
-    const auto give_up = std::chrono::steady_clock::now() + 120s;
-    while (w.status().surface.search_running && std::chrono::steady_clock::now() < give_up) std::this_thread::sleep_for(5ms);
-    EXPECT_FALSE(w.status().surface.search_running) << "the search thread did not end";
+    EXPECT_TRUE(wait_for_search(w)) << "the search thread did not end";
     out.called = called;
     out.progress_calls = progress_calls;
     out.progress_calls_after_cancel += progress_calls;
@@ -608,7 +621,7 @@ TEST(Workflow, CancellingASearchLeavesTheRegistrationAlone) {
   EXPECT_EQ(alone.status.surface.state, StepState::done) << alone.status.surface.message;
   ASSERT_TRUE(alone.status.T_image_reference);
   double worst_mm = 0;  // over the kidney: each traced point mapped back next to where it was
-  for (const auto& p : mesh->points) worst_mm = std::max(worst_mm, (*alone.status.T_image_reference * (T_reference_image * p) - p).norm());
+  for (const auto& p : k.mesh.points) worst_mm = std::max(worst_mm, (*alone.status.T_image_reference * (T_reference_image * p) - p).norm());
   EXPECT_LT(worst_mm, 2.0);
   EXPECT_GT(alone.progress_calls, 10) << "the search reports its progress as it goes";
   const Outcome cancelled = search(true);

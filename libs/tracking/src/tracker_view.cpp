@@ -8,6 +8,7 @@
 #include <string>
 
 #include <opencv2/calib3d.hpp>
+#include <opencv2/imgcodecs.hpp>
 #include <opencv2/imgproc.hpp>
 
 namespace ignav::tracking {
@@ -89,6 +90,40 @@ cv::Mat tracker_view_placeholder(const std::string& text, int width, int height)
   cv::Mat view(std::max(16, height), std::max(16, width), CV_8UC3, cv::Scalar(48, 40, 36));
   cv::putText(view, text, cv::Point(10, view.rows / 2), cv::FONT_HERSHEY_SIMPLEX, 0.45, cv::Scalar(220, 220, 220), 1, cv::LINE_AA);
   return view;
+}
+
+namespace {
+std::shared_ptr<const std::string> encode_jpeg(const cv::Mat& view) {
+  std::vector<std::uint8_t> bytes;
+  if (view.empty() || !cv::imencode(".jpg", view, bytes, {cv::IMWRITE_JPEG_QUALITY, 80})) return nullptr;
+  return std::make_shared<const std::string>(bytes.begin(), bytes.end());
+}
+}  // namespace
+
+TrackerViewFeed::TrackerViewFeed(std::vector<io::ToolDefinition> tools, io::CameraIntrinsics camera, std::chrono::milliseconds period,
+                                 TrackerViewOptions options)
+    : tools_(std::move(tools)), camera_(std::move(camera)), period_(period), options_(options),
+      jpeg_(encode_jpeg(tracker_view_placeholder("waiting for the camera"))) {}
+
+void TrackerViewFeed::observe(const cv::Mat& image, const MarkerFrame& frame) {
+  const auto now = std::chrono::steady_clock::now();
+  if (views_ > 0 && now - last_ < period_) return;
+  last_ = now;
+  auto encoded = encode_jpeg(draw_tracker_view(image, frame, tools_, camera_, options_));
+  if (!encoded) return;
+  std::lock_guard lock(mutex_);
+  jpeg_ = std::move(encoded);
+  ++views_;
+}
+
+std::shared_ptr<const std::string> TrackerViewFeed::jpeg() const {
+  std::lock_guard lock(mutex_);
+  return jpeg_;
+}
+
+std::size_t TrackerViewFeed::views() const {
+  std::lock_guard lock(mutex_);
+  return views_;
 }
 
 }  // namespace ignav::tracking

@@ -114,6 +114,22 @@ TEST(CameraTracker, ItsObserverAndTheTrackerViewShowWhatWasFound) {
     EXPECT_GT(red, 0) << "tool " << t << ": no axis drawn at its origin";
   }
   EXPECT_TRUE(draw_tracker_view(cv::Mat(), frame, tracker.marker_tracker().tools(), tracker.marker_tracker().camera()).empty());
+
+  // The feed a page reads: a placeholder until the first image, then a view at most once a period.
+  TrackerViewFeed feed(tracker.marker_tracker().tools(), tracker.marker_tracker().camera(), std::chrono::hours(1));
+  const auto decoded = [&] {
+    const auto jpeg = feed.jpeg();
+    return cv::imdecode(std::vector<std::uint8_t>(jpeg->begin(), jpeg->end()), cv::IMREAD_COLOR);
+  };
+  const cv::Mat before = decoded();
+  EXPECT_EQ(before.cols, 320);
+  EXPECT_EQ(feed.views(), 0u);
+  for (int i = 0; i < 3; ++i) feed.observe(last_image, *last_frame);
+  EXPECT_EQ(feed.views(), 1u) << "one view per period";
+  const cv::Mat after = decoded();
+  ASSERT_EQ(after.cols, 320);
+  ASSERT_EQ(after.rows, 240);
+  EXPECT_GT(cv::norm(after, before, cv::NORM_L1), 0.0) << "the camera's view replaced the placeholder";
   const cv::Mat placeholder = tracker_view_placeholder("waiting for the camera");
   EXPECT_EQ(placeholder.cols, 320);
   EXPECT_EQ(placeholder.rows, 240);

@@ -4,6 +4,10 @@
 // for a marker of no tool) and each tracked tool's axes and name drawn at its origin.
 #pragma once
 
+#include <chrono>
+#include <memory>
+#include <mutex>
+#include <string>
 #include <vector>
 
 #include <opencv2/core.hpp>
@@ -27,5 +31,28 @@ struct TrackerViewOptions {
 
 /// A grey placeholder of the view's size saying why there is no picture yet.
 [[nodiscard]] cv::Mat tracker_view_placeholder(const std::string& text, int width = 320, int height = 240);
+
+/// The view as a JPEG for a page, kept up to date from a camera tracker's observer: observe() is
+/// called on the tracking thread with every image and redraws at most once per period (about 1 ms
+/// at 320 px); jpeg() may be called from any thread and gives the latest (a placeholder at first).
+class TrackerViewFeed {
+ public:
+  TrackerViewFeed(std::vector<io::ToolDefinition> tools, io::CameraIntrinsics camera,
+                  std::chrono::milliseconds period = std::chrono::milliseconds(250), TrackerViewOptions options = {});
+  void observe(const cv::Mat& image, const MarkerFrame& frame);
+  [[nodiscard]] std::shared_ptr<const std::string> jpeg() const;
+  /// Views drawn from camera images so far (the placeholder not counted).
+  [[nodiscard]] std::size_t views() const;
+
+ private:
+  std::vector<io::ToolDefinition> tools_;
+  io::CameraIntrinsics camera_;
+  std::chrono::milliseconds period_;
+  TrackerViewOptions options_;
+  std::chrono::steady_clock::time_point last_{};  ///< the observing thread's only
+  mutable std::mutex mutex_;
+  std::shared_ptr<const std::string> jpeg_;
+  std::size_t views_ = 0;
+};
 
 }  // namespace ignav::tracking
