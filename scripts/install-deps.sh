@@ -9,7 +9,7 @@ packages=(
   # toolchain
   g++ cmake ninja-build make pkg-config
   # core, io, apps
-  libeigen3-dev libfmt-dev libspdlog-dev nlohmann-json3-dev libcli11-dev zlib1g-dev
+  libeigen3-dev libfmt-dev libspdlog-dev nlohmann-json3-dev libcli11-dev zlib1g-dev libdeflate-dev
   # volumes (DICOM, NRRD, MHA, NIfTI) behind the io adapter
   libinsighttoolkit5-dev
   # isosurfaces of CTs (flying edges) behind the imaging adapter

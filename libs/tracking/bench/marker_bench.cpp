@@ -17,6 +17,7 @@
 
 #include "ignav/core/rigid.hpp"
 #include "ignav/sim/simulated_camera.hpp"
+#include "ignav/tracking/camera_tracker.hpp"
 #include "ignav/tracking/marker_tracker.hpp"
 
 namespace {
@@ -274,8 +275,12 @@ void BM_BusyPlates_Ours(benchmark::State& state) {
   double markers = 0;
   std::vector<double> errors;
   for (auto _ : state) {
-    const cv::Mat image = cv::imdecode(s.png[f], cv::IMREAD_GRAYSCALE);
-    auto frame = tracker->track(image, Clock::time_point{});
+    const auto image = tracking::decode_image(s.png[f]);
+    if (!image) {
+      state.SkipWithError(image.error().message.c_str());
+      break;
+    }
+    auto frame = tracker->track(*image, Clock::time_point{});
     benchmark::DoNotOptimize(frame);
     state.PauseTiming();
     if (frame) {
@@ -353,13 +358,22 @@ void BM_BusyPlates_OpenCvSubpixPnp(benchmark::State& state) {
   report_busy(state, errors, markers, frames, both);
 }
 
-// Where the time goes: the PNG decoding alone, and ours on frames decoded beforehand.
-void BM_BusyPlatesDecode_Only(benchmark::State& state) {
+// Where the time goes: the PNG decoding alone (OpenCV's and ours), and ours on frames decoded beforehand.
+void BM_BusyPlatesDecode_OpenCv(benchmark::State& state) {
   const BusyScene& s = busy_scene();
   std::size_t f = 0;
   for (auto _ : state) {
     const cv::Mat image = cv::imdecode(s.png[f], cv::IMREAD_GRAYSCALE);
     benchmark::DoNotOptimize(image.data);
+    f = (f + 1) % s.png.size();
+  }
+}
+void BM_BusyPlatesDecode_Ours(benchmark::State& state) {
+  const BusyScene& s = busy_scene();
+  std::size_t f = 0;
+  for (auto _ : state) {
+    const auto image = tracking::decode_image(s.png[f]);
+    benchmark::DoNotOptimize(image);
     f = (f + 1) % s.png.size();
   }
 }
@@ -395,7 +409,8 @@ void BM_BusyPlatesDetectDecoded_Only(benchmark::State& state) {
     f = (f + 1) % images.size();
   }
 }
-BENCHMARK(BM_BusyPlatesDecode_Only)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BusyPlatesDecode_OpenCv)->Unit(benchmark::kMillisecond);
+BENCHMARK(BM_BusyPlatesDecode_Ours)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BusyPlatesTrackDecoded_Only)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BusyPlatesDetectDecoded_Only)->Unit(benchmark::kMillisecond);
 BENCHMARK(BM_BusyPlates_Ours)->Unit(benchmark::kMillisecond);

@@ -6,13 +6,17 @@
 #include <algorithm>
 #include <cctype>
 #include <cmath>
+#include <fstream>
+#include <iterator>
 #include <numbers>
 
 #include <fmt/format.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 #include <opencv2/videoio.hpp>
 
 #include "ignav/core/rigid.hpp"
+#include "ignav/io/png_io.hpp"
 #include "pacing.hpp"
 
 namespace ignav::tracking {
@@ -82,10 +86,12 @@ class ImageSource final : public CameraSource {
   Result<Stamped<cv::Mat>> grab(std::chrono::milliseconds) override {
     if (next_ == files_.size()) return fail(Errc::device, fmt::format("end of stream: all {} images read", files_.size()));
     const std::string& file = files_[next_++];
-    cv::Mat image = cv::imread(file, cv::IMREAD_UNCHANGED);
-    if (image.empty()) return fail(Errc::device, fmt::format("{}: not a readable image", file));
-    if (image.depth() != CV_8U) image.convertTo(image, CV_8U, 1.0 / 256);
-    return Stamped<cv::Mat>{image, Clock::now()};
+    std::ifstream in(file, std::ios::binary);
+    bytes_.assign(std::istreambuf_iterator<char>(in), std::istreambuf_iterator<char>());
+    if (!in.good() && !in.eof()) return fail(Errc::device, fmt::format("{}: could not be read", file));
+    auto image = decode_image(bytes_);
+    if (!image) return fail(Errc::device, fmt::format("{}: {}", file, image.error().message));
+    return Stamped<cv::Mat>{std::move(*image), Clock::now()};
   }
   std::string describe() const override { return fmt::format("images '{}'", pattern_); }
 
@@ -93,9 +99,24 @@ class ImageSource final : public CameraSource {
   std::string pattern_;
   std::vector<std::string> files_;
   std::size_t next_ = 0;
+  std::vector<std::uint8_t> bytes_;
 };
 
 }  // namespace
+
+Result<cv::Mat> decode_image(std::span<const std::uint8_t> bytes) {
+  if (const auto png = io::read_png_header(bytes); png && png->decodable()) {
+    thread_local io::DecodedImage decoded;
+    if (auto ok = io::decode_png(bytes, io::PngPixels::as_stored, decoded); !ok) return std::unexpected(ok.error());
+    return cv::Mat(decoded.height, decoded.width, CV_8UC(decoded.channels), decoded.pixels.data()).clone();
+  }
+  const cv::Mat wrapped(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<std::uint8_t*>(bytes.data()));
+  cv::Mat image = cv::imdecode(wrapped, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);
+  if (image.empty()) return fail(Errc::io, fmt::format("{} bytes that are not a readable image", bytes.size()));
+  if (image.channels() == 4) cv::cvtColor(image, image, cv::COLOR_BGRA2BGR);
+  if (image.depth() != CV_8U) image.convertTo(image, CV_8U, image.depth() == CV_16U ? 1.0 / 256 : 1.0);
+  return image;
+}
 
 std::unique_ptr<CameraSource> video_source(std::string device_or_file, const LiveCameraOptions& options) {
   return std::make_unique<VideoSource>(std::move(device_or_file), options);

@@ -9,6 +9,7 @@
 #include <map>
 #include <memory>
 #include <optional>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -40,8 +41,13 @@ struct LiveCameraOptions {
 
 /// A camera by index ("0") or device path ("/dev/video2"), or a video file, through OpenCV.
 [[nodiscard]] std::unique_ptr<CameraSource> video_source(std::string device_or_file, const LiveCameraOptions& options = {});
-/// Image files matching a glob ("frames/*.png") or in a folder, in name order.
+/// Image files matching a glob ("frames/*.png") or in a folder, in name order, read with decode_image.
 [[nodiscard]] std::unique_ptr<CameraSource> image_source(std::string glob_or_folder);
+
+/// An image file's bytes as an 8-bit image (grey, or BGR for colour; alpha dropped): PNGs with
+/// 8-bit samples through io::decode_png (one inflate over the whole stream), everything else through
+/// cv::imdecode, with 16-bit samples scaled to 8. io when the bytes are not a readable image.
+[[nodiscard]] Result<cv::Mat> decode_image(std::span<const std::uint8_t> bytes);
 
 /// The simulated webcam looking at the tools: the reference (if any) still, 400 mm away; every other
 /// tool moving freely beside it. Ground truth for each frame is kept.
