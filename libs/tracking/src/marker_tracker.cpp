@@ -15,6 +15,7 @@
 #include "ignav/core/rigid.hpp"
 #include "ignav/tracking/detection.hpp"
 #include "ignav/sim/opencv_dictionary.hpp"
+#include "normalized_pnp.hpp"
 
 namespace ignav::tracking {
 namespace {
@@ -203,33 +204,41 @@ MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::
   MarkerFrame out;
   out.stamp = stamp;
   out.markers = std::move(markers);
+  // Every corner undistorted once, onto the normalised plane: candidates are scored and refined
+  // there with a pinhole model; only the poses reported are re-projected through the distortion.
+  std::vector<cv::Point2d> pixels, undistorted;
+  pixels.reserve(4 * out.markers.size());
+  for (const MarkerObservation& obs : out.markers) {
+    for (const auto& c : obs.corners_px) pixels.emplace_back(c.x(), c.y());
+  }
+  if (!pixels.empty()) cv::undistortPoints(pixels, undistorted, K_, D_);
+  const double focal_px = 0.5 * (camera_.K(0, 0) + camera_.K(1, 1));
+  const cv::Matx33d identity = cv::Matx33d::eye();
   for (std::size_t t = 0; t < tools_.size(); ++t) {
     const io::ToolDefinition& tool = tools_[t];
     ToolEstimate estimate;
     estimate.tool = FrameId{tool.name};
-    std::vector<cv::Point3d> object;  // tool frame
-    std::vector<cv::Point2d> image;
+    std::vector<Eigen::Vector3d> object;  // tool frame
+    std::vector<Eigen::Vector2d> normalized;
     std::vector<Rigid3> candidates;
-    for (const MarkerObservation& obs : out.markers) {
+    for (std::size_t o = 0; o < out.markers.size(); ++o) {
+      const MarkerObservation& obs = out.markers[o];
       const auto it = marker_index_.find(obs.id);
       if (it == marker_index_.end() || it->second.first != t) continue;
       const io::MarkerDefinition& def = tool.markers[it->second.second];
-      std::vector<cv::Point3d> marker_object;
-      std::vector<cv::Point2d> marker_image;
+      std::array<cv::Point3d, 4> marker_object;
+      std::array<cv::Point2d, 4> marker_image;
       const auto corners = marker_corners(def.size_mm);
       for (std::size_t k = 0; k < 4; ++k) {
-        marker_object.emplace_back(corners[k].x(), corners[k].y(), 0.0);
-        marker_image.emplace_back(obs.corners_px[k].x(), obs.corners_px[k].y());
-        const Eigen::Vector3d p_tool = def.T_tool_marker * corners[k];
-        object.emplace_back(p_tool.x(), p_tool.y(), p_tool.z());
-        image.push_back(marker_image.back());
+        marker_object[k] = cv::Point3d(corners[k].x(), corners[k].y(), 0.0);
+        marker_image[k] = undistorted[4 * o + k];
+        object.push_back(def.T_tool_marker * corners[k]);
+        normalized.emplace_back(marker_image[k].x, marker_image[k].y);
       }
       // IPPE gives both planar solutions of the lone marker; each is a candidate for the whole tool.
-      std::vector<cv::Mat> rvecs, tvecs;
-      cv::solvePnPGeneric(marker_object, marker_image, K_, D_, rvecs, tvecs, false, cv::SOLVEPNP_IPPE_SQUARE);
-      for (std::size_t s = 0; s < rvecs.size(); ++s) {
-        candidates.push_back(to_rigid3(cv::Vec3d(rvecs[s]), cv::Vec3d(tvecs[s])) * def.T_tool_marker.inverse());
-      }
+      std::vector<cv::Vec3d> rvecs, tvecs;
+      cv::solvePnPGeneric(marker_object, marker_image, identity, cv::noArray(), rvecs, tvecs, false, cv::SOLVEPNP_IPPE_SQUARE);
+      for (std::size_t s = 0; s < rvecs.size(); ++s) candidates.push_back(to_rigid3(rvecs[s], tvecs[s]) * def.T_tool_marker.inverse());
       ++estimate.markers;
     }
     if (estimate.markers == 0 || candidates.empty()) {
@@ -239,51 +248,53 @@ MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::
       out.tools.push_back(estimate);
       continue;
     }
-    const auto rms_of = [&](const Rigid3& T) {
+    const auto rms_px_of = [&](const Rigid3& T) {
+      std::vector<cv::Point3d> points;
+      for (const auto& p : object) points.emplace_back(p.x(), p.y(), p.z());
       cv::Vec3d rvec, tvec;
       to_cv(T, rvec, tvec);
       std::vector<cv::Point2d> projected;
-      cv::projectPoints(object, rvec, tvec, K_, D_, projected);
+      cv::projectPoints(points, rvec, tvec, K_, D_, projected);
       double sum = 0;
-      for (std::size_t i = 0; i < projected.size(); ++i) {
-        const cv::Point2d d = projected[i] - image[i];
-        sum += d.dot(d);
+      std::size_t i = 0;
+      for (const MarkerObservation& obs : out.markers) {
+        const auto it = marker_index_.find(obs.id);
+        if (it == marker_index_.end() || it->second.first != t) continue;
+        for (const auto& c : obs.corners_px) {
+          const cv::Point2d d = projected[i++] - cv::Point2d(c.x(), c.y());
+          sum += d.dot(d);
+        }
       }
       return std::sqrt(sum / static_cast<double>(projected.size()));
     };
     // Refine candidates on all corners of the tool, then rank them. Candidates are taken in the
     // order of how well they already fit all corners, and one that lies within a few degrees and
     // millimetres of a candidate already refined is not refined again (it reaches the same
-    // minimum): the several markers of a tool give nearly the same right pose, and refining each
-    // was most of the pose's cost.
+    // minimum): the several markers of a tool give nearly the same right pose.
     struct Solution {
       Rigid3 T;
-      double rms;
+      double rms;  ///< px: the normalised-plane RMS times the focal length while ranking, then exact
     };
     std::vector<std::pair<double, std::size_t>> order;
     order.reserve(candidates.size());
-    for (std::size_t c = 0; c < candidates.size(); ++c) {
-      order.emplace_back(candidates[c].translation().z() > 0 ? rms_of(candidates[c]) : std::numeric_limits<double>::infinity(), c);
-    }
+    for (std::size_t c = 0; c < candidates.size(); ++c) order.emplace_back(detail::normalized_rms(candidates[c], object, normalized), c);
     std::sort(order.begin(), order.end());
     std::vector<Solution> solutions;
     std::vector<Rigid3> refined_from;
     for (const auto& [unrefined_rms, c] : order) {
+      if (!std::isfinite(unrefined_rms)) break;  // the rest put corners behind the camera
       const Rigid3& start = candidates[c];
       const bool covered = std::any_of(refined_from.begin(), refined_from.end(), [&](const Rigid3& r) {
         return rotation_angle_rad(r, start) < 0.05 && translation_distance_mm(r, start) < 5.0;
       });
       if (covered) continue;
       refined_from.push_back(start);
-      cv::Vec3d rvec, tvec;
-      to_cv(start, rvec, tvec);
-      cv::solvePnPRefineLM(object, image, K_, D_, rvec, tvec);
-      const Rigid3 refined = to_rigid3(rvec, tvec);
-      if (refined.translation().z() <= 0) continue;  // behind the camera
+      const detail::NormalizedPose refined = detail::refine_normalized(start, object, normalized);
+      if (!std::isfinite(refined.rms)) continue;  // behind the camera
       const bool duplicate = std::any_of(solutions.begin(), solutions.end(), [&](const Solution& s) {
-        return rotation_angle_rad(s.T, refined) < 0.02 && translation_distance_mm(s.T, refined) < 1.0;
+        return rotation_angle_rad(s.T, refined.T_camera_object) < 0.02 && translation_distance_mm(s.T, refined.T_camera_object) < 1.0;
       });
-      if (!duplicate) solutions.push_back({refined, rms_of(refined)});
+      if (!duplicate) solutions.push_back({refined.T_camera_object, refined.rms * focal_px});
     }
     if (solutions.empty()) {
       estimate.status = ToolStatus::missing;
@@ -300,6 +311,9 @@ MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::
         break;
       }
     }
+    // The two that are reported and compared, in pixels through the distortion model.
+    solutions.front().rms = rms_px_of(solutions.front().T);
+    if (rival != nullptr) solutions[static_cast<std::size_t>(rival - solutions.data())].rms = rms_px_of(rival->T);
     estimate.status = ToolStatus::ok;
     if (rival != nullptr) {
       estimate.second_rms_px = rival->rms;
