@@ -15,7 +15,6 @@ namespace {
 
 constexpr std::array<std::uint8_t, 8> kSignature{0x89, 'P', 'N', 'G', '\r', '\n', 0x1a, '\n'};
 constexpr std::uint32_t kMaxChunk = 0x7fffffffU;
-constexpr std::size_t kMaxPixels = std::size_t{1} << 28;
 
 std::uint32_t be32(const std::uint8_t* p) {
   return (std::uint32_t{p[0]} << 24) | (std::uint32_t{p[1]} << 16) | (std::uint32_t{p[2]} << 8) | std::uint32_t{p[3]};
@@ -181,18 +180,39 @@ Result<PngHeader> read_png_header(std::span<const std::uint8_t> file) {
   return parse_header(file, reader);
 }
 
+int output_channels(const PngHeader& header, PngPixels want) {
+  return (want == PngPixels::grey || header.color_type == 0 || header.color_type == 4) ? 1 : 3;
+}
+
 Result<void> decode_png(std::span<const std::uint8_t> file, PngPixels want, DecodedImage& out) {
+  auto header = read_png_header(file);
+  if (!header) return std::unexpected(header.error());
+  if (header->decodable()) {
+    out.pixels.resize(static_cast<std::size_t>(header->width) * static_cast<std::size_t>(header->height) *
+                      static_cast<std::size_t>(output_channels(*header, want)));
+  }
+  if (auto ok = decode_png(file, want, std::span<std::uint8_t>(out.pixels)); !ok) return ok;
+  out.width = header->width;
+  out.height = header->height;
+  out.channels = output_channels(*header, want);
+  return {};
+}
+
+Result<void> decode_png(std::span<const std::uint8_t> file, PngPixels want, std::span<std::uint8_t> pixels) {
   ChunkReader reader(file);
   auto header = parse_header(file, reader);
   if (!header) return std::unexpected(header.error());
   const PngHeader& h = *header;
   if (!h.decodable()) {
-    return fail(Errc::invalid_argument, fmt::format("PNG with {}-bit samples{}: this decoder reads 8-bit, non-interlaced files", h.bit_depth,
-                                                    h.interlaced ? ", interlaced" : ""));
+    return fail(Errc::invalid_argument, fmt::format("PNG of {}x{} px with {}-bit samples{}: this decoder reads 8-bit, non-interlaced files "
+                                                    "of up to 2^28 px",
+                                                    h.width, h.height, h.bit_depth, h.interlaced ? ", interlaced" : ""));
   }
   const auto width = static_cast<std::size_t>(h.width), height = static_cast<std::size_t>(h.height);
-  if (width * height > kMaxPixels) {
-    return fail(Errc::invalid_argument, fmt::format("PNG of {}x{} px: more than the 2^28 px this decoder accepts", h.width, h.height));
+  if (pixels.size() != width * height * static_cast<std::size_t>(output_channels(h, want))) {
+    return fail(Errc::invalid_argument, fmt::format("PNG of {}x{} px with {} channels needs {} bytes, the buffer has {}", h.width, h.height,
+                                                    output_channels(h, want), width * height * static_cast<std::size_t>(output_channels(h, want)),
+                                                    pixels.size()));
   }
 
   // The chunks: the palette if any, and the IDAT stream joined.
@@ -236,11 +256,7 @@ Result<void> decode_png(std::span<const std::uint8_t> file, PngPixels want, Deco
                                       h.height, h.color_type, raw.size()));
   }
 
-  const bool grey_stored = h.color_type == 0 || h.color_type == 4;
-  out.width = h.width;
-  out.height = h.height;
-  out.channels = (want == PngPixels::grey || grey_stored) ? 1 : 3;
-  out.pixels.resize(width * height * static_cast<std::size_t>(out.channels));
+  const auto channels = static_cast<std::size_t>(output_channels(h, want));
 
   std::array<std::uint8_t, 256> palette_grey{};
   for (std::size_t i = 0; i < palette_size; ++i) palette_grey[i] = grey_of(palette[i][0], palette[i][1], palette[i][2]);
@@ -251,7 +267,7 @@ Result<void> decode_png(std::span<const std::uint8_t> file, PngPixels want, Deco
     std::uint8_t* row = line + 1;
     if (auto ok = unfilter(line[0], row, prev, row_bytes, bpp, static_cast<int>(y)); !ok) return ok;
     prev = row;
-    std::uint8_t* o = out.pixels.data() + y * width * static_cast<std::size_t>(out.channels);
+    std::uint8_t* o = pixels.data() + y * width * channels;
     switch (h.color_type) {
       case 0: std::memcpy(o, row, width); break;
       case 4:
@@ -259,7 +275,7 @@ Result<void> decode_png(std::span<const std::uint8_t> file, PngPixels want, Deco
         break;
       case 2:
       case 6:
-        if (out.channels == 1) {
+        if (channels == 1) {
           for (std::size_t x = 0; x < width; ++x) o[x] = grey_of(row[bpp * x], row[bpp * x + 1], row[bpp * x + 2]);
         } else {
           for (std::size_t x = 0; x < width; ++x) {
@@ -275,7 +291,7 @@ Result<void> decode_png(std::span<const std::uint8_t> file, PngPixels want, Deco
           if (index >= palette_size) {
             return fail(Errc::io, fmt::format("PNG corrupt: pixel ({}, {}) has palette index {}, the palette has {} entries", x, y, index, palette_size));
           }
-          if (out.channels == 1) {
+          if (channels == 1) {
             o[x] = palette_grey[index];
           } else {
             o[3 * x] = palette[index][2];

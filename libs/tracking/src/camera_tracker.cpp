@@ -106,9 +106,10 @@ class ImageSource final : public CameraSource {
 
 Result<cv::Mat> decode_image(std::span<const std::uint8_t> bytes) {
   if (const auto png = io::read_png_header(bytes); png && png->decodable()) {
-    thread_local io::DecodedImage decoded;
-    if (auto ok = io::decode_png(bytes, io::PngPixels::as_stored, decoded); !ok) return std::unexpected(ok.error());
-    return cv::Mat(decoded.height, decoded.width, CV_8UC(decoded.channels), decoded.pixels.data()).clone();
+    cv::Mat image(png->height, png->width, CV_8UC(io::output_channels(*png, io::PngPixels::as_stored)));
+    const std::span<std::uint8_t> pixels(image.data, image.total() * image.elemSize());
+    if (auto ok = io::decode_png(bytes, io::PngPixels::as_stored, pixels); !ok) return std::unexpected(ok.error());
+    return image;
   }
   const cv::Mat wrapped(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<std::uint8_t*>(bytes.data()));
   cv::Mat image = cv::imdecode(wrapped, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);

@@ -48,6 +48,15 @@ bool sample(const cv::Mat& grey, double x, double y, double& value) {
   return true;
 }
 
+/// Bilinear sample at a point known to be inside (x, y >= 0 and one pixel short of the far edges).
+double sample_inside(const cv::Mat& grey, double x, double y) {
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y);
+  const double ax = x - x0, ay = y - y0;
+  const std::uint8_t* r0 = grey.ptr<std::uint8_t>(y0) + x0;
+  const std::uint8_t* r1 = r0 + grey.step[0];
+  return (1 - ay) * ((1 - ax) * r0[0] + ax * r0[1]) + ay * ((1 - ax) * r1[0] + ax * r1[1]);
+}
+
 struct Line {
   Eigen::Vector2d point;
   Eigen::Vector2d direction;  ///< unit
@@ -97,12 +106,14 @@ bool refine_by_edges(const cv::Mat& grey, std::array<cv::Point2f, 4>& corners, i
       // Keep clear of the corners, where the other side's edge bends the profile.
       const double t = 0.15 + 0.7 * i / samples;
       const Eigen::Vector2d base = a + t * (b - a);
-      bool inside = true;
-      for (int k = 0; k < n && inside; ++k) {
+      // The profile is a segment: inside the image when both its ends are.
+      const Eigen::Vector2d first = base - reach * normal, last = base + (step * (n - 1) - reach) * normal;
+      double ignored = 0;
+      if (!sample(grey, first.x(), first.y(), ignored) || !sample(grey, last.x(), last.y(), ignored)) continue;
+      for (int k = 0; k < n; ++k) {
         const double d = -reach + step * k;
-        inside = sample(grey, base.x() + d * normal.x(), base.y() + d * normal.y(), profile[static_cast<std::size_t>(k)]);
+        profile[static_cast<std::size_t>(k)] = sample_inside(grey, base.x() + d * normal.x(), base.y() + d * normal.y());
       }
-      if (!inside) continue;
       double dark = 0, light = 0;
       for (int k = 0; k < quarter; ++k) {
         dark += profile[static_cast<std::size_t>(k)];
@@ -196,7 +207,10 @@ Result<MarkerDetector> MarkerDetector::create(const std::string& dictionary, con
   return MarkerDetector(std::move(impl));
 }
 
-Result<std::vector<MarkerObservation>> MarkerDetector::detect(const cv::Mat& grey, const std::optional<cv::Rect>& roi) const {
+int MarkerDetector::cells_per_side() const { return impl_->dictionary->markerSize + 2; }
+
+Result<std::vector<MarkerObservation>> MarkerDetector::detect(const cv::Mat& grey, const std::optional<cv::Rect>& roi,
+                                                              int max_threshold_window_px) const {
   if (grey.empty() || grey.type() != CV_8UC1) return fail(Errc::invalid_argument, "expected an 8-bit grey image");
   const cv::Rect full(0, 0, grey.cols, grey.rows);
   const cv::Rect window = roi.value_or(full);
@@ -204,9 +218,18 @@ Result<std::vector<MarkerObservation>> MarkerDetector::detect(const cv::Mat& gre
     return fail(Errc::invalid_argument, fmt::format("search window {}x{} at ({}, {}) is not inside the {}x{} image", window.width,
                                                     window.height, window.x, window.y, grey.cols, grey.rows));
   }
+  if (max_threshold_window_px != 0 && max_threshold_window_px < impl_->params->adaptiveThreshWinSizeMin) {
+    return fail(Errc::invalid_argument, fmt::format("threshold window {} px is below the smallest scale, {} px", max_threshold_window_px,
+                                                    impl_->params->adaptiveThreshWinSizeMin));
+  }
+  cv::Ptr<cv::aruco::DetectorParameters> params = impl_->params;
+  if (max_threshold_window_px != 0 && max_threshold_window_px < params->adaptiveThreshWinSizeMax) {
+    params = cv::makePtr<cv::aruco::DetectorParameters>(*impl_->params);
+    params->adaptiveThreshWinSizeMax = max_threshold_window_px;
+  }
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<int> ids;
-  cv::aruco::detectMarkers(grey(window), impl_->dictionary, corners, ids, impl_->params);
+  cv::aruco::detectMarkers(grey(window), impl_->dictionary, corners, ids, params);
   const int cells = impl_->dictionary->markerSize + 2;
   std::vector<MarkerObservation> out;
   out.reserve(ids.size());

@@ -113,8 +113,23 @@ Result<MarkerFrame> MarkerTracker::track(const cv::Mat& image, Clock::time_point
   std::vector<cv::Rect> windows;
   if (options_.search_near_last && frames_since_full_ + 1 < options_.full_search_every) {
     windows = search_windows(grey->size());
+    // The threshold scales that can matter for markers of the size seen last time: up to the first
+    // of OpenCV's windows (3, 13, 23 px) that spans two cells of the smallest marker side. A
+    // window far wider than a cell only averages the pattern; a marker the narrower scales miss
+    // brings the full search below. Measured on the busy benchmark (cells of 4 to 9 px): scales
+    // 3 and 13 find the markers and corners that all three find, in 0.8 of the time.
+    double side_px = std::numeric_limits<double>::infinity();
+    for (const auto& seen : seen_) {
+      if (seen) side_px = std::min(side_px, seen->min_side_px);
+    }
+    int threshold_window = 0;
+    if (std::isfinite(side_px)) {
+      const double cell_px = side_px / static_cast<double>(detector_.cells_per_side());
+      threshold_window = 3;
+      while (threshold_window < 2 * cell_px && threshold_window < 23) threshold_window += 10;
+    }
     for (const cv::Rect& w : windows) {
-      auto found = detector_.detect(*grey, w);
+      auto found = detector_.detect(*grey, w, threshold_window);
       if (!found) return std::unexpected(found.error());
       for (const MarkerObservation& m : *found) {
         if (std::none_of(markers.begin(), markers.end(), [&](const MarkerObservation& o) { return o.id == m.id; })) {
@@ -190,11 +205,14 @@ void MarkerTracker::remember_where(const std::vector<MarkerObservation>& markers
     }
     auto& s = seen[it->second.first];
     const cv::Rect2d box(x0, y0, x1 - x0, y1 - y0);
+    double side = std::numeric_limits<double>::infinity();
+    for (std::size_t k = 0; k < 4; ++k) side = std::min(side, (m.corners_px[k] - m.corners_px[(k + 1) % 4]).norm());
     if (!s) {
-      s = Seen{box, 1};
+      s = Seen{box, 1, side};
     } else {
       s->box |= box;
       ++s->markers;
+      s->min_side_px = std::min(s->min_side_px, side);
     }
   }
   seen_ = std::move(seen);

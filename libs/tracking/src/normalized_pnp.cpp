@@ -29,10 +29,9 @@ bool normal_equations(const Rigid3& T, std::span<const Eigen::Vector3d> object, 
     Eigen::Matrix<double, 2, 6> J;
     J.leftCols<3>() = -dp * hat(q);
     J.rightCols<3>() = dp;
-    JtJ.selfadjointView<Eigen::Upper>().rankUpdate(J.transpose());
+    JtJ.noalias() += J.transpose() * J;
     Jtr.noalias() += J.transpose() * r;
   }
-  JtJ.triangularView<Eigen::StrictlyLower>() = JtJ.transpose();
   return true;
 }
 
@@ -75,11 +74,13 @@ NormalizedPose refine_normalized(const Rigid3& start, std::span<const Eigen::Vec
     if (next_cost < cost) {
       T = next;
       lambda = std::max(lambda / 10, 1e-9);
-      const bool small = step.norm() < 1e-10 * (1.0 + T.translation().norm());
+      // Converged when the step is below 1e-9 (radians, and relative to the distance) or the cost
+      // no longer falls by a part in 1e12: at 1e-3 normalised residuals, far below a micrometre.
+      const bool small = step.norm() < 1e-9 * (1.0 + T.translation().norm()) || cost - next_cost < 1e-12 * cost;
       if (!normal_equations(T, object, normalized, JtJ, Jtr, cost) || small) break;
     } else {
       lambda *= 10;
-      if (lambda > 1e8) break;
+      if (lambda > 1e4) break;  // at a minimum: even short steps do not lower the cost
     }
   }
   out.T_camera_object = T;

@@ -23,7 +23,8 @@ struct NormalizedPose {
                                     std::span<const Eigen::Vector2d> normalized);
 
 /// Levenberg-Marquardt over the pose (rotation as a left perturbation) minimising the residuals on
-/// the normalised plane, from `start`; stops when a step moves less than 1e-10 or after 30 steps.
+/// the normalised plane, from `start`; stops when a step moves less than 1e-9 or lowers the cost
+/// by less than a part in 1e12, or after 30 steps.
 [[nodiscard]] NormalizedPose refine_normalized(const Rigid3& start, std::span<const Eigen::Vector3d> object,
                                                std::span<const Eigen::Vector2d> normalized);
 

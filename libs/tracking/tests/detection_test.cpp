@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/imgproc.hpp>
 
 #include "ignav/core/rigid.hpp"
 #include "ignav/sim/simulated_camera.hpp"
@@ -39,6 +40,30 @@ TEST(MarkerDetection, FindsThePublishedArucoIds) {
   };
   EXPECT_GT(centre(759).x(), centre(860).x() + 5);
   EXPECT_GT(centre(892).y(), centre(860).y() + 5);
+}
+
+TEST(MarkerDetection, TheThresholdScalesCanBeCapped) {
+  // The real image blurred (sigma 2 px): its 98 px markers have soft edges that a 3 px adaptive
+  // window cannot separate, while the 13 px scale finds all twelve.
+  cv::Mat image;
+  cv::GaussianBlur(load("test-aruco.png"), image, cv::Size(0, 0), 2.0);
+  const auto detector = MarkerDetector::create("DICT_ARUCO_ORIGINAL");
+  ASSERT_TRUE(detector);
+  EXPECT_EQ(detector->cells_per_side(), 7);
+  const auto ids = [&](int cap) {
+    std::set<int> found;
+    const auto markers = detector->detect(image, std::nullopt, cap);
+    EXPECT_TRUE(markers);
+    if (markers) {
+      for (const auto& m : *markers) found.insert(m.id);
+    }
+    return found;
+  };
+  const std::set<int> all = ids(0);
+  EXPECT_EQ(all.size(), 12U);
+  EXPECT_EQ(ids(13), all);
+  EXPECT_TRUE(ids(3).empty());
+  EXPECT_EQ(detector->detect(image, std::nullopt, 2).error().code, Errc::invalid_argument);
 }
 
 TEST(CheckerboardDetection, FindsEveryInnerCorner) {

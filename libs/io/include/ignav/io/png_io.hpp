@@ -20,16 +20,22 @@ struct PngHeader {
   int bit_depth = 0;    ///< bits per sample: 1, 2, 4, 8 or 16
   int color_type = 0;   ///< 0 grey, 2 RGB, 3 palette, 4 grey + alpha, 6 RGBA
   bool interlaced = false;
-  /// Whether decode_png reads this file (8-bit samples, no interlacing).
-  [[nodiscard]] bool decodable() const { return bit_depth == 8 && !interlaced; }
+  /// Whether decode_png reads this file: 8-bit samples, no interlacing, at most 2^28 px.
+  [[nodiscard]] bool decodable() const {
+    return bit_depth == 8 && !interlaced && static_cast<std::uint64_t>(width) * static_cast<std::uint64_t>(height) <= (std::uint64_t{1} << 28);
+  }
 };
+
+enum class PngPixels : int;
+/// Channels that decode_png writes for this header: 1 for grey (or grey wanted), else 3.
+[[nodiscard]] int output_channels(const PngHeader& header, PngPixels want);
 
 /// The IHDR chunk of a PNG file. io when the bytes are not a PNG or the header is cut short;
 /// invalid_argument when its values are not ones the PNG specification allows (zero or more than
 /// 2^31 - 1 px, an unknown colour type or a bit depth that colour type cannot have).
 [[nodiscard]] Result<PngHeader> read_png_header(std::span<const std::uint8_t> file);
 
-enum class PngPixels {
+enum class PngPixels : int {
   grey,       ///< one channel; colour converted with ITU-R BT.601 weights (as OpenCV's BGR2GRAY)
   as_stored,  ///< grey stays one channel, colour becomes BGR (OpenCV's order); alpha is dropped
 };
@@ -43,7 +49,10 @@ struct DecodedImage {
 
 /// Decodes a PNG into `out`, reusing its buffer. io for a truncated or corrupt file (a chunk's CRC,
 /// the inflate stream, an unknown row filter, a palette index past the palette); invalid_argument
-/// for a variant the header says is not decodable() or an image over 2^28 px.
+/// for a file the header says is not decodable().
 [[nodiscard]] Result<void> decode_png(std::span<const std::uint8_t> file, PngPixels want, DecodedImage& out);
+/// The same into a caller's buffer of exactly width * height * output_channels bytes (an image's
+/// own memory, so no copy follows); invalid_argument when its size differs.
+[[nodiscard]] Result<void> decode_png(std::span<const std::uint8_t> file, PngPixels want, std::span<std::uint8_t> pixels);
 
 }  // namespace ignav::io

@@ -46,8 +46,13 @@ class MarkerDetector {
   [[nodiscard]] static Result<MarkerDetector> create(const std::string& dictionary, const MarkerDetectionOptions& options = {},
                                                      const cv::Mat& K = {}, const cv::Mat& distortion = {});
   /// Every marker in an 8-bit grey image, or only those inside `roi` (corners still in full-image
-  /// pixels). invalid_argument for an empty or non-grey image or a window outside it.
-  [[nodiscard]] Result<std::vector<MarkerObservation>> detect(const cv::Mat& grey, const std::optional<cv::Rect>& roi = {}) const;
+  /// pixels). The image is thresholded at OpenCV's scales (adaptive windows of 3, 13 and 23 px), or
+  /// only at those up to `max_threshold_window_px` where the markers' size is known (0: all).
+  /// invalid_argument for an empty or non-grey image, a window outside it, or a maximum below 3.
+  [[nodiscard]] Result<std::vector<MarkerObservation>> detect(const cv::Mat& grey, const std::optional<cv::Rect>& roi = {},
+                                                              int max_threshold_window_px = 0) const;
+  /// Cells along a marker's side: its bits plus the black border on both sides.
+  [[nodiscard]] int cells_per_side() const;
 
  private:
   struct Impl;

@@ -107,6 +107,7 @@ class MarkerTracker {
   struct Seen {
     cv::Rect2d box;  ///< bounding box of the tool's detected corners, px
     int markers = 0;
+    double min_side_px = 0;  ///< the smallest of its markers' mean side lengths
   };
   std::vector<std::optional<Seen>> seen_;  ///< per tool, from the last tracked image
   int frames_since_full_ = 0;
