@@ -70,6 +70,9 @@ bool refine_by_edges(const cv::Mat& grey, std::array<cv::Point2f, 4>& corners, i
   double largest_cell = 0;
   int refined_sides = 0;
   std::array<Line, 4> lines;
+  std::array<bool, 4> fitted{};       // sides whose line comes from edge points
+  std::vector<cv::Point2f> edges;     // the edge points of all fitted sides, then undistorted at once
+  std::array<std::size_t, 5> side_begin{};  // side k's points are edges[side_begin[k], side_begin[k + 1])
   Eigen::Vector2d centre = Eigen::Vector2d::Zero();
   for (const auto& c : corners) centre += Eigen::Vector2d(c.x, c.y) / 4.0;
   for (std::size_t side = 0; side < 4; ++side) {
@@ -87,16 +90,16 @@ bool refine_by_edges(const cv::Mat& grey, std::array<cv::Point2f, 4>& corners, i
     const double cell = across / cells;
     largest_cell = std::max(largest_cell, cell);
     const double reach = std::min(0.65 * cell, 6.0);
+    side_begin[side] = edges.size();
     if (reach < kMinReach) {
       // Too foreshortened across this side for a clean profile: keep the detector's line for it.
-      std::vector<cv::Point2f> ends{corners[side], corners[(side + 1) % 4]};
-      if (!K.empty()) cv::undistortPoints(ends, ends, K, D, cv::noArray(), K);
-      const Eigen::Vector2d p0(ends[0].x, ends[0].y), p1(ends[1].x, ends[1].y);
-      lines[side] = Line{p0, (p1 - p0).normalized()};
+      edges.push_back(corners[side]);
+      edges.push_back(corners[(side + 1) % 4]);
       continue;
     }
     ++refined_sides;
-    std::vector<cv::Point2f> edge;
+    fitted[side] = true;
+    const std::size_t side_start = edges.size();
     const int samples = std::max(6, static_cast<int>(length / 1.5));
     constexpr int kMaxProfile = 64;
     std::array<double, kMaxProfile> profile{};
@@ -134,23 +137,32 @@ bool refine_by_edges(const cv::Mat& grey, std::array<cv::Point2f, 4>& corners, i
       }
       if (std::abs(best) > reach) continue;
       const Eigen::Vector2d p = base + best * normal;
-      edge.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
+      edges.emplace_back(static_cast<float>(p.x()), static_cast<float>(p.y()));
     }
-    if (edge.size() < 5) return false;
-    if (!K.empty()) cv::undistortPoints(edge, edge, K, D, cv::noArray(), K);
+    if (edges.size() - side_start < 5) return false;
+  }
+  if (refined_sides == 0) return false;
+  side_begin[4] = edges.size();
+  if (!K.empty()) cv::undistortPoints(edges, edges, K, D, cv::noArray(), K);
+  for (std::size_t side = 0; side < 4; ++side) {
+    const auto begin = edges.begin() + static_cast<std::ptrdiff_t>(side_begin[side]), end = edges.begin() + static_cast<std::ptrdiff_t>(side_begin[side + 1]);
+    if (!fitted[side]) {
+      const Eigen::Vector2d p0(begin[0].x, begin[0].y), p1(begin[1].x, begin[1].y);
+      lines[side] = Line{p0, (p1 - p0).normalized()};
+      continue;
+    }
     // Total least squares line through the edge points.
     Eigen::Vector2d mean = Eigen::Vector2d::Zero();
-    for (const auto& e : edge) mean += Eigen::Vector2d(e.x, e.y);
-    mean /= static_cast<double>(edge.size());
+    for (auto e = begin; e != end; ++e) mean += Eigen::Vector2d(e->x, e->y);
+    mean /= static_cast<double>(end - begin);
     Eigen::Matrix2d scatter = Eigen::Matrix2d::Zero();
-    for (const auto& e : edge) {
-      const Eigen::Vector2d q = Eigen::Vector2d(e.x, e.y) - mean;
+    for (auto e = begin; e != end; ++e) {
+      const Eigen::Vector2d q = Eigen::Vector2d(e->x, e->y) - mean;
       scatter += q * q.transpose();
     }
     Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(scatter);
     lines[side] = Line{mean, eig.eigenvectors().col(1)};
   }
-  if (refined_sides == 0) return false;
   std::vector<cv::Point2f> refined;
   for (std::size_t k = 0; k < 4; ++k) {
     // Corner k lies where side k-1 (ending at it) meets side k (starting from it).
@@ -223,9 +235,16 @@ Result<std::vector<MarkerObservation>> MarkerDetector::detect(const cv::Mat& gre
                                                     impl_->params->adaptiveThreshWinSizeMin));
   }
   cv::Ptr<cv::aruco::DetectorParameters> params = impl_->params;
-  if (max_threshold_window_px != 0 && max_threshold_window_px < params->adaptiveThreshWinSizeMax) {
+  const bool capped = max_threshold_window_px != 0 && max_threshold_window_px < params->adaptiveThreshWinSizeMax;
+  if (capped || window != full) {
     params = cv::makePtr<cv::aruco::DetectorParameters>(*impl_->params);
-    params->adaptiveThreshWinSizeMax = max_threshold_window_px;
+    if (capped) params->adaptiveThreshWinSizeMax = max_threshold_window_px;
+    // OpenCV sizes the perimeter limits by the image it is given: in a window they are rescaled
+    // to the whole image's, so a window accepts the markers (and rejects the specks) that the
+    // whole image would.
+    const double scale = static_cast<double>(std::max(full.width, full.height)) / std::max(window.width, window.height);
+    params->minMarkerPerimeterRate *= scale;
+    params->maxMarkerPerimeterRate *= scale;
   }
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<int> ids;

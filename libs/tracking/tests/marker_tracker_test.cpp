@@ -304,6 +304,38 @@ TEST(SearchNearLast, AToolComingIntoViewIsFoundWithinTheFullSearchInterval) {
   EXPECT_LE(frames_to_find, 5);
 }
 
+TEST(SearchNearLast, SearchesOnlyTheWindowsWhileEveryMarkerIsInView) {
+  // Two single-marker tools, both always in view: after the first frame nothing is left to find,
+  // so no periodic full search. A cube never shows all four faces: it keeps the periodic search.
+  std::vector<io::ToolDefinition> pair{single_marker_tool("A", 1, 40.0), single_marker_tool("B", 2, 40.0)};
+  Scene s = scene(pair);
+  Scene cube = scene({cube_tool()});
+  int full_pair = 0, full_cube = 0;
+  for (int f = 0; f < 25; ++f) {
+    std::vector<sim::PrintedSheet> sheets;
+    for (int t = 0; t < 2; ++t) {
+      Rigid3 T = Rigid3::Identity();
+      T.linear() = so3_exp(Eigen::Vector3d(kPi + 0.2, 0.1 * t, 0.02 * f));
+      T.translation() = Eigen::Vector3d((t == 0 ? -60 : 60) + 1.5 * f, 10, 420);
+      sheets.push_back(*sim::aruco_marker_sheet("DICT_4X4_50", t + 1, 40.0, T));
+    }
+    const auto frame = s.tracker.track(s.renderer.render(sheets, Rigid3::Identity()).image, Clock::time_point{});
+    ASSERT_TRUE(frame);
+    ASSERT_EQ(frame->tools[0].status, ToolStatus::ok) << "frame " << f;
+    ASSERT_EQ(frame->tools[1].status, ToolStatus::ok) << "frame " << f;
+    full_pair += frame->full_search ? 1 : 0;
+    Rigid3 T_cube = Rigid3::Identity();
+    T_cube.linear() = so3_exp(Eigen::Vector3d(-kPi / 2 + 0.4, 0, 0.6 + 0.01 * f));
+    T_cube.translation() = Eigen::Vector3d(f, 0, 380);
+    const auto c = cube.tracker.track(cube.renderer.render(sheets_of(cube.tracker.tools()[0], T_cube), Rigid3::Identity()).image,
+                                      Clock::time_point{});
+    ASSERT_TRUE(c);
+    full_cube += c->full_search ? 1 : 0;
+  }
+  EXPECT_EQ(full_pair, 1) << "only the first frame";
+  EXPECT_GE(full_cube, 3) << "frames 0, 10 and 20 at least";
+}
+
 TEST(MarkerTracker, BadConfigurationsAndImages) {
   const auto camera = sim::PinholeCamera::webcam().intrinsics();
   auto other = single_marker_tool("B", 1, 30);

@@ -37,8 +37,10 @@ struct MarkerTrackerOptions {
 
   /// Search each tool first in a window around where its markers were in the last frame (grown by
   /// search_margin of their extent on each side, plus 8 px), and fall back to the whole image when
-  /// fewer of a tool's markers are found there than last time. The whole image is searched anyway
-  /// every full_search_every frames, so a tool coming into view is found within that many frames.
+  /// fewer of a tool's markers are found there than last time. While a tool or one of its markers
+  /// is out of view, the whole image is searched anyway every full_search_every frames, so a tool
+  /// coming into view is found within that many frames; with every marker in view, only the
+  /// windows are searched until one goes missing.
   bool search_near_last = true;
   double search_margin = 0.5;
   int full_search_every = 10;
