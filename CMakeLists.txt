@@ -45,7 +45,7 @@ if(IGNAV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)
 endif()
 
-foreach(module core io sim tracking calibration registration imaging streaming navigation)
+foreach(module core io tracking sim calibration registration imaging streaming navigation)
   add_subdirectory(libs/${module})
 endforeach()
 

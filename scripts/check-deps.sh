@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # SPDX-License-Identifier: BSD-3-Clause
 # Checks the module dependency graph by grepping includes (run by ctest as `dependency_graph`):
-#  - a module includes only ignav headers of the modules it may use;
+#  - a module includes only ignav headers of the modules it may use (tracking does not use sim:
+#    a real-camera user links no simulator; sim uses tracking, whose interfaces its devices serve);
 #  - core's public headers include nothing but the standard library and Eigen;
 #  - ITK appears in exactly one translation unit, libs/io/src/itk_adapter.cpp, which includes no Eigen.
 set -euo pipefail
@@ -11,8 +12,8 @@ status=0
 declare -A allowed=(
   [core]="core"
   [io]="core io"
-  [sim]="core io sim"
-  [tracking]="core io sim tracking"
+  [tracking]="core io tracking"
+  [sim]="core io tracking sim"
   [calibration]="core calibration"
   [registration]="core registration"
   [streaming]="core tracking streaming"
@@ -33,6 +34,10 @@ for module in "${!allowed[@]}"; do
     fi
   done < <(grep -rnE '#include "ignav/[a-z_]+/' "libs/$module" || true)
 done
+if grep -nE 'ignav::sim' libs/tracking/CMakeLists.txt; then
+  echo "dependency: the tracking library must not link the simulator (only its tests and benchmarks may)"
+  status=1
+fi
 if grep -rnE '#include <(itk|vtk|opencv2|CLI|nlohmann|spdlog)' libs/core; then
   echo "dependency: core must depend on Eigen and the standard library only"
   status=1

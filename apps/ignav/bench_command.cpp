@@ -16,6 +16,7 @@
 #include "cli.hpp"
 #include "ignav/core/rigid.hpp"
 #include "ignav/io/mesh_io.hpp"
+#include "ignav/io/pose_io.hpp"
 #include "ignav/registration/go_icp.hpp"
 #include "ignav/registration/icp.hpp"
 
@@ -105,7 +106,7 @@ Result<json> run_goicp_bench(const GoIcpBench& c) {
     if (!read) return std::unexpected(read.error());
     data = std::move(*read);
     if (!c.truth.empty()) {
-      auto T = read_rigid_file(c.truth, "--true");
+      auto T = io::read_rigid_file(c.truth, "--true");
       if (!T) return std::unexpected(T.error());
       truth = *T;
     }

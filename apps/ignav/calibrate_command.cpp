@@ -17,9 +17,11 @@
 #include "ignav/calibration/pivot.hpp"
 #include "ignav/core/frame_graph.hpp"
 #include "ignav/core/rigid.hpp"
+#include "ignav/io/camera_io.hpp"
+#include "ignav/io/pose_io.hpp"
 #include "ignav/io/sequence_io.hpp"
 #include "ignav/io/transform_io.hpp"
-#include "ignav/io/camera_io.hpp"
+#include "ignav/sim/simulated_camera.hpp"
 #include "ignav/tracking/calibration_check.hpp"
 #include "ignav/tracking/detection.hpp"
 
@@ -142,7 +144,7 @@ Result<json> run_camera(const CameraCommand& c) {
 struct CheckCommand {
   std::filesystem::path intrinsics;
   std::string images;
-  sim::CheckPattern pattern;
+  tracking::CheckPattern pattern;
   tracking::CheckThresholds thresholds;
   Common common;
 };
@@ -219,7 +221,7 @@ Result<json> run_pivot(const PosesCommand& c) {
     return fail(Errc::invalid_argument, fmt::format("--method '{}' must be lsq, sphere or ransac", c.method));
   }
   if (c.min_span_deg > 0) options.min_rotation_span_deg = c.min_span_deg;
-  auto loaded = load_poses(c.poses, c.transform);
+  auto loaded = io::load_poses(c.poses, c.transform, "--transform");
   if (!loaded) return std::unexpected(loaded.error());
   auto r = calibration::calibrate_pivot(loaded->poses, options);
   if (!r) return std::unexpected(r.error());
@@ -236,7 +238,7 @@ Result<json> run_pivot(const PosesCommand& c) {
               {"condition", r->condition},
               {"method", c.method},
               {"transform", loaded->transform},
-              {"tip_transform", {{"name", tool + "TipTo" + tool}, {"matrix", to_json_row_major(T_tool_tip)}}}};
+              {"tip_transform", {{"name", wire_name(FrameId{tool}, tip_frame(FrameId{tool}))}, {"matrix", to_json_row_major(T_tool_tip)}}}};
   if (!c.out.empty()) {
     if (c.out.extension() == ".json") {
       if (auto ok = write_json_file(c.out, result); !ok) return std::unexpected(ok.error());
@@ -250,7 +252,7 @@ Result<json> run_pivot(const PosesCommand& c) {
 Result<json> run_axis(const PosesCommand& c) {
   calibration::AxisOptions options;
   if (c.min_span_deg > 0) options.min_rotation_span_deg = c.min_span_deg;
-  auto loaded = load_poses(c.poses, c.transform);
+  auto loaded = io::load_poses(c.poses, c.transform, "--transform");
   if (!loaded) return std::unexpected(loaded.error());
   auto r = calibration::calibrate_axis(loaded->poses, options);
   if (!r) return std::unexpected(r.error());
@@ -289,9 +291,9 @@ bool names_method(std::string_view wanted, calibration::HandEyeMethod m) {
 }
 
 Result<json> run_hand_eye(const HandEyeCommand& c) {
-  auto robot = load_poses(c.robot, c.robot_transform);
+  auto robot = io::load_poses(c.robot, c.robot_transform, "--hand-transform");
   if (!robot) return std::unexpected(robot.error());
-  auto camera = load_poses(c.camera, c.camera_transform);
+  auto camera = io::load_poses(c.camera, c.camera_transform, "--eye-transform");
   if (!camera) return std::unexpected(camera.error());
   if (robot->poses.size() != camera->poses.size()) {
     return fail(Errc::invalid_argument, fmt::format("{} robot poses but {} camera poses; station i of one pairs with station i of "

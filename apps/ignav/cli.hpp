@@ -88,32 +88,11 @@ struct BoardSpec {
 };
 [[nodiscard]] Result<BoardSpec> parse_board(const std::string& text);
 
-/// What a path holds, from its extension and, where that is ambiguous (.mha, .nrrd, .json, .txt, a
-/// folder), from a look at its content.
-enum class FileKind { volume, mesh, points, transforms, recording, camera, tools };
-[[nodiscard]] std::string_view to_string(FileKind kind);
-[[nodiscard]] Result<FileKind> detect_kind(const std::filesystem::path& path);
-
-/// Poses read for a command: from 4x4 text (a file or a folder of them) or from a PLUS recording,
-/// where the named transform may be stored directly or follow through the frame graph from those
-/// that are (StylusToReference from StylusToTracker and ReferenceToTracker). With one transform
-/// recorded, `transform` may be empty.
-struct LoadedPoses {
-  std::vector<Rigid3> poses;
-  std::size_t skipped = 0;           ///< recording frames without a valid transform
-  std::string transform;             ///< the name used (recordings)
-  std::vector<double> timestamps_s;  ///< recordings: per pose; matrices: the pose's index
-};
-[[nodiscard]] Result<LoadedPoses> load_poses(const std::filesystem::path& path, const std::string& transform);
-
 /// "--size WIDTHxHEIGHT" in pixels (16..8192 each); the error names the text.
 [[nodiscard]] Result<std::pair<int, int>> parse_size(const std::string& text);
 
 /// The q-quantile (0..1) of the values, the nearest rank; 0 for none.
 [[nodiscard]] double percentile(std::vector<double> values, double q);
-
-/// One rigid 4x4 from a matrix file (see io::read_matrices); the error names the option and path.
-[[nodiscard]] Result<Rigid3> read_rigid_file(const std::filesystem::path& path, std::string_view option);
 
 /// A camera tracker as `ignav track` and `ignav navigate` open it: camera is INDEX, DEVICE,
 /// VIDEO, 'GLOB', a folder, or sim (the simulated webcam); intrinsics may be empty with sim.
@@ -128,9 +107,6 @@ struct CameraTrackerArgs {
   bool filter = false;
 };
 [[nodiscard]] Result<std::unique_ptr<tracking::CameraTracker>> make_camera_tracker(const CameraTrackerArgs& args);
-
-/// The tip in the tool frame: a 4x4 StylusTipToStylus matrix file, or the JSON of ignav calibrate pivot.
-[[nodiscard]] Result<Eigen::Vector3d> read_tip(const std::filesystem::path& path);
 
 // Commands (one file each).
 /// A number from lo to hi (above lo when lo_open), finite: CLI11's Range lets NaN through. The

@@ -4,6 +4,7 @@
 
 #include "cli.hpp"
 #include "ignav/io/camera_io.hpp"
+#include "ignav/io/file_kind.hpp"
 #include "ignav/io/mesh_io.hpp"
 #include "ignav/io/point_set_io.hpp"
 #include "ignav/io/sequence_io.hpp"
@@ -23,44 +24,24 @@ struct ConvertOptions {
   Common common;
 };
 
-/// The kind an output path asks for; .mha/.nrrd follow the input (volume or recording).
-std::optional<FileKind> output_kind(const std::filesystem::path& out, FileKind in) {
-  std::string name = out.filename().string();
-  std::transform(name.begin(), name.end(), name.begin(), [](unsigned char c) { return std::tolower(c); });
-  const auto ends = [&](std::string_view s) { return name.ends_with(s); };
-  if (ends(".igs.mha") || ends(".seq.mha") || ends(".seq.nrrd") || ends(".igs.nrrd")) return FileKind::recording;
-  if (ends(".mha") || ends(".nrrd")) return in == FileKind::recording ? FileKind::recording : FileKind::volume;
-  if (ends(".mhd") || ends(".nhdr") || ends(".nii") || ends(".nii.gz")) return FileKind::volume;
-  if (ends(".stl") || ends(".ply") || ends(".vtk") || ends(".obj")) return FileKind::mesh;
-  if (ends(".mrk.json") || ends(".fcsv") || ends(".xyz") || ends(".pts") || ends(".csv")) return FileKind::points;
-  if (ends(".tfm")) return FileKind::transforms;
-  if (ends(".yml") || ends(".yaml")) return FileKind::camera;
-  if (ends(".json")) {
-    if (in == FileKind::camera || in == FileKind::tools || in == FileKind::points) return in;
-    return FileKind::transforms;
-  }
-  if (ends(".txt")) return in == FileKind::points ? FileKind::points : FileKind::transforms;
-  return std::nullopt;
-}
-
 Result<void> convert(const ConvertOptions& o) {
-  const auto in_kind = detect_kind(o.in);
+  const auto in_kind = io::detect_kind(o.in);
   if (!in_kind) return std::unexpected(in_kind.error());
-  const auto out_kind = output_kind(o.out, *in_kind);
+  const auto out_kind = io::output_kind(o.out, *in_kind);
   if (!out_kind) {
     return fail(Errc::invalid_argument, fmt::format("{}: unknown output extension '{}'", o.out.string(), o.out.extension().string()));
   }
-  const FileKind a = *in_kind;
-  const FileKind b = *out_kind;
-  if (a == FileKind::volume && b == FileKind::volume) {
+  const io::FileKind a = *in_kind;
+  const io::FileKind b = *out_kind;
+  if (a == io::FileKind::volume && b == io::FileKind::volume) {
     auto v = io::read_volume(o.in);
     if (!v) return std::unexpected(v.error());
     return io::write_volume(o.out, *v, io::VolumeWriteOptions{!o.no_compress});
   }
-  if ((a == FileKind::mesh || a == FileKind::points) && (b == FileKind::mesh || b == FileKind::points)) {
+  if ((a == io::FileKind::mesh || a == io::FileKind::points) && (b == io::FileKind::mesh || b == io::FileKind::points)) {
     std::vector<io::Markup> markups;
     Mesh mesh;
-    if (a == FileKind::mesh) {
+    if (a == io::FileKind::mesh) {
       auto m = io::read_mesh(o.in);
       if (!m) return std::unexpected(m.error());
       mesh = std::move(*m);
@@ -77,10 +58,10 @@ Result<void> convert(const ConvertOptions& o) {
         }
       }
     }
-    if (b == FileKind::mesh) return io::write_mesh(o.out, mesh, io::MeshWriteOptions{!o.ascii});
+    if (b == io::FileKind::mesh) return io::write_mesh(o.out, mesh, io::MeshWriteOptions{!o.ascii});
     return io::write_markups(o.out, markups, io::MarkupsWriteOptions{o.ras ? io::PatientFrame::ras : io::PatientFrame::lps});
   }
-  if (a == FileKind::transforms && b == FileKind::transforms) {
+  if (a == io::FileKind::transforms && b == io::FileKind::transforms) {
     auto T = io::read_matrices(o.in);
     if (!T) return std::unexpected(T.error());
     std::string name = o.out.filename().string();
@@ -97,17 +78,17 @@ Result<void> convert(const ConvertOptions& o) {
     }
     return io::write_matrices(o.out, *T);
   }
-  if (a == FileKind::recording && b == FileKind::recording) {
+  if (a == io::FileKind::recording && b == io::FileKind::recording) {
     auto s = io::read_sequence(o.in);
     if (!s) return std::unexpected(s.error());
     return io::write_sequence(o.out, *s);
   }
-  if (a == FileKind::camera && b == FileKind::camera) {
+  if (a == io::FileKind::camera && b == io::FileKind::camera) {
     auto c = io::read_camera_intrinsics(o.in);
     if (!c) return std::unexpected(c.error());
     return io::write_camera_intrinsics(o.out, *c);
   }
-  if (a == FileKind::tools && b == FileKind::tools) {
+  if (a == io::FileKind::tools && b == io::FileKind::tools) {
     auto t = io::read_tool_definitions(o.in);
     if (!t) return std::unexpected(t.error());
     return io::write_tool_definitions(o.out, *t);

@@ -10,82 +10,14 @@
 
 #include "cli.hpp"
 #include "session_workflow.hpp"
+#include "ignav/sim/motions.hpp"
 
 namespace ignav::cli {
 namespace {
 
 using nlohmann::json;
 
-/// Motions one after another; the last plays on (it should last for ever).
-class SequenceMotion final : public sim::Motion {
- public:
-  explicit SequenceMotion(std::vector<std::shared_ptr<const sim::Motion>> parts) : parts_(std::move(parts)) {}
-  [[nodiscard]] Rigid3 T_tracker_tool(double t_s) const override {
-    for (std::size_t i = 0; i + 1 < parts_.size(); ++i) {
-      if (t_s < parts_[i]->duration_s()) return parts_[i]->T_tracker_tool(t_s);
-      t_s -= parts_[i]->duration_s();
-    }
-    return parts_.back()->T_tracker_tool(t_s);
-  }
-  [[nodiscard]] double duration_s() const override { return 1e9; }
-
- private:
-  std::vector<std::shared_ptr<const sim::Motion>> parts_;
-};
-
-/// A tour that starts again at its end.
-class Looped final : public sim::Motion {
- public:
-  explicit Looped(std::shared_ptr<const sim::Motion> inner) : inner_(std::move(inner)) {}
-  [[nodiscard]] Rigid3 T_tracker_tool(double t_s) const override {
-    const double d = inner_->duration_s();
-    return inner_->T_tracker_tool(d > 0 ? std::fmod(std::max(0.0, t_s), d) : 0.0);
-  }
-  [[nodiscard]] double duration_s() const override { return 1e9; }
-
- private:
-  std::shared_ptr<const sim::Motion> inner_;
-};
-
 }  // namespace
-
-Rigid3 HeldMotion::T_tracker_tool(double t_s) const {
-  double t = 0;
-  {
-    std::lock_guard lock(mutex_);
-    if (started_) {
-      if (!t0_) t0_ = t_s;
-      t = t_s - *t0_;
-    }
-  }
-  return inner_->T_tracker_tool(t);
-}
-
-void HeldMotion::start() {
-  std::lock_guard lock(mutex_);
-  started_ = true;
-}
-
-Rigid3 TouchableMotion::T_tracker_tool(double t_s) const {
-  Rigid3 T = base_->T_tracker_tool(t_s);
-  std::lock_guard lock(mutex_);
-  if (!target_) return T;
-  if (!start_s_) start_s_ = t_s;
-  if (t_s - *start_s_ > hold_s_) return T;
-  // The pointer's own orientation at the start of the touch, its tip on the target.
-  T.linear() = base_->T_tracker_tool(*start_s_).linear();
-  T.translation() = *target_ - T.linear() * tip_;
-  return T;
-}
-
-void TouchableMotion::touch(const Eigen::Vector3d& p_tracker, double hold_s) {
-  std::lock_guard lock(mutex_);
-  target_ = p_tracker;
-  hold_s_ = hold_s;
-  start_s_.reset();
-}
-
-std::shared_ptr<const sim::Motion> looped(std::shared_ptr<const sim::Motion> motion) { return std::make_shared<Looped>(std::move(motion)); }
 
 Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, const Eigen::Vector3d& p_tool_tip) {
   if (plan.fiducials.size() < 3) return fail(Errc::invalid_argument, fmt::format("the demo's plan has {} fiducials; registration needs 3 or more", plan.fiducials.size()));
@@ -127,14 +59,14 @@ Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, 
   if (!touring) return std::unexpected(touring.error());
   std::shared_ptr<const sim::Motion> touches_motion(std::move(*touches));
   out.timeline.registration_end_s = out.timeline.pivot_s + touches_motion->duration_s();
-  out.gate = std::make_shared<HeldMotion>(std::make_shared<SequenceMotion>(std::vector<std::shared_ptr<const sim::Motion>>{
+  out.gate = std::make_shared<sim::HeldMotion>(sim::sequence(std::vector<std::shared_ptr<const sim::Motion>>{
       std::shared_ptr<const sim::Motion>(sim::pivot_motion(pivot)), touches_motion,
-      looped(std::shared_ptr<const sim::Motion>(std::move(*touring)))}));
+      sim::looped(std::shared_ptr<const sim::Motion>(std::move(*touring)))}));
   out.motion = out.gate;
   return out;
 }
 
-DemoScript::DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<HeldMotion> gate, std::shared_ptr<navigation::Workflow> workflow,
+DemoScript::DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<sim::HeldMotion> gate, std::shared_ptr<navigation::Workflow> workflow,
                        Rigid3 truth_T_image_reference, Eigen::Vector3d truth_tip)
     : plan_(std::move(plan)),
       timeline_(timeline),

@@ -16,6 +16,7 @@
 #include "ignav/core/tracking_frame.hpp"
 #include "ignav/navigation/guidance.hpp"
 #include "ignav/navigation/workflow.hpp"
+#include "ignav/sim/motions.hpp"
 #include "ignav/sim/simulated_tracker.hpp"
 #include "plan.hpp"
 
@@ -64,50 +65,12 @@ struct DemoTimeline {
   double registration_end_s = 0;  ///< the touches end here (set by the motion's builder)
 };
 
-/// A motion held at its first pose until started, then played from its start (the demo's session
-/// begins when someone is watching). Thread-safe.
-class HeldMotion final : public sim::Motion {
- public:
-  explicit HeldMotion(std::shared_ptr<const sim::Motion> inner) : inner_(std::move(inner)) {}
-  [[nodiscard]] Rigid3 T_tracker_tool(double t_s) const override;
-  [[nodiscard]] double duration_s() const override { return 1e9; }
-  void start();
-
- private:
-  std::shared_ptr<const sim::Motion> inner_;
-  mutable std::mutex mutex_;
-  bool started_ = false;
-  mutable std::optional<double> t0_;
-};
-
 /// The simulated pointer's whole session as one motion, and when its phases end (from the start).
 struct DemoMotion {
   std::shared_ptr<const sim::Motion> motion;  ///< the gate, below
-  std::shared_ptr<HeldMotion> gate;
+  std::shared_ptr<sim::HeldMotion> gate;
   DemoTimeline timeline;
 };
-/// The motion played again and again from its start (a tour that never ends).
-[[nodiscard]] std::shared_ptr<const sim::Motion> looped(std::shared_ptr<const sim::Motion> motion);
-
-/// A simulated pointer that can be sent, from the page, to rest its tip on a point for a while
-/// (a hot spot of the virtual keyboard), then goes back to its own motion. Thread-safe.
-class TouchableMotion final : public sim::Motion {
- public:
-  TouchableMotion(std::shared_ptr<const sim::Motion> base, Eigen::Vector3d p_tool_tip) : base_(std::move(base)), tip_(std::move(p_tool_tip)) {}
-  [[nodiscard]] Rigid3 T_tracker_tool(double t_s) const override;
-  [[nodiscard]] double duration_s() const override { return base_->duration_s(); }
-  /// From the next pose on, the tip rests on p_tracker for hold_s seconds.
-  void touch(const Eigen::Vector3d& p_tracker, double hold_s);
-
- private:
-  std::shared_ptr<const sim::Motion> base_;
-  Eigen::Vector3d tip_;
-  mutable std::mutex mutex_;
-  mutable std::optional<double> start_s_;  ///< set at the first pose after touch()
-  std::optional<Eigen::Vector3d> target_;
-  double hold_s_ = 0;
-};
-
 /// T_tracker_image places the CT in the tracker; the fiducials and targets come from the plan.
 [[nodiscard]] Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, const Eigen::Vector3d& p_tool_tip);
 
@@ -119,7 +82,7 @@ class DemoScript {
  public:
   /// truth_T_image_reference, truth_tip: the simulation's ground truth, used only to report the true error.
   /// gate: the pointer's motion, started with the script (see begin()).
-  DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<HeldMotion> gate, std::shared_ptr<navigation::Workflow> workflow,
+  DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<sim::HeldMotion> gate, std::shared_ptr<navigation::Workflow> workflow,
              Rigid3 truth_T_image_reference, Eigen::Vector3d truth_tip);
   /// Starts the session (the pointer's motion and the script); idempotent. Until then the pointer
   /// rests at its first pose and the script waits.
@@ -141,7 +104,7 @@ class DemoScript {
  private:
   Plan plan_;
   DemoTimeline timeline_;
-  std::shared_ptr<HeldMotion> gate_;
+  std::shared_ptr<sim::HeldMotion> gate_;
   std::shared_ptr<navigation::Workflow> workflow_;
   bool begun_ = false;
   std::optional<double> t0_;  ///< the session's time when the script began

@@ -24,12 +24,14 @@
 #include "ignav/core/rigid.hpp"
 #include "ignav/io/camera_io.hpp"
 #include "ignav/io/mesh_io.hpp"
-#include "ignav/io/transform_io.hpp"
+#include "ignav/io/pose_io.hpp"
 #include "ignav/io/sequence_io.hpp"
 #include "ignav/io/tool_io.hpp"
+#include "ignav/io/transform_io.hpp"
 #include "ignav/registration/icp.hpp"
 #include "ignav/registration/monte_carlo.hpp"
-#include "ignav/tracking/accuracy_experiment.hpp"
+#include "ignav/sim/accuracy_experiment.hpp"
+#include "ignav/sim/simulated_camera_source.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
 
 namespace ignav::cli {
@@ -37,7 +39,7 @@ namespace {
 
 using nlohmann::json;
 
-json summary_json(const tracking::AccuracySummary& s) {
+json summary_json(const sim::AccuracySummary& s) {
   return {{"median_mm", s.median_mm}, {"p95_mm", s.p95_mm}, {"max_mm", s.max_mm}, {"locations_measured", s.measured}};
 }
 
@@ -55,10 +57,10 @@ struct AccuracyCommand {
 };
 
 Result<json> run_accuracy(const AccuracyCommand& c) {
-  tracking::AccuracyExperimentOptions options;
+  sim::AccuracyExperimentOptions options;
   options.frames = c.frames;
   options.seed = c.seed;
-  tracking::AccuracyFrames frames;
+  sim::AccuracyFrames frames;
   io::CameraIntrinsics intrinsics;
   std::unique_ptr<tracking::CameraSource> live;
   if (c.camera == "sim") {
@@ -66,7 +68,7 @@ Result<json> run_accuracy(const AccuracyCommand& c) {
     if (!size) return std::unexpected(size.error());
     const sim::PinholeCamera camera = sim::PinholeCamera::webcam(size->first, size->second);
     intrinsics = camera.intrinsics();
-    auto f = tracking::simulated_accuracy_frames(camera, options);
+    auto f = sim::simulated_accuracy_frames(camera, options);
     if (!f) return std::unexpected(f.error());
     frames = std::move(*f);
   } else {
@@ -77,7 +79,7 @@ Result<json> run_accuracy(const AccuracyCommand& c) {
     live = tracking::video_source(c.camera, {intrinsics.image_width, intrinsics.image_height, 0});
     if (auto ok = live->open(); !ok) return std::unexpected(ok.error());
     // Live: the user places the two plates at each location and presses Enter.
-    frames = [&live, options](const tracking::AccuracyLocation& where) -> Result<std::vector<cv::Mat>> {
+    frames = [&live, options](const sim::AccuracyLocation& where) -> Result<std::vector<cv::Mat>> {
       fmt::print(stderr, "Place the plates at {} (row {}, column {}, {:g} mm above the table), hold still, press Enter: ",
                  where.name(), where.row + 1, static_cast<char>('a' + where.column), where.height_mm);
       std::string line;
@@ -92,7 +94,7 @@ Result<json> run_accuracy(const AccuracyCommand& c) {
     };
   }
   ProgressBar bar("27 locations", c.common);
-  auto result = tracking::run_accuracy_experiment(intrinsics, options, frames, [&](double f) { bar.update(f); });
+  auto result = sim::run_accuracy_experiment(intrinsics, options, frames, [&](double f) { bar.update(f); });
   if (!result) return std::unexpected(result.error());
   json rows = json::array();
   for (const auto& r : result->rows) {
@@ -202,10 +204,10 @@ Result<json> run_rate(const RateCommand& c) {
     if (!size) return std::unexpected(size.error());
     const sim::PinholeCamera camera = sim::PinholeCamera::webcam(size->first, size->second);
     intrinsics = camera.intrinsics();
-    tracking::SimulatedSceneOptions scene;
+    sim::SimulatedSceneOptions scene;
     scene.reference = tools.front().name;
     scene.loop_frames = 120;  // rendered up front: the rate measured is the tracker's, not the renderer's
-    auto s = tracking::SimulatedCameraSource::create(camera, tools, scene);
+    auto s = sim::SimulatedCameraSource::create(camera, tools, scene);
     if (!s) return std::unexpected(s.error());
     source = std::move(*s);
   } else {
@@ -288,9 +290,9 @@ Result<json> run_tre_map(const TreMapCommand& c) {
   auto mesh = io::read_mesh(c.model);
   if (!mesh) return std::unexpected(mesh.error());
   if (mesh->points.empty()) return fail(Errc::invalid_argument, fmt::format("{}: the model has no points", c.model.string()));
-  auto estimated = read_rigid_file(c.estimated, "--estimated");
+  auto estimated = io::read_rigid_file(c.estimated, "--estimated");
   if (!estimated) return std::unexpected(estimated.error());
-  auto truth = read_rigid_file(c.truth, "--true");
+  auto truth = io::read_rigid_file(c.truth, "--true");
   if (!truth) return std::unexpected(truth.error());
   PointScalars tre{"TRE_mm", {}};
   double sq = 0, worst = 0;

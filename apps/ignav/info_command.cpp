@@ -11,6 +11,7 @@
 #include "ignav/core/mesh.hpp"
 #include "ignav/core/rigid.hpp"
 #include "ignav/io/camera_io.hpp"
+#include "ignav/io/file_kind.hpp"
 #include "ignav/io/mesh_io.hpp"
 #include "ignav/io/point_set_io.hpp"
 #include "ignav/io/sequence_io.hpp"
@@ -237,20 +238,20 @@ void add_info_command(CLI::App& app, int& exit_code) {
   cmd->footer("Examples:\n  ignav info ct/                 # a DICOM folder\n  ignav info --json ct.nrrd\n"
               "  ignav info session.igs.mha     # a PLUS recording");
   cmd->callback([path, common, &exit_code] {
-    const auto kind = detect_kind(*path);
+    const auto kind = io::detect_kind(*path);
     if (!kind) {
       exit_code = report("info", kind.error());
       return;
     }
     Result<json> info = [&]() -> Result<json> {
       switch (*kind) {
-        case FileKind::volume: return volume_info(*path);
-        case FileKind::mesh: return mesh_info(*path);
-        case FileKind::points: return points_info(*path);
-        case FileKind::transforms: return transforms_info(*path);
-        case FileKind::recording: return recording_info(*path);
-        case FileKind::camera: return camera_info(*path);
-        case FileKind::tools: return tools_info(*path);
+        case io::FileKind::volume: return volume_info(*path);
+        case io::FileKind::mesh: return mesh_info(*path);
+        case io::FileKind::points: return points_info(*path);
+        case io::FileKind::transforms: return transforms_info(*path);
+        case io::FileKind::recording: return recording_info(*path);
+        case io::FileKind::camera: return camera_info(*path);
+        case io::FileKind::tools: return tools_info(*path);
       }
       return fail(Errc::invalid_argument, "unknown kind");
     }();

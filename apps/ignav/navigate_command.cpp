@@ -17,6 +17,7 @@
 #include "cli.hpp"
 #include "ignav/core/rigid.hpp"
 #include "ignav/imaging/isosurface.hpp"
+#include "ignav/io/pose_io.hpp"
 #include "ignav/io/sequence_io.hpp"
 #include "ignav/io/tool_io.hpp"
 #include "ignav/io/transform_io.hpp"
@@ -25,7 +26,9 @@
 #include "ignav/navigation/keyboard.hpp"
 #include "ignav/navigation/workflow.hpp"
 #include "ignav/registration/go_icp.hpp"
+#include "ignav/sim/motions.hpp"
 #include "ignav/sim/simulated_tracker.hpp"
+#include "ignav/sim/simulated_tracker_source.hpp"
 #include "ignav/streaming/igtl_server.hpp"
 #include "ignav/streaming/igtl_tracker.hpp"
 #include "ignav/streaming/tracking_messages.hpp"
@@ -36,7 +39,7 @@
 #include "demo_session.hpp"
 #include "plan.hpp"
 #include "session_workflow.hpp"
-#include "sim_tools.hpp"
+#include "ignav/sim/optical_tools.hpp"
 #include "viewer.hpp"
 #include "webcam_demo.hpp"
 
@@ -87,10 +90,10 @@ struct Source {
   bool tip_known = false;   ///< from --tip, a recording, or the simulation
   bool registered = false;  ///< from --registration, a recording, or the simulation
   std::optional<DemoTimeline> demo;  ///< --demo: the scripted session calibrates and registers
-  std::shared_ptr<HeldMotion> demo_gate;
-  std::shared_ptr<TouchableMotion> pointer_motion;  ///< sim: the page can send the tip to a hot spot
+  std::shared_ptr<sim::HeldMotion> demo_gate;
+  std::shared_ptr<sim::TouchableMotion> pointer_motion;  ///< sim: the page can send the tip to a hot spot
   Rigid3 T_tracker_keyboard = Rigid3::Identity();   ///< sim: where the virtual keyboard lies
-  Eigen::Vector3d truth_tip = kStylusTip;           ///< sim: the pointer's true tip
+  Eigen::Vector3d truth_tip = sim::kStylusTip;           ///< sim: the pointer's true tip
   json camera_calibration;                          ///< the webcam demo's calibration step
   navigation::WorkflowOptions workflow;             ///< the guided workflows' acceptance, for this tracker
   Rigid3 truth_T_image_reference = Rigid3::Identity();
@@ -116,31 +119,31 @@ Result<Source> simulated_source(const Volume& ct, const Plan& plan, const Naviga
   if (stops.empty()) stops = {centre, centre + Eigen::Vector3d(20, 0, 0), centre + Eigen::Vector3d(0, 20, 10)};
   sim::DwellMotionOptions d;
   for (const auto& p : stops) d.points_tracker.push_back(T_tracker_image * p);
-  d.p_tool_tip = kStylusTip;
+  d.p_tool_tip = sim::kStylusTip;
   d.axis_tracker = Eigen::Vector3d(0.25, 0.1, -1).normalized();  // leaning a little, handle towards the tracker
   d.dwell_s = 3.0;
   d.transit_s = 2.0;
   auto tour = sim::dwell_motion(d);
   if (!tour) return std::unexpected(tour.error());
-  std::shared_ptr<const sim::Motion> pointer_motion = looped(std::shared_ptr<const sim::Motion>(std::move(*tour)));
+  std::shared_ptr<const sim::Motion> pointer_motion = sim::looped(std::shared_ptr<const sim::Motion>(std::move(*tour)));
   std::optional<DemoTimeline> timeline;
-  std::shared_ptr<HeldMotion> gate;
+  std::shared_ptr<sim::HeldMotion> gate;
   if (args.demo) {
-    auto session = demo_motion(plan, T_tracker_image, kStylusTip);
+    auto session = demo_motion(plan, T_tracker_image, sim::kStylusTip);
     if (!session) return std::unexpected(session.error());
     pointer_motion = session->motion;
     timeline = session->timeline;
     gate = session->gate;
   }
 
-  auto touchable = std::make_shared<TouchableMotion>(pointer_motion, kStylusTip);
+  auto touchable = std::make_shared<sim::TouchableMotion>(pointer_motion, sim::kStylusTip);
   // The virtual keyboard lies flat beside the phantom, on the side away from the reference.
   Rigid3 T_image_keyboard = Rigid3::Identity();
   T_image_keyboard.translation() = centre + Eigen::Vector3d(90, -60, 40);
   const Rigid3 T_tracker_keyboard = T_tracker_image * T_image_keyboard;
-  std::vector<sim::SimulatedTool> tools{{FrameId{args.pointer}, kStylusMarkers, touchable},
-                                        {FrameId{args.reference}, kReferenceMarkers, sim::static_motion(T_tracker_reference, 1e9)}};
-  if (keyboard) tools.push_back({FrameId{keyboard->name}, kKeyboardMarkers, sim::static_motion(T_tracker_keyboard, 1e9)});
+  std::vector<sim::SimulatedTool> tools{{FrameId{args.pointer}, sim::kStylusMarkers, touchable},
+                                        {FrameId{args.reference}, sim::kReferenceMarkers, sim::static_motion(T_tracker_reference, 1e9)}};
+  if (keyboard) tools.push_back({FrameId{keyboard->name}, sim::kKeyboardMarkers, sim::static_motion(T_tracker_keyboard, 1e9)});
 
   sim::SimulatedTrackerOptions o;
   o.rate_hz = args.sim_rate_hz;
@@ -149,11 +152,11 @@ Result<Source> simulated_source(const Volume& ct, const Plan& plan, const Naviga
   o.working_volume = sim::WorkingVolume{};  // a Polaris-like cone: the page shows it with the tools in it
   Source s;
   s.working_volume = o.working_volume;
-  s.tracker = std::make_unique<tracking::SimulatedTrackerSource>(std::move(tools), o,
-                                                                 tracking::SimulatedSourceOptions{.realtime = true, .end_after_s = std::nullopt});
+  s.tracker = std::make_unique<sim::SimulatedTrackerSource>(std::move(tools), o,
+                                                                 sim::SimulatedSourceOptions{.realtime = true, .end_after_s = std::nullopt});
   s.pointer_motion = touchable;
   s.T_tracker_keyboard = T_tracker_keyboard;
-  s.setup.p_pointer_tip = kStylusTip;
+  s.setup.p_pointer_tip = sim::kStylusTip;
   s.setup.T_image_reference = T_image_reference;
   s.description = fmt::format("simulated optical tracker ({:g} Hz, FLE 0.1/0.1/0.25 mm)", args.sim_rate_hz);
   s.registration_source = "simulation truth";
@@ -181,8 +184,8 @@ Result<Source> replay_source(const std::filesystem::path& path, const NavigateAr
   // What a navigate recording carries besides the tools: the tip and the registration, as they
   // were last valid (a session learns them as it goes).
   for (auto frame = recording->frames.rbegin(); frame != recording->frames.rend() && !(s.tip_known && s.registered); ++frame) {
-    const auto tip = frame->transforms.find(args.pointer + "TipTo" + args.pointer);
-    const auto reg = frame->transforms.find(args.reference + "ToImage");
+    const auto tip = frame->transforms.find(wire_name(FrameId{args.pointer}, tip_frame(FrameId{args.pointer})));
+    const auto reg = frame->transforms.find(wire_name(FrameId{"Image"}, FrameId{args.reference}));
     if (!s.tip_known && tip != frame->transforms.end() && tip->second.status == ToolStatus::ok) {
       s.setup.p_pointer_tip = tip->second.T.block<3, 1>(0, 3);
       s.tip_known = true;
@@ -195,8 +198,8 @@ Result<Source> replay_source(const std::filesystem::path& path, const NavigateAr
   }
   // Tools against the tracker (the reference among them), or already relative to the reference.
   const auto names = recording->transform_names();
-  const bool relative = std::find(names.begin(), names.end(), args.reference + "ToTracker") == names.end() &&
-                        std::find(names.begin(), names.end(), args.pointer + "To" + args.reference) != names.end();
+  const bool relative = std::find(names.begin(), names.end(), wire_name(FrameId{"Tracker"}, FrameId{args.reference})) == names.end() &&
+                        std::find(names.begin(), names.end(), wire_name(FrameId{args.reference}, FrameId{args.pointer})) != names.end();
   tracking::ReplayOptions o;
   o.realtime = true;
   if (relative) {
@@ -285,13 +288,13 @@ Result<Source> make_source(const Volume& ct, const Plan& plan, const NavigateArg
   if (!s->setup.reference.name.empty()) s->setup.reference = FrameId{args.reference};  // empty: poses arrive relative to it
   s->setup.validity = std::chrono::milliseconds(args.validity_ms);
   if (!args.tip.empty()) {
-    auto tip = read_tip(args.tip);
+    auto tip = io::read_tip(args.tip);
     if (!tip) return std::unexpected(tip.error());
     s->setup.p_pointer_tip = *tip;
     s->tip_known = true;
   }
   if (!args.registration.empty()) {
-    auto T = read_rigid_file(args.registration, "--registration");
+    auto T = io::read_rigid_file(args.registration, "--registration");
     if (!T) return std::unexpected(T.error());
     s->setup.T_image_reference = *T;
     s->registration_source = args.registration.string();
@@ -356,11 +359,9 @@ Result<std::vector<streaming::igtl::Bytes>> outgoing_messages(const TrackingFram
   const FrameId reference = setup.reference.name.empty() ? frame.tracker : setup.reference;
   TrackingFrame relative{frame.stamp, reference, {}};
   relative.tools.push_back({setup.pointer, view.T_reference_pointer, seen ? ToolStatus::ok : ToolStatus::missing, 0});
-  relative.tools.push_back({FrameId{setup.pointer.name + "Tip"}, view.T_reference_pointer * tip_offset, seen ? ToolStatus::ok : ToolStatus::missing, 0});
+  relative.tools.push_back({tip_frame(setup.pointer), view.T_reference_pointer * tip_offset, seen ? ToolStatus::ok : ToolStatus::missing, 0});
   TrackingFrame image{frame.stamp, FrameId{"Ras"}, {}};
-  Rigid3 ras_from_lps = Rigid3::Identity();
-  ras_from_lps.linear() = Eigen::Vector3d(-1, -1, 1).asDiagonal();
-  image.tools.push_back({FrameId{setup.pointer.name + "Tip"}, ras_from_lps * view.T_image_pointer * tip_offset, seen ? ToolStatus::ok : ToolStatus::missing, 0});
+  image.tools.push_back({tip_frame(setup.pointer), T_ras_lps() * view.T_image_pointer * tip_offset, seen ? ToolStatus::ok : ToolStatus::missing, 0});
   TrackingFrame tracker{frame.stamp, frame.tracker, {}};
   for (const auto& t : frame.tools)
     if (t.tool == setup.reference) tracker.tools.push_back(t);
@@ -546,8 +547,8 @@ int run_navigate(const NavigateArgs& args_in) {
         tip.block<3, 1>(0, 3) = setup.p_pointer_tip;
         // INVALID until the session has calibrated the tip and registered (a replay takes the last valid ones).
         const auto status_of = [](bool known) { return known ? ToolStatus::ok : ToolStatus::invalid; };
-        f.transforms[setup.pointer.name + "TipTo" + setup.pointer.name] = {tip, status_of(shared->tip_known())};
-        f.transforms[(setup.reference.name.empty() ? frame->tracker.name : setup.reference.name) + "ToImage"] = {setup.T_image_reference.matrix(),
+        f.transforms[wire_name(setup.pointer, tip_frame(setup.pointer))] = {tip, status_of(shared->tip_known())};
+        f.transforms[wire_name(FrameId{"Image"}, setup.reference.name.empty() ? frame->tracker : setup.reference)] = {setup.T_image_reference.matrix(),
                                                                                                                  status_of(shared->registered())};
         if (auto ok = writer->append(f); !ok) {
           std::lock_guard lock(mutex);

@@ -26,7 +26,7 @@ struct PrintCommand {
   int squares_y = 5;
   double marker_mm = 22.0;
   double charuco_square_mm = 30.0;
-  sim::CheckPattern check;
+  tracking::CheckPattern check;
   std::filesystem::path out;
   Common common;
 };

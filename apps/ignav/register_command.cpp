@@ -15,6 +15,7 @@
 #include "ignav/core/rigid.hpp"
 #include "ignav/io/mesh_io.hpp"
 #include "ignav/io/point_set_io.hpp"
+#include "ignav/io/pose_io.hpp"
 #include "ignav/io/transform_io.hpp"
 #include "ignav/registration/coverage.hpp"
 #include "ignav/registration/dwell.hpp"
@@ -55,9 +56,9 @@ Result<json> run_points(const PointsCommand& c) {
     moving = std::move(*m);
   } else if (!c.recording.empty()) {
     if (c.tip.empty()) return fail(Errc::invalid_argument, "--moving-recording needs --tip (the pointer's tip, from ignav calibrate pivot)");
-    auto tip = read_tip(c.tip);
+    auto tip = io::read_tip(c.tip);
     if (!tip) return std::unexpected(tip.error());
-    auto loaded = load_poses(c.recording, c.transform);
+    auto loaded = io::load_poses(c.recording, c.transform, "--transform");
     if (!loaded) return std::unexpected(loaded.error());
     std::vector<Eigen::Vector3d> tips;
     for (const auto& T : loaded->poses) tips.push_back(T * *tip);
@@ -187,7 +188,7 @@ Result<json> run_surface(const SurfaceCommand& c) {
   options.max_iterations = c.iterations;
   if (!c.initial.empty()) {
     if (c.method == "goicp") return fail(Errc::invalid_argument, "--initial is for --method icp; Go-ICP needs no starting pose");
-    auto initial = read_rigid_file(c.initial, "--initial");
+    auto initial = io::read_rigid_file(c.initial, "--initial");
     if (!initial) return std::unexpected(initial.error());
     options.initial = *initial;
   }

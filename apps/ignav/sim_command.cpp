@@ -13,17 +13,18 @@
 #include <opencv2/imgcodecs.hpp>
 
 #include "cli.hpp"
-#include "sim_tools.hpp"
-#include "ignav/tracking/camera_tracker.hpp"
 #include "ignav/core/rigid.hpp"
+#include "ignav/io/camera_io.hpp"
 #include "ignav/io/point_set_io.hpp"
 #include "ignav/io/sequence_io.hpp"
-#include "ignav/io/volume_io.hpp"
-#include "ignav/io/camera_io.hpp"
 #include "ignav/io/tool_io.hpp"
+#include "ignav/io/volume_io.hpp"
 #include "ignav/sim/lego_phantom.hpp"
+#include "ignav/sim/optical_tools.hpp"
 #include "ignav/sim/simulated_camera.hpp"
+#include "ignav/sim/simulated_camera_source.hpp"
 #include "ignav/sim/simulated_tracker.hpp"
+#include "ignav/tracking/camera_tracker.hpp"
 
 namespace ignav::cli {
 namespace {
@@ -152,13 +153,13 @@ Result<json> run_tracker(const TrackerCommand& c) {
   Rigid3 T_tracker_reference = Rigid3::Identity();
   T_tracker_reference.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi, 0, 0));  // facing the tracker
   T_tracker_reference.translation() = Eigen::Vector3d(-120, 0, 1050);
-  json truth{{"motion", c.motion}, {"p_stylus_tip_mm", json_xyz(kStylusTip)},
+  json truth{{"motion", c.motion}, {"p_stylus_tip_mm", json_xyz(sim::kStylusTip)},
              {"T_tracker_reference", to_json_row_major(T_tracker_reference.matrix())}};
   std::unique_ptr<sim::Motion> motion;
   if (c.motion == "pivot") {
     sim::PivotMotionOptions p;
     p.p_tracker_pivot = p_tracker_work;
-    p.p_tool_tip = kStylusTip;
+    p.p_tool_tip = sim::kStylusTip;
     p.axis_tracker = towards_tracker;
     p.duration_s = c.duration_s;
     motion = sim::pivot_motion(p);
@@ -167,7 +168,7 @@ Result<json> run_tracker(const TrackerCommand& c) {
     sim::DwellMotionOptions d;
     d.points_tracker = {p_tracker_work, p_tracker_work + Eigen::Vector3d(60, 0, 10), p_tracker_work + Eigen::Vector3d(0, 50, 5),
                         p_tracker_work + Eigen::Vector3d(45, 45, 20)};
-    d.p_tool_tip = kStylusTip;
+    d.p_tool_tip = sim::kStylusTip;
     d.axis_tracker = towards_tracker;
     d.dwell_s = std::max(0.5, (c.duration_s + d.transit_s) / d.points_tracker.size() - d.transit_s);
     d.seed = c.seed;
@@ -184,7 +185,7 @@ Result<json> run_tracker(const TrackerCommand& c) {
       t.path_tracker.push_back(p_tracker_work + Eigen::Vector3d(40 * std::cos(a), 40 * std::sin(a), 5 * std::sin(3 * a)));
     }
     t.normals_tracker.assign(t.path_tracker.size(), towards_tracker);
-    t.p_tool_tip = kStylusTip;
+    t.p_tool_tip = sim::kStylusTip;
     t.speed_mm_s = 2 * std::numbers::pi * 40 / c.duration_s;
     auto m = sim::trace_motion(t);
     if (!m) return std::unexpected(m.error());
@@ -200,8 +201,8 @@ Result<json> run_tracker(const TrackerCommand& c) {
   }
   std::shared_ptr<const sim::Motion> stylus_motion = std::move(motion);
   auto tracker = sim::SimulatedTracker::create(
-      {sim::SimulatedTool{FrameId{"Stylus"}, kStylusMarkers, stylus_motion},
-       sim::SimulatedTool{FrameId{"Reference"}, kReferenceMarkers, sim::static_motion(T_tracker_reference, c.duration_s)}},
+      {sim::SimulatedTool{FrameId{"Stylus"}, sim::kStylusMarkers, stylus_motion},
+       sim::SimulatedTool{FrameId{"Reference"}, sim::kReferenceMarkers, sim::static_motion(T_tracker_reference, c.duration_s)}},
       o);
   if (!tracker) return std::unexpected(tracker.error());
   auto writer = io::SequenceWriter::open(c.out);
@@ -223,7 +224,7 @@ Result<json> run_tracker(const TrackerCommand& c) {
     if (auto ok = write_json_file(c.truth, truth); !ok) return std::unexpected(ok.error());
   }
   return json{{"recording", c.out.string()}, {"frames", frames}, {"duration_s", c.duration_s},
-              {"rate_hz", c.rate_hz}, {"motion", c.motion}, {"transforms", {"StylusToTracker", "ReferenceToTracker"}}};
+              {"rate_hz", c.rate_hz}, {"motion", c.motion}, {"transforms", {wire_name(FrameId{"Tracker"}, FrameId{"Stylus"}), wire_name(FrameId{"Tracker"}, FrameId{"Reference"})}}};
 }
 
 // ------------------------------------------------------------------------------------------------
@@ -250,12 +251,12 @@ struct CameraCommand {
 Result<json> run_camera_tools(const CameraCommand& c, const sim::PinholeCamera& camera) {
   auto tools = io::read_tool_definitions(c.tools);
   if (!tools) return std::unexpected(tools.error());
-  tracking::SimulatedSceneOptions scene;
+  sim::SimulatedSceneOptions scene;
   if (!c.reference.empty()) scene.reference = c.reference;
   scene.rate_hz = c.rate_hz;
   scene.seed = c.seed;
   scene.render = sim::RenderOptions{.defocus_sigma_px = c.blur_px, .noise_sigma = c.noise, .seed = c.seed};
-  auto source = tracking::SimulatedCameraSource::create(camera, *tools, scene);
+  auto source = sim::SimulatedCameraSource::create(camera, *tools, scene);
   if (!source) return std::unexpected(source.error());
   if (auto ok = (*source)->open(); !ok) return std::unexpected(ok.error());
   json frames = json::array();
@@ -316,7 +317,7 @@ Result<json> run_camera(const CameraCommand& c) {
   auto renderer = sim::CameraRenderer::create(
       camera, sim::RenderOptions{.defocus_sigma_px = c.blur_px, .noise_sigma = c.noise, .seed = c.seed});
   if (!renderer) return std::unexpected(renderer.error());
-  auto board = spec->check     ? sim::check_pattern_sheet(sim::CheckPattern{}, Rigid3::Identity())
+  auto board = spec->check     ? sim::check_pattern_sheet(tracking::CheckPattern{}, Rigid3::Identity())
                : spec->charuco ? sim::charuco_board_sheet(cols, rows, c.square_mm, spec->marker_mm, spec->dictionary, Rigid3::Identity())
                                : sim::checkerboard_sheet(cols, rows, c.square_mm, Rigid3::Identity());
   if (!board) return std::unexpected(board.error());

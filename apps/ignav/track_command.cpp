@@ -13,6 +13,7 @@
 #include "ignav/io/camera_io.hpp"
 #include "ignav/io/sequence_io.hpp"
 #include "ignav/io/tool_io.hpp"
+#include "ignav/sim/simulated_camera_source.hpp"
 #include "ignav/streaming/igtl_server.hpp"
 #include "ignav/streaming/tracking_messages.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
@@ -73,10 +74,10 @@ Result<std::unique_ptr<tracking::CameraTracker>> make_camera_tracker(const Camer
     camera.cx = intrinsics.K(0, 2);
     camera.cy = intrinsics.K(1, 2);
     for (std::size_t i = 0; i < std::min<std::size_t>(5, intrinsics.distortion.size()); ++i) camera.distortion[i] = intrinsics.distortion[i];
-    tracking::SimulatedSceneOptions scene;
+    sim::SimulatedSceneOptions scene;
     if (!c.reference.empty()) scene.reference = c.reference;
     scene.realtime = c.realtime;
-    auto s = tracking::SimulatedCameraSource::create(camera, *tools, scene);
+    auto s = sim::SimulatedCameraSource::create(camera, *tools, scene);
     if (!s) return std::unexpected(s.error());
     source = std::move(*s);
   } else if (c.camera.find_first_of("*?[") != std::string::npos || std::filesystem::is_directory(c.camera)) {

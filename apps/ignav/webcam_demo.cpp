@@ -10,6 +10,8 @@
 
 #include "ignav/calibration/camera_calibration.hpp"
 #include "ignav/core/rigid.hpp"
+#include "ignav/sim/motions.hpp"
+#include "ignav/sim/simulated_camera_source.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
 #include "ignav/tracking/detection.hpp"
 
@@ -101,9 +103,9 @@ Result<WebcamDemo> make_webcam_demo(const Volume& ct, const Plan& plan, const st
   const Eigen::Vector3d tip(0, 0, -150);  // the card's centre 150 mm up the shaft (the truth; the demo calibrates it)
   auto session = demo_motion(plan, T_camera_image, tip);
   if (!session) return std::unexpected(session.error());
-  auto touchable = std::make_shared<TouchableMotion>(session->motion, tip);
+  auto touchable = std::make_shared<sim::TouchableMotion>(session->motion, tip);
 
-  tracking::SimulatedSceneOptions scene;
+  sim::SimulatedSceneOptions scene;
   scene.reference = reference;
   scene.realtime = true;
   scene.rate_hz = 30.0;
@@ -111,7 +113,7 @@ Result<WebcamDemo> make_webcam_demo(const Volume& ct, const Plan& plan, const st
   scene.motions[pointer] = touchable;
   scene.motions[reference] = sim::static_motion(T_camera_reference, 1e9);
   if (keyboard) scene.motions[keyboard->name] = sim::static_motion(T_camera_keyboard, 1e9);
-  auto source = tracking::SimulatedCameraSource::create(camera, *tools, scene);
+  auto source = sim::SimulatedCameraSource::create(camera, *tools, scene);
   if (!source) return std::unexpected(source.error());
   tracking::MarkerTrackerOptions options;
   options.reference = reference;

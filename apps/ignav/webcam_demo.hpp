@@ -16,6 +16,7 @@
 #include "ignav/core/volume.hpp"
 #include "ignav/io/camera_io.hpp"
 #include "ignav/io/tool_io.hpp"
+#include "ignav/sim/motions.hpp"
 #include "ignav/sim/simulated_camera.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
 #include "ignav/tracking/tracker.hpp"
@@ -34,8 +35,8 @@ struct WebcamCalibration {
 struct WebcamDemo {
   std::unique_ptr<tracking::Tracker> tracker;  ///< poses relative to the reference
   tracking::CameraTracker* camera_tracker = nullptr;  ///< the same tracker, as the camera's (for the page's view)
-  std::shared_ptr<TouchableMotion> pointer_motion;
-  std::shared_ptr<HeldMotion> gate;  ///< the session's motion, started with the script
+  std::shared_ptr<sim::TouchableMotion> pointer_motion;
+  std::shared_ptr<sim::HeldMotion> gate;  ///< the session's motion, started with the script
   DemoTimeline timeline;
   Rigid3 truth_T_image_reference = Rigid3::Identity();
   Eigen::Vector3d truth_tip = Eigen::Vector3d::Zero();

@@ -5,7 +5,18 @@
 
 namespace ignav {
 
+const Rigid3& T_ras_lps() {
+  static const Rigid3 T = [] {
+    Rigid3 flip = Rigid3::Identity();
+    flip.linear() = Eigen::Vector3d(-1, -1, 1).asDiagonal();
+    return flip;
+  }();
+  return T;
+}
+
 std::string wire_name(const FrameId& to, const FrameId& from) { return from.name + "To" + to.name; }
+
+FrameId tip_frame(const FrameId& tool) { return FrameId{tool.name + "Tip"}; }
 
 std::optional<WireFrames> parse_wire_name(std::string_view name) {
   // Frame names may themselves contain "To" (e.g. "ToolTo..."), so accept a split only where the

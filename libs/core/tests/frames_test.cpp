@@ -6,6 +6,14 @@
 namespace ignav {
 namespace {
 
+TEST(PatientSpace, RasAndLpsDifferInTheSignsOfXAndY) {
+  // A point 10 mm to the patient's left, 20 mm posterior, 30 mm superior (LPS) is x = -10,
+  // y = -20, z = 30 in RAS; the flip is its own inverse.
+  EXPECT_TRUE((T_ras_lps() * Eigen::Vector3d(10, 20, 30)).isApprox(Eigen::Vector3d(-10, -20, 30)));
+  EXPECT_TRUE((T_ras_lps() * T_ras_lps()).isApprox(Rigid3::Identity()));
+  EXPECT_DOUBLE_EQ(T_ras_lps().linear().determinant(), 1.0) << "a rotation about z by pi, not a mirror";
+}
+
 TEST(WireName, SpellsFromToTo) {
   EXPECT_EQ(wire_name(FrameId{"Tracker"}, FrameId{"Probe"}), "ProbeToTracker");
 }

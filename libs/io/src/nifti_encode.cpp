@@ -67,8 +67,7 @@ Result<std::string> encode_nifti1(const Volume& volume) {
   put<std::int16_t>(out, 70, code);
   put<std::int16_t>(out, 72, static_cast<std::int16_t>(bytes * 8));
 
-  // RAS = diag(-1, -1, 1) LPS.
-  const Eigen::Matrix3d ras_from_lps = Eigen::Vector3d(-1, -1, 1).asDiagonal();
+  const Eigen::Matrix3d ras_from_lps = T_ras_lps().linear();
   const Eigen::Matrix3d R = ras_from_lps * volume.direction;
   const Eigen::Vector3d origin = ras_from_lps * volume.origin_lps_mm;
   // qform: a rotation as a quaternion with qfac for a left-handed grid.

@@ -6,6 +6,7 @@
 
 #include <cmath>
 
+#include "ignav/core/frames.hpp"
 #include "json_util.hpp"
 #include "text_util.hpp"
 
@@ -15,7 +16,7 @@ namespace {
 using nlohmann::json;
 
 // RAS <-> LPS: negate x and y (the fixed T_ras_lps).
-Eigen::Vector3d flip_xy(const Eigen::Vector3d& p) { return {-p.x(), -p.y(), p.z()}; }
+Eigen::Vector3d flip_xy(const Eigen::Vector3d& p) { return T_ras_lps() * p; }
 
 Result<Eigen::Vector3d> vector3(const json& value, std::string_view where) {
   if (!value.is_array() || value.size() != 3) {

@@ -13,7 +13,7 @@
 
 #include "ignav/core/rigid.hpp"
 #include "ignav/io/tool_io.hpp"
-#include "ignav/sim/opencv_dictionary.hpp"
+#include "ignav/tracking/aruco_dictionary.hpp"
 
 namespace ignav::sim {
 namespace {
@@ -85,7 +85,7 @@ cv::Mat PinholeCamera::D() const {
 
 Result<PrintedSheet> aruco_marker_sheet(const std::string& dictionary, int marker_id, double size_mm,
                                         const Rigid3& T_world_sheet) {
-  const auto id = opencv_dictionary(dictionary);
+  const auto id = tracking::opencv_dictionary(dictionary);
   if (!id) return fail(Errc::invalid_argument, fmt::format("unknown ArUco dictionary '{}'", dictionary));
   const auto size = io::dictionary_size(dictionary);
   if (marker_id < 0 || !size || marker_id >= *size) {
@@ -142,7 +142,7 @@ Result<PrintedSheet> charuco_board_sheet(int squares_x, int squares_y, double sq
                                                     "square {} mm, marker {} mm",
                                                     squares_x, squares_y, square_mm, marker_mm));
   }
-  const auto id = opencv_dictionary(dictionary);
+  const auto id = tracking::opencv_dictionary(dictionary);
   if (!id) return fail(Errc::invalid_argument, fmt::format("unknown ArUco dictionary '{}'", dictionary));
   const auto dict = cv::aruco::getPredefinedDictionary(*id);
   const int markers = (squares_x * squares_y) / 2;
@@ -169,14 +169,7 @@ Result<PrintedSheet> charuco_board_sheet(int squares_x, int squares_y, double sq
   return sheet;
 }
 
-Rigid3 CheckPattern::T_a_b() const {
-  Rigid3 T = Rigid3::Identity();
-  T.linear() = so3_exp(Eigen::Vector3d(0, 0, std::numbers::pi / 2));
-  T.translation() = Eigen::Vector3d(distance_mm, 0, 0);
-  return T;
-}
-
-Result<PrintedSheet> check_pattern_sheet(const CheckPattern& p, const Rigid3& T_world_sheet) {
+Result<PrintedSheet> check_pattern_sheet(const tracking::CheckPattern& p, const Rigid3& T_world_sheet) {
   if (p.id_a == p.id_b) return fail(Errc::invalid_argument, fmt::format("the check pattern needs two different ids, got {} twice", p.id_a));
   if (!(p.marker_mm > 0) || !(p.distance_mm >= 1.5 * p.marker_mm) || !std::isfinite(p.distance_mm)) {
     return fail(Errc::invalid_argument, fmt::format("check pattern: marker {} mm and distance {} mm (at least 1.5 markers) are needed",

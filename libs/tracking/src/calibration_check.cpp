@@ -14,6 +14,14 @@
 #include "ignav/tracking/detection.hpp"
 
 namespace ignav::tracking {
+
+Rigid3 CheckPattern::T_a_b() const {
+  Rigid3 T = Rigid3::Identity();
+  T.linear() = so3_exp(Eigen::Vector3d(0, 0, std::numbers::pi / 2));
+  T.translation() = Eigen::Vector3d(distance_mm, 0, 0);
+  return T;
+}
+
 namespace {
 
 constexpr double kDeg = 180.0 / std::numbers::pi;
@@ -49,7 +57,7 @@ double median(std::vector<double> v) {
 
 }  // namespace
 
-Result<CheckView> check_view(const cv::Mat& image, const io::CameraIntrinsics& camera, const sim::CheckPattern& pattern) {
+Result<CheckView> check_view(const cv::Mat& image, const io::CameraIntrinsics& camera, const CheckPattern& pattern) {
   if (camera.image_width <= 0 || !(camera.K(0, 0) > 0)) return fail(Errc::invalid_argument, "the intrinsics are not a camera");
   if (image.cols != camera.image_width || image.rows != camera.image_height) {
     return fail(Errc::invalid_argument, fmt::format("image is {}x{} px but the camera was calibrated at {}x{}", image.cols, image.rows,

@@ -14,7 +14,7 @@
 #include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
-#include "ignav/sim/opencv_dictionary.hpp"
+#include "ignav/tracking/aruco_dictionary.hpp"
 
 namespace ignav::tracking {
 Result<cv::Mat> to_grey(const cv::Mat& image) {
@@ -196,7 +196,7 @@ bool refine_by_edges(const cv::Mat& grey, std::array<cv::Point2f, 4>& corners, i
 
 Result<MarkerDetector> MarkerDetector::create(const std::string& dictionary, const MarkerDetectionOptions& options,
                                               const cv::Mat& K, const cv::Mat& distortion) {
-  const auto id = sim::opencv_dictionary(dictionary);
+  const auto id = opencv_dictionary(dictionary);
   if (!id) return fail(Errc::invalid_argument, fmt::format("unknown ArUco dictionary '{}'", dictionary));
   if (!(options.min_marker_fraction >= 0 && options.min_marker_fraction < 1)) {
     return fail(Errc::invalid_argument, fmt::format("min_marker_fraction {} must be in [0, 1)", options.min_marker_fraction));
@@ -290,7 +290,7 @@ Result<std::vector<MarkerObservation>> detect_markers(const cv::Mat& image, cons
 }
 
 Result<CharucoCorners> detect_charuco(const cv::Mat& image, const CharucoBoardSpec& spec) {
-  const auto id = sim::opencv_dictionary(spec.dictionary);
+  const auto id = opencv_dictionary(spec.dictionary);
   if (!id) return fail(Errc::invalid_argument, fmt::format("unknown ArUco dictionary '{}'", spec.dictionary));
   if (spec.squares_x < 2 || spec.squares_y < 2 || !(spec.square_mm > 0) || !(spec.marker_mm > 0) || !(spec.marker_mm < spec.square_mm)) {
     return fail(Errc::invalid_argument, fmt::format("ChArUco board {}x{} squares of {} mm with {} mm markers: need at least 2x2 "

@@ -13,8 +13,8 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ignav/core/rigid.hpp"
+#include "ignav/tracking/aruco_dictionary.hpp"
 #include "ignav/tracking/detection.hpp"
-#include "ignav/sim/opencv_dictionary.hpp"
 #include "normalized_pnp.hpp"
 
 namespace ignav::tracking {
@@ -61,7 +61,7 @@ Result<MarkerTracker> MarkerTracker::create(std::vector<io::ToolDefinition> tool
       }
     }
   }
-  if (!sim::opencv_dictionary(dictionary)) return fail(Errc::invalid_argument, fmt::format("unknown dictionary '{}'", dictionary));
+  if (!opencv_dictionary(dictionary)) return fail(Errc::invalid_argument, fmt::format("unknown dictionary '{}'", dictionary));
   if (!(options.search_margin >= 0) || options.full_search_every < 1) {
     return fail(Errc::invalid_argument, fmt::format("search_margin {} must be >= 0 and full_search_every {} >= 1",
                                                     options.search_margin, options.full_search_every));

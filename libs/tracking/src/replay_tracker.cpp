@@ -5,7 +5,7 @@
 #include <fmt/ranges.h>
 
 #include "ignav/core/rigid.hpp"
-#include "pacing.hpp"
+#include "ignav/tracking/pacing.hpp"
 
 namespace ignav::tracking {
 
@@ -50,7 +50,7 @@ Result<TrackingFrame> ReplayTracker::do_next(std::chrono::milliseconds timeout) 
   const double t0 = recording_.frames.front().timestamp_s;
   const auto stamp = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(f.timestamp_s - t0));
   if (options_.realtime) {
-    if (auto ok = detail::wait_until(stamp, timeout); !ok) return std::unexpected(ok.error());
+    if (auto ok = wait_until(stamp, timeout); !ok) return std::unexpected(ok.error());
   }
   ++next_;
   TrackingFrame out;
@@ -74,41 +74,6 @@ Result<TrackingFrame> ReplayTracker::do_next(std::chrono::milliseconds timeout) 
     out.tools.push_back(pose);
   }
   return out;
-}
-
-SimulatedTrackerSource::SimulatedTrackerSource(std::vector<sim::SimulatedTool> tools,
-                                               const sim::SimulatedTrackerOptions& tracker,
-                                               const SimulatedSourceOptions& options)
-    : tool_models_(std::move(tools)), tracker_options_(tracker), options_(options) {}
-
-std::vector<FrameId> SimulatedTrackerSource::tools() const {
-  std::vector<FrameId> out;
-  for (const auto& t : tool_models_) out.push_back(t.name);
-  return out;
-}
-
-Result<void> SimulatedTrackerSource::do_connect() {
-  start_ = Clock::now();
-  auto tracker = sim::SimulatedTracker::create(tool_models_, tracker_options_, start_);
-  if (!tracker) return std::unexpected(tracker.error());
-  tracker_.emplace(std::move(*tracker));
-  pending_.reset();
-  last_.reset();
-  return {};
-}
-
-Result<TrackingFrame> SimulatedTrackerSource::do_next(std::chrono::milliseconds timeout) {
-  if (!pending_) pending_ = tracker_->next();
-  if (options_.end_after_s && pending_->t_measured_s > *options_.end_after_s) {
-    return fail(Errc::device, fmt::format("end of stream: the simulation ended after {} s", *options_.end_after_s));
-  }
-  if (options_.realtime) {
-    const auto due = start_ + std::chrono::duration_cast<Clock::duration>(std::chrono::duration<double>(pending_->t_emitted_s));
-    if (auto ok = detail::wait_until(due, timeout); !ok) return std::unexpected(ok.error());
-  }
-  last_ = std::move(pending_);
-  pending_.reset();
-  return last_->measured;
 }
 
 }  // namespace ignav::tracking

@@ -8,12 +8,13 @@
 #include <gtest/gtest.h>
 
 #include "ignav/core/rigid.hpp"
+#include "ignav/sim/simulated_camera.hpp"
 
 namespace ignav::tracking {
 namespace {
 
 /// Views of the check pattern spread over the image at 15-40 degrees of tilt.
-std::vector<cv::Mat> views_of(const sim::CheckPattern& pattern, const sim::PinholeCamera& camera) {
+std::vector<cv::Mat> views_of(const tracking::CheckPattern& pattern, const sim::PinholeCamera& camera) {
   auto renderer = sim::CameraRenderer::create(camera, sim::RenderOptions{.defocus_sigma_px = 0.7, .noise_sigma = 2.0, .seed = 9});
   std::vector<cv::Mat> images;
   const std::array<Eigen::Vector3d, 6> where{Eigen::Vector3d(-90, -60, 420), Eigen::Vector3d(90, -60, 450), Eigen::Vector3d(0, 0, 380),
@@ -30,7 +31,7 @@ std::vector<cv::Mat> views_of(const sim::CheckPattern& pattern, const sim::Pinho
   return images;
 }
 
-Result<CheckSummary> check_with(const io::CameraIntrinsics& intrinsics, const std::vector<cv::Mat>& images, const sim::CheckPattern& p) {
+Result<CheckSummary> check_with(const io::CameraIntrinsics& intrinsics, const std::vector<cv::Mat>& images, const tracking::CheckPattern& p) {
   std::vector<CheckView> views;
   for (const auto& image : images) {
     auto v = check_view(image, intrinsics, p);
@@ -41,7 +42,7 @@ Result<CheckSummary> check_with(const io::CameraIntrinsics& intrinsics, const st
 }
 
 TEST(CalibrationCheck, TheTrueCalibrationPassesAndWrongOnesFail) {
-  const sim::CheckPattern pattern;
+  const tracking::CheckPattern pattern;
   const auto camera = sim::PinholeCamera::webcam();
   const auto images = views_of(pattern, camera);
   const auto good = check_with(camera.intrinsics(), images, pattern);
@@ -76,15 +77,15 @@ TEST(CalibrationCheck, TheTrueCalibrationPassesAndWrongOnesFail) {
 }
 
 TEST(CalibrationCheck, BadInput) {
-  const sim::CheckPattern pattern;
+  const tracking::CheckPattern pattern;
   const auto camera = sim::PinholeCamera::webcam();
   EXPECT_EQ(check_view(cv::Mat(480, 640, CV_8UC1, cv::Scalar(128)), camera.intrinsics(), pattern).error().code, Errc::not_found);
   EXPECT_EQ(check_view(cv::Mat(100, 100, CV_8UC1, cv::Scalar(128)), camera.intrinsics(), pattern).error().code, Errc::invalid_argument);
   EXPECT_FALSE(summarize_check({}, {}));
-  sim::CheckPattern same = pattern;
+  tracking::CheckPattern same = pattern;
   same.id_b = same.id_a;
   EXPECT_FALSE(sim::check_pattern_sheet(same, Rigid3::Identity()));
-  sim::CheckPattern close = pattern;
+  tracking::CheckPattern close = pattern;
   close.distance_mm = 30;
   EXPECT_FALSE(sim::check_pattern_sheet(close, Rigid3::Identity()));
 }

@@ -13,6 +13,7 @@
 #include <opencv2/imgproc.hpp>
 
 #include "ignav/core/rigid.hpp"
+#include "ignav/sim/simulated_camera_source.hpp"
 #include "ignav/tracking/tracker_view.hpp"
 
 namespace ignav::tracking {
@@ -30,11 +31,11 @@ std::vector<io::ToolDefinition> tools() {
 
 TEST(CameraTracker, TracksTheSimulatedSceneRelativeToTheReference) {
   const auto camera = sim::PinholeCamera::webcam();
-  SimulatedSceneOptions scene_options;
+  sim::SimulatedSceneOptions scene_options;
   scene_options.reference = "Reference";
-  auto source = SimulatedCameraSource::create(camera, tools(), scene_options);
+  auto source = sim::SimulatedCameraSource::create(camera, tools(), scene_options);
   ASSERT_TRUE(source) << source.error().message;
-  SimulatedCameraSource* scene = source->get();
+  sim::SimulatedCameraSource* scene = source->get();
   MarkerTrackerOptions options;
   options.reference = "Reference";
   auto marker_tracker = MarkerTracker::create(tools(), camera.intrinsics(), options);
@@ -64,7 +65,7 @@ TEST(CameraTracker, TracksTheSimulatedSceneRelativeToTheReference) {
 // each tracked tool's axes at its origin.
 TEST(CameraTracker, ItsObserverAndTheTrackerViewShowWhatWasFound) {
   const auto camera = sim::PinholeCamera::webcam();
-  auto source = SimulatedCameraSource::create(camera, tools());
+  auto source = sim::SimulatedCameraSource::create(camera, tools());
   ASSERT_TRUE(source);
   auto marker_tracker = MarkerTracker::create(tools(), camera.intrinsics());
   ASSERT_TRUE(marker_tracker);
@@ -140,14 +141,14 @@ TEST(CameraTracker, ItsObserverAndTheTrackerViewShowWhatWasFound) {
 // scripted motions keep the wall clock's time.
 TEST(CameraTracker, ASlowReaderMakesTheSimulatedWebcamDropFrames) {
   const sim::PinholeCamera camera = sim::PinholeCamera::webcam(320, 240);
-  SimulatedSceneOptions options;
+  sim::SimulatedSceneOptions options;
   options.realtime = true;
   options.rate_hz = 30.0;
   Rigid3 T = Rigid3::Identity();
   T.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi, 0, 0));
   T.translation() = Eigen::Vector3d(0, 0, 400);
   options.motions["Stylus"] = sim::static_motion(T, 1e9);
-  auto source = SimulatedCameraSource::create(camera, tools(), options);
+  auto source = sim::SimulatedCameraSource::create(camera, tools(), options);
   ASSERT_TRUE(source);
   ASSERT_TRUE((*source)->open());
   auto first = (*source)->grab(std::chrono::milliseconds(1000));

@@ -9,6 +9,7 @@
 #include <gtest/gtest.h>
 
 #include "ignav/core/rigid.hpp"
+#include "ignav/sim/simulated_tracker_source.hpp"
 #include "ignav/tracking/replay_tracker.hpp"
 
 namespace ignav::tracking {
@@ -141,8 +142,8 @@ TEST(SimulatedTrackerSource, ServesTheSimulatedTrackerWithItsTruth) {
   sim::FreeMotionOptions motion;
   motion.centre.translation() = Eigen::Vector3d(0, 0, 1000);
   motion.duration_s = 1.0;
-  SimulatedTrackerSource source({sim::SimulatedTool{FrameId{"Reference"}, {{0, 0, 0}, {50, 0, 0}, {0, 40, 0}}, sim::free_motion(motion)}},
-                                options, SimulatedSourceOptions{.realtime = false, .end_after_s = 0.5});
+  sim::SimulatedTrackerSource source({sim::SimulatedTool{FrameId{"Reference"}, {{0, 0, 0}, {50, 0, 0}, {0, 40, 0}}, sim::free_motion(motion)}},
+                                options, sim::SimulatedSourceOptions{.realtime = false, .end_after_s = 0.5});
   EXPECT_FALSE(source.next_frame(milliseconds(0)));
   ASSERT_TRUE(source.connect());
   ASSERT_TRUE(source.start_tracking());
@@ -182,8 +183,8 @@ TEST(SimulatedTrackerSource, ItsNoiseIsTheFleModelsThroughTheFit) {
     options.seed = seed;
     Rigid3 T = Rigid3::Identity();
     T.translation() = Eigen::Vector3d(0, 0, 1000);
-    SimulatedTrackerSource source({sim::SimulatedTool{FrameId{"Reference"}, {{0, 0, 0}, {50, 0, 0}, {0, 40, 0}}, sim::static_motion(T, 1)}},
-                                  options, SimulatedSourceOptions{.realtime = false, .end_after_s = 0.5});
+    sim::SimulatedTrackerSource source({sim::SimulatedTool{FrameId{"Reference"}, {{0, 0, 0}, {50, 0, 0}, {0, 40, 0}}, sim::static_motion(T, 1)}},
+                                  options, sim::SimulatedSourceOptions{.realtime = false, .end_after_s = 0.5});
     ASSERT_TRUE(source.connect());
     ASSERT_TRUE(source.start_tracking());
     for (auto f = source.next_frame(milliseconds(0)); f; f = source.next_frame(milliseconds(0)), ++frames) {

@@ -19,6 +19,10 @@ using Rigid3 = Eigen::Isometry3d;
 /// Voxel index -> patient mapping (spacing and direction make it non-rigid), e.g. T_lps_ijk.
 using Affine3 = Eigen::Affine3d;
 
+/// Patient space is LPS (DICOM, ITK, ignav); 3D Slicer's files and messages are RAS. T_ras_lps
+/// negates x and y, and is its own inverse (T_lps_ras). The one place the flip is written.
+[[nodiscard]] const Rigid3& T_ras_lps();
+
 struct FrameId {
   std::string name;  ///< "Tracker", "Stylus", "StylusTip", "CT"
   friend auto operator<=>(const FrameId&, const FrameId&) = default;
@@ -33,6 +37,10 @@ struct FrameTransform {
 
 /// OpenIGTLink/PLUS/Slicer spell T_tracker_probe "ProbeToTracker". Only these two functions know.
 [[nodiscard]] std::string wire_name(const FrameId& to, const FrameId& from);
+
+/// The frame of a tool's calibrated tip: "Stylus" -> "StylusTip" (so T_stylus_stylustip is the
+/// wire name "StylusTipToStylus").
+[[nodiscard]] FrameId tip_frame(const FrameId& tool);
 
 /// The frames of a wire name: "StylusTipToReference" -> {to: Reference, from: StylusTip}.
 /// Splits at the last "To" that leaves two capitalised, non-empty names; nullopt if none does.

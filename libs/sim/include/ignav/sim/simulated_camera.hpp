@@ -18,6 +18,7 @@
 #include "ignav/core/frames.hpp"
 #include "ignav/core/result.hpp"
 #include "ignav/io/camera_io.hpp"
+#include "ignav/tracking/calibration_check.hpp"
 
 namespace ignav::sim {
 
@@ -73,22 +74,10 @@ struct PrintedSheet {
 [[nodiscard]] Result<PrintedSheet> charuco_board_sheet(int squares_x, int squares_y, double square_mm, double marker_mm,
                                                        const std::string& dictionary, const Rigid3& T_world_sheet);
 
-/// The calibration check pattern: two ArUco markers on one sheet, each marker's four corners a
-/// local frame. Marker A (id_a) sits at x = -distance/2, marker B (id_b) at x = +distance/2, turned
-/// 90 degrees counter-clockwise in the plane of the paper; a white margin of one marker around
-/// both. Ground-truth points: both markers' corners, ids marker_id * 4 + k (OpenCV's order).
-struct CheckPattern {
-  std::string dictionary = "DICT_4X4_50";
-  int id_a = 40;
-  int id_b = 41;
-  double marker_mm = 40.0;
-  double distance_mm = 120.0;  ///< between the markers' centres
-  /// T_a_b as printed: B's frame in A's.
-  [[nodiscard]] Rigid3 T_a_b() const;
-};
 /// invalid_argument for an unknown dictionary or id, equal ids, or markers whose quiet zones would
 /// touch (distance below 1.5 marker edges).
-[[nodiscard]] Result<PrintedSheet> check_pattern_sheet(const CheckPattern& pattern, const Rigid3& T_world_sheet);
+/// The printed check pattern (tracking::CheckPattern) as a sheet.
+[[nodiscard]] Result<PrintedSheet> check_pattern_sheet(const tracking::CheckPattern& pattern, const Rigid3& T_world_sheet);
 
 struct RenderOptions {
   int supersampling = 3;           ///< samples per pixel side (anti-aliasing)

@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Checking a camera calibration as the teaching system does: a second printed pattern with known
-// metric properties (sim::CheckPattern: two markers, each marker's corners a local frame, at a
+// metric properties (CheckPattern: two markers, each marker's corners a local frame, at a
 // known distance and relative orientation) is seen through the calibrated camera, and the distance
 // and angle between the two frames are compared with the print. A calibration that reprojects its
 // own board well can still measure badly elsewhere; this says so, with a verdict.
@@ -11,11 +11,25 @@
 
 #include <opencv2/core.hpp>
 
+#include "ignav/core/frames.hpp"
 #include "ignav/core/result.hpp"
 #include "ignav/io/camera_io.hpp"
-#include "ignav/sim/simulated_camera.hpp"
 
 namespace ignav::tracking {
+
+/// The calibration check pattern: two ArUco markers on one sheet, each marker's four corners a
+/// local frame. Marker A (id_a) sits at x = -distance/2, marker B (id_b) at x = +distance/2, turned
+/// 90 degrees counter-clockwise in the plane of the paper; a white margin of one marker around
+/// both. Ground-truth points: both markers' corners, ids marker_id * 4 + k (OpenCV's order).
+struct CheckPattern {
+  std::string dictionary = "DICT_4X4_50";
+  int id_a = 40;
+  int id_b = 41;
+  double marker_mm = 40.0;
+  double distance_mm = 120.0;  ///< between the markers' centres
+  /// T_a_b as printed: B's frame in A's.
+  [[nodiscard]] Rigid3 T_a_b() const;
+};
 
 struct CheckView {
   std::string name;
@@ -29,7 +43,7 @@ struct CheckView {
 /// solutions of each, the pair whose normals agree best is kept (the markers share one flat sheet).
 /// not_found when a marker is not seen; invalid_argument for a bad image or intrinsics.
 [[nodiscard]] Result<CheckView> check_view(const cv::Mat& image, const io::CameraIntrinsics& camera,
-                                           const sim::CheckPattern& pattern);
+                                           const CheckPattern& pattern);
 
 /// Defaults sized in simulation (calibration_check_test): with the true intrinsics the 40 mm /
 /// 120 mm pattern measures within 0.1 mm and 0.3 degrees; ignoring the distortion, an 8 % focal

@@ -16,8 +16,6 @@
 #include <opencv2/core.hpp>
 
 #include "ignav/core/stamped.hpp"
-#include "ignav/sim/simulated_camera.hpp"
-#include "ignav/sim/simulated_tracker.hpp"
 #include "ignav/tracking/marker_tracker.hpp"
 #include "ignav/tracking/tracker.hpp"
 
@@ -48,46 +46,6 @@ struct LiveCameraOptions {
 /// 8-bit samples through io::decode_png (one inflate over the whole stream), everything else through
 /// cv::imdecode, with 16-bit samples scaled to 8. io when the bytes are not a readable image.
 [[nodiscard]] Result<cv::Mat> decode_image(std::span<const std::uint8_t> bytes);
-
-/// The simulated webcam looking at the tools: the reference (if any) still, 400 mm away; every other
-/// tool moving freely beside it. Ground truth for each frame is kept.
-struct SimulatedSceneOptions {
-  std::optional<std::string> reference;
-  double rate_hz = 30.0;
-  sim::RenderOptions render;
-  std::uint32_t seed = 1;
-  bool realtime = false;
-  /// With N > 0, N frames are rendered when the source opens and then served in a loop, stamped
-  /// with the wall clock when grabbed: a camera that costs nothing, for measuring the tracker's
-  /// own rate and latency.
-  int loop_frames = 0;
-  /// Tools that follow a scripted motion instead (T_camera_tool at the scene's time), by name: a
-  /// pointer going through a session, a reference clamped to a phantom.
-  std::map<std::string, std::shared_ptr<const sim::Motion>> motions;
-};
-class SimulatedCameraSource final : public CameraSource {
- public:
-  [[nodiscard]] static Result<std::unique_ptr<SimulatedCameraSource>> create(const sim::PinholeCamera& camera,
-                                                                            std::vector<io::ToolDefinition> tools,
-                                                                            const SimulatedSceneOptions& options = {});
-  Result<void> open() override;
-  Result<Stamped<cv::Mat>> grab(std::chrono::milliseconds timeout) override;
-  [[nodiscard]] std::string describe() const override { return "simulated webcam"; }
-  /// T_camera_tool of every tool in the last frame, in tool order.
-  [[nodiscard]] const std::vector<Rigid3>& truth() const { return truth_; }
-
- private:
-  SimulatedCameraSource(sim::CameraRenderer renderer, std::vector<io::ToolDefinition> tools, const SimulatedSceneOptions& options);
-  sim::CameraRenderer renderer_;
-  std::vector<io::ToolDefinition> tools_;
-  SimulatedSceneOptions options_;
-  /// Renders the next frame of the scene; `paced` waits until its time on the wall clock.
-  [[nodiscard]] Result<Stamped<cv::Mat>> render_next(std::chrono::milliseconds timeout, bool paced);
-  std::vector<Rigid3> truth_;
-  std::vector<std::pair<cv::Mat, std::vector<Rigid3>>> loop_;  ///< pre-rendered frames and their truth
-  std::size_t frame_ = 0;
-  Clock::time_point start_{};
-};
 
 /// Tracks tools in a camera's images. Poses are T_camera_tool, or T_reference_tool with a reference.
 class CameraTracker final : public Tracker {

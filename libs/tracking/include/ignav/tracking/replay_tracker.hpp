@@ -1,12 +1,11 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Trackers that need no hardware: replay of a PLUS recording, and the simulated optical tracker.
+// A tracker that needs no hardware: replay of a PLUS recording.
 #pragma once
 
 #include <filesystem>
 #include <optional>
 
 #include "ignav/io/sequence_io.hpp"
-#include "ignav/sim/simulated_tracker.hpp"
 #include "ignav/tracking/tracker.hpp"
 
 namespace ignav::tracking {
@@ -37,34 +36,6 @@ class ReplayTracker final : public Tracker {
   ReplayOptions options_;
   std::vector<FrameId> tools_;
   std::size_t next_ = 0;
-  Clock::time_point start_{};
-};
-
-struct SimulatedSourceOptions {
-  bool realtime = false;                 ///< wait until each frame is emitted (measurement + latency)
-  std::optional<double> end_after_s;     ///< end of stream after this much simulated time
-};
-
-/// The simulated optical tracker behind the Tracker interface.
-class SimulatedTrackerSource final : public Tracker {
- public:
-  SimulatedTrackerSource(std::vector<sim::SimulatedTool> tools, const sim::SimulatedTrackerOptions& tracker,
-                         const SimulatedSourceOptions& options = {});
-  [[nodiscard]] std::vector<FrameId> tools() const override;
-  /// The ground truth of the last frame returned (for tests and evaluation).
-  [[nodiscard]] const std::optional<sim::SimulatedFrame>& last_truth() const { return last_; }
-
- protected:
-  Result<void> do_connect() override;
-  Result<TrackingFrame> do_next(std::chrono::milliseconds timeout) override;
-
- private:
-  std::vector<sim::SimulatedTool> tool_models_;
-  sim::SimulatedTrackerOptions tracker_options_;
-  SimulatedSourceOptions options_;
-  std::optional<sim::SimulatedTracker> tracker_;
-  std::optional<sim::SimulatedFrame> pending_;
-  std::optional<sim::SimulatedFrame> last_;
   Clock::time_point start_{};
 };
 

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "ignav/tracking/accuracy_experiment.hpp"
+#include "ignav/sim/accuracy_experiment.hpp"
 
 #include <algorithm>
 #include <cmath>
@@ -11,10 +11,10 @@
 #include <opencv2/aruco.hpp>
 
 #include "ignav/core/rigid.hpp"
-#include "ignav/sim/opencv_dictionary.hpp"
+#include "ignav/tracking/aruco_dictionary.hpp"
 #include "ignav/tracking/marker_tracker.hpp"
 
-namespace ignav::tracking {
+namespace ignav::sim {
 namespace {
 
 constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
@@ -60,7 +60,7 @@ AccuracySummary summarize(const std::vector<double>& values) {
 /// alone, the object's pose taken from its marker.
 Result<Rigid3> paper_relative(const cv::Mat& image, const io::CameraIntrinsics& camera,
                               const std::vector<io::ToolDefinition>& plates, const AccuracyExperimentOptions& options) {
-  const auto dictionary = cv::aruco::getPredefinedDictionary(*sim::opencv_dictionary(options.dictionary));
+  const auto dictionary = cv::aruco::getPredefinedDictionary(*tracking::opencv_dictionary(options.dictionary));
   std::vector<std::vector<cv::Point2f>> corners;
   std::vector<int> ids;
   cv::aruco::detectMarkers(image, dictionary, corners, ids);
@@ -115,7 +115,7 @@ Result<AccuracyResult> run_accuracy_experiment(const io::CameraIntrinsics& camer
                                                     "must be positive",
                                                     options.marker_mm, options.separation_mm, options.plate_pitch_mm));
   }
-  if (!sim::opencv_dictionary(options.dictionary)) {
+  if (!tracking::opencv_dictionary(options.dictionary)) {
     return fail(Errc::invalid_argument, fmt::format("unknown dictionary '{}'", options.dictionary));
   }
   const std::vector<io::ToolDefinition> plates = accuracy_plates(options);
@@ -141,9 +141,9 @@ Result<AccuracyResult> run_accuracy_experiment(const io::CameraIntrinsics& camer
         if (!p) r.note = "paper: " + p.error().message;
 
         // ignav: a fresh tracker per location (the objects were moved), every frame tracked in turn.
-        MarkerTrackerOptions tracker_options;
+        tracking::MarkerTrackerOptions tracker_options;
         tracker_options.reference = "PlateA";
-        auto tracker = MarkerTracker::create(plates, camera, tracker_options);
+        auto tracker = tracking::MarkerTracker::create(plates, camera, tracker_options);
         if (!tracker) return std::unexpected(tracker.error());
         std::vector<Eigen::Matrix3d> rotations;
         Eigen::Vector3d t_sum = Eigen::Vector3d::Zero();
@@ -180,9 +180,9 @@ Result<AccuracyResult> run_accuracy_experiment(const io::CameraIntrinsics& camer
   return result;
 }
 
-Result<AccuracyFrames> simulated_accuracy_frames(const sim::PinholeCamera& camera, const AccuracyExperimentOptions& options,
+Result<AccuracyFrames> simulated_accuracy_frames(const PinholeCamera& camera, const AccuracyExperimentOptions& options,
                                                  const SimulatedAccuracySetup& setup) {
-  auto renderer = sim::CameraRenderer::create(camera, setup.render);
+  auto renderer = CameraRenderer::create(camera, setup.render);
   if (!renderer) return std::unexpected(renderer.error());
   if (!(setup.camera_height_mm > options.heights_mm.back() + 100)) {
     return fail(Errc::invalid_argument, fmt::format("the camera ({} mm) must be at least 100 mm above the highest location ({} mm)",
@@ -195,22 +195,22 @@ Result<AccuracyFrames> simulated_accuracy_frames(const sim::PinholeCamera& camer
   T_world_camera.translation() = Eigen::Vector3d(0, -setup.camera_height_mm * std::tan(tilt), setup.camera_height_mm);
   const Rigid3 T_camera_world = T_world_camera.inverse();
   const std::vector<io::ToolDefinition> plates = accuracy_plates(options);
-  auto shared = std::make_shared<sim::CameraRenderer>(std::move(*renderer));
+  auto shared = std::make_shared<CameraRenderer>(std::move(*renderer));
 
   // Sheets of both plates with the pair centred at c (world, mm); plate frames parallel to the world.
-  const auto sheets_at = [plates, options](const Eigen::Vector3d& c) -> Result<std::vector<sim::PrintedSheet>> {
-    std::vector<sim::PrintedSheet> sheets;
+  const auto sheets_at = [plates, options](const Eigen::Vector3d& c) -> Result<std::vector<PrintedSheet>> {
+    std::vector<PrintedSheet> sheets;
     for (std::size_t p = 0; p < 2; ++p) {
       const Rigid3 T_world_plate = translation(c.x() + (p == 0 ? -0.5 : 0.5) * options.separation_mm, c.y(), c.z());
       for (const auto& m : plates[p].markers) {
-        auto sheet = sim::aruco_marker_sheet(options.dictionary, m.id, m.size_mm, T_world_plate * m.T_tool_marker);
+        auto sheet = aruco_marker_sheet(options.dictionary, m.id, m.size_mm, T_world_plate * m.T_tool_marker);
         if (!sheet) return std::unexpected(sheet.error());
         sheets.push_back(std::move(*sheet));
       }
     }
     return sheets;
   };
-  const auto fits = [camera, T_camera_world](const std::vector<sim::PrintedSheet>& sheets) {
+  const auto fits = [camera, T_camera_world](const std::vector<PrintedSheet>& sheets) {
     for (const auto& sheet : sheets) {
       for (double sx : {-0.5, 0.5}) {
         for (double sy : {-0.5, 0.5}) {
@@ -227,7 +227,7 @@ Result<AccuracyFrames> simulated_accuracy_frames(const sim::PinholeCamera& camer
     // The grid point of the view, back-projected onto the plane of this height; pulled towards the
     // image centre until the whole pair is in view.
     const std::array<double, 3> fraction{0.2, 0.5, 0.8};
-    std::vector<sim::PrintedSheet> sheets;
+    std::vector<PrintedSheet> sheets;
     for (double pull = 1.0; pull > 0.05; pull *= 0.92) {
       const double u = 0.5 * camera.width + pull * (fraction[static_cast<std::size_t>(where.column)] - 0.5) * camera.width;
       const double v = 0.5 * camera.height + pull * (fraction[static_cast<std::size_t>(where.row)] - 0.5) * camera.height;
@@ -254,4 +254,4 @@ Result<AccuracyFrames> simulated_accuracy_frames(const sim::PinholeCamera& camer
   });
 }
 
-}  // namespace ignav::tracking
+}  // namespace ignav::sim

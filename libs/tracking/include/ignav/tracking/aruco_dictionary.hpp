@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // OpenCV's predefined ArUco dictionaries by the names tool files use ("DICT_4X4_50"), shared by
-// the simulated camera and the trackers.
+// the trackers and the simulated camera that prints their markers.
 #pragma once
 
 #include <optional>
@@ -8,7 +8,7 @@
 
 #include <opencv2/aruco/dictionary.hpp>
 
-namespace ignav::sim {
+namespace ignav::tracking {
 
 /// cv::aruco::PREDEFINED_DICTIONARY_NAME of a dictionary name; nullopt when OpenCV has none of that name.
 inline std::optional<int> opencv_dictionary(const std::string& name) {
@@ -31,4 +31,4 @@ inline std::optional<int> opencv_dictionary(const std::string& name) {
   return std::nullopt;
 }
 
-}  // namespace ignav::sim
+}  // namespace ignav::tracking

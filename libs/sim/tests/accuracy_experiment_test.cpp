@@ -3,17 +3,17 @@
 // over the 27 locations and at least five times lower than the paper's method in the same run. The
 // bounds below are tighter than the target, sized from seeds 1-10 (10 frames per location): ignav's
 // median 0.26-0.59 mm, p95 1.0-3.1 mm; the paper's median 4.5-7.7 mm, 10.6-18.9 times ignav's.
-#include "ignav/tracking/accuracy_experiment.hpp"
+#include "ignav/sim/accuracy_experiment.hpp"
 
 #include <cmath>
 
 #include <gtest/gtest.h>
 
-namespace ignav::tracking {
+namespace ignav::sim {
 namespace {
 
 TEST(AccuracyExperiment, MeetsTheTargetInSimulation) {
-  const auto camera = sim::PinholeCamera::webcam(640, 480);
+  const auto camera = PinholeCamera::webcam(640, 480);
   AccuracyExperimentOptions options;
   options.frames = 10;  // the command's default is 30; ten keep the test short and still meet the target
   auto frames = simulated_accuracy_frames(camera, options);
@@ -34,4 +34,4 @@ TEST(AccuracyExperiment, MeetsTheTargetInSimulation) {
 }
 
 }  // namespace
-}  // namespace ignav::tracking
+}  // namespace ignav::sim

@@ -27,7 +27,7 @@
 #include "ignav/io/tool_io.hpp"
 #include "ignav/sim/simulated_camera.hpp"
 
-namespace ignav::tracking {
+namespace ignav::sim {
 
 struct AccuracyExperimentOptions {
   double marker_mm = 50.0;       ///< black square of each marker
@@ -92,10 +92,10 @@ using AccuracyFrames = std::function<Result<std::vector<cv::Mat>>(const Accuracy
 struct SimulatedAccuracySetup {
   double camera_height_mm = 650.0;
   double camera_tilt_deg = 15.0;
-  sim::RenderOptions render{.supersampling = 3, .defocus_sigma_px = 0.8, .noise_sigma = 2.0};
+  RenderOptions render{.supersampling = 3, .defocus_sigma_px = 0.8, .noise_sigma = 2.0};
 };
-[[nodiscard]] Result<AccuracyFrames> simulated_accuracy_frames(const sim::PinholeCamera& camera,
+[[nodiscard]] Result<AccuracyFrames> simulated_accuracy_frames(const PinholeCamera& camera,
                                                                const AccuracyExperimentOptions& options,
                                                                const SimulatedAccuracySetup& setup = {});
 
-}  // namespace ignav::tracking
+}  // namespace ignav::sim

@@ -1,5 +1,5 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// Real-time pacing shared by the trackers that replay or simulate a clock (not installed).
+// Real-time pacing shared by the trackers that replay or simulate a clock.
 #pragma once
 
 #include <chrono>
@@ -10,7 +10,7 @@
 #include "ignav/core/result.hpp"
 #include "ignav/core/stamped.hpp"
 
-namespace ignav::tracking::detail {
+namespace ignav::tracking {
 
 /// Sleeps until `due` when that is within `timeout`; otherwise waits out the timeout and says so
 /// (Errc::timeout, which leaves a tracker tracking).
@@ -23,4 +23,4 @@ namespace ignav::tracking::detail {
   return {};
 }
 
-}  // namespace ignav::tracking::detail
+}  // namespace ignav::tracking
