@@ -114,13 +114,10 @@ Result<MarkerFrame> MarkerTracker::track(const cv::Mat& image, Clock::time_point
   // The periodic full search looks for what the windows cannot hold: a tool not in view, or a
   // marker of a tool that was not found last time. With every marker of every tool in view there
   // is nothing left to find, and the windows alone are searched until something goes missing.
-  const bool everything_seen = std::all_of(seen_.begin(), seen_.end(), [&](const std::optional<Seen>& seen) { return seen.has_value(); }) &&
-                               [&] {
-                                 for (std::size_t t = 0; t < tools_.size(); ++t) {
-                                   if (seen_[t]->markers < static_cast<int>(tools_[t].markers.size())) return false;
-                                 }
-                                 return true;
-                               }();
+  bool everything_seen = true;
+  for (std::size_t t = 0; t < tools_.size(); ++t) {
+    everything_seen = everything_seen && seen_[t] && seen_[t]->markers >= static_cast<int>(tools_[t].markers.size());
+  }
   if (options_.search_near_last && (everything_seen || frames_since_full_ + 1 < options_.full_search_every)) {
     windows = search_windows(grey->size());
     // The threshold scales that can matter for markers of the size seen last time: up to the first
