@@ -330,21 +330,17 @@ Result<json> run_camera(const CameraCommand& c) {
   std::mt19937 rng(c.seed);
   json views = json::array();
   ProgressBar bar("rendering", c.common);
-  for (int attempt = 0; static_cast<int>(views.size()) < c.views && attempt < 100 * c.views; ++attempt) {
-    const Rigid3 T_camera_board = sim::sample_board_pose(camera, board->width_mm, sim::BoardPoseSpread{}, rng);
-    sim::PrintedSheet sheet = *board;
-    sheet.T_world_sheet = T_camera_board;
-    const sim::RenderedImage shot = renderer->render({sheet}, Rigid3::Identity());
-    if (!sim::all_points_inside(shot, camera)) continue;
+  while (static_cast<int>(views.size()) < c.views) {
+    auto view = sim::render_board_view(*renderer, camera, *board, sim::BoardPoseSpread{}, rng);
+    if (!view) return std::unexpected(view.error());
+    const Rigid3& T_camera_board = view->T_camera_board;
+    const sim::RenderedImage& shot = view->shot;
     const std::string name = fmt::format("view_{:02d}.png", views.size());
     if (!cv::imwrite((c.out / name).string(), shot.image)) return fail(Errc::io, fmt::format("{}: cannot write", (c.out / name).string()));
     json corners = json::array();
     for (const auto& p : shot.points) corners.push_back({{"id", p.id}, {"px", {p.pixel.x(), p.pixel.y()}}});
     views.push_back({{"image", name}, {"T_camera_sheet", to_json_row_major(T_camera_board.matrix())}, {"corners", corners}});
     bar.update(static_cast<double>(views.size()) / c.views);
-  }
-  if (static_cast<int>(views.size()) < c.views) {
-    return fail(Errc::invalid_argument, "the board does not fit in the image at the chosen size and field of view");
   }
   if (auto ok = io::write_camera_intrinsics(c.out / "camera_true.yml", camera.intrinsics()); !ok) return std::unexpected(ok.error());
   const json truth{{"generator", "ignav sim camera"},

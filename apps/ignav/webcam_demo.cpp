@@ -35,13 +35,11 @@ Result<WebcamCalibration> calibrate_simulated_webcam(const sim::PinholeCamera& c
   const sim::BoardPoseSpread spread{.tilt = 0.9, .fill = 0.6, .depth = 0.5, .across = 0.8};
   std::vector<calibration::CalibrationView> found;
   int rendered = 0;
-  for (int attempt = 0; static_cast<int>(found.size()) < views && attempt < 40 * views; ++attempt) {
-    sim::PrintedSheet sheet = *board;
-    sheet.T_world_sheet = sim::sample_board_pose(camera, board->width_mm, spread, rng);
-    const sim::RenderedImage shot = renderer->render({sheet}, Rigid3::Identity());
-    if (!sim::all_points_inside(shot, camera)) continue;
+  for (int attempt = 0; static_cast<int>(found.size()) < views && attempt < 4 * views; ++attempt) {
+    auto view = sim::render_board_view(*renderer, camera, *board, spread, rng);
+    if (!view) return std::unexpected(view.error());
     ++rendered;
-    auto corners = tracking::detect_checkerboard(shot.image, kCols, kRows);
+    auto corners = tracking::detect_checkerboard(view->shot.image, kCols, kRows);
     if (!corners) continue;  // as a real one would be: that view is left out
     found.push_back({fmt::format("view_{:02d}", found.size()), p_board, std::move(*corners)});
   }

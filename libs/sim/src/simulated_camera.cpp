@@ -417,4 +417,20 @@ bool all_points_inside(const RenderedImage& shot, const PinholeCamera& camera, d
   });
 }
 
+Result<BoardView> render_board_view(CameraRenderer& renderer, const PinholeCamera& camera, const PrintedSheet& board,
+                                    const BoardPoseSpread& spread, std::mt19937& rng, int max_poses) {
+  BoardView view;
+  PrintedSheet sheet = board;
+  while (view.poses_drawn < max_poses) {
+    ++view.poses_drawn;
+    view.T_camera_board = sample_board_pose(camera, board.width_mm, spread, rng);
+    sheet.T_world_sheet = view.T_camera_board;
+    view.shot = renderer.render({sheet}, Rigid3::Identity());
+    if (all_points_inside(view.shot, camera)) return view;
+  }
+  return fail(Errc::invalid_argument, fmt::format("the board ({:g} mm wide) left the {}x{} px image in {} poses in a row: it does not fit "
+                                                  "at this size and field of view",
+                                                  board.width_mm, camera.width, camera.height, max_poses));
+}
+
 }  // namespace ignav::sim

@@ -140,6 +140,33 @@ TEST(BoardPoses, FaceTheCameraWithinTheirSpreadAndRepeatFromASeed) {
   std::printf("%d of 30 poses keep the board in the image\n", inside);
 }
 
+TEST(BoardPoses, AViewIsDrawnAgainUntilTheBoardLiesInsideTheImage) {
+  const PinholeCamera camera = PinholeCamera::webcam(640, 480);
+  auto renderer = CameraRenderer::create(camera, RenderOptions{.supersampling = 1});
+  ASSERT_TRUE(renderer);
+  const auto board = checkerboard_sheet(9, 6, 25.0, Rigid3::Identity());
+  ASSERT_TRUE(board);
+  std::mt19937 rng(3);
+  int redrawn = 0;
+  for (int i = 0; i < 8; ++i) {
+    const auto view = render_board_view(*renderer, camera, *board, BoardPoseSpread{}, rng);
+    ASSERT_TRUE(view) << view.error().message;
+    EXPECT_TRUE(all_points_inside(view->shot, camera));
+    EXPECT_EQ(view->shot.points.size(), 54U);
+    redrawn += view->poses_drawn - 1;
+  }
+  EXPECT_GT(redrawn, 0) << "the default spread sometimes puts a corner outside, and those poses are drawn again";
+  // A board far wider than the view never fits: a clear refusal, not an endless loop.
+  const auto huge = checkerboard_sheet(9, 6, 400.0, Rigid3::Identity());
+  ASSERT_TRUE(huge);
+  BoardPoseSpread close = BoardPoseSpread{};
+  close.fill = 3.0;
+  const auto none = render_board_view(*renderer, camera, *huge, close, rng, 20);
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().code, Errc::invalid_argument);
+  EXPECT_NE(none.error().message.find("20 poses"), std::string::npos) << none.error().message;
+}
+
 TEST(CameraRenderer, MotionBlurSmearsAndNoiseHasItsSigma) {
   auto sharp = CameraRenderer::create(PinholeCamera::webcam(), RenderOptions{.noise_sigma = 0.0, .seed = kSeed});
   ASSERT_TRUE(sharp);

@@ -137,4 +137,16 @@ class CameraRenderer {
   std::uint64_t frame_ = 0;
 };
 
+/// One view of a board as a calibration protocol takes it: a pose drawn from `spread`, rendered,
+/// and drawn again while some of the board's points fall outside the image (all_points_inside).
+struct BoardView {
+  Rigid3 T_camera_board = Rigid3::Identity();
+  RenderedImage shot;
+  int poses_drawn = 0;  ///< this view's draws, the accepted one included
+};
+/// invalid_argument when max_poses draws in a row leave the board outside the image (it does not
+/// fit at this size and field of view).
+[[nodiscard]] Result<BoardView> render_board_view(CameraRenderer& renderer, const PinholeCamera& camera, const PrintedSheet& board,
+                                                  const BoardPoseSpread& spread, std::mt19937& rng, int max_poses = 100);
+
 }  // namespace ignav::sim
