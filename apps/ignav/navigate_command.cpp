@@ -27,6 +27,8 @@
 #include "ignav/navigation/workflow.hpp"
 #include "ignav/registration/go_icp.hpp"
 #include "ignav/sim/motions.hpp"
+#include "ignav/sim/optical_tools.hpp"
+#include "ignav/sim/scene.hpp"
 #include "ignav/sim/simulated_tracker.hpp"
 #include "ignav/sim/simulated_tracker_source.hpp"
 #include "ignav/streaming/igtl_server.hpp"
@@ -39,7 +41,6 @@
 #include "demo_session.hpp"
 #include "plan.hpp"
 #include "session_workflow.hpp"
-#include "ignav/sim/optical_tools.hpp"
 #include "viewer.hpp"
 #include "webcam_demo.hpp"
 
@@ -103,11 +104,8 @@ struct Source {
 /// the reference clamped beside the region of interest, and the pointer touring the targets and
 /// fiducials of the plan (or the CT's centre) with hand tremor.
 Result<Source> simulated_source(const Volume& ct, const Plan& plan, const NavigateArgs& args, const std::optional<io::ToolDefinition>& keyboard) {
-  const Eigen::Vector3d size = ct.direction * (ct.spacing_mm.array() * (Eigen::Array3d(ct.dimensions[0], ct.dimensions[1], ct.dimensions[2]) - 1)).matrix();
-  const Eigen::Vector3d centre = ct.origin_lps_mm + 0.5 * size;
-  Rigid3 T_tracker_image = Rigid3::Identity();
-  T_tracker_image.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi, 0, 0));
-  T_tracker_image.translation() = Eigen::Vector3d(0, 0, 1000) - T_tracker_image.linear() * centre;
+  const Eigen::Vector3d centre = ct.centre_lps_mm();
+  const Rigid3 T_tracker_image = sim::volume_facing_device(ct, 1000.0);
   Rigid3 T_image_reference = Rigid3::Identity();
   T_image_reference.translation() = centre + Eigen::Vector3d(-70, -60, 40);
   const Rigid3 T_tracker_reference = T_tracker_image * T_image_reference;

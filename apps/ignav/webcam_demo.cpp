@@ -11,6 +11,7 @@
 #include "ignav/calibration/camera_calibration.hpp"
 #include "ignav/core/rigid.hpp"
 #include "ignav/sim/motions.hpp"
+#include "ignav/sim/scene.hpp"
 #include "ignav/sim/simulated_camera_source.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
 #include "ignav/tracking/detection.hpp"
@@ -91,11 +92,8 @@ Result<WebcamDemo> make_webcam_demo(const Volume& ct, const Plan& plan, const st
 
   // 2. The scene: the CT's centre 520 mm in front of the webcam, its superior side facing it; the
   // reference and the keyboard beside the phantom; the pointer going through the session.
-  const Eigen::Vector3d size = ct.direction * (ct.spacing_mm.array() * (Eigen::Array3d(ct.dimensions[0], ct.dimensions[1], ct.dimensions[2]) - 1)).matrix();
-  const Eigen::Vector3d centre = ct.origin_lps_mm + 0.5 * size;
-  Rigid3 T_camera_image = Rigid3::Identity();
-  T_camera_image.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi, 0, 0));
-  T_camera_image.translation() = Eigen::Vector3d(0, 0, 520) - T_camera_image.linear() * centre;
+  const Eigen::Vector3d centre = ct.centre_lps_mm();
+  const Rigid3 T_camera_image = sim::volume_facing_device(ct, 520.0);
   const Rigid3 T_camera_reference = facing_camera(T_camera_image * (centre + Eigen::Vector3d(-110, 70, 20)), Eigen::Vector3d(-0.25, -0.2, 0));
   const Rigid3 T_camera_keyboard = facing_camera(T_camera_image * (centre + Eigen::Vector3d(95, 75, 30)), Eigen::Vector3d(-0.2, 0.1, 0));
   const Eigen::Vector3d tip(0, 0, -150);  // the card's centre 150 mm up the shaft (the truth; the demo calibrates it)

@@ -32,6 +32,8 @@ struct Volume {
 
   /// Voxel index (continuous) -> LPS millimetres: origin + direction * diag(spacing) * ijk.
   [[nodiscard]] Affine3 T_lps_ijk() const;
+  /// The grid's centre (halfway between its first and last voxel centres), LPS millimetres.
+  [[nodiscard]] Eigen::Vector3d centre_lps_mm() const;
 };
 
 }  // namespace ignav
