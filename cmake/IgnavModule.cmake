@@ -1,8 +1,10 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# ignav_add_module(<name> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...])
-# One static library per module: ignav::<name>, headers under include/ignav/<name>/.
+# ignav_add_module(<name> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [LIBRARY_ONLY])
+# One static library per module: ignav::<name>, headers under include/ignav/<name>/. A module
+# directory that builds a second, lower target first declares it LIBRARY_ONLY (its tests and
+# benchmarks come with the directory's main target).
 function(ignav_add_module name)
-  cmake_parse_arguments(PARSE_ARGV 1 ARG "" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS")
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "LIBRARY_ONLY" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS")
   add_library(ignav_${name} ${ARG_SOURCES})
   add_library(ignav::${name} ALIAS ignav_${name})
   set_target_properties(ignav_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
@@ -16,6 +18,9 @@ function(ignav_add_module name)
   if(IGNAV_INSTALL)
     install(TARGETS ignav_${name} EXPORT ignav-targets)
     install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
+  endif()
+  if(ARG_LIBRARY_ONLY)
+    return()
   endif()
   if(IGNAV_BUILD_TESTS AND EXISTS ${CMAKE_CURRENT_SOURCE_DIR}/tests)
     add_subdirectory(tests)

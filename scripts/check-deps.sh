@@ -34,6 +34,14 @@ for module in "${!allowed[@]}"; do
     fi
   done < <(grep -rnE '#include "ignav/[a-z_]+/' "libs/$module" || true)
 done
+codec="libs/streaming/src/igtl.cpp libs/streaming/src/tracking_messages.cpp libs/streaming/src/viewer_command.cpp
+       libs/streaming/include/ignav/streaming/igtl.hpp libs/streaming/include/ignav/streaming/tracking_messages.hpp
+       libs/streaming/include/ignav/streaming/viewer_command.hpp"
+# shellcheck disable=SC2086
+if grep -nE '#include (<boost|"ignav/(tracking|streaming/(igtl_server|igtl_tracker|web_server)))' $codec; then
+  echo "dependency: the streaming codec is pure (core only): no sockets, no trackers, no servers"
+  status=1
+fi
 if grep -nE 'ignav::sim' libs/tracking/CMakeLists.txt; then
   echo "dependency: the tracking library must not link the simulator (only its tests and benchmarks may)"
   status=1
