@@ -1,6 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/sim/simulated_tracker_source.hpp"
 
+#include <fmt/format.h>
+
 #include "ignav/tracking/pacing.hpp"
 
 namespace ignav::sim {

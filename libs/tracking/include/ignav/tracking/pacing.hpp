@@ -3,9 +3,6 @@
 #pragma once
 
 #include <chrono>
-#include <thread>
-
-#include <fmt/format.h>
 
 #include "ignav/core/result.hpp"
 #include "ignav/core/stamped.hpp"
@@ -14,13 +11,6 @@ namespace ignav::tracking {
 
 /// Sleeps until `due` when that is within `timeout`; otherwise waits out the timeout and says so
 /// (Errc::timeout, which leaves a tracker tracking).
-[[nodiscard]] inline Result<void> wait_until(Clock::time_point due, std::chrono::milliseconds timeout) {
-  if (due > Clock::now() + timeout) {
-    std::this_thread::sleep_for(timeout);
-    return fail(Errc::timeout, fmt::format("no frame within {} ms", timeout.count()));
-  }
-  std::this_thread::sleep_until(due);
-  return {};
-}
+[[nodiscard]] Result<void> wait_until(Clock::time_point due, std::chrono::milliseconds timeout);
 
 }  // namespace ignav::tracking
