@@ -8,6 +8,7 @@
 #include <cmath>
 #include <fstream>
 #include <iterator>
+#include <limits>
 #include <numbers>
 
 #include <fmt/format.h>
@@ -109,6 +110,10 @@ Result<cv::Mat> decode_image(std::span<const std::uint8_t> bytes) {
     const std::span<std::uint8_t> pixels(image.data, image.total() * image.elemSize());
     if (auto ok = io::decode_png(bytes, io::PngPixels::as_stored, pixels); !ok) return std::unexpected(ok.error());
     return image;
+  }
+  // OpenCV asserts (throws) on an empty buffer and takes its size as an int.
+  if (bytes.empty() || bytes.size() > static_cast<std::size_t>(std::numeric_limits<int>::max())) {
+    return fail(Errc::io, fmt::format("{} bytes: not a readable image (expected 1 byte to 2 GiB)", bytes.size()));
   }
   const cv::Mat wrapped(1, static_cast<int>(bytes.size()), CV_8UC1, const_cast<std::uint8_t*>(bytes.data()));
   cv::Mat image = cv::imdecode(wrapped, cv::IMREAD_ANYDEPTH | cv::IMREAD_ANYCOLOR);

@@ -227,6 +227,7 @@ TEST(DecodeImage, EveryFileKindBecomesAnEightBitImage) {
   // Bytes that are no image, and a PNG cut short, are errors.
   const std::vector<std::uint8_t> junk{'n', 'o', 't', ' ', 'a', 'n', ' ', 'i', 'm', 'a', 'g', 'e'};
   EXPECT_EQ(decode_image(junk).error().code, Errc::io);
+  EXPECT_EQ(decode_image(std::vector<std::uint8_t>{}).error().code, Errc::io) << "an empty file: an error, not OpenCV's exception";
   std::vector<std::uint8_t> png;
   cv::imencode(".png", grey, png);
   png.resize(png.size() / 2);
