@@ -36,10 +36,9 @@ Result<WebcamCalibration> calibrate_simulated_webcam(const sim::PinholeCamera& c
   const sim::BoardPoseSpread spread{.tilt = 0.9, .fill = 0.6, .depth = 0.5, .across = 0.8};
   std::vector<calibration::CalibrationView> found;
   int rendered = 0;
-  for (int attempt = 0; static_cast<int>(found.size()) < views && attempt < 4 * views; ++attempt) {
+  for (; static_cast<int>(found.size()) < views && rendered < 4 * views; ++rendered) {
     auto view = sim::render_board_view(*renderer, camera, *board, spread, rng);
     if (!view) return std::unexpected(view.error());
-    ++rendered;
     auto corners = tracking::detect_checkerboard(view->shot.image, kCols, kRows);
     if (!corners) continue;  // as a real one would be: that view is left out
     found.push_back({fmt::format("view_{:02d}", found.size()), p_board, std::move(*corners)});

@@ -36,16 +36,9 @@ struct MarkerDetector::Impl {
 
 namespace {
 
-/// Bilinear sample of an 8-bit grey image; false outside.
-bool sample(const cv::Mat& grey, double x, double y, double& value) {
-  const int x0 = static_cast<int>(std::floor(x));
-  const int y0 = static_cast<int>(std::floor(y));
-  if (x0 < 0 || y0 < 0 || x0 + 1 >= grey.cols || y0 + 1 >= grey.rows) return false;
-  const double ax = x - x0, ay = y - y0;
-  const std::uint8_t* r0 = grey.ptr<std::uint8_t>(y0) + x0;
-  const std::uint8_t* r1 = grey.ptr<std::uint8_t>(y0 + 1) + x0;
-  value = (1 - ay) * ((1 - ax) * r0[0] + ax * r0[1]) + ay * ((1 - ax) * r1[0] + ax * r1[1]);
-  return true;
+/// Whether a bilinear sample at (x, y) reads only pixels of the image.
+bool inside(const cv::Mat& grey, double x, double y) {
+  return x >= 0 && y >= 0 && std::floor(x) + 1 < grey.cols && std::floor(y) + 1 < grey.rows;
 }
 
 /// Bilinear sample at a point known to be inside (x, y >= 0 and one pixel short of the far edges).
@@ -111,8 +104,7 @@ bool refine_by_edges(const cv::Mat& grey, std::array<cv::Point2f, 4>& corners, i
       const Eigen::Vector2d base = a + t * (b - a);
       // The profile is a segment: inside the image when both its ends are.
       const Eigen::Vector2d first = base - reach * normal, last = base + (step * (n - 1) - reach) * normal;
-      double ignored = 0;
-      if (!sample(grey, first.x(), first.y(), ignored) || !sample(grey, last.x(), last.y(), ignored)) continue;
+      if (!inside(grey, first.x(), first.y()) || !inside(grey, last.x(), last.y())) continue;
       for (int k = 0; k < n; ++k) {
         const double d = -reach + step * k;
         profile[static_cast<std::size_t>(k)] = sample_inside(grey, base.x() + d * normal.x(), base.y() + d * normal.y());

@@ -245,6 +245,8 @@ MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::
     estimate.tool = FrameId{tool.name};
     std::vector<Eigen::Vector3d> object;  // tool frame
     std::vector<Eigen::Vector2d> normalized;
+    std::vector<cv::Point3d> object_cv;   // the same points, and their pixels, for the exact RMS
+    std::vector<cv::Point2d> pixels_cv;
     std::vector<Rigid3> candidates;
     for (std::size_t o = 0; o < out.markers.size(); ++o) {
       const MarkerObservation& obs = out.markers[o];
@@ -259,6 +261,8 @@ MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::
         marker_image[k] = undistorted[4 * o + k];
         object.push_back(def.T_tool_marker * corners[k]);
         normalized.emplace_back(marker_image[k].x, marker_image[k].y);
+        object_cv.emplace_back(object.back().x(), object.back().y(), object.back().z());
+        pixels_cv.push_back(pixels[4 * o + k]);
       }
       // IPPE gives both planar solutions of the lone marker; each is a candidate for the whole tool.
       std::vector<cv::Vec3d> rvecs, tvecs;
@@ -274,21 +278,14 @@ MarkerFrame MarkerTracker::solve(std::vector<MarkerObservation> markers, Clock::
       continue;
     }
     const auto rms_px_of = [&](const Rigid3& T) {
-      std::vector<cv::Point3d> points;
-      for (const auto& p : object) points.emplace_back(p.x(), p.y(), p.z());
       cv::Vec3d rvec, tvec;
       to_cv(T, rvec, tvec);
       std::vector<cv::Point2d> projected;
-      cv::projectPoints(points, rvec, tvec, K_, D_, projected);
+      cv::projectPoints(object_cv, rvec, tvec, K_, D_, projected);
       double sum = 0;
-      std::size_t i = 0;
-      for (const MarkerObservation& obs : out.markers) {
-        const auto it = marker_index_.find(obs.id);
-        if (it == marker_index_.end() || it->second.first != t) continue;
-        for (const auto& c : obs.corners_px) {
-          const cv::Point2d d = projected[i++] - cv::Point2d(c.x(), c.y());
-          sum += d.dot(d);
-        }
+      for (std::size_t i = 0; i < projected.size(); ++i) {
+        const cv::Point2d d = projected[i] - pixels_cv[i];
+        sum += d.dot(d);
       }
       return std::sqrt(sum / static_cast<double>(projected.size()));
     };

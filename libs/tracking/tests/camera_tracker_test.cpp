@@ -194,36 +194,25 @@ TEST(DecodeImage, EveryFileKindBecomesAnEightBitImage) {
   cv::Mat grey(48, 64, CV_8UC1), colour(48, 64, CV_8UC3);
   cv::randu(grey, 0, 256);
   cv::randu(colour, 0, 256);
-  auto decoded = [](const cv::Mat& image, const std::string& ext) {
+  // Each file decodes to `expected` exactly (a JPEG only to its type: it is lossy).
+  const auto check = [](const cv::Mat& image, const std::string& ext, const cv::Mat& expected, bool exact, const std::string& what) {
     std::vector<std::uint8_t> bytes;
-    EXPECT_TRUE(cv::imencode(ext, image, bytes));
-    return decode_image(bytes);
+    ASSERT_TRUE(cv::imencode(ext, image, bytes)) << what;
+    const auto decoded = decode_image(bytes);
+    ASSERT_TRUE(decoded) << what << ": " << decoded.error().message;
+    ASSERT_EQ(decoded->type(), expected.type()) << what;
+    if (exact) {
+      EXPECT_EQ(cv::norm(*decoded, expected, cv::NORM_INF), 0.0) << what;
+    }
   };
-  // 8-bit PNGs take the fast path and match the samples exactly.
-  const auto g = decoded(grey, ".png");
-  ASSERT_TRUE(g);
-  EXPECT_EQ(g->type(), CV_8UC1);
-  EXPECT_EQ(cv::norm(*g, grey, cv::NORM_INF), 0.0);
-  const auto c = decoded(colour, ".png");
-  ASSERT_TRUE(c);
-  EXPECT_EQ(c->type(), CV_8UC3);
-  EXPECT_EQ(cv::norm(*c, colour, cv::NORM_INF), 0.0) << "BGR, as OpenCV orders it";
-  // A 16-bit PNG goes through OpenCV and is scaled to 8 bits.
-  cv::Mat deep;
+  cv::Mat deep, rgba;
   grey.convertTo(deep, CV_16U, 256.0);
-  const auto d = decoded(deep, ".png");
-  ASSERT_TRUE(d);
-  EXPECT_EQ(d->type(), CV_8UC1);
-  EXPECT_EQ(cv::norm(*d, grey, cv::NORM_INF), 0.0);
-  // A JPEG, and an RGBA PNG (alpha dropped).
-  const auto j = decoded(colour, ".jpg");
-  ASSERT_TRUE(j);
-  EXPECT_EQ(j->type(), CV_8UC3);
-  cv::Mat rgba;
   cv::cvtColor(colour, rgba, cv::COLOR_BGR2BGRA);
-  const auto a = decoded(rgba, ".png");
-  ASSERT_TRUE(a);
-  EXPECT_EQ(cv::norm(*a, colour, cv::NORM_INF), 0.0);
+  check(grey, ".png", grey, true, "8-bit grey PNG (the fast path)");
+  check(colour, ".png", colour, true, "8-bit colour PNG, BGR as OpenCV orders it");
+  check(deep, ".png", grey, true, "16-bit PNG, through OpenCV, scaled to 8 bits");
+  check(rgba, ".png", colour, true, "RGBA PNG, alpha dropped");
+  check(colour, ".jpg", colour, false, "JPEG");
   // Bytes that are no image, and a PNG cut short, are errors.
   const std::vector<std::uint8_t> junk{'n', 'o', 't', ' ', 'a', 'n', ' ', 'i', 'm', 'a', 'g', 'e'};
   EXPECT_EQ(decode_image(junk).error().code, Errc::io);
