@@ -14,6 +14,8 @@
 #include <boost/asio.hpp>
 #include <fmt/format.h>
 
+#include "listener.hpp"
+
 namespace ignav::streaming::igtl {
 namespace {
 
@@ -250,62 +252,53 @@ class Connection : public std::enable_shared_from_this<Connection> {
 struct Server::Impl {
   ServerOptions options;
   EventHandler handler;
-  asio::io_context io;
-  tcp::acceptor acceptor{io};
-  std::thread thread;
+  detail::Listener listener;
   mutable std::mutex mutex;
   std::map<std::uint64_t, std::shared_ptr<Connection>> connections;
   std::uint64_t next_id = 1;
-  std::atomic<bool> stopped{false};
   std::shared_ptr<ReceiveBudget> budget = std::make_shared<ReceiveBudget>();
 
-  void accept() {
-    acceptor.async_accept([this](const boost::system::error_code& ec, tcp::socket socket) {
-      if (ec) {
-        if (ec != asio::error::operation_aborted && !stopped) accept();
-        return;
-      }
-      std::shared_ptr<Connection> c;
-      {
-        std::lock_guard lock(mutex);
-        if (connections.size() >= options.max_clients) {
-          // Room is made by closing the client stalled longest, if one has been for long enough.
-          std::shared_ptr<Connection> victim;
-          ClientStats worst;
-          for (const auto& [id, other] : connections) {
-            const ClientStats st = other->stats();
-            if (st.stalled >= options.evict_stalled_after && st.stalled > worst.stalled) {
-              worst = st;
-              victim = other;
-            }
+  /// On the I/O thread: a new client, within max_clients (room is made by dropping the client
+  /// stalled longest, if one has been stalled long enough).
+  void admit(tcp::socket socket) {
+    std::shared_ptr<Connection> c;
+    {
+      std::lock_guard lock(mutex);
+      if (connections.size() >= options.max_clients) {
+        // Room is made by closing the client stalled longest, if one has been for long enough.
+        std::shared_ptr<Connection> victim;
+        ClientStats worst;
+        for (const auto& [id, other] : connections) {
+          const ClientStats st = other->stats();
+          if (st.stalled >= options.evict_stalled_after && st.stalled > worst.stalled) {
+            worst = st;
+            victim = other;
           }
-          if (!victim) {
-            boost::system::error_code ignored;
-            socket.close(ignored);
-            if (handler)
-              handler({ConnectionEvent::Kind::closed, 0, "",
-                       fmt::format("refused a new client: already {} clients, none stalled for {} ms or more", options.max_clients,
-                                   options.evict_stalled_after.count()),
-                       {}});
-            accept();
-            return;
-          }
-          connections.erase(worst.client);  // now, so the new client fits; the close runs on this thread next
-          victim->close(fmt::format("dropped to make room for a new client: it had read nothing for {:.1f} s ({} messages queued, {} dropped)",
-                                    std::chrono::duration<double>(worst.stalled).count(), worst.queued, worst.dropped));
         }
-        const std::uint64_t id = next_id++;
-        c = std::make_shared<Connection>(std::move(socket), id,
-                                         Connection::Settings{options.queue_messages, options.limits, options.accept_unknown_types, options.send_buffer_bytes, budget}, handler,
-                                         [this](std::uint64_t gone) {
-                                           std::lock_guard inner(mutex);
-                                           connections.erase(gone);
-                                         });
-        connections[id] = c;
+        if (!victim) {
+          boost::system::error_code ignored;
+          socket.close(ignored);
+          if (handler)
+            handler({ConnectionEvent::Kind::closed, 0, "",
+                     fmt::format("refused a new client: already {} clients, none stalled for {} ms or more", options.max_clients,
+                                 options.evict_stalled_after.count()),
+                     {}});
+          return;
+        }
+        connections.erase(worst.client);  // now, so the new client fits; the close runs on this thread next
+        victim->close(fmt::format("dropped to make room for a new client: it had read nothing for {:.1f} s ({} messages queued, {} dropped)",
+                                  std::chrono::duration<double>(worst.stalled).count(), worst.queued, worst.dropped));
       }
-      c->start();
-      accept();
-    });
+      const std::uint64_t id = next_id++;
+      c = std::make_shared<Connection>(std::move(socket), id,
+                                       Connection::Settings{options.queue_messages, options.limits, options.accept_unknown_types, options.send_buffer_bytes, budget}, handler,
+                                       [this](std::uint64_t gone) {
+                                         std::lock_guard inner(mutex);
+                                         connections.erase(gone);
+                                       });
+      connections[id] = c;
+    }
+    c->start();
   }
 };
 
@@ -317,26 +310,13 @@ Result<std::unique_ptr<Server>> Server::start(const ServerOptions& options, Even
   impl->options = options;
   impl->handler = std::move(on_event);
   impl->budget->limit = options.max_receive_bytes;
-  boost::system::error_code ec;
-  const auto address = asio::ip::make_address(options.bind_address, ec);
-  if (ec) return fail(Errc::invalid_argument, fmt::format("bind address '{}': {}", options.bind_address, ec.message()));
-  const tcp::endpoint endpoint(address, options.port);
-  impl->acceptor.open(endpoint.protocol(), ec);
-  if (!ec) impl->acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
-  if (!ec) impl->acceptor.bind(endpoint, ec);
-  if (!ec) impl->acceptor.listen(asio::socket_base::max_listen_connections, ec);
-  if (ec) return fail(Errc::device, fmt::format("cannot serve OpenIGTLink on {}:{}: {}", options.bind_address, options.port, ec.message()));
+  if (auto ok = impl->listener.listen(options.bind_address, options.port, "OpenIGTLink"); !ok) return std::unexpected(ok.error());
   Impl* raw = impl.get();
-  raw->accept();
-  raw->thread = std::thread([raw] { raw->io.run(); });
+  raw->listener.run([raw](tcp::socket socket) { raw->admit(std::move(socket)); });
   return std::unique_ptr<Server>(new Server(std::move(impl)));
 }
 
-std::uint16_t Server::port() const {
-  boost::system::error_code ec;
-  const auto endpoint = impl_->acceptor.local_endpoint(ec);
-  return ec ? 0 : endpoint.port();
-}
+std::uint16_t Server::port() const { return impl_->listener.port(); }
 
 void Server::broadcast(std::shared_ptr<const Bytes> message) {
   // Under the map's lock (enqueue never takes it, and a closing connection leaves the map only
@@ -364,10 +344,8 @@ std::vector<ClientStats> Server::clients() const {
 }
 
 void Server::stop() {
-  if (!impl_ || impl_->stopped.exchange(true)) return;
-  asio::post(impl_->io, [impl = impl_.get()] {
-    boost::system::error_code ignored;
-    impl->acceptor.close(ignored);
+  if (!impl_) return;
+  impl_->listener.stop([impl = impl_.get()] {
     std::vector<std::shared_ptr<Connection>> all;
     {
       std::lock_guard lock(impl->mutex);
@@ -375,9 +353,6 @@ void Server::stop() {
     }
     for (const auto& c : all) c->close("the server stopped");
   });
-  // Let the closes run, then end the loop.
-  asio::post(impl_->io, [impl = impl_.get()] { asio::post(impl->io, [impl] { impl->io.stop(); }); });
-  if (impl_->thread.joinable()) impl_->thread.join();
 }
 
 // ------------------------------------------------------------------------------------------------

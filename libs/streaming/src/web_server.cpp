@@ -19,6 +19,8 @@
 #include <boost/beast/websocket.hpp>
 #include <fmt/format.h>
 
+#include "listener.hpp"
+
 namespace ignav::streaming::web {
 
 Response Response::json(std::string text, unsigned status) {
@@ -150,10 +152,7 @@ struct WebServer::Impl {
   WebServerOptions options;
   std::vector<Route> routes;
   WebEventHandler on_event;
-  asio::io_context io;
-  tcp::acceptor acceptor{io};
-  std::thread thread;
-  std::atomic<bool> stopped{false};
+  detail::Listener listener;
   std::uint64_t next_id = 1;
   // Touched on the I/O thread only; `clients()` reads the copy under the mutex.
   std::map<std::uint64_t, std::shared_ptr<WsSession>> sockets;
@@ -163,7 +162,6 @@ struct WebServer::Impl {
   void emit(const WebEvent& e) const {
     if (on_event) on_event(e);
   }
-  void accept();
   Response route(const Request& request) const;
 };
 
@@ -351,17 +349,6 @@ class HttpSession : public std::enable_shared_from_this<HttpSession> {
 
 }  // namespace
 
-void WebServer::Impl::accept() {
-  acceptor.async_accept([this](const boost::system::error_code& ec, tcp::socket socket) {
-    if (ec) {
-      if (ec != asio::error::operation_aborted && !stopped) accept();
-      return;
-    }
-    std::make_shared<HttpSession>(std::move(socket), this)->read();
-    accept();
-  });
-}
-
 Response WebServer::Impl::route(const Request& request) const {
   bool path_known = false;
   for (const auto& r : routes) {
@@ -396,30 +383,17 @@ Result<std::unique_ptr<WebServer>> WebServer::start(const WebServerOptions& opti
   impl->options = options;
   impl->routes = std::move(routes);
   impl->on_event = std::move(on_event);
-  boost::system::error_code ec;
-  const auto address = asio::ip::make_address(options.bind_address, ec);
-  if (ec) return fail(Errc::invalid_argument, fmt::format("'{}' is not an IP address", options.bind_address));
-  const tcp::endpoint endpoint(address, options.port);
-  impl->acceptor.open(endpoint.protocol(), ec);
-  if (!ec) impl->acceptor.set_option(tcp::acceptor::reuse_address(true), ec);
-  if (!ec) impl->acceptor.bind(endpoint, ec);
-  if (!ec) impl->acceptor.listen(asio::socket_base::max_listen_connections, ec);
-  if (ec) return fail(Errc::device, fmt::format("cannot serve the viewer on {}:{}: {}", options.bind_address, options.port, ec.message()));
-  impl->accept();
+  if (auto ok = impl->listener.listen(options.bind_address, options.port, "the viewer"); !ok) return std::unexpected(ok.error());
   Impl* raw = impl.get();
-  raw->thread = std::thread([raw] { raw->io.run(); });
+  raw->listener.run([raw](tcp::socket socket) { std::make_shared<HttpSession>(std::move(socket), raw)->read(); });
   return std::unique_ptr<WebServer>(new WebServer(std::move(impl)));
 }
 
-std::uint16_t WebServer::port() const {
-  boost::system::error_code ec;
-  const auto endpoint = impl_->acceptor.local_endpoint(ec);
-  return ec ? 0 : endpoint.port();
-}
+std::uint16_t WebServer::port() const { return impl_->listener.port(); }
 
 void WebServer::broadcast(std::shared_ptr<const std::string> text) {
-  if (impl_->stopped) return;
-  asio::post(impl_->io, [impl = impl_.get(), text = std::move(text)] {
+  if (impl_->listener.stopped()) return;
+  asio::post(impl_->listener.io(), [impl = impl_.get(), text = std::move(text)] {
     // Copy first: a failed write can remove its session from the map.
     std::vector<std::shared_ptr<WsSession>> all;
     for (const auto& [id, s] : impl->sockets) all.push_back(s);
@@ -428,8 +402,8 @@ void WebServer::broadcast(std::shared_ptr<const std::string> text) {
 }
 
 void WebServer::send(std::uint64_t client, std::shared_ptr<const std::string> text) {
-  if (impl_->stopped) return;
-  asio::post(impl_->io, [impl = impl_.get(), client, text = std::move(text)] {
+  if (impl_->listener.stopped()) return;
+  asio::post(impl_->listener.io(), [impl = impl_.get(), client, text = std::move(text)] {
     const auto it = impl->sockets.find(client);
     if (it != impl->sockets.end()) it->second->enqueue(text, true);
   });
@@ -443,17 +417,13 @@ std::vector<WebClientStats> WebServer::clients() const {
 }
 
 void WebServer::stop() {
-  if (!impl_ || impl_->stopped.exchange(true)) return;
-  asio::post(impl_->io, [impl = impl_.get()] {
-    boost::system::error_code ignored;
-    impl->acceptor.close(ignored);
+  if (!impl_) return;
+  // The close frames go out before the loop ends (pending HTTP sessions end with it).
+  impl_->listener.stop([impl = impl_.get()] {
     std::vector<std::shared_ptr<WsSession>> all;
     for (const auto& [id, s] : impl->sockets) all.push_back(s);
     for (const auto& s : all) s->close("the server stopped");
   });
-  // Let the close frames go out, then stop the loop (pending HTTP sessions end with it).
-  asio::post(impl_->io, [impl = impl_.get()] { asio::post(impl->io, [impl] { impl->io.stop(); }); });
-  if (impl_->thread.joinable()) impl_->thread.join();
 }
 
 }  // namespace ignav::streaming::web
