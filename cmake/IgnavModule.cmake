@@ -1,10 +1,11 @@
 # SPDX-License-Identifier: BSD-3-Clause
-# ignav_add_module(<name> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [LIBRARY_ONLY])
+# ignav_add_module(<name> SOURCES ... [PUBLIC_DEPS ...] [PRIVATE_DEPS ...] [LIBRARY_ONLY] [NOT_INSTALLED])
 # One static library per module: ignav::<name>, headers under include/ignav/<name>/. A module
 # directory that builds a second, lower target first declares it LIBRARY_ONLY (its tests and
-# benchmarks come with the directory's main target).
+# benchmarks come with the directory's main target). NOT_INSTALLED: the app's own library (experiments,
+# which links the peers it times against), left out of the installed package.
 function(ignav_add_module name)
-  cmake_parse_arguments(PARSE_ARGV 1 ARG "LIBRARY_ONLY" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS")
+  cmake_parse_arguments(PARSE_ARGV 1 ARG "LIBRARY_ONLY;NOT_INSTALLED" "" "SOURCES;PUBLIC_DEPS;PRIVATE_DEPS")
   add_library(ignav_${name} ${ARG_SOURCES})
   add_library(ignav::${name} ALIAS ignav_${name})
   set_target_properties(ignav_${name} PROPERTIES EXPORT_NAME ${name} POSITION_INDEPENDENT_CODE ON)
@@ -15,7 +16,7 @@ function(ignav_add_module name)
   target_link_libraries(ignav_${name}
     PUBLIC ${ARG_PUBLIC_DEPS}
     PRIVATE ${ARG_PRIVATE_DEPS} $<BUILD_INTERFACE:ignav_warnings>)
-  if(IGNAV_INSTALL)
+  if(IGNAV_INSTALL AND NOT ARG_NOT_INSTALLED)
     install(TARGETS ignav_${name} EXPORT ignav-targets)
     install(DIRECTORY include/ DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
   endif()

@@ -3,6 +3,7 @@
 # Checks the module dependency graph by grepping includes (run by ctest as `dependency_graph`):
 #  - a module includes only ignav headers of the modules it may use (tracking does not use sim:
 #    a real-camera user links no simulator; sim uses tracking, whose interfaces its devices serve);
+#  - navigation knows no trackers, files or sockets: the app (or a test) feeds its Session frames;
 #  - core's public headers include nothing but the standard library and Eigen;
 #  - ITK appears in exactly one translation unit, libs/io/src/itk_adapter.cpp, which includes no Eigen.
 set -euo pipefail
@@ -18,7 +19,11 @@ declare -A allowed=(
   [registration]="core registration"
   [streaming]="core tracking streaming"
   [imaging]="core imaging"
-  [navigation]="core calibration registration navigation"
+  [navigation]="core calibration registration imaging navigation"
+  [viewer]="core io imaging navigation streaming viewer"
+  [demo]="core io tracking sim calibration navigation demo"
+  [experiments]="core io tracking sim registration streaming experiments"
+  [tasks]="core io tracking sim calibration registration tasks"
 )
 for module in "${!allowed[@]}"; do
   [ -d "libs/$module" ] || continue
@@ -65,6 +70,30 @@ if grep -nE '#include (<Eigen|"ignav/core/(frames|rigid|volume|mesh)\.hpp")' lib
 fi
 if grep -rnE 'std::(cout|cerr)|printf\(|std::exit|abort\(' libs/*/src libs/*/include; then
   echo "libraries never print, exit or abort"
+  status=1
+fi
+# The app is wiring (threads, sockets, files, the command line); what it does lives in libraries.
+app_lines=$(cat apps/ignav/*.cpp apps/ignav/*.hpp | wc -l)
+if [ "$app_lines" -ge 3000 ]; then
+  echo "apps/ignav holds $app_lines lines: it is wiring, under 3,000; move the logic into a library"
+  status=1
+fi
+# No function in the app longer than 80 lines: a function starts on a line at column 0 that ends
+# with '{' and is not a namespace, class, struct or enum, and ends where its braces balance
+# (namespaces' own braces aside).
+long=$(awk '
+  FNR == 1 { depth = 0; start = 0 }
+  {
+    line = $0
+    gsub(/"([^"\\]|\\.)*"/, "\"\"", line); gsub(/'"'"'([^'"'"'\\]|\\.)*'"'"'/, "0", line); sub(/\/\/.*/, "", line)
+    if (line ~ /^namespace .*\{ *$/ || line ~ /^\} *$/ && depth == 0) next  # namespaces do not nest functions
+    if (!start && depth == 0 && line ~ /^[A-Za-z].*\{ *$/ && line !~ /^(class|struct|enum|union|extern|template)/) { start = FNR; name = line }
+    n = gsub(/\{/, "{", line); m = gsub(/\}/, "}", line); depth += n - m
+    if (start && depth == 0) { if (FNR - start + 1 > max) printf "%s:%d: %d lines: %s\n", FILENAME, start, FNR - start + 1, substr(name, 1, 90); start = 0 }
+  }' max="${IGNAV_MAX_FUNCTION_LINES:-80}" apps/ignav/*.cpp)
+if [ -n "$long" ]; then
+  echo "$long"
+  echo "functions in apps/ignav longer than 80 lines: split them, or move their logic into a library"
   status=1
 fi
 [ $status -eq 0 ] && echo "dependency graph OK"

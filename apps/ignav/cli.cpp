@@ -62,73 +62,7 @@ void ProgressBar::update(double fraction) {
   std::fflush(stderr);
 }
 
-Result<std::array<double, 3>> parse_triplet(std::string_view text, std::string_view what) {
-  std::array<double, 3> out{};
-  std::size_t start = 0;
-  for (std::size_t i = 0; i < 3; ++i) {
-    const auto comma = text.find(',', start);
-    if ((i < 2) == (comma == std::string_view::npos)) {
-      return fail(Errc::invalid_argument, fmt::format("{} '{}' must be three numbers X,Y,Z", what, text));
-    }
-    const std::string part(text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
-    try {
-      std::size_t used = 0;
-      out[i] = std::stod(part, &used);
-      if (used != part.size() || !std::isfinite(out[i])) throw std::invalid_argument(part);
-    } catch (const std::exception&) {
-      return fail(Errc::invalid_argument, fmt::format("{} '{}': '{}' is not a number", what, text, part));
-    }
-    start = comma + 1;
-  }
-  return out;
-}
 
-nlohmann::json to_json_row_major(const Eigen::Matrix4d& T) {
-  nlohmann::json out = nlohmann::json::array();
-  for (int i = 0; i < 16; ++i) out.push_back(T(i / 4, i % 4));
-  return out;
-}
-
-Result<void> write_json_file(const std::filesystem::path& path, const nlohmann::json& doc) {
-  std::ofstream out(path);
-  out << doc.dump(2) << "\n";
-  out.close();
-  if (!out) return fail(Errc::io, fmt::format("{}: cannot write", path.string()));
-  return {};
-}
-
-Result<BoardSpec> parse_board(const std::string& text) {
-  BoardSpec b;
-  char end = '\0';
-  if (std::sscanf(text.c_str(), "chessboard:%dx%d%c", &b.cols, &b.rows, &end) == 2) {
-    if (b.cols < 2 || b.rows < 2) return fail(Errc::invalid_argument, fmt::format("--board {}: at least 2x2 inner corners", text));
-    return b;
-  }
-  if (text == "check") {
-    b.check = true;
-    return b;
-  }
-  if (text.starts_with("charuco:")) {
-    b.charuco = true;
-    int consumed = 0;
-    if (std::sscanf(text.c_str(), "charuco:%dx%d:%lf%n", &b.cols, &b.rows, &b.marker_mm, &consumed) != 3 || b.cols < 2 ||
-        b.rows < 2 || !(b.marker_mm > 0) || !std::isfinite(b.marker_mm)) {
-      return fail(Errc::invalid_argument, fmt::format("--board '{}' must be charuco:SQUARESXxSQUARESY:MARKER_MM[:DICTIONARY] "
-                                                      "(at least 2x2 squares, e.g. charuco:7x5:15:DICT_4X4_50)",
-                                                      text));
-    }
-    const std::string rest = text.substr(static_cast<std::size_t>(consumed));
-    if (rest.size() > 1 && rest[0] == ':') {
-      b.dictionary = rest.substr(1);
-    } else if (!rest.empty()) {
-      return fail(Errc::invalid_argument, fmt::format("--board '{}': unexpected '{}' after the marker size", text, rest));
-    }
-    return b;
-  }
-  return fail(Errc::invalid_argument, fmt::format("--board '{}' must be chessboard:COLSxROWS (inner corners, e.g. chessboard:9x6) "
-                                                  "or charuco:SQUARESXxSQUARESY:MARKER_MM[:DICTIONARY]",
-                                                  text));
-}
 
 CLI::Validator finite_range(double lo, double hi, bool lo_open) {
   const std::string range = fmt::format("{}{:g} to {:g}", lo_open ? "above " : "", lo, hi);
@@ -157,21 +91,7 @@ void refuse_non_finite_numbers(CLI::App& app) {
   for (CLI::App* sub : app.get_subcommands({})) refuse_non_finite_numbers(*sub);
 }
 
-Result<std::pair<int, int>> parse_size(const std::string& text) {
-  int w = 0, h = 0;
-  char x = 0;
-  if (std::sscanf(text.c_str(), "%d%c%d", &w, &x, &h) != 3 || x != 'x' || w < 16 || h < 16 || w > 8192 || h > 8192) {
-    return fail(Errc::invalid_argument, fmt::format("--size '{}' must be WIDTHxHEIGHT in pixels, e.g. 640x480", text));
-  }
-  return std::pair{w, h};
-}
 
-double percentile(std::vector<double> values, double q) {
-  if (values.empty()) return 0.0;
-  std::sort(values.begin(), values.end());
-  return values[static_cast<std::size_t>(std::lround(q * static_cast<double>(values.size() - 1)))];
-}
 
-nlohmann::json json_xyz(const Eigen::Vector3d& p) { return nlohmann::json::array({p.x(), p.y(), p.z()}); }
 
 }  // namespace ignav::cli

@@ -14,6 +14,9 @@
 
 #include "ignav/core/frames.hpp"
 #include "ignav/core/result.hpp"
+#include "ignav/core/statistics.hpp"
+#include "ignav/io/json_values.hpp"
+#include "ignav/tasks/options.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
 
 namespace ignav::cli {
@@ -65,34 +68,17 @@ class ProgressBar {
   int last_percent_ = -1;
 };
 
-/// "1.5,2,3" -> three numbers; error names the value.
-[[nodiscard]] Result<std::array<double, 3>> parse_triplet(std::string_view text, std::string_view what);
+using tasks::parse_triplet;
 
-nlohmann::json to_json_row_major(const Eigen::Matrix4d& T);
-/// [x, y, z]
-nlohmann::json json_xyz(const Eigen::Vector3d& p);
+using io::json_xyz;
+using io::to_json_row_major;
+using io::write_json_file;
 
-/// Writes a JSON document (indented) to a file; io error naming the path.
-[[nodiscard]] Result<void> write_json_file(const std::filesystem::path& path, const nlohmann::json& doc);
+using tasks::BoardSpec;
+using tasks::parse_board;
 
-/// "--board chessboard:COLSxROWS" (inner corners, at least 2x2) or
-/// "--board charuco:SQUARESXxSQUARESY:MARKER_MM[:DICTIONARY]" (squares across and down, the marker's
-/// edge, DICT_4X4_50 by default), the spelling every command uses; the square's edge is --square-mm.
-struct BoardSpec {
-  bool charuco = false;
-  bool check = false;  ///< "check": the calibration check pattern (sim camera only)
-  int cols = 0;  ///< chessboard: inner corners; ChArUco: squares
-  int rows = 0;
-  double marker_mm = 0.0;
-  std::string dictionary = "DICT_4X4_50";
-};
-[[nodiscard]] Result<BoardSpec> parse_board(const std::string& text);
+using tasks::parse_size;
 
-/// "--size WIDTHxHEIGHT" in pixels (16..8192 each); the error names the text.
-[[nodiscard]] Result<std::pair<int, int>> parse_size(const std::string& text);
-
-/// The q-quantile (0..1) of the values, the nearest rank; 0 for none.
-[[nodiscard]] double percentile(std::vector<double> values, double q);
 
 /// A camera tracker as `ignav track` and `ignav navigate` open it: camera is INDEX, DEVICE,
 /// VIDEO, 'GLOB', a folder, or sim (the simulated webcam); intrinsics may be empty with sim.

@@ -7,8 +7,10 @@
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "ignav/io/plan_io.hpp"
 #include "ignav/io/volume_io.hpp"
-#include "plan.hpp"
+#include "ignav/viewer/content.hpp"
+#include "ignav/viewer/protocol.hpp"
 #include "viewer.hpp"
 
 namespace ignav::cli {
@@ -29,9 +31,9 @@ int run_plan(const PlanArgs& args) {
   if (!web_dir) return report("plan", web_dir.error());
   auto volume = io::read_volume(args.ct);
   if (!volume) return report("plan", volume.error());
-  auto served = serve_volume(*volume, args.ct.filename().string(), args.viewer.max_view_voxels);
+  auto served = viewer::serve_volume(*volume, args.ct.filename().string(), args.viewer.max_view_voxels);
   if (!served) return report("plan", served.error());
-  if (auto existing = read_plan(args.plan); !existing) return report("plan", existing.error());
+  if (auto existing = io::read_plan(args.plan); !existing) return report("plan", existing.error());
 
   const auto plan_path = std::filesystem::absolute(args.plan);
   std::mutex file_mutex;  // saves come from the I/O thread, one page or several
@@ -40,22 +42,22 @@ int run_plan(const PlanArgs& args) {
   using streaming::web::Response;
   routes.push_back({"GET", "/api/session", [&](const Request&) {
                       std::lock_guard lock(file_mutex);
-                      auto plan = read_plan(plan_path);
+                      auto plan = io::read_plan(plan_path);
                       if (!plan) return Response::error(500, plan.error().message);
                       nlohmann::json session = {{"mode", "plan"}, {"ct", served->description}, {"plan_path", plan_path.string()},
-                                                {"plan", plan_to_json(*plan)}};
+                                                {"plan", viewer::plan_to_json(*plan)}};
                       return Response::json(session.dump());
                     }});
   routes.push_back({"GET", "/api/volume.nii", [&](const Request&) { return Response::bytes(served->nifti, "application/octet-stream"); }});
-  SurfaceServer surfaces(*volume);
+  viewer::SurfaceServer surfaces(*volume);
   routes.push_back({"GET", "/api/isosurface", [&](const Request& r) { return surfaces.get(r.query); }});
   routes.push_back({"POST", "/api/plan", [&](const Request& request) {
                       const auto doc = nlohmann::json::parse(request.body, nullptr, false);
                       if (doc.is_discarded()) return Response::error(400, "the plan is not valid JSON");
-                      auto plan = plan_from_json(doc);
+                      auto plan = viewer::plan_from_json(doc);
                       if (!plan) return Response::error(400, plan.error().message);
                       std::lock_guard lock(file_mutex);
-                      if (auto ok = write_plan(plan_path, *plan); !ok) return Response::error(500, ok.error().message);
+                      if (auto ok = io::write_plan(plan_path, *plan); !ok) return Response::error(500, ok.error().message);
                       if (!args.common.quiet)
                         fmt::print(stderr, "plan: saved {} fiducials, {} targets and {} trajectories to {}\n", plan->fiducials.size(),
                                    plan->targets.size(), plan->trajectories.size(), plan_path.string());

@@ -97,6 +97,79 @@ Result<std::unique_ptr<tracking::CameraTracker>> make_camera_tracker(const Camer
 
 namespace {
 
+Result<std::unique_ptr<streaming::igtl::Server>> start_igtl(const TrackCommand& c) {
+  if (c.igtl_port < 0) return nullptr;
+  if (c.igtl_port > 65535 || (c.igtl_version != 1 && c.igtl_version != 2))
+    return fail(Errc::invalid_argument, fmt::format("--igtl-port {} must be 0..65535 and --igtl-version 1 or 2", c.igtl_port));
+  streaming::igtl::ServerOptions so;
+  so.port = static_cast<std::uint16_t>(c.igtl_port);
+  so.bind_address = c.igtl_bind;
+  auto started = streaming::igtl::Server::start(so, [](const streaming::igtl::ConnectionEvent& e) {
+    if (e.kind == streaming::igtl::ConnectionEvent::Kind::connected) fmt::print(stderr, "OpenIGTLink: {} connected\n", e.peer);
+    if (e.kind == streaming::igtl::ConnectionEvent::Kind::closed) fmt::print(stderr, "OpenIGTLink: {} closed: {}\n", e.peer, e.reason);
+  });
+  if (!started) return std::unexpected(started.error());
+  fmt::print(stderr, "OpenIGTLink server on {}:{}\n", c.igtl_bind, (*started)->port());
+  return std::move(*started);
+}
+
+/// One frame as a JSON line: every tool's status, quality and pose, and why a tool seen clearly
+/// has no pose (the reference was not seen). Counts the frames each tool was ok or hidden by it.
+json frame_line(const TrackCommand& c, tracking::CameraTracker& tracker, const TrackingFrame& f, double t, std::vector<std::size_t>& ok_frames,
+                std::vector<std::size_t>& hidden_by_reference) {
+  json line{{"timestamp_s", t}, {"tools", json::array()}};
+  // The reference's own state this frame: a tool it hides is said to be hidden by it.
+  std::optional<ToolStatus> reference_status;
+  for (const auto& e : tracker.last()->tools)
+    if (!c.reference.empty() && e.tool.name == c.reference) reference_status = e.status;
+  if (reference_status) line["reference"] = {{"name", c.reference}, {"status", std::string(to_string(*reference_status))}};
+  for (std::size_t i = 0; i < f.tools.size(); ++i) {
+    const ToolPose& pose = f.tools[i];
+    if (pose.status == ToolStatus::ok && i < ok_frames.size()) ++ok_frames[i];
+    // Quality from the per-tool estimate (the reference is not among the reported tools).
+    double rms = 0, rival = 0;
+    int markers = 0;
+    ToolStatus own = pose.status;
+    for (const auto& e : tracker.last()->tools) {
+      if (e.tool == pose.tool) {
+        rms = e.rms_px;
+        rival = e.second_rms_px;
+        markers = e.markers;
+        own = e.status;
+      }
+    }
+    json tool{{"name", pose.tool.name}, {"status", std::string(to_string(pose.status))}, {"rms_px", rms},
+              {"rival_rms_px", rival}, {"markers", markers}};
+    if (pose.status == ToolStatus::ok) tool["T"] = to_json_row_major(pose.T_tracker_tool.matrix());
+    if (pose.status != ToolStatus::ok && own == ToolStatus::ok && reference_status && *reference_status != ToolStatus::ok) {
+      // Seen clearly itself; no pose relative to a reference that is not.
+      tool["own_status"] = std::string(to_string(own));
+      tool["reason"] = fmt::format("the reference {} is {}", c.reference, to_string(*reference_status));
+      if (i < hidden_by_reference.size()) ++hidden_by_reference[i];
+    }
+    line["tools"].push_back(std::move(tool));
+  }
+  return line;
+}
+
+json summary_json(const TrackCommand& c, tracking::CameraTracker& tracker, std::size_t frames, double seconds, const std::string& ended,
+                  const std::vector<std::size_t>& ok_frames, const std::vector<std::size_t>& hidden_by_reference) {
+  json summary{{"frames", frames}, {"seconds", seconds}, {"rate_hz", seconds > 0 ? frames / seconds : 0.0},
+               {"frame", frames ? std::string(tracker.last()->tracking.tracker.name) : std::string()}, {"ended", ended}};
+  json per_tool = json::array();
+  const auto names = tracker.tools();
+  std::size_t k = 0;
+  for (const auto& name : names) {
+    if (!c.reference.empty() && name.name == c.reference) continue;
+    per_tool.push_back({{"name", name.name},
+                        {"frames_ok", k < ok_frames.size() ? ok_frames[k] : 0},
+                        {"frames_reference_not_ok", k < hidden_by_reference.size() ? hidden_by_reference[k] : 0}});
+    ++k;
+  }
+  summary["tools"] = per_tool;
+  return summary;
+}
+
 Result<json> run_track(const TrackCommand& c) {
   auto made = make_camera_tracker({c.camera, c.intrinsics, c.tools, c.reference, c.realtime, c.size, c.fps, c.filter});
   if (!made) return std::unexpected(made.error());
@@ -111,22 +184,8 @@ Result<json> run_track(const TrackCommand& c) {
     writer.emplace(std::move(*w));
   }
   // Stream every frame out over OpenIGTLink (PLUS names: StylusToReference, ...).
-  std::unique_ptr<streaming::igtl::Server> server;
-  if (c.igtl_port >= 0) {
-    if (c.igtl_port > 65535 || (c.igtl_version != 1 && c.igtl_version != 2)) {
-      return fail(Errc::invalid_argument, fmt::format("--igtl-port {} must be 0..65535 and --igtl-version 1 or 2", c.igtl_port));
-    }
-    streaming::igtl::ServerOptions so;
-    so.port = static_cast<std::uint16_t>(c.igtl_port);
-    so.bind_address = c.igtl_bind;
-    auto started = streaming::igtl::Server::start(so, [](const streaming::igtl::ConnectionEvent& e) {
-      if (e.kind == streaming::igtl::ConnectionEvent::Kind::connected) fmt::print(stderr, "OpenIGTLink: {} connected\n", e.peer);
-      if (e.kind == streaming::igtl::ConnectionEvent::Kind::closed) fmt::print(stderr, "OpenIGTLink: {} closed: {}\n", e.peer, e.reason);
-    });
-    if (!started) return std::unexpected(started.error());
-    server = std::move(*started);
-    fmt::print(stderr, "OpenIGTLink server on {}:{}\n", c.igtl_bind, server->port());
-  }
+  auto server = start_igtl(c);
+  if (!server) return std::unexpected(server.error());
   std::signal(SIGINT, [](int) { g_stop = 1; });
   std::vector<std::size_t> ok_frames(tracker.tools().size(), 0);
   std::vector<std::size_t> hidden_by_reference(tracker.tools().size(), 0);  // seen, but the reference was not
@@ -142,70 +201,25 @@ Result<json> run_track(const TrackCommand& c) {
       break;
     }
     if (!first) first = frame->stamp;
-    if (server) {
+    if (*server) {
       const double wall = std::chrono::duration<double>(std::chrono::system_clock::now().time_since_epoch()).count() -
                           std::chrono::duration<double>(Clock::now() - frame->stamp).count();
       auto messages = streaming::igtl::tracking_messages(*frame, {.header_version = static_cast<std::uint16_t>(c.igtl_version), .wall_time_s = wall});
       if (!messages) return std::unexpected(messages.error());
-      for (auto& m : *messages) server->broadcast(std::make_shared<const streaming::igtl::Bytes>(std::move(m)));
+      for (auto& m : *messages) (*server)->broadcast(std::make_shared<const streaming::igtl::Bytes>(std::move(m)));
     }
     const double t = std::chrono::duration<double>(frame->stamp - *first).count();
     if (writer) {
       if (auto ok = writer->append(io::to_sequence_frame(*frame, t)); !ok) return std::unexpected(ok.error());
     }
-    json line{{"timestamp_s", t}, {"tools", json::array()}};
-    // The reference's own state this frame: a tool it hides is said to be hidden by it.
-    std::optional<ToolStatus> reference_status;
-    for (const auto& e : tracker.last()->tools)
-      if (!c.reference.empty() && e.tool.name == c.reference) reference_status = e.status;
-    if (reference_status) line["reference"] = {{"name", c.reference}, {"status", std::string(to_string(*reference_status))}};
-    for (std::size_t i = 0; i < frame->tools.size(); ++i) {
-      const ToolPose& pose = frame->tools[i];
-      if (pose.status == ToolStatus::ok && i < ok_frames.size()) ++ok_frames[i];
-      // Quality from the per-tool estimate (the reference is not among the reported tools).
-      double rms = 0, rival = 0;
-      int markers = 0;
-      ToolStatus own = pose.status;
-      for (const auto& e : tracker.last()->tools) {
-        if (e.tool == pose.tool) {
-          rms = e.rms_px;
-          rival = e.second_rms_px;
-          markers = e.markers;
-          own = e.status;
-        }
-      }
-      json tool{{"name", pose.tool.name}, {"status", std::string(to_string(pose.status))}, {"rms_px", rms},
-                {"rival_rms_px", rival}, {"markers", markers}};
-      if (pose.status == ToolStatus::ok) tool["T"] = to_json_row_major(pose.T_tracker_tool.matrix());
-      if (pose.status != ToolStatus::ok && own == ToolStatus::ok && reference_status && *reference_status != ToolStatus::ok) {
-        // Seen clearly itself; no pose relative to a reference that is not.
-        tool["own_status"] = std::string(to_string(own));
-        tool["reason"] = fmt::format("the reference {} is {}", c.reference, to_string(*reference_status));
-        if (i < hidden_by_reference.size()) ++hidden_by_reference[i];
-      }
-      line["tools"].push_back(std::move(tool));
-    }
+    const json line = frame_line(c, tracker, *frame, t, ok_frames, hidden_by_reference);
     if (c.json_lines) fmt::print("{}\n", line.dump());
     ++frames;
   }
   if (writer) {
     if (auto ok = writer->close(); !ok) return std::unexpected(ok.error());
   }
-  const double seconds = std::chrono::duration<double>(Clock::now() - wall_start).count();
-  json summary{{"frames", frames}, {"seconds", seconds}, {"rate_hz", seconds > 0 ? frames / seconds : 0.0},
-               {"frame", frames ? std::string(tracker.last()->tracking.tracker.name) : std::string()}, {"ended", ended}};
-  json per_tool = json::array();
-  const auto names = tracker.tools();
-  std::size_t k = 0;
-  for (const auto& name : names) {
-    if (!c.reference.empty() && name.name == c.reference) continue;
-    per_tool.push_back({{"name", name.name},
-                        {"frames_ok", k < ok_frames.size() ? ok_frames[k] : 0},
-                        {"frames_reference_not_ok", k < hidden_by_reference.size() ? hidden_by_reference[k] : 0}});
-    ++k;
-  }
-  summary["tools"] = per_tool;
-  return summary;
+  return summary_json(c, tracker, frames, std::chrono::duration<double>(Clock::now() - wall_start).count(), ended, ok_frames, hidden_by_reference);
 }
 
 }  // namespace

@@ -1,22 +1,18 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // What `ignav plan` and `ignav navigate` share: where the bundled page lives, the options of the
-// viewer's server, the CT as the page loads it, and waiting for Ctrl-C or --exit-after.
+// viewer's server, and waiting for Ctrl-C or --exit-after.
 #pragma once
 
 #include <chrono>
 #include <cstdint>
 #include <filesystem>
 #include <functional>
-#include <memory>
-#include <mutex>
 #include <string>
 #include <vector>
 
 #include <CLI/CLI.hpp>
-#include <nlohmann/json.hpp>
 
 #include "ignav/core/result.hpp"
-#include "ignav/core/volume.hpp"
 #include "ignav/streaming/web_server.hpp"
 
 namespace ignav::cli {
@@ -39,34 +35,6 @@ void add_viewer_options(CLI::App& command, ViewerOptions& options);
 /// The folder of the bundled page: the option, else $IGNAV_WEB_DIR, else share/ignav/web beside the
 /// executable's bin/ (the build tree and an install both). not_found says how to build it.
 [[nodiscard]] Result<std::filesystem::path> find_web_dir(const std::filesystem::path& option);
-
-/// The CT for the page: encoded once as NIfTI, with the JSON that describes it (name, dimensions,
-/// spacing, origin, the URL it is served at, a suggested window).
-struct ServedVolume {
-  std::shared_ptr<const std::string> nifti;
-  nlohmann::json description;
-};
-[[nodiscard]] Result<ServedVolume> serve_volume(const Volume& volume, const std::string& name, std::size_t max_voxels);
-
-/// The volume as the page gets it: halved in-plane (2 x 2 means) until it holds at most max_voxels,
-/// so software WebGL keeps up; the same patient geometry. The full volume stays with the server.
-[[nodiscard]] Volume viewer_volume(const Volume& volume, std::size_t max_voxels);
-
-/// The CT's isosurface for the page, at the threshold the page asks for (`threshold=-300` in the
-/// query, HU), built with VTK's flying edges on a volume averaged to 2 million voxels. The body is
-/// little-endian binary: uint32 point count, uint32 triangle count, float32 x y z per point (LPS
-/// mm), uint32 i j k per triangle. The last surface is kept, so asking again costs nothing.
-class SurfaceServer {
- public:
-  explicit SurfaceServer(const Volume& volume) : volume_(volume) {}
-  [[nodiscard]] streaming::web::Response get(const std::string& query);
-
- private:
-  const Volume& volume_;
-  std::mutex mutex_;
-  double threshold_ = 0;
-  std::shared_ptr<const std::string> body_;
-};
 
 /// Blocks until Ctrl-C (SIGINT or SIGTERM) or until exit_after_s have passed (when > 0), calling
 /// `tick` about every `period` meanwhile.

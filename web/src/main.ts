@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The page's entry: ask the server what this session is (planning or navigation), load the CT,
 // and start that mode. `window.ignav` exposes the live state to end-to-end tests.
-import { type Session, getJson } from './api';
+import { getJson } from './api';
+import type { Session } from './protocol';
 import { startNavigator } from './navigator';
 import { type Voxels, loadNifti } from './nifti';
 import { startPlanner } from './planner';

@@ -3,7 +3,7 @@
 // at its tip, the pointer is drawn in every view, and the selected target or trajectory gets its
 // distance and direction. A pointer that cannot be shown as current is never drawn: the views say
 // so, in red, over everything.
-import type { Session } from './api';
+import type { NavState, ServerMessage, Session } from './protocol';
 import { MeshBuilder, type Vec3, add, lpsToRas, scale } from './geometry';
 import { type LabelRequest, placeLabels } from './labels';
 import { PALETTE, type Rgba, css } from './palette';
@@ -13,40 +13,8 @@ import { CanvasViews, softwareWebgl } from './slices';
 import { surfaceControls } from './surface';
 import { PlainWindow, type WindowTarget, el, fmtXyz, setStatus, windowControls } from './ui';
 import type { ViewKind, Viewer } from './viewer';
-import { type DemoStatus, type WorkflowStatus, workflowPanel } from './workflow';
+import { workflowPanel } from './workflow';
 
-interface TargetGuidance {
-  label: string;
-  distance_mm: number;
-  tip_to_target_lps: Vec3;
-}
-interface PathGuidance {
-  label: string;
-  distance_mm: number;
-  depth_mm: number;
-  lateral_mm: number;
-  angle_deg: number;
-  tip_to_line_lps: Vec3;
-}
-export interface NavState {
-  type: 'state';
-  seq: number;
-  visibility: 'ok' | 'pointer_not_seen' | 'reference_not_seen' | 'stale' | 'no_data' | 'unregistered';
-  age_ms: number;
-  tracker: string;
-  tracker_error?: string;
-  frame_wall_ms?: number;
-  /** Every tool with its status; p_mm (where it is, frame tools_frame) when it is tracked. */
-  tools?: Array<{ name: string; status: string; p_mm?: Vec3 }>;
-  tools_frame?: string;
-  tip_lps_mm?: Vec3;
-  pointing_lps?: Vec3;
-  targets?: TargetGuidance[];
-  trajectories?: PathGuidance[];
-  workflow?: WorkflowStatus;
-  session?: DemoStatus;
-  keyboard?: { touching: string | null; progress: number; last?: { name: string; action: string; seq: number; result: string } };
-}
 interface KeyboardDescription {
   tool: string;
   hotspots: Array<{ name: string; action: string }>;
@@ -525,10 +493,10 @@ export function startNavigator(viewer: Viewer | null, session: Session, voxels: 
       setStatus('connected');
     };
     ws.onmessage = (event) => {
-      const message = JSON.parse(event.data as string);
+      const message = JSON.parse(event.data as string) as ServerMessage;
       if (message.type === 'error') workflow.showError(message.action ? `${message.action}: ${message.text}` : message.text);
       if (message.type !== 'state') return;
-      mode.state = message as NavState;
+      mode.state = message;
       mode.stats.states++;
       schedule();
     };

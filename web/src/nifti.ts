@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The server's volume (a NIfTI-1 file, /api/volume.nii) read without NiiVue, for a browser that
 // has no WebGL: the Canvas 2D views need only its voxels and their scaling.
-import type { CtDescription } from './api';
+import type { CtDescription } from './protocol';
 
 export interface Voxels {
   data: Int16Array | Uint16Array | Uint8Array | Int8Array | Int32Array | Uint32Array | Float32Array;

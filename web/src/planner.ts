@@ -1,7 +1,8 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The planner: click on a slice to place registration fiducials, targets, or a trajectory (entry,
 // then target); rename or delete them; save them to the server, which writes Slicer markups.
-import { type Plan, type Session, postJson } from './api';
+import { postJson } from './api';
+import type { Plan, Session } from './protocol';
 import { MeshBuilder, lpsToRas, type Vec3 } from './geometry';
 import { PALETTE } from './palette';
 import { surfaceControls } from './surface';

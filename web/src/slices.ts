@@ -5,7 +5,7 @@
 // GPU driver) NiiVue's shaders fill every pixel on the CPU and fall far below 30 fps; copying three
 // voxel planes through a lookup table costs a few milliseconds. A GPU machine keeps NiiVue, which
 // adds volume rendering and the CT's surface.
-import type { CtDescription, Plan } from './api';
+import type { CtDescription, Plan } from './protocol';
 import type { Vec3 } from './geometry';
 import { type LabelRequest, type PlacedLabel, placeLabels } from './labels';
 import { PALETTE, css } from './palette';

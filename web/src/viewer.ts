@@ -2,7 +2,7 @@
 // The CT in NiiVue: axial, coronal and sagittal slices and a 3D view (volume rendering) in one
 // canvas, window/level, and named meshes (plan markers, tools) drawn in every view.
 import { DRAG_MODE, MULTIPLANAR_TYPE, NVMesh, Niivue, SHOW_RENDER, SLICE_TYPE } from '@niivue/niivue';
-import type { CtDescription } from './api';
+import type { CtDescription } from './protocol';
 import { type MeshBuilder, type Vec3, lpsToRas, rasToLps } from './geometry';
 import type { WindowTarget } from './ui';
 

@@ -4,51 +4,9 @@
 // line); the page sends what the user asks for and shows what the server reports: progress, the
 // numbers, and the reason when it refuses. The panel is built once and its text updated, so the
 // buttons stay put under the 60 Hz state stream.
-import type { Plan } from './api';
+import type { DemoStatus, Plan, StepState, WorkflowStatus } from './protocol';
 import { type Vec3 } from './geometry';
 import { el, fmtXyz } from './ui';
-
-type StepState = 'pending' | 'running' | 'computing' | 'done' | 'refused';
-
-export interface WorkflowStatus {
-  active: 'none' | 'pivot' | 'registration' | 'surface' | 'accuracy';
-  tip_known: boolean;
-  registered: boolean;
-  registered_by: string;
-  pivot: { state: StepState; poses: number; rotation_span_deg: number; seconds: number; message: string; p_tool_tip_mm?: Vec3; rms_mm?: number; poses_used?: number };
-  registration: {
-    state: StepState;
-    current: number;
-    hold_progress: number;
-    fiducials: Array<{ label: string; touched: boolean; residual_mm: number; spread_mm: number }>;
-    fre_mm: number | null;
-    fle_estimate_mm: number;
-    targets: Array<{ label: string; predicted_tre_mm: number }>;
-    warnings: string[];
-    message: string;
-  };
-  surface: {
-    state: StepState;
-    model_available: boolean;
-    samples: number;
-    points: number;
-    coverage: number | null;
-    min_coverage: number;
-    search_progress: number;
-    result?: { rms_mm: number; inlier_fraction: number; optimal: boolean; seconds: number };
-    message: string;
-  };
-  accuracy: { state: StepState; label: string; hold_progress: number; checks: Array<{ label: string; error_mm: number; error_lps: Vec3 }>; message: string };
-}
-
-/** The demo's script: its phase, and the simulation's truth beside what was measured. */
-export interface DemoStatus {
-  phase: 'waiting' | 'pivot' | 'registration' | 'navigation' | 'failed';
-  failure?: string;
-  truth: { tip_error_mm?: number; targets?: Array<{ label: string; true_tre_mm: number }> };
-  /** The webcam demo's first step: the camera calibrated from checkerboard views. */
-  camera?: { views: number; rms_px: number; fx_error_percent: number; board: string };
-}
 
 const MARK: Record<StepState, string> = { pending: '·', running: '…', computing: '…', done: '✓', refused: '✗' };
 const mm = (v: number | null | undefined, digits = 2) => (v === null || v === undefined ? '?' : `${v.toFixed(digits)} mm`);
@@ -177,6 +135,10 @@ export function workflowPanel(plan: Plan, send: (command: object) => void): Work
         );
       }
       for (const warning of r.warnings) rows.push(el('tr', {}, el('td', { colSpan: 3, className: 'note', textContent: `warning: ${warning}` })));
+    }
+    if (r.rejected_touches > 0) {
+      const touches = r.rejected_touches === 1 ? '1 touch' : `${r.rejected_touches} touches`;
+      rows.push(el('tr', {}, el('td', { colSpan: 3, className: 'note', textContent: `${touches} refused: not where the plan's distances put that fiducial` })));
     }
     regTable.replaceChildren(...rows);
     regNote.hidden = r.fre_mm === null;

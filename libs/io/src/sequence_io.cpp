@@ -518,6 +518,14 @@ SequenceFrame to_sequence_frame(const TrackingFrame& frame, double timestamp_s) 
   return out;
 }
 
+SequenceFrame to_sequence_frame(std::span<const TrackingFrame> frames, double timestamp_s) {
+  SequenceFrame out;
+  out.timestamp_s = timestamp_s;
+  for (const auto& frame : frames)
+    for (auto& [name, t] : to_sequence_frame(frame, timestamp_s).transforms) out.transforms[name] = t;
+  return out;
+}
+
 // ---------------------------------------------------------------------------------------------
 // SequenceWriter
 // ---------------------------------------------------------------------------------------------

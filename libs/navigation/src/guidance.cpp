@@ -15,6 +15,7 @@ std::string_view to_string(Visibility v) noexcept {
     case Visibility::reference_not_seen: return "reference_not_seen";
     case Visibility::stale: return "stale";
     case Visibility::no_data: return "no_data";
+    case Visibility::unregistered: return "unregistered";
   }
   return "?";
 }
@@ -48,11 +49,15 @@ PointerView locate_pointer(const std::optional<TrackingFrame>& latest, Clock::ti
   }
   view.visibility = Visibility::ok;
   view.T_reference_pointer = T_reference_pointer;
-  view.T_image_pointer = setup.T_image_reference * T_reference_pointer;
+  place_in_image(view, setup);
+  return view;
+}
+
+void place_in_image(PointerView& view, const PointerSetup& setup) {
+  view.T_image_pointer = setup.T_image_reference * view.T_reference_pointer;
   view.tip_image = view.T_image_pointer * setup.p_pointer_tip;
   const Eigen::Vector3d toward_tip = setup.p_pointer_tip.norm() > 1e-6 ? setup.p_pointer_tip.normalized() : Eigen::Vector3d(-Eigen::Vector3d::UnitZ());
   view.pointing_image = view.T_image_pointer.linear() * toward_tip;
-  return view;
 }
 
 PointGuidance guide_to_point(const Eigen::Vector3d& tip, const Eigen::Vector3d& target) {

@@ -26,35 +26,30 @@ Result<VirtualKeyboard> VirtualKeyboard::create(std::vector<Hotspot> hotspots, s
   return VirtualKeyboard(std::move(hotspots), hold);
 }
 
+VirtualKeyboard::VirtualKeyboard(std::vector<Hotspot> hotspots, std::chrono::duration<double> hold)
+    : hotspots_(std::move(hotspots)), hold_(registration::HoldOptions{.radius_mm = 1.0, .hold = hold, .rearm_mm = 1.0}) {}
+
 std::optional<std::size_t> VirtualKeyboard::observe(const std::optional<Eigen::Vector3d>& p, Clock::time_point t) {
-  last_ = t;
   seen_ = p && p->allFinite();
   if (!seen_) {
-    unseen_since_ = true;
+    hold_.unseen(t);
     return std::nullopt;  // a key that fired stays fired: nothing here says the tip left it
   }
   std::optional<std::size_t> under;
   for (std::size_t i = 0; i < hotspots_.size(); ++i)
     if ((*p - hotspots_[i].p_panel).norm() <= hotspots_[i].radius_mm) under = i;
-  // The tip hidden for longer than a few frames, or a tracker silent for long, breaks a hold that
-  // has not fired yet, as leaving does.
-  const auto gap = t - last_seen_;
-  const bool broken = touching_ && !fired_ && ((unseen_since_ && gap > dropouts::kMaxGap) || gap > dropouts::kMaxSilence);
-  last_seen_ = t;
-  unseen_since_ = false;
-  if (under != touching_ || broken) {
-    touching_ = under;
-    since_ = t;
-    fired_ = false;
-  }
-  if (!touching_ || fired_ || t - since_ < hold_) return std::nullopt;
-  fired_ = true;
-  return touching_;
+  if (under != touching_) hold_.away();  // onto another key, or off them all: that hold is over
+  touching_ = under;
+  if (!under) return std::nullopt;
+  // Every sample on a key is its centre, so the hold is the time on it; the detector's rules for
+  // dropouts and for firing once apply as they do to a touch.
+  if (!hold_.add(hotspots_[*under].p_panel, t)) return std::nullopt;
+  return under;
 }
 
 KeyboardState VirtualKeyboard::state() const {
   if (!touching_ || !seen_) return {};  // a hidden tip is on no key, whatever it was last seen on
-  return {touching_, fired_ ? 1.0 : std::clamp(std::chrono::duration<double>(last_ - since_).count() / hold_.count(), 0.0, 1.0)};
+  return {touching_, hold_.captured() ? 1.0 : hold_.progress()};
 }
 
 Eigen::Vector3d tip_in_panel(const Rigid3& T_x_panel, const Rigid3& T_x_pointer, const Eigen::Vector3d& p_pointer_tip) {

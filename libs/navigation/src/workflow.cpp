@@ -17,71 +17,6 @@
 
 namespace ignav::navigation {
 
-std::optional<Capture> DwellTrigger::add(const Eigen::Vector3d& p, Clock::time_point t) {
-  if (!p.allFinite()) {
-    window_.clear();
-    recent_.clear();
-    return std::nullopt;
-  }
-  if (last_capture_) {
-    if ((p - *last_capture_).norm() < options_.rearm_mm) return std::nullopt;  // still at the last touch
-    last_capture_.reset();
-  }
-  // Frames that did not see the pointer, and a hole longer than max_gap since the last sample: it
-  // was hidden, so the hold starts again. A hole alone is a slow tracker, up to max_silence. A
-  // sample stamped before the last one (the clock went back, as when a replay starts over) starts
-  // it again too: the held samples' times no longer measure the hold.
-  if (!recent_.empty() &&
-      ((unseen_since_last_ && t - last_ > options_.max_gap) || t - last_ > options_.max_silence || t < last_)) {
-    window_.clear();
-    recent_.clear();
-  }
-  unseen_since_last_ = false;
-  last_ = t;
-  // Tracker noise on the tip (the markers' jitter times the lever to the tip) is taken out by a
-  // short moving average before the radius test; the capture averages the raw samples.
-  // Over the last `smoothing` of time, not a number of frames.
-  recent_.emplace_back(t, p);
-  while (t - recent_.front().first > options_.smoothing) recent_.erase(recent_.begin());
-  Eigen::Vector3d smooth = Eigen::Vector3d::Zero();
-  for (const auto& q : recent_) smooth += q.second;
-  smooth /= static_cast<double>(recent_.size());
-  window_.push_back({t, p, smooth});
-  // The hold goes on while every smoothed sample stays near their mean; when one leaves it, the
-  // oldest are dropped until the rest fit, so the hold restarts from where the tip now rests.
-  const auto fits = [&] {
-    Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-    for (const auto& s : window_) mean += s.smooth;
-    mean /= static_cast<double>(window_.size());
-    return std::all_of(window_.begin(), window_.end(), [&](const Sample& s) { return (s.smooth - mean).norm() <= options_.radius_mm; });
-  };
-  while (!fits()) window_.erase(window_.begin());
-  if (window_.size() < 2 || t - window_.front().t < options_.hold) return std::nullopt;
-  Capture c;
-  c.samples = window_.size();
-  for (const auto& s : window_) c.mean += s.p / static_cast<double>(window_.size());
-  double ss = 0;
-  for (const auto& s : window_) ss += (s.p - c.mean).squaredNorm();
-  c.rms_spread_mm = std::sqrt(ss / static_cast<double>(window_.size()));
-  last_capture_ = c.mean;
-  window_.clear();
-  return c;
-}
-
-double DwellTrigger::progress() const {
-  if (last_capture_ || window_.size() < 2) return 0.0;
-  return std::clamp(std::chrono::duration<double>(window_.back().t - window_.front().t).count() / options_.hold.count(), 0.0, 1.0);
-}
-
-void DwellTrigger::unseen(Clock::time_point) { unseen_since_last_ = true; }
-
-void DwellTrigger::reset() {
-  window_.clear();
-  recent_.clear();
-  unseen_since_last_ = false;
-  last_capture_.reset();
-}
-
 std::string_view to_string(Step s) noexcept {
   switch (s) {
     case Step::none: return "none";
@@ -105,7 +40,7 @@ std::string_view to_string(StepState s) noexcept {
 }
 
 struct Workflow::Impl {
-  std::vector<PlannedPoint> fiducials, targets;
+  std::vector<PlanPoint> fiducials, targets;
   WorkflowOptions options;
   WorkflowCallbacks callbacks;
   mutable std::mutex mutex;
@@ -116,7 +51,7 @@ struct Workflow::Impl {
   std::vector<Rigid3> pivot_poses;
   Clock::time_point pivot_start{};
   // registration and accuracy
-  DwellTrigger trigger;
+  registration::HoldDetector trigger;
   std::optional<Eigen::Vector3d> accuracy_point;
   // surface
   SurfaceTarget surface;
@@ -175,7 +110,7 @@ struct Workflow::Impl {
     std::vector<std::size_t> index;
     for (std::size_t i = 0; i < r.fiducials.size(); ++i)
       if (r.fiducials[i].p_reference) {
-        fixed.push_back(fiducials[i].p_image);
+        fixed.push_back(fiducials[i].p_lps_mm);
         moving.push_back(*r.fiducials[i].p_reference);
         index.push_back(i);
       }
@@ -196,7 +131,7 @@ struct Workflow::Impl {
     for (std::size_t k = 0; k < index.size(); ++k) r.fiducials[index[k]].residual_mm = reg->residuals_mm[k];
     r.targets.clear();
     std::vector<Eigen::Vector3d> target_points;
-    for (const auto& t : targets) target_points.push_back(t.p_image);
+    for (const auto& t : targets) target_points.push_back(t.p_lps_mm);
     // With 3 touches the FRE says nothing about the FLE; the tracker's own noise is the floor.
     const double fle = std::max(reg->fle_estimate_mm, options.min_fle_mm);
     if (auto tre = registration::predict_tre_mm(fixed, target_points, fle))
@@ -212,7 +147,7 @@ struct Workflow::Impl {
   }
 };
 
-Workflow::Workflow(std::vector<PlannedPoint> fiducials, std::vector<PlannedPoint> targets, std::optional<Eigen::Vector3d> tip,
+Workflow::Workflow(std::vector<PlanPoint> fiducials, std::vector<PlanPoint> targets, std::optional<Eigen::Vector3d> tip,
                    std::optional<Rigid3> T_image_reference, WorkflowOptions options, WorkflowCallbacks callbacks)
     : impl_(std::make_unique<Impl>()) {
   impl_->fiducials = std::move(fiducials);
@@ -221,7 +156,7 @@ Workflow::Workflow(std::vector<PlannedPoint> fiducials, std::vector<PlannedPoint
   impl_->callbacks = std::move(callbacks);
   impl_->tip = tip;
   impl_->T_image_reference = T_image_reference;
-  impl_->trigger = DwellTrigger(options.dwell);
+  impl_->trigger = registration::HoldDetector(options.dwell);
   auto& s = impl_->status;
   s.tip_known = tip.has_value();
   s.registered = T_image_reference.has_value();
@@ -274,7 +209,7 @@ void Workflow::observe(const std::optional<Rigid3>& T_reference_pointer, Clock::
       for (std::size_t j = 0; j < r.fiducials.size(); ++j)
         if (j != r.current && r.fiducials[j].p_reference)
           worst = std::max(worst, std::abs((capture->mean - *r.fiducials[j].p_reference).norm() -
-                                           (I.fiducials[r.current].p_image - I.fiducials[j].p_image).norm()));
+                                           (I.fiducials[r.current].p_lps_mm - I.fiducials[j].p_lps_mm).norm()));
       if (worst > I.options.max_touch_mismatch_mm) {
         r.message = fmt::format("that touch was not on {}: its distances to the fiducials touched already are {:.1f} mm off the plan's; "
                                 "touch {} again, or skip it",
@@ -376,7 +311,7 @@ Result<void> Workflow::start_registration(const std::string& from_label) {
     return fail(Errc::invalid_argument, fmt::format("the plan has {} fiducials; paired-point registration needs 3 or more", I.fiducials.size()));
   std::size_t from = 0;
   if (!from_label.empty()) {
-    const auto it = std::find_if(I.fiducials.begin(), I.fiducials.end(), [&](const PlannedPoint& f) { return f.label == from_label; });
+    const auto it = std::find_if(I.fiducials.begin(), I.fiducials.end(), [&](const PlanPoint& f) { return f.label == from_label; });
     if (it == I.fiducials.end()) return fail(Errc::not_found, fmt::format("no fiducial '{}' in the plan", from_label));
     from = static_cast<std::size_t>(it - I.fiducials.begin());
   }
@@ -506,13 +441,13 @@ Result<void> Workflow::start_accuracy(const std::string& label) {
   auto& I = *impl_;
   std::lock_guard lock(I.mutex);
   if (!I.tip || !I.T_image_reference) return fail(Errc::invalid_argument, "calibrate the pointer and register first: the check measures their error");
-  const PlannedPoint* point = nullptr;
+  const PlanPoint* point = nullptr;
   for (const auto* list : {&I.targets, &I.fiducials})
     for (const auto& p : *list)
       if (p.label == label && !point) point = &p;
   if (!point) return fail(Errc::not_found, fmt::format("no fiducial or target '{}' in the plan", label));
   if (auto ok = I.start(Step::accuracy); !ok) return ok;
-  I.accuracy_point = point->p_image;
+  I.accuracy_point = point->p_lps_mm;
   auto& a = I.status.accuracy;
   a.state = StepState::running;
   a.label = label;

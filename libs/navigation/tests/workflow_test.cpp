@@ -79,139 +79,6 @@ struct Feeder {
   }
 };
 
-TEST(DwellTrigger, FiresOncePerHoldAndAgainAfterLeaving) {
-  DwellTrigger trigger;
-  auto t = Clock::time_point{} + 10s;
-  std::mt19937 rng(1);
-  std::normal_distribution<double> g(0.0, 0.1);
-  int fired = 0;
-  std::optional<Capture> first;
-  const auto feed = [&](const Eigen::Vector3d& p, double seconds) {
-    for (int i = 0; i < static_cast<int>(seconds * 120); ++i) {
-      if (auto c = trigger.add(p + Eigen::Vector3d(g(rng), g(rng), g(rng)), t)) {
-        ++fired;
-        if (!first) first = c;
-      }
-      t += std::chrono::microseconds(8333);
-    }
-  };
-  feed(Eigen::Vector3d(10, 20, 30), 0.9);
-  EXPECT_EQ(fired, 0);
-  EXPECT_GT(trigger.progress(), 0.8);
-  feed(Eigen::Vector3d(10, 20, 30), 3.0);  // held on: one capture, not three
-  EXPECT_EQ(fired, 1);
-  ASSERT_TRUE(first);
-  EXPECT_LT((first->mean - Eigen::Vector3d(10, 20, 30)).norm(), 0.05);
-  EXPECT_NEAR(first->rms_spread_mm, 0.1 * std::sqrt(3.0), 0.03);
-  EXPECT_EQ(trigger.progress(), 0.0);
-  feed(Eigen::Vector3d(13, 20, 30), 2.0);  // 3 mm away: still the same touch
-  EXPECT_EQ(fired, 1);
-  feed(Eigen::Vector3d(30, 20, 30), 1.5);  // elsewhere: a new touch
-  EXPECT_EQ(fired, 2);
-}
-
-TEST(DwellTrigger, APointerHiddenForLongerThanTheGapOrANanRestartsTheHold) {
-  DwellTrigger trigger;
-  auto t = Clock::time_point{} + 10s;
-  const Eigen::Vector3d p(1, 2, 3);
-  for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t));
-  for (int i = 0; i < 50; ++i, t += 10ms) trigger.unseen(t);  // the tracker's frames, without the pointer, for half a second
-  for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t)) << i;
-  EXPECT_FALSE(trigger.add(Eigen::Vector3d(NAN, 0, 0), t));
-  for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t));
-  for (int i = 0; i < 40 && !trigger.add(p, t); ++i) t += 10ms;
-  EXPECT_EQ(trigger.progress(), 0.0) << "it fired after a whole second of samples";
-}
-
-TEST(DwellTrigger, AMissedFrameOrASlowTrackerKeepsTheHold) {
-  const Eigen::Vector3d p(1, 2, 3);
-  {
-    // One frame in the middle of the hold without the pointer: 0.8 s + 0.2 s still fire.
-    DwellTrigger trigger;
-    auto t = Clock::time_point{} + 10s;
-    for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t));
-    trigger.unseen(t);
-    t += 10ms;
-    bool fired = false;
-    for (int i = 0; i < 25 && !fired; ++i, t += 10ms) fired = trigger.add(p, t).has_value();
-    EXPECT_TRUE(fired) << "a single missed frame restarted the hold";
-  }
-  {
-    // A loaded machine's camera: a frame every 0.4 s, each seeing the pointer. The hold completes
-    // on the fourth (1.2 s after the first).
-    DwellTrigger trigger;
-    auto t = Clock::time_point{} + 10s;
-    int fired_at = -1;
-    for (int i = 0; i < 6 && fired_at < 0; ++i, t += 400ms)
-      if (trigger.add(p, t)) fired_at = i;
-    EXPECT_EQ(fired_at, 3);
-  }
-  {
-    // But a tracker silent for longer than max_silence starts the hold again.
-    DwellTrigger trigger;
-    auto t = Clock::time_point{} + 10s;
-    for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t));
-    t += 2500ms;
-    for (int i = 0; i < 80; ++i, t += 10ms) EXPECT_FALSE(trigger.add(p, t)) << i;
-  }
-}
-
-TEST(DwellTrigger, ALoadedTrackersFewFramesCaptureTheHoldNotTheApproach) {
-  // The tip comes down onto the point as the demo's pointer does (an arc 20 mm high over 2.5 s),
-  // then holds there; the camera sees it every 300, 150 or 33 ms. The capture is the hold.
-  const Eigen::Vector3d p(1, 2, 3);
-  for (const auto gap : {300ms, 150ms, 33ms}) {
-    DwellTrigger trigger;
-    auto t = Clock::time_point{} + 10s;
-    std::optional<Capture> c;
-    const int arriving = static_cast<int>(2.5s / gap);
-    for (int k = arriving; k > 0; --k, t += gap) {
-      const double u = 1.0 - std::chrono::duration<double>(k * gap).count() / 2.5;
-      c = trigger.add(p + Eigen::Vector3d(0, 0, 20 * std::sin(std::numbers::pi * u)), t);
-      ASSERT_FALSE(c) << "captured in the air, " << k << " frames before landing";
-    }
-    for (int i = 0; i < 100 && !c; ++i, t += gap) c = trigger.add(p, t);
-    ASSERT_TRUE(c) << "never captured at " << gap.count() << " ms a frame";
-    EXPECT_LT((c->mean - p).norm(), 0.2) << gap.count() << " ms a frame: captured " << c->mean.transpose() << " from " << c->samples << " samples";
-  }
-}
-
-TEST(DwellTrigger, AFrameOfTheTipLeavingIsNotPartOfTheHold) {
-  // A loaded machine's camera, a frame every 0.5 s: the tip held still for 0.5 s (two frames), then
-  // seen already 9 mm on its way (the demo's pointer lifts off at 25 mm/s). That is not a 1 s hold,
-  // and nothing may be captured with the leaving frames in it: a moving average over 8 frames made
-  // them look still, and the capture came out 11 mm off.
-  const Eigen::Vector3d p(1, 2, 3);
-  DwellTrigger trigger;
-  auto t = Clock::time_point{} + 10s;
-  for (const double off : {30.0, 15.0, 0.0, 0.0, 9.0, 25.0, 45.0}) {
-    const auto c = trigger.add(p + Eigen::Vector3d(off, 0, 0), t);
-    EXPECT_FALSE(c) << "captured " << (c->mean - p).norm() << " mm off, at the frame " << off << " mm away";
-    t += 500ms;
-  }
-}
-
-TEST(DwellTrigger, AClockThatGoesBackStartsTheAverageAgain) {
-  // A replay that starts over: the samples' times jump back by a minute. The hold starts again at
-  // the new times (the earlier samples, stamped later, would otherwise never be shed), and fires.
-  DwellTrigger trigger;
-  auto t = Clock::time_point{} + 70s;
-  const Eigen::Vector3d far(40, 0, 0), p(1, 2, 3);
-  for (int i = 0; i < 100; ++i, t += 10ms) EXPECT_FALSE(trigger.add(far, t));
-  t -= 60s;
-  bool fired = false;
-  for (int i = 0; i < 150 && !fired; ++i, t += 10ms) fired = trigger.add(p, t).has_value();
-  EXPECT_TRUE(fired) << "a hold after the clock went back never fired";
-  // The same when the tip rests at one place across the jump: the hold restarts at the new times.
-  DwellTrigger still;
-  t = Clock::time_point{} + 70s;
-  for (int i = 0; i < 50; ++i, t += 10ms) EXPECT_FALSE(still.add(p, t));
-  t -= 60s;
-  fired = false;
-  for (int i = 0; i < 150 && !fired; ++i, t += 10ms) fired = still.add(p, t).has_value();
-  EXPECT_TRUE(fired) << "a tip resting across the jump never fired";
-}
-
 TEST(Workflow, PivotCalibrationFindsTheTipAndRefusesTooLittleRotation) {
   std::optional<Eigen::Vector3d> learned;
   Workflow w({}, {}, std::nullopt, std::nullopt, {}, {.on_tip = [&](const Eigen::Vector3d& p) { learned = p; }, .on_registration = {}});
@@ -271,8 +138,8 @@ TEST(Workflow, APivotWhoseTipSlipsIsRefusedOnItsRms) {
 }
 
 struct Phantom {
-  std::vector<PlannedPoint> fiducials{{"F-1", {0, 0, 0}}, {"F-2", {60, 0, 0}}, {"F-3", {0, 50, 0}}, {"F-4", {10, 20, 40}}, {"F-5", {50, 40, 30}}};
-  std::vector<PlannedPoint> targets{{"T-1", {30, 25, 15}}, {"far", {200, 200, 200}}};
+  std::vector<PlanPoint> fiducials{{"F-1", {0, 0, 0}}, {"F-2", {60, 0, 0}}, {"F-3", {0, 50, 0}}, {"F-4", {10, 20, 40}}, {"F-5", {50, 40, 30}}};
+  std::vector<PlanPoint> targets{{"T-1", {30, 25, 15}}, {"far", {200, 200, 200}}};
   Rigid3 T_image_reference = [] {
     Rigid3 T = Rigid3::Identity();
     T.linear() = so3_exp(Eigen::Vector3d(0.3, -0.2, 1.1));
@@ -292,10 +159,10 @@ TEST(Workflow, TouchingEachFiducialRegistersWithLiveFreAndPredictedTre) {
   EXPECT_FALSE(v.start_registration("F-9"));
   ASSERT_TRUE(v.start_registration());
   Feeder f{v};
-  Eigen::Vector3d at = ph.in_reference(ph.fiducials[0].p_image) + Eigen::Vector3d(0, 0, 30);
+  Eigen::Vector3d at = ph.in_reference(ph.fiducials[0].p_lps_mm) + Eigen::Vector3d(0, 0, 30);
   for (std::size_t i = 0; i < ph.fiducials.size(); ++i) {
     EXPECT_EQ(v.status().registration.current, i);
-    const Eigen::Vector3d p = ph.in_reference(ph.fiducials[i].p_image);
+    const Eigen::Vector3d p = ph.in_reference(ph.fiducials[i].p_lps_mm);
     f.move(at, p, 0.8);
     f.hold(p, 1.3);
     at = p;
@@ -322,7 +189,7 @@ TEST(Workflow, TouchingEachFiducialRegistersWithLiveFreAndPredictedTre) {
   EXPECT_EQ(v.status().registration.current, 2u);
   EXPECT_FALSE(v.status().registration.fiducials[2].p_reference);
   EXPECT_TRUE(v.status().registration.fiducials[3].p_reference);
-  const Eigen::Vector3d p3 = ph.in_reference(ph.fiducials[2].p_image);
+  const Eigen::Vector3d p3 = ph.in_reference(ph.fiducials[2].p_lps_mm);
   f.move(at, p3, 0.5);
   f.hold(p3, 1.3);
   EXPECT_EQ(v.status().registration.state, StepState::done);
@@ -339,9 +206,9 @@ TEST(Workflow, ThreeTouchesPredictTreFromTheTrackersFle) {
     Workflow w(ph.fiducials, ph.targets, kTip, std::nullopt, o);
     ASSERT_TRUE(w.start_registration());
     Feeder f{w};
-    Eigen::Vector3d at = ph.in_reference(ph.fiducials[0].p_image) + Eigen::Vector3d(0, 0, 30);
+    Eigen::Vector3d at = ph.in_reference(ph.fiducials[0].p_lps_mm) + Eigen::Vector3d(0, 0, 30);
     for (std::size_t i = 0; i < 3; ++i) {
-      const Eigen::Vector3d p = ph.in_reference(ph.fiducials[i].p_image);
+      const Eigen::Vector3d p = ph.in_reference(ph.fiducials[i].p_lps_mm);
       f.move(at, p, 0.5);
       f.hold(p, 1.3);
       at = p;
@@ -359,15 +226,15 @@ TEST(Workflow, ATouchOnTheWrongPointIsRefused) {
   Workflow w(ph.fiducials, ph.targets, kTip, std::nullopt);
   ASSERT_TRUE(w.start_registration());
   Feeder f{w};
-  Eigen::Vector3d at = ph.in_reference(ph.fiducials[0].p_image) + Eigen::Vector3d(0, 0, 30);
+  Eigen::Vector3d at = ph.in_reference(ph.fiducials[0].p_lps_mm) + Eigen::Vector3d(0, 0, 30);
   for (std::size_t i = 0; i < 2; ++i) {
-    const Eigen::Vector3d p = ph.in_reference(ph.fiducials[i].p_image);
+    const Eigen::Vector3d p = ph.in_reference(ph.fiducials[i].p_lps_mm);
     f.move(at, p, 0.5);
     f.hold(p, 1.3);
     at = p;
   }
   // F-3 is asked for; the user touches F-4 instead.
-  const Eigen::Vector3d wrong = ph.in_reference(ph.fiducials[3].p_image);
+  const Eigen::Vector3d wrong = ph.in_reference(ph.fiducials[3].p_lps_mm);
   f.move(at, wrong, 0.5);
   f.hold(wrong, 1.3);
   auto s = w.status().registration;
@@ -375,7 +242,7 @@ TEST(Workflow, ATouchOnTheWrongPointIsRefused) {
   EXPECT_EQ(s.rejected_touches, 1u);
   EXPECT_FALSE(s.fiducials[2].p_reference);
   EXPECT_NE(s.message.find("not on F-3"), std::string::npos) << s.message;
-  const Eigen::Vector3d right = ph.in_reference(ph.fiducials[2].p_image);
+  const Eigen::Vector3d right = ph.in_reference(ph.fiducials[2].p_lps_mm);
   f.move(wrong, right, 0.5);
   f.hold(right, 1.3);
   s = w.status().registration;
@@ -387,16 +254,16 @@ TEST(Workflow, ATouchOnTheWrongPointIsRefused) {
 
 TEST(Workflow, AFitThatFailsOnCollinearFiducialsIsRefusedAndLearnsNothing) {
   // Three fiducials on one line: the rotation about it is not determined.
-  const std::vector<PlannedPoint> line{{"F-1", {0, 0, 0}}, {"F-2", {50, 0, 0}}, {"F-3", {100, 0, 0}}};
+  const std::vector<PlanPoint> line{{"F-1", {0, 0, 0}}, {"F-2", {50, 0, 0}}, {"F-3", {100, 0, 0}}};
   bool called = false;
   Workflow w(line, {}, kTip, std::nullopt, {}, {.on_tip = {}, .on_registration = [&](const std::optional<Rigid3>&) { called = true; }});
   ASSERT_TRUE(w.start_registration());
   Feeder f{w};
   Eigen::Vector3d at(0, 0, 30);
   for (const auto& fiducial : line) {
-    f.move(at, fiducial.p_image, 0.5);
-    f.hold(fiducial.p_image, 1.3);
-    at = fiducial.p_image;
+    f.move(at, fiducial.p_lps_mm, 0.5);
+    f.hold(fiducial.p_lps_mm, 1.3);
+    at = fiducial.p_lps_mm;
   }
   const auto s = w.status();
   EXPECT_EQ(s.registration.state, StepState::refused);
@@ -412,15 +279,15 @@ TEST(Workflow, SkippingAndAcceptingEarly) {
   ASSERT_TRUE(w.start_registration());
   ASSERT_TRUE(w.skip_fiducial());  // F-1 cannot be reached
   Feeder f{w};
-  Eigen::Vector3d at = ph.in_reference(ph.fiducials[1].p_image) + Eigen::Vector3d(0, 0, 30);
+  Eigen::Vector3d at = ph.in_reference(ph.fiducials[1].p_lps_mm) + Eigen::Vector3d(0, 0, 30);
   for (std::size_t i = 1; i < 3; ++i) {
-    const Eigen::Vector3d p = ph.in_reference(ph.fiducials[i].p_image);
+    const Eigen::Vector3d p = ph.in_reference(ph.fiducials[i].p_lps_mm);
     f.move(at, p, 0.5);
     f.hold(p, 1.3);
     at = p;
   }
   EXPECT_FALSE(w.accept_registration()) << "2 touches cannot register";
-  const Eigen::Vector3d p = ph.in_reference(ph.fiducials[3].p_image);
+  const Eigen::Vector3d p = ph.in_reference(ph.fiducials[3].p_lps_mm);
   f.move(at, p, 0.5);
   f.hold(p, 1.3);
   ASSERT_TRUE(w.accept_registration());
@@ -441,7 +308,7 @@ TEST(Workflow, AccuracyCheckMeasuresTheErrorAtAKnownPoint) {
   EXPECT_FALSE(w.start_accuracy("nowhere"));
   ASSERT_TRUE(w.start_accuracy("T-1"));
   Feeder f{w};
-  const Eigen::Vector3d p = ph.in_reference(ph.targets[0].p_image);
+  const Eigen::Vector3d p = ph.in_reference(ph.targets[0].p_lps_mm);
   f.hold(p + Eigen::Vector3d(0, 40, 0), 2.0);  // resting elsewhere when the check starts: not a touch
   EXPECT_EQ(w.status().accuracy.state, StepState::running);
   f.move(p + Eigen::Vector3d(0, 40, 0), p, 0.5);
@@ -459,7 +326,7 @@ TEST(Workflow, AnAccuracyTouchBeyondTheCaptureDistanceIsNotTaken) {
   Workflow w(ph.fiducials, ph.targets, kTip, ph.T_image_reference);
   ASSERT_TRUE(w.start_accuracy("T-1"));
   Feeder f{w};
-  const Eigen::Vector3d p = ph.in_reference(ph.targets[0].p_image);
+  const Eigen::Vector3d p = ph.in_reference(ph.targets[0].p_lps_mm);
   // Held 16 mm from T-1 (the capture distance is 15 mm): not a touch of T-1, however long.
   const Eigen::Vector3d beyond = p + ph.T_image_reference.linear().transpose() * Eigen::Vector3d(16, 0, 0);
   f.hold(beyond, 3.0);

@@ -26,6 +26,16 @@ Result<std::vector<Bytes>> tracking_messages(const TrackingFrame& frame, const T
   return out;
 }
 
+Result<std::vector<Bytes>> tracking_messages(std::span<const TrackingFrame> frames, const TrackingMessageOptions& options) {
+  std::vector<Bytes> out;
+  for (const auto& frame : frames) {
+    auto m = tracking_messages(frame, options);
+    if (!m) return std::unexpected(m.error());
+    for (auto& b : *m) out.push_back(std::move(b));
+  }
+  return out;
+}
+
 Result<ReceivedPose> received_pose(const Message& m) {
   if (m.header.type != "TRANSFORM") return fail(Errc::protocol, fmt::format("a {} message is not a pose", m.header.type));
   const auto names = parse_wire_name(m.header.device_name);

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <map>
 #include <memory>
+#include <span>
 #include <string>
 #include <vector>
 
@@ -86,5 +87,8 @@ class SequenceWriter {
 
 /// A TrackingFrame as a sequence frame: each tool becomes "<Tool>To<Tracker>Transform" and its status.
 [[nodiscard]] SequenceFrame to_sequence_frame(const TrackingFrame& frame, double timestamp_s);
+/// Several frames measured together (poses in the tracker, in a tool, in the image) as one
+/// recorded frame; a later frame's pose of the same name replaces an earlier one's.
+[[nodiscard]] SequenceFrame to_sequence_frame(std::span<const TrackingFrame> frames, double timestamp_s);
 
 }  // namespace ignav::io

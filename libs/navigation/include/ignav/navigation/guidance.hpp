@@ -35,6 +35,9 @@ enum class Visibility {
   reference_not_seen,  ///< the pointer is seen, the reference is not: no image position
   stale,               ///< the latest frame is older than the validity window
   no_data,             ///< no frame yet
+  /// Seen and fresh, but the tip is not calibrated or the image not registered yet: nothing can be
+  /// shown in the image. locate_pointer never says it (it knows no readiness); the Session does.
+  unregistered,
 };
 [[nodiscard]] std::string_view to_string(Visibility v) noexcept;
 
@@ -52,6 +55,10 @@ struct PointerView {
 
 /// The tool's pose in the frame, or nullptr when the frame does not list it.
 [[nodiscard]] const ToolPose* find_tool(const TrackingFrame& frame, const FrameId& tool);
+
+/// Fills a located view's image fields (T_image_pointer, tip_image, pointing_image) from its
+/// T_reference_pointer and the setup: for a registration learned after the view was located.
+void place_in_image(PointerView& view, const PointerSetup& setup);
 
 /// Where the pointer is, from the latest frame (nullopt: none yet), judged at `now`.
 [[nodiscard]] PointerView locate_pointer(const std::optional<TrackingFrame>& latest, Clock::time_point now, const PointerSetup& setup);

@@ -3,8 +3,8 @@
 // for a while triggers its action (next fiducial, start a calibration, change the view) without
 // touching a computer in the sterile field. Each touch fires once; the tip must be seen off the hot
 // spot before it can fire again, so a pointer resting on a key fires it once however often the
-// camera loses it. Dropouts follow the dwell trigger's rule (dropouts.hpp): a few frames without the
-// tip keep a hold going, a longer absence (or a stalled tracker) starts it again.
+// camera loses it. The hold is registration::HoldDetector's, as a fiducial touch's is: a few frames
+// without the tip keep it going, a longer absence (or a stalled tracker) starts it again.
 #pragma once
 
 #include <chrono>
@@ -17,7 +17,7 @@
 #include "ignav/core/frames.hpp"
 #include "ignav/core/result.hpp"
 #include "ignav/core/stamped.hpp"
-#include "ignav/navigation/dropouts.hpp"
+#include "ignav/registration/dwell.hpp"
 
 namespace ignav::navigation {
 
@@ -46,14 +46,12 @@ class VirtualKeyboard {
   [[nodiscard]] const std::vector<Hotspot>& hotspots() const { return hotspots_; }
 
  private:
-  VirtualKeyboard(std::vector<Hotspot> hotspots, std::chrono::duration<double> hold) : hotspots_(std::move(hotspots)), hold_(hold) {}
+  VirtualKeyboard(std::vector<Hotspot> hotspots, std::chrono::duration<double> hold);
   std::vector<Hotspot> hotspots_;
-  std::chrono::duration<double> hold_;
+  /// Fed the centre of the hot spot under the tip: a hold on a key is the tip staying on it.
+  registration::HoldDetector hold_;
   std::optional<std::size_t> touching_;  ///< the hot spot the tip was last seen on
-  Clock::time_point since_{}, last_seen_{}, last_{};
-  bool fired_ = false;   ///< touching_ has fired: it waits for the tip to be seen off it
-  bool seen_ = false;    ///< the latest frame saw the tip
-  bool unseen_since_ = false;  ///< a frame without the tip came after the last one with it
+  bool seen_ = false;                    ///< the latest frame saw the tip
 };
 
 /// T_x_panel, T_x_pointer: the panel and the pointer in one frame (the tracker's or the

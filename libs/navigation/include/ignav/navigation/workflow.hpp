@@ -23,70 +23,13 @@
 
 #include "ignav/calibration/pivot.hpp"
 #include "ignav/core/frames.hpp"
+#include "ignav/core/plan.hpp"
 #include "ignav/core/result.hpp"
 #include "ignav/core/stamped.hpp"
-#include "ignav/navigation/dropouts.hpp"
+#include "ignav/registration/dwell.hpp"
 #include "ignav/registration/go_icp.hpp"
 
 namespace ignav::navigation {
-
-struct DwellTriggerOptions {
-  double radius_mm = 2.0;                         ///< every sample of a hold lies this close to its mean
-  std::chrono::duration<double> hold{1.0};        ///< how long the tip must stay
-  double rearm_mm = 5.0;                          ///< after a capture, move this far away before the next
-  /// The pointer reported not seen (`unseen`) for longer than this restarts the hold; a short
-  /// dropout (a missed frame or two) does not.
-  std::chrono::duration<double> max_gap{dropouts::kMaxGap};
-  /// No sample at all for this long (a stalled tracker) restarts it too. Shorter silences, without
-  /// a report of the pointer missing, are a slow tracker's frames and keep the hold.
-  std::chrono::duration<double> max_silence{dropouts::kMaxSilence};
-  /// The radius is tested on a moving average of the samples this recent (8 frames at 30 Hz). Over
-  /// a time, not a number of frames: a loaded tracker's few frames then stand for themselves, and
-  /// a tip on its way out is not averaged into looking still.
-  std::chrono::duration<double> smoothing{0.25};
-};
-
-/// One hold of the tip, averaged.
-struct Capture {
-  Eigen::Vector3d mean = Eigen::Vector3d::Zero();
-  std::size_t samples = 0;
-  double rms_spread_mm = 0.0;
-};
-
-/// Online dwell detection: the tip's samples arrive one by one; when they have stayed within the
-/// radius for the hold time, their mean is captured once, and the trigger waits for the tip to
-/// leave before it can fire again (a still tip does not fire twice).
-class DwellTrigger {
- public:
-  explicit DwellTrigger(DwellTriggerOptions options = {}) : options_(options) {}
-  /// A capture when this sample completes a hold. Non-finite samples restart the hold.
-  std::optional<Capture> add(const Eigen::Vector3d& p, Clock::time_point t);
-  /// The tracker's frame at t did not see the pointer.
-  void unseen(Clock::time_point t);
-  /// How far the current hold has come (0..1); 0 while waiting for the tip to leave.
-  [[nodiscard]] double progress() const;
-  /// Forget the hold and the last capture (the next still tip fires).
-  void reset();
-  [[nodiscard]] const DwellTriggerOptions& options() const { return options_; }
-
- private:
-  DwellTriggerOptions options_;
-  struct Sample {
-    Clock::time_point t;
-    Eigen::Vector3d p, smooth;
-  };
-  std::vector<Sample> window_;
-  std::vector<std::pair<Clock::time_point, Eigen::Vector3d>> recent_;  ///< the raw samples within `smoothing`, for the moving average
-  Clock::time_point last_{};
-  bool unseen_since_last_ = false;  ///< a frame without the pointer came after the last sample
-  std::optional<Eigen::Vector3d> last_capture_;
-};
-
-/// A point of the plan, in image space (LPS, mm).
-struct PlannedPoint {
-  std::string label;
-  Eigen::Vector3d p_image = Eigen::Vector3d::Zero();
-};
 
 enum class Step { none, pivot, registration, surface, accuracy };
 enum class StepState { pending, running, computing, done, refused };
@@ -172,7 +115,7 @@ struct WorkflowStatus {
 struct WorkflowOptions {
   calibration::PivotOptions pivot;
   double max_pivot_rms_mm = 2.0;   ///< a pivot fit worse than this is refused (the tip slipped)
-  DwellTriggerOptions dwell;
+  registration::HoldOptions dwell;  ///< how a fiducial or accuracy touch is held
   /// A touch whose distances to the touches made already differ from the plan's by more than
   /// this was on another point, and is refused.
   double max_touch_mismatch_mm = 5.0;
@@ -203,8 +146,9 @@ struct SurfaceTarget {
 
 class Workflow {
  public:
+  /// The plan's fiducials (registration) and the points an accuracy check may touch (target_points).
   /// tip / T_image_reference: what is known already (from files), or nullopt.
-  Workflow(std::vector<PlannedPoint> fiducials, std::vector<PlannedPoint> targets, std::optional<Eigen::Vector3d> tip,
+  Workflow(std::vector<PlanPoint> fiducials, std::vector<PlanPoint> targets, std::optional<Eigen::Vector3d> tip,
            std::optional<Rigid3> T_image_reference, WorkflowOptions options = {}, WorkflowCallbacks callbacks = {});
   ~Workflow();
   Workflow(const Workflow&) = delete;

@@ -7,6 +7,7 @@
 // version 1, which cannot say so, unseen tools are left out.
 #pragma once
 
+#include <span>
 #include <vector>
 
 #include "ignav/core/tracking_frame.hpp"
@@ -22,6 +23,9 @@ struct TrackingMessageOptions {
 
 /// invalid_argument when a wire name does not fit the header's 20 characters.
 [[nodiscard]] Result<std::vector<Bytes>> tracking_messages(const TrackingFrame& frame, const TrackingMessageOptions& options);
+/// Several frames measured together (a session's poses in the tracker, the reference and the
+/// image), one message per pose, in order.
+[[nodiscard]] Result<std::vector<Bytes>> tracking_messages(std::span<const TrackingFrame> frames, const TrackingMessageOptions& options);
 
 /// A TRANSFORM message back to the pose it carries: the wire name split into frames, the status from
 /// the metadata (OK when absent). Errc::protocol for another type or an unparsable name.

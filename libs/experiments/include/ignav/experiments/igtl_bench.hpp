@@ -1,11 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
+// `ignav bench igtl`: OpenIGTLink latency, throughput and many clients, ours against the reference
+// library (the peer), in one process on loopback.
 #pragma once
 
 #include <nlohmann/json.hpp>
 
 #include "ignav/core/result.hpp"
 
-namespace ignav::cli {
+namespace ignav::experiments {
 
 struct IgtlBenchOptions {
   std::size_t messages = 5000;  ///< latency: messages at rate_hz
@@ -18,4 +20,4 @@ struct IgtlBenchOptions {
 
 [[nodiscard]] Result<nlohmann::json> run_igtl_bench(const IgtlBenchOptions& options);
 
-}  // namespace ignav::cli
+}  // namespace ignav::experiments

@@ -1,23 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
-#include "demo_session.hpp"
+#include "ignav/demo/demo_script.hpp"
 
 #include <algorithm>
-#include <cmath>
-#include <numbers>
+#include <vector>
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
 
-#include "cli.hpp"
-#include "session_workflow.hpp"
-#include "ignav/sim/motions.hpp"
-
-namespace ignav::cli {
-namespace {
-
-using nlohmann::json;
-
-}  // namespace
+namespace ignav::demo {
 
 Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, const Eigen::Vector3d& p_tool_tip) {
   if (plan.fiducials.size() < 3) return fail(Errc::invalid_argument, fmt::format("the demo's plan has {} fiducials; registration needs 3 or more", plan.fiducials.size()));
@@ -66,23 +56,17 @@ Result<DemoMotion> demo_motion(const Plan& plan, const Rigid3& T_tracker_image, 
   return out;
 }
 
-DemoScript::DemoScript(Plan plan, DemoTimeline timeline, std::shared_ptr<sim::HeldMotion> gate, std::shared_ptr<navigation::Workflow> workflow,
-                       Rigid3 truth_T_image_reference, Eigen::Vector3d truth_tip)
-    : plan_(std::move(plan)),
-      timeline_(timeline),
-      gate_(std::move(gate)),
-      workflow_(std::move(workflow)),
-      truth_T_image_reference_(truth_T_image_reference),
-      truth_tip_(std::move(truth_tip)) {}
+DemoScript::DemoScript(Plan plan, ScriptSetup setup, std::shared_ptr<navigation::Workflow> workflow)
+    : plan_(std::move(plan)), setup_(std::move(setup)), workflow_(std::move(workflow)) {}
 
 void DemoScript::begin() {
   std::lock_guard lock(mutex_);
   if (begun_) return;
   begun_ = true;
-  if (gate_) gate_->start();
+  if (setup_.gate) setup_.gate->start();
 }
 
-void DemoScript::observe(double t_session_s) {
+void DemoScript::before_frame(double t_session_s) {
   std::lock_guard lock(mutex_);
   if (!begun_) return;
   if (!t0_) t0_ = t_session_s;
@@ -97,7 +81,7 @@ void DemoScript::observe(double t_session_s) {
       phase_ = Phase::pivot;
       return;
     case Phase::pivot: {
-      if (t_s < timeline_.pivot_s) return;
+      if (t_s < setup_.timeline.pivot_s) return;
       if (auto ok = workflow_->finish_pivot(); !ok) return failed(ok.error().message);
       const auto s = workflow_->status();
       if (s.pivot.state != navigation::StepState::done) return failed(s.pivot.message);
@@ -110,12 +94,12 @@ void DemoScript::observe(double t_session_s) {
       if (s.registration.state == navigation::StepState::done) {
         phase_ = Phase::navigation;
         // The tour starts at the first target: check the accuracy there.
-        const auto targets = planned_targets(plan_);
+        const auto targets = target_points(plan_);
         if (!targets.empty()) (void)workflow_->start_accuracy(targets.front().label);
         return;
       }
       if (s.registration.state == navigation::StepState::refused) return failed(s.registration.message);
-      if (t_s > timeline_.registration_end_s + 2.0) {
+      if (t_s > setup_.timeline.registration_end_s + 2.0) {
         // Some touches were missed: register on those made, if they are enough.
         if (auto ok = workflow_->accept_registration(); !ok)
           return failed(fmt::format("the touches ended without enough captures: {}", ok.error().message));
@@ -127,48 +111,46 @@ void DemoScript::observe(double t_session_s) {
   }
 }
 
-json DemoScript::status() const {
+navigation::ScriptStatus DemoScript::status() const {
   std::lock_guard lock(mutex_);
-  const char* phase = !begun_ ? "waiting" : phase_ == Phase::start || phase_ == Phase::pivot ? "pivot"
-                      : phase_ == Phase::registration                  ? "registration"
-                      : phase_ == Phase::navigation                    ? "navigation"
-                                                                       : "failed";
-  json out{{"phase", phase}, {"pivot_s", timeline_.pivot_s}, {"registration_end_s", timeline_.registration_end_s}};
-  if (!failure_.empty()) out["failure"] = failure_;
-  if (!camera_.is_null()) out["camera"] = camera_;
+  navigation::ScriptStatus out;
+  out.phase = !begun_ ? "waiting" : phase_ == Phase::start || phase_ == Phase::pivot ? "pivot"
+              : phase_ == Phase::registration                  ? "registration"
+              : phase_ == Phase::navigation                    ? "navigation"
+                                                               : "failed";
+  out.failure = failure_;
+  out.pivot_s = setup_.timeline.pivot_s;
+  out.registration_end_s = setup_.timeline.registration_end_s;
+  out.camera = setup_.camera;
   const auto s = workflow_->status();
-  json truth = json::object();
-  if (s.p_pointer_tip) truth["tip_error_mm"] = (*s.p_pointer_tip - truth_tip_).norm();
+  if (s.p_pointer_tip) out.true_tip_error_mm = (*s.p_pointer_tip - setup_.truth_tip).norm();
   if (s.T_image_reference) {
     // The true error at each target: where the registration puts the point the truth puts there.
-    json targets = json::array();
-    for (const auto& t : planned_targets(plan_)) {
-      const Eigen::Vector3d through_estimate = *s.T_image_reference * (truth_T_image_reference_.inverse() * t.p_image);
-      targets.push_back({{"label", t.label}, {"true_tre_mm", (through_estimate - t.p_image).norm()}});
+    out.true_target_errors.emplace();
+    for (const auto& t : target_points(plan_)) {
+      const Eigen::Vector3d through_estimate = *s.T_image_reference * (setup_.truth_T_image_reference.inverse() * t.p_lps_mm);
+      out.true_target_errors->push_back({t.label, (through_estimate - t.p_lps_mm).norm()});
     }
-    truth["targets"] = targets;
   }
-  out["truth"] = truth;
   return out;
 }
 
 std::string DemoScript::summary() const {
-  const json st = status();
+  const auto st = status();
   const auto w = workflow_->status();
-  std::string out = fmt::format("demo summary: phase {}", st["phase"].get<std::string>());
-  if (st.contains("camera"))
-    out += fmt::format("; camera calibrated on {} views, RMS {:.2f} px, fx error {:+.2f} %", st["camera"]["views"].get<std::size_t>(),
-                       st["camera"]["rms_px"].get<double>(), st["camera"]["fx_error_percent"].get<double>());
+  std::string out = fmt::format("demo summary: phase {}", st.phase);
+  if (st.camera)
+    out += fmt::format("; camera calibrated on {} views, RMS {:.2f} px, fx error {:+.2f} %", st.camera->views, st.camera->rms_px, st.camera->fx_error_percent);
   if (w.pivot.result)
     out += fmt::format("; pivot RMS {:.2f} mm over {} poses, true tip error {:.2f} mm", w.pivot.result->rms_mm, w.pivot.result->poses_used,
-                       st["truth"].value("tip_error_mm", -1.0));
+                       st.true_tip_error_mm.value_or(-1.0));
   if (w.registration.state == navigation::StepState::done && w.registration.fre_mm) {
     double worst = 0;
-    for (const auto& t : st["truth"].value("targets", json::array())) worst = std::max(worst, t["true_tre_mm"].get<double>());
+    for (const auto& t : st.true_target_errors.value_or(std::vector<navigation::ScriptStatus::TargetTruth>{})) worst = std::max(worst, t.true_tre_mm);
     out += fmt::format("; FRE {:.2f} mm, true TRE max {:.2f} mm", *w.registration.fre_mm, worst);
   }
   for (const auto& c : w.accuracy.checks) out += fmt::format("; accuracy check {} {:.2f} mm", c.label, c.error_mm);
   return out;
 }
 
-}  // namespace ignav::cli
+}  // namespace ignav::demo

@@ -1,0 +1,9 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# The command line's tasks on files, each a function from its options to a report (JSON) that the
+# app prints or writes with --json: registration from point files and recordings, camera
+# calibration from images, tracking to a recording, simulated datasets. Tests reach them without
+# a process; the app keeps the command line.
+ignav_add_module(tasks
+  SOURCES src/options.cpp src/register.cpp src/calibrate.cpp src/simulate.cpp
+  PUBLIC_DEPS ignav::core ignav::registration ignav::tracking ignav::sim nlohmann_json::nlohmann_json
+  PRIVATE_DEPS ignav::io ignav::calibration ignav::sim opencv_imgcodecs fmt::fmt)

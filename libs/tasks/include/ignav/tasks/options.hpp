@@ -1,0 +1,34 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The spellings the command line's values share, parsed where the tasks take them: three numbers,
+// an image size, a calibration board.
+#pragma once
+
+#include <array>
+#include <string>
+#include <string_view>
+#include <utility>
+
+#include "ignav/core/result.hpp"
+
+namespace ignav::tasks {
+
+/// "1.5,2,3" -> three numbers; error names the value.
+[[nodiscard]] Result<std::array<double, 3>> parse_triplet(std::string_view text, std::string_view what);
+
+/// "--size WIDTHxHEIGHT" in pixels (16..8192 each); the error names the text.
+[[nodiscard]] Result<std::pair<int, int>> parse_size(const std::string& text);
+
+/// "--board chessboard:COLSxROWS" (inner corners, at least 2x2) or
+/// "--board charuco:SQUARESXxSQUARESY:MARKER_MM[:DICTIONARY]" (squares across and down, the marker's
+/// edge, DICT_4X4_50 by default), the spelling every command uses; the square's edge is --square-mm.
+struct BoardSpec {
+  bool charuco = false;
+  bool check = false;  ///< "check": the calibration check pattern (sim camera only)
+  int cols = 0;  ///< chessboard: inner corners; ChArUco: squares
+  int rows = 0;
+  double marker_mm = 0.0;
+  std::string dictionary = "DICT_4X4_50";
+};
+[[nodiscard]] Result<BoardSpec> parse_board(const std::string& text);
+
+}  // namespace ignav::tasks
