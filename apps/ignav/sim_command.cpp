@@ -20,6 +20,11 @@ struct TrackerCommand : tasks::TrackerRecordingOptions {
 struct CameraCommand : tasks::CameraImagesOptions {
   Common common;
 };
+struct HolderCommand : tasks::NeedleHolderCtTaskOptions {
+  std::string size = "192x192";
+  int slices = 72;
+  Common common;
+};
 
 /// Progress on stderr while the task runs, then its report concluded.
 template <class Command, class Task, class Human>
@@ -108,6 +113,35 @@ void add_camera(CLI::App& sim_cmd, int& exit_code) {
 
 }
 
+void add_needle_holder(CLI::App& sim_cmd, int& exit_code) {
+  auto* holder = sim_cmd.add_subcommand("needle-holder-ct", "a CT of a needle robot's holder and its beads, with the needle, the robot's "
+                                                           "parts, specks and a stray bead, and the truth");
+  auto h = std::make_shared<HolderCommand>();
+  holder->add_option("-o,--output", h->out, "the CT (.nrrd, .nii, .nii.gz, .mha)")->required();
+  holder->add_option("--model", h->model, "write the holder's bead model (x y z text, holder frame, mm)");
+  holder->add_option("--truth", h->truth, "write the truth (JSON: T_lps_holder, beads and distractors in LPS)");
+  holder->add_option("--size", h->size, "in-plane voxels, COLUMNSxROWS")->capture_default_str();
+  holder->add_option("--slices", h->slices, "slices")->check(finite_range(1, 2048))->capture_default_str();
+  holder->add_option("--tilt-deg", h->scene.tilt_deg, "the holder's tilt")->check(finite_range(-90, 90))->capture_default_str();
+  holder->add_option("--noise-hu", h->scene.noise_hu, "CT noise sigma")->check(finite_range(0, 10000))->capture_default_str();
+  holder->add_option("--seed", h->scene.seed, "noise and speck seed")->capture_default_str();
+  add_common(*holder, h->common);
+  holder->footer("Example:\n  ignav sim needle-holder-ct -o holder.nrrd --model beads.txt --truth truth.json\n"
+                 "  ignav detect fiducials --ct holder.nrrd --model beads.txt");
+  holder->callback([h, &exit_code] {
+    auto size = parse_size(h->size);
+    if (!size) {
+      exit_code = report("sim needle-holder-ct", size.error());
+      return;
+    }
+    h->scene.dimensions = {static_cast<std::size_t>(size->first), static_cast<std::size_t>(size->second), static_cast<std::size_t>(h->slices)};
+    conclude("sim needle-holder-ct", tasks::simulate_needle_holder(*h), h->common, exit_code, [&](const json& r) {
+      fmt::print("wrote {} ({} beads, {} distractors) in {:.1f} s\n", h->out.string(), r["beads"].get<std::size_t>(),
+                 r["distractors"].get<std::size_t>(), r["seconds"].get<double>());
+    });
+  });
+}
+
 }  // namespace
 
 void add_sim_command(CLI::App& app, int& exit_code) {
@@ -116,6 +150,7 @@ void add_sim_command(CLI::App& app, int& exit_code) {
   add_phantom(*sim_cmd, exit_code);
   add_tracker(*sim_cmd, exit_code);
   add_camera(*sim_cmd, exit_code);
+  add_needle_holder(*sim_cmd, exit_code);
 }
 
 }  // namespace ignav::cli

@@ -141,6 +141,46 @@ TEST_F(Cli, SimPhantomWritesCtAndTruthThatInfoReads) {
   EXPECT_EQ(json::parse(points.out)["count"], 11);
 }
 
+TEST_F(Cli, DetectsTheNeedleHoldersBeadsInItsSimulatedCt) {
+  const Outcome made = ignav("sim needle-holder-ct --json -o " + at("holder.nrrd") + " --model " + at("beads.txt") + " --truth " + at("truth.json"));
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  const Outcome r = ignav("detect fiducials --json --ct " + at("holder.nrrd") + " --model " + at("beads.txt"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json d = json::parse(r.out);
+  for (const char* key : {"beads_lps_mm", "matched", "correspondence", "T_image_model", "rms_mm", "second_best", "seconds"})
+    EXPECT_TRUE(d.contains(key)) << key;
+  EXPECT_EQ(d["matched"], 19);
+  EXPECT_LT(d["rms_mm"].get<double>(), 0.15);
+  EXPECT_FALSE(d["ambiguous"].get<bool>());
+  // Every model point's bead where the truth has it, and T_image_model putting the model there.
+  std::ifstream truth_file(dir_ / "truth.json");
+  const json truth = json::parse(truth_file);
+  Eigen::Matrix4d T;
+  for (int i = 0; i < 16; ++i) T(i / 4, i % 4) = d["T_image_model"][static_cast<std::size_t>(i)].get<double>();
+  for (std::size_t j = 0; j < 19; ++j) {
+    const int c = d["correspondence"][j].get<int>();
+    ASSERT_GE(c, 0);
+    const auto& b = d["beads_lps_mm"][static_cast<std::size_t>(c)];
+    const auto& t = truth["beads_lps_mm"][j];
+    EXPECT_LT(Eigen::Vector3d(b[0].get<double>() - t[0].get<double>(), b[1].get<double>() - t[1].get<double>(), b[2].get<double>() - t[2].get<double>()).norm(),
+              0.15)
+        << j;
+  }
+  Eigen::Matrix4d truth_T;
+  for (int i = 0; i < 16; ++i) truth_T(i / 4, i % 4) = truth["T_lps_holder"][static_cast<std::size_t>(i)].get<double>();
+  const Eigen::Vector3d tip(0, 0, -55);  // a needle tip 55 mm from the holder's centre
+  EXPECT_LT(((T * tip.homogeneous()).head<3>() - (truth_T * tip.homogeneous()).head<3>()).norm(), 0.25);
+
+  // A model of two points, and a CT with no metal: one line each, exit 2.
+  std::ofstream(dir_ / "two.txt") << "0 0 0\n10 0 0\n";
+  const Outcome two = ignav("detect fiducials --ct " + at("holder.nrrd") + " --model " + at("two.txt"));
+  EXPECT_EQ(two.exit_code, 2);
+  EXPECT_NE(two.err.find("at least 3"), std::string::npos) << two.err;
+  const Outcome lego = ignav("detect fiducials --ct '" + kLegoCt.string() + "' --model " + at("beads.txt"));
+  EXPECT_EQ(lego.exit_code, 2);
+  EXPECT_NE(lego.err.find("no metal"), std::string::npos) << lego.err;
+}
+
 TEST_F(Cli, ConvertKeepsMeshesPointsAndVolumes) {
   const std::string kidney = "'" + (fs::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk").string() + "'";
   ASSERT_EQ(ignav("convert " + kidney + " " + at("kidney.stl")).exit_code, 0);

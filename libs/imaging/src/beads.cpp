@@ -157,11 +157,16 @@ struct Centre {
 };
 
 Centre weighted_centre(const Volume& v, std::size_t peak, double radius_mm, const Components& c, std::int32_t own,
-                       const std::array<SliceProfile, 3>& profiles) {
+                       const std::array<SliceProfile, 3>& profiles, const std::vector<Eigen::Vector3d>& other_peaks) {
   const Affine3 T = v.T_lps_ijk();
   const auto centre = ijk_of(v, peak);
   const Eigen::Vector3d p_peak = T * Eigen::Vector3d(static_cast<double>(centre[0]), static_cast<double>(centre[1]), static_cast<double>(centre[2]));
   const double ring_mm = radius_mm + 2.0 * v.spacing_mm.maxCoeff();
+  // A neighbouring bead's blur reaches below the threshold: voxels nearer another component's
+  // peak than this one's are that bead's, for the centre and for the background both.
+  std::vector<Eigen::Vector3d> near;
+  for (const auto& q : other_peaks)
+    if ((q - p_peak).norm() < 2 * ring_mm && (q - p_peak).norm() > 1e-9) near.push_back(q);
   std::array<std::ptrdiff_t, 3> reach{};
   for (int a = 0; a < 3; ++a) reach[static_cast<std::size_t>(a)] = static_cast<std::ptrdiff_t>(std::ceil(ring_mm / v.spacing_mm[a]));
   struct Sample {
@@ -184,6 +189,7 @@ Centre weighted_centre(const Volume& v, std::size_t peak, double radius_mm, cons
         if (it != c.voxels.end() && *it == index && c.label[static_cast<std::size_t>(it - c.voxels.begin())] != own) continue;  // another bead
         const Eigen::Vector3d p = T * Eigen::Vector3d(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
         const double r = (p - p_peak).norm();
+        if (std::any_of(near.begin(), near.end(), [&](const Eigen::Vector3d& q) { return (p - q).norm() < r; })) continue;
         if (r <= radius_mm) inside.push_back({p, v.voxels[index], {di, dj, dk}});
         else if (r <= ring_mm) ring.push_back(v.voxels[index]);
       }
@@ -280,6 +286,14 @@ Result<BeadDetection> detect_beads(const Volume& ct, const BeadDetectionOptions&
   // Stage 2: every candidate at the low threshold within it, filtered by size and extent.
   const auto low = label_components(ct, static_cast<float>(o.low_threshold_hu), roi, o.connectivity);
   out.components = low.members.size();
+  std::vector<Eigen::Vector3d> peaks;  // every component's brightest voxel
+  for (const auto& m : low.members) {
+    std::size_t best = low.voxels[m.front()];
+    for (const auto at : m)
+      if (ct.voxels[low.voxels[at]] > ct.voxels[best]) best = low.voxels[at];
+    const auto ijk = ijk_of(ct, best);
+    peaks.push_back(ct.T_lps_ijk() * Eigen::Vector3d(static_cast<double>(ijk[0]), static_cast<double>(ijk[1]), static_cast<double>(ijk[2])));
+  }
   std::vector<double> noises;
   for (std::size_t id = 0; id < low.members.size(); ++id) {
     const auto& m = low.members[id];
@@ -310,7 +324,7 @@ Result<BeadDetection> detect_beads(const Volume& ct, const BeadDetectionOptions&
       ++out.too_long;
       continue;
     }
-    const auto c = weighted_centre(ct, peak, radius_mm, low, static_cast<std::int32_t>(id), profiles);
+    const auto c = weighted_centre(ct, peak, radius_mm, low, static_cast<std::int32_t>(id), profiles, peaks);
     Bead b;
     b.p_lps_mm = c.p_lps_mm;
     b.peak_hu = ct.voxels[peak];

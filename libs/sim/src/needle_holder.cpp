@@ -110,12 +110,20 @@ void paint(Volume& v, const Object& o, const std::array<int, 3>& n, const Eigen:
 
 }  // namespace
 
-std::vector<Eigen::Vector3d> spiral_bead_model(std::size_t count, double radius_mm, double length_mm, double turns) {
+std::vector<Eigen::Vector3d> spiral_bead_model(std::size_t count, double radius_mm, double length_mm, double turns, double irregularity) {
+  // Positions along the helix from steps that grow from one end to the other: a helix evenly
+  // beaded is the same turned half a turn about a line across its middle, so its labelling and the
+  // reversed one fit alike; growing steps make the reversed one miss (an oscillating pattern of
+  // steps does not: its sum stays near the even one, and the reversal fits 18 of 19 beads).
+  std::vector<double> u(count, 0.5);
+  for (std::size_t b = 1; b < count; ++b)
+    u[b] = u[b - 1] + 1.0 + irregularity * (2.0 * static_cast<double>(b - 1) / static_cast<double>(std::max<std::size_t>(count - 2, 1)) - 1.0);
+  if (count > 1)
+    for (auto& x : u) x /= u.back();
   std::vector<Eigen::Vector3d> out;
   for (std::size_t b = 0; b < count; ++b) {
-    const double u = count > 1 ? static_cast<double>(b) / static_cast<double>(count - 1) : 0.5;
-    const double a = 2 * std::numbers::pi * turns * u;
-    out.emplace_back(radius_mm * std::cos(a), radius_mm * std::sin(a), length_mm * (u - 0.5));
+    const double a = 2 * std::numbers::pi * turns * u[b];
+    out.emplace_back(radius_mm * std::cos(a), radius_mm * std::sin(a), length_mm * (u[b] - 0.5));
   }
   return out;
 }

@@ -99,7 +99,35 @@ Result<json> simulate_phantom(PhantomOptions c) {
               {"seconds", seconds}};
 }
 
-
+Result<json> simulate_needle_holder(const NeedleHolderCtTaskOptions& c) {
+  if (!io::is_volume_file(c.out)) return fail(Errc::invalid_argument, fmt::format("-o {}: write the CT as .nrrd, .nii, .nii.gz or .mha", c.out.string()));
+  const auto start = std::chrono::steady_clock::now();
+  auto scan = sim::needle_holder_ct(c.scene);
+  if (!scan) return std::unexpected(scan.error());
+  if (auto ok = io::write_volume(c.out, scan->ct); !ok) return std::unexpected(ok.error());
+  if (!c.model.empty())
+    if (auto ok = io::write_xyz(c.model, c.scene.beads_holder_mm); !ok) return std::unexpected(ok.error());
+  json beads = json::array(), distractors = json::array();
+  for (const auto& p : scan->beads_lps_mm) beads.push_back(json_xyz(p));
+  for (const auto& p : scan->distractors_lps_mm) distractors.push_back(json_xyz(p));
+  if (!c.truth.empty()) {
+    const json truth{{"generator", "ignav sim needle-holder-ct"},
+                     {"T_lps_holder", to_json_row_major(scan->T_lps_holder.matrix())},
+                     {"beads_lps_mm", beads},
+                     {"distractors_lps_mm", distractors},
+                     {"bead_diameter_mm", c.scene.bead_diameter_mm}};
+    if (auto ok = write_json_file(c.truth, truth); !ok) return std::unexpected(ok.error());
+  }
+  const auto& v = scan->ct;
+  return json{{"ct", c.out.string()},
+              {"model", c.model.string()},
+              {"truth", c.truth.string()},
+              {"dimensions", {v.dimensions[0], v.dimensions[1], v.dimensions[2]}},
+              {"spacing_mm", json_xyz(v.spacing_mm)},
+              {"beads", beads.size()},
+              {"distractors", distractors.size()},
+              {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
+}
 
 Result<json> simulate_tracker_recording(const TrackerRecordingOptions& c) {
   sim::SimulatedTrackerOptions o;

@@ -25,9 +25,13 @@
 namespace ignav::sim {
 
 /// `count` beads on a helix of `radius_mm` around the holder's axis, `length_mm` long, turning
-/// `turns` times, centred on the origin: the holder's model in its own frame.
+/// `turns` times, centred on the origin: the holder's model in its own frame. With irregularity 0
+/// the beads are evenly spaced, and the model is symmetric (half a turn about a line across the
+/// helix's middle maps it onto itself, reversed): no match can tell its two labellings apart. The
+/// default spaces them unevenly, the steps growing from 1 - irregularity to 1 + irregularity of the
+/// mean along the helix, which it can.
 [[nodiscard]] std::vector<Eigen::Vector3d> spiral_bead_model(std::size_t count = 19, double radius_mm = 9.0, double length_mm = 54.0,
-                                                             double turns = 1.25);
+                                                             double turns = 1.25, double irregularity = 0.4);
 
 struct NeedleHolderCtOptions {
   std::array<std::size_t, 3> dimensions{192, 192, 72};

@@ -14,6 +14,7 @@
 
 #include "ignav/core/result.hpp"
 #include "ignav/sim/lego_phantom.hpp"
+#include "ignav/sim/needle_holder.hpp"
 
 namespace ignav::tasks {
 
@@ -58,7 +59,17 @@ struct CameraImagesOptions {
   std::function<void(double)> progress;  ///< the fraction done
 };
 
+/// The needle holder's CT with every distractor (sim/needle_holder.hpp), its bead model (x y z
+/// text, holder frame) and the truth (T_lps_holder, the beads and distractors in LPS).
+struct NeedleHolderCtTaskOptions {
+  sim::NeedleHolderCtOptions scene;
+  std::filesystem::path out;    ///< the CT (.nrrd, .nii, .nii.gz, .mha)
+  std::filesystem::path model;  ///< the bead model, when given
+  std::filesystem::path truth;  ///< JSON, when given
+};
+
 [[nodiscard]] Result<nlohmann::json> simulate_phantom(PhantomOptions options);
+[[nodiscard]] Result<nlohmann::json> simulate_needle_holder(const NeedleHolderCtTaskOptions& options);
 [[nodiscard]] Result<nlohmann::json> simulate_tracker_recording(const TrackerRecordingOptions& options);
 [[nodiscard]] Result<nlohmann::json> simulate_camera_images(const CameraImagesOptions& options);
 
