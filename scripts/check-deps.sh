@@ -5,7 +5,8 @@
 #    a real-camera user links no simulator; sim uses tracking, whose interfaces its devices serve);
 #  - navigation knows no trackers, files or sockets: the app (or a test) feeds its Session frames;
 #  - core's public headers include nothing but the standard library and Eigen;
-#  - ITK appears in exactly one translation unit, libs/io/src/itk_adapter.cpp, which includes no Eigen.
+#  - ITK appears in one translation unit of the library, libs/io/src/itk_adapter.cpp, and in the
+#    bead benchmark's peer; neither includes Eigen.
 set -euo pipefail
 root=${1:-$(dirname "$0")/..}
 cd "$root"
@@ -59,12 +60,13 @@ if [ -d libs/calibration ] && grep -rnE '#include <(itk|vtk|opencv2)' libs/calib
   echo "dependency: calibration's public headers take Eigen types; OpenCV stays in its sources"
   status=1
 fi
-itk_users=$(grep -rlE '#include <itk' libs apps | sort)
-if [ "$itk_users" != "libs/io/src/itk_adapter.cpp" ]; then
-  echo "dependency: ITK headers must appear only in libs/io/src/itk_adapter.cpp, found in: $itk_users"
+itk_users=$(grep -rlE '#include <itk' libs apps | sort | tr '\n' ' ')
+if [ "$itk_users" != "libs/io/src/itk_adapter.cpp libs/tasks/bench/itk_peer.cpp " ]; then
+  echo "dependency: ITK headers must appear only in libs/io/src/itk_adapter.cpp (and the benchmark peer libs/tasks/bench/itk_peer.cpp), found in: $itk_users"
   status=1
 fi
-if grep -nE '#include (<Eigen|"ignav/core/(frames|rigid|volume|mesh)\.hpp")' libs/io/src/itk_adapter.cpp libs/io/src/itk_adapter.hpp; then
+if grep -nE '#include (<Eigen|"ignav/core/(frames|rigid|volume|mesh)\.hpp")' libs/io/src/itk_adapter.cpp libs/io/src/itk_adapter.hpp \
+     libs/tasks/bench/itk_peer.cpp libs/tasks/bench/itk_peer.hpp; then
   echo "dependency: the ITK adapter must not see system Eigen (ITK 5.2 bundles its own)"
   status=1
 fi
