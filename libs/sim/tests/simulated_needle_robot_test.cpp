@@ -16,6 +16,12 @@ struct Stepped {
   SimulatedNeedleRobot robot;
   Stepped() : robot(SimulatedNeedleRobotOptions{.geometry = {}, .max_speed_mm_s = 10, .max_accel_mm_s2 = 40, .encoder_resolution_mm = 0.001,
                                                 .clock = [this] { return t; }}) {}
+  /// Connected and enabled, sent to q.
+  void moving_to(const robot::Joints& q) {
+    ASSERT_TRUE(robot.connect());
+    ASSERT_TRUE(robot.enable());
+    ASSERT_TRUE(robot.move_to(q));
+  }
 };
 
 TEST(SimulatedNeedleRobot, ItsLifecycleIsEnforced) {
@@ -36,9 +42,7 @@ TEST(SimulatedNeedleRobot, ItsLifecycleIsEnforced) {
 TEST(SimulatedNeedleRobot, MovesOnATrapezoidAndReadsBackWhereItIs) {
   Stepped s;
   auto& r = s.robot;
-  ASSERT_TRUE(r.connect());
-  ASSERT_TRUE(r.enable());
-  ASSERT_TRUE(r.move_to({10, 0, 5, 0}));
+  s.moving_to({10, 0, 5, 0});
   // 10 mm at 10 mm/s with 40 mm/s^2: 0.25 s up, 0.75 s at speed, 0.25 s down: 1.25 s.
   s.t += 250ms;
   auto st = r.status();
@@ -55,9 +59,7 @@ TEST(SimulatedNeedleRobot, MovesOnATrapezoidAndReadsBackWhereItIs) {
 TEST(SimulatedNeedleRobot, StopHoldsWhereItIsAndALimitIsNeverPassed) {
   Stepped s;
   auto& r = s.robot;
-  ASSERT_TRUE(r.connect());
-  ASSERT_TRUE(r.enable());
-  ASSERT_TRUE(r.move_to({10, 0, 10, 0}));
+  s.moving_to({10, 0, 10, 0});
   s.t += 500ms;
   ASSERT_TRUE(r.stop());
   const double held = r.status().joints[0];
@@ -77,9 +79,7 @@ TEST(SimulatedNeedleRobot, StopHoldsWhereItIsAndALimitIsNeverPassed) {
 TEST(SimulatedNeedleRobot, AFaultStopsItUntilReset) {
   Stepped s;
   auto& r = s.robot;
-  ASSERT_TRUE(r.connect());
-  ASSERT_TRUE(r.enable());
-  ASSERT_TRUE(r.move_to({5, 5, 5, 5}));
+  s.moving_to({5, 5, 5, 5});
   s.t += 300ms;
   r.inject_fault("emergency stop pressed");
   const auto st = r.status();
