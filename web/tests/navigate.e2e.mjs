@@ -125,6 +125,10 @@ try {
   // refreshed a few times a second.
   const loadsBefore = await page.evaluate(() => window.ignav.mode.trackerViewLoads);
   await page.waitForTimeout(2000);
+  // The image is replaced a few times a second: read it between a load and the next request.
+  await page
+    .waitForFunction(() => { const i = document.querySelector('#tracker-view'); return i && i.complete && i.naturalWidth > 0; }, null, { timeout: 5_000 })
+    .catch(() => {});
   const cameraView = await page.evaluate(() => {
     const img = document.querySelector('#tracker-view');
     return img && { width: img.naturalWidth, height: img.naturalHeight, shown: img.getBoundingClientRect().width, loads: window.ignav.mode.trackerViewLoads };
