@@ -181,6 +181,17 @@ TEST_F(Cli, DetectsTheNeedleHoldersBeadsInItsSimulatedCt) {
   EXPECT_NE(lego.err.find("no metal"), std::string::npos) << lego.err;
 }
 
+TEST_F(Cli, ServesTheSimulatedNeedleRobot) {
+  const Outcome served = ignav("robot serve --sim --port 0 --exit-after 0.5 --json");
+  ASSERT_EQ(served.exit_code, 0) << served.err;
+  const json info = json::parse(served.out);
+  EXPECT_GT(info["port"].get<int>(), 0);
+  EXPECT_EQ(info["robot"], "simulated needle robot");
+  const Outcome real = ignav("robot serve --port 0 --exit-after 0.5");
+  EXPECT_EQ(real.exit_code, 2);
+  EXPECT_NE(real.err.find("--sim"), std::string::npos) << real.err;
+}
+
 TEST_F(Cli, ConvertKeepsMeshesPointsAndVolumes) {
   const std::string kidney = "'" + (fs::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk").string() + "'";
   ASSERT_EQ(ignav("convert " + kidney + " " + at("kidney.stl")).exit_code, 0);
