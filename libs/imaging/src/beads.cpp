@@ -238,10 +238,6 @@ Result<BeadDetection> detect_beads(const Volume& ct, const BeadDetectionOptions&
     return fail(Errc::invalid_argument, "the point spread's sigma must be finite and not negative on every axis");
   if (!(o.roi_margin_mm >= 0) || !std::isfinite(o.roi_margin_mm))
     return fail(Errc::invalid_argument, fmt::format("the margin {} mm must be a length", o.roi_margin_mm));
-  const auto brightest = std::max_element(ct.voxels.begin(), ct.voxels.end());
-  if (!(*brightest >= o.low_threshold_hu))
-    return fail(Errc::not_found, fmt::format("no voxel reaches {} HU (the brightest is {:.0f} HU): no metal beads; is this a CT of the holder?",
-                                             o.low_threshold_hu, *brightest));
 
   BeadDetection out;
   // What a bead leaves above the threshold: at least a voxel; at most its sphere grown by a voxel on
@@ -285,14 +281,22 @@ Result<BeadDetection> detect_beads(const Volume& ct, const BeadDetectionOptions&
 
   // Stage 2: every candidate at the low threshold within it, filtered by size and extent.
   const auto low = label_components(ct, static_cast<float>(o.low_threshold_hu), roi, o.connectivity);
+  if (low.voxels.empty()) {  // the volume of interest is the whole volume unless certain beads (above the low threshold) were found
+    const float brightest = *std::max_element(ct.voxels.begin(), ct.voxels.end());
+    return fail(Errc::not_found, fmt::format("no voxel reaches {} HU (the brightest is {:.0f} HU): no metal beads; is this a CT of the holder?",
+                                             o.low_threshold_hu, brightest));
+  }
   out.components = low.members.size();
-  std::vector<Eigen::Vector3d> peaks;  // every component's brightest voxel
+  const Affine3 T_lps_ijk = ct.T_lps_ijk();
+  std::vector<std::size_t> peak_of;    // every component's brightest voxel
+  std::vector<Eigen::Vector3d> peaks;  // and where it is
   for (const auto& m : low.members) {
     std::size_t best = low.voxels[m.front()];
     for (const auto at : m)
       if (ct.voxels[low.voxels[at]] > ct.voxels[best]) best = low.voxels[at];
+    peak_of.push_back(best);
     const auto ijk = ijk_of(ct, best);
-    peaks.push_back(ct.T_lps_ijk() * Eigen::Vector3d(static_cast<double>(ijk[0]), static_cast<double>(ijk[1]), static_cast<double>(ijk[2])));
+    peaks.push_back(T_lps_ijk * Eigen::Vector3d(static_cast<double>(ijk[0]), static_cast<double>(ijk[1]), static_cast<double>(ijk[2])));
   }
   std::vector<double> noises;
   for (std::size_t id = 0; id < low.members.size(); ++id) {
@@ -306,14 +310,13 @@ Result<BeadDetection> detect_beads(const Volume& ct, const BeadDetectionOptions&
       continue;
     }
     std::array<std::size_t, 3> first = ijk_of(ct, low.voxels[m.front()]), last = first;
-    std::size_t peak = low.voxels[m.front()];
+    const std::size_t peak = peak_of[id];
     for (const auto at : m) {
       const auto ijk = ijk_of(ct, low.voxels[at]);
       for (std::size_t a = 0; a < 3; ++a) {
         first[a] = std::min(first[a], ijk[a]);
         last[a] = std::max(last[a], ijk[a]);
       }
-      if (ct.voxels[low.voxels[at]] > ct.voxels[peak]) peak = low.voxels[at];
     }
     bool long_one = false;
     for (std::size_t a = 0; a < 3; ++a) {
