@@ -12,7 +12,7 @@ ignav_add_module(streaming_codec LIBRARY_ONLY
   PUBLIC_DEPS ignav::core Eigen3::Eigen
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json)
 ignav_add_module(streaming
-  SOURCES src/listener.cpp src/igtl_server.cpp src/igtl_tracker.cpp src/web_server.cpp src/robot_server.cpp
+  SOURCES src/listener.cpp src/igtl_server.cpp src/igtl_tracker.cpp src/web_server.cpp src/robot_server.cpp src/robot_client.cpp
   PUBLIC_DEPS ignav::core ignav::streaming_codec ignav::tracking ignav::robot Eigen3::Eigen
   PRIVATE_DEPS fmt::fmt nlohmann_json::nlohmann_json Boost::headers Threads::Threads)
 # GCC 12 with the sanitizers reports -Wmaybe-uninitialized inside Boost.Beast 1.74's HTTP parser

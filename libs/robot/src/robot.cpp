@@ -14,4 +14,10 @@ std::string_view to_string(RobotState s) noexcept {
   return "?";
 }
 
+std::optional<RobotState> robot_state_from(std::string_view name) noexcept {
+  for (const auto s : {RobotState::disconnected, RobotState::connected, RobotState::enabled, RobotState::moving, RobotState::fault})
+    if (to_string(s) == name) return s;
+  return std::nullopt;
+}
+
 }  // namespace ignav::robot

@@ -120,6 +120,8 @@ struct RobotServer::Impl {
     }
     json out = done(robot.move_to(a->joints));
     out["joints_mm"] = a->joints;
+    out["residual_angle_deg"] = a->residual_angle_rad * 180 / 3.14159265358979323846;
+    out["residual_offset_mm"] = a->residual_offset_mm;
     return out;
   }
 

@@ -10,6 +10,7 @@
 // move.
 #pragma once
 
+#include <optional>
 #include <string>
 #include <string_view>
 
@@ -22,6 +23,8 @@ namespace ignav::robot {
 
 enum class RobotState { disconnected, connected, enabled, moving, fault };
 [[nodiscard]] std::string_view to_string(RobotState s) noexcept;
+/// The state named as to_string names it; nullopt for anything else.
+[[nodiscard]] std::optional<RobotState> robot_state_from(std::string_view name) noexcept;
 
 struct RobotStatus {
   RobotState state = RobotState::disconnected;
