@@ -25,7 +25,7 @@ declare -A allowed=(
   [viewer]="core io imaging navigation streaming viewer"
   [demo]="core io tracking sim calibration navigation demo"
   [experiments]="core io tracking sim registration streaming experiments"
-  [tasks]="core io tracking sim calibration registration imaging tasks"
+  [tasks]="core io tracking robot sim calibration registration imaging streaming tasks"
 )
 for module in "${!allowed[@]}"; do
   [ -d "libs/$module" ] || continue

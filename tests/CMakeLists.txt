@@ -1,7 +1,7 @@
 # SPDX-License-Identifier: BSD-3-Clause
 # Cross-module tests that run the ignav command line as a user would.
 if(IGNAV_BUILD_APPS)
-  ignav_add_test(cli_tests SOURCES integration/cli_test.cpp LIBS nlohmann_json::nlohmann_json fmt::fmt opencv_imgcodecs Eigen3::Eigen ignav::streaming ignav::io)
+  ignav_add_test(cli_tests SOURCES integration/cli_test.cpp LIBS nlohmann_json::nlohmann_json fmt::fmt opencv_imgcodecs Eigen3::Eigen ignav::streaming ignav::io ignav::sim)
   add_dependencies(cli_tests ignav)
   target_compile_definitions(cli_tests PRIVATE IGNAV_CLI="$<TARGET_FILE:ignav>")
 
@@ -21,7 +21,7 @@ if(IGNAV_BUILD_APPS)
   if(NOT IGNAV_SANITIZE)
     add_library(ignav_sanitizer_compile_check OBJECT integration/cli_test.cpp integration/navigate_test.cpp)
     target_link_libraries(ignav_sanitizer_compile_check PRIVATE nlohmann_json::nlohmann_json fmt::fmt opencv_imgcodecs Eigen3::Eigen
-                                                                ignav::streaming GTest::gtest $<BUILD_INTERFACE:ignav_warnings>)
+                                                                ignav::streaming ignav::sim ignav::io GTest::gtest $<BUILD_INTERFACE:ignav_warnings>)
     target_include_directories(ignav_sanitizer_compile_check SYSTEM PRIVATE ${OpenIGTLink_INCLUDE_DIRS})
     target_compile_definitions(ignav_sanitizer_compile_check PRIVATE IGNAV_CLI="" IGNAV_WEB_DIR="" IGNAV_TEST_DATA_DIR=""
                                                                      IGNAV_TEST_DATA_SOURCE="" IGNAV_SOURCE_DIR="" IGNAV_BINARY_DIR="")

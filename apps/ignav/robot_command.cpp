@@ -1,10 +1,12 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ignav robot serve: the needle robot on the network (streaming/robot_server.hpp, docs/robot.md).
+// ignav robot align: detect, register, command, wait, report (tasks/robot.hpp).
 #include <fmt/format.h>
 
 #include "cli.hpp"
 #include "ignav/sim/simulated_needle_robot.hpp"
 #include "ignav/streaming/robot_server.hpp"
+#include "ignav/tasks/robot.hpp"
 #include "viewer.hpp"
 
 namespace ignav::cli {
@@ -46,10 +48,62 @@ int serve(const ServeArgs& a) {
   return kOk;
 }
 
+struct AlignArgs : tasks::RobotAlignOptions {
+  std::string robot_at = "127.0.0.1:18945";
+  double timeout_s = 60;
+  Common common;
+};
+
+void print_alignment(const nlohmann::json& r) {
+  const auto& d = r["detection"];
+  const auto& a = r["achieved"];
+  fmt::print("{} of {} beads matched ({:.3f} mm RMS); the robot aligned to '{}' in {:.1f} s\n", d["matched"].get<std::size_t>(),
+             d["model_points"].get<std::size_t>(), d["rms_mm"].get<double>(), r["trajectory"]["label"].get<std::string>(),
+             r["seconds"]["move"].get<double>());
+  const auto& q = r["reached_joints_mm"];
+  fmt::print("joints x1 {:.3f}, y1 {:.3f}, x2 {:.3f}, y2 {:.3f} mm\n", q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>());
+  fmt::print("the holder's axis: {:.3f} deg from the path, {:.3f} mm from the target, {:.3f} mm from the entry; expected registration error at "
+             "the target {:.3f} mm\n",
+             a["angle_deg"].get<double>(), a["target_offset_mm"].get<double>(), a["entry_offset_mm"].get<double>(),
+             r["predicted_tre_at_target_mm"].get<double>());
+  for (const auto& w : d["warnings"]) fmt::print("warning: {}\n", w.get<std::string>());
+}
+
+void add_align(CLI::App& robot_cmd, int& exit_code) {
+  auto* cmd = robot_cmd.add_subcommand("align", "align the needle robot's holder to a planned path: detect its beads in a CT, register, command, wait");
+  auto a = std::make_shared<AlignArgs>();
+  cmd->add_option("--ct", a->fiducials.ct, "the CT of the holder, the robot resting where it was scanned")->required();
+  cmd->add_option("--model", a->fiducials.model, "the beads in the holder's frame: x y z text or Slicer markups (mm)")->required();
+  cmd->add_option("--plan", a->plan, "Slicer markups with the entry -> target trajectory (image LPS)")->required();
+  cmd->add_option("--trajectory", a->trajectory, "the trajectory's label (default: the plan's only one)");
+  cmd->add_option("--robot", a->robot_at, "the robot's server, HOST:PORT")->capture_default_str();
+  cmd->add_option("--diameter-mm", a->fiducials.detection.diameter_mm, "the beads' diameter")->check(finite_range(0, 50, true))->capture_default_str();
+  cmd->add_option("--tolerance-mm", a->fiducials.tolerance_mm, "how far a bead may lie from where the match puts it")->check(finite_range(0, 20, true))->capture_default_str();
+  cmd->add_option("--timeout", a->timeout_s, "seconds the move may take")->check(finite_range(0, 3600, true))->capture_default_str();
+  cmd->add_flag("--accept-ambiguous", a->accept_ambiguous, "move even where two labellings of the beads fit about as well");
+  add_common(*cmd, a->common);
+  cmd->footer("Example:\n  ignav robot serve --sim &\n  ignav sim needle-holder-ct --robot 127.0.0.1:18945 -o holder.nrrd --model beads.txt\n"
+              "  ignav robot align --ct holder.nrrd --model beads.txt --plan path.mrk.json");
+  cmd->callback([a, &exit_code] {
+    auto at = tasks::parse_endpoint(a->robot_at, "--robot");
+    if (!at) {
+      exit_code = report("robot align", at.error());
+      return;
+    }
+    a->robot = *at;
+    a->move_timeout = std::chrono::milliseconds(static_cast<long long>(a->timeout_s * 1000));
+    const bool talk = !a->common.json && !a->common.quiet;
+    a->progress = [talk](std::string_view line) {
+      if (talk) fmt::print(stderr, "{}\n", line);
+    };
+    conclude("robot align", tasks::align_robot(*a), a->common, exit_code, print_alignment);
+  });
+}
+
 }  // namespace
 
 void add_robot_command(CLI::App& app, int& exit_code) {
-  auto* robot = app.add_subcommand("robot", "the needle robot: serve it on the network");
+  auto* robot = app.add_subcommand("robot", "the needle robot: serve it on the network, align it to a plan");
   robot->require_subcommand(1);
   auto* serve_cmd = robot->add_subcommand("serve", "serve a needle robot over OpenIGTLink with active-client control (docs/robot.md)");
   auto a = std::make_shared<ServeArgs>();
@@ -59,6 +113,7 @@ void add_robot_command(CLI::App& app, int& exit_code) {
   serve_cmd->add_option("--exit-after", a->exit_after_s, "stop after this many seconds (0: at Ctrl-C)")->check(finite_range(0, 1e7))->capture_default_str();
   add_common(*serve_cmd, a->common);
   serve_cmd->callback([a, &exit_code] { exit_code = serve(*a); });
+  add_align(*robot, exit_code);
 }
 
 }  // namespace ignav::cli

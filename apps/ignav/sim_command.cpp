@@ -23,8 +23,24 @@ struct CameraCommand : tasks::CameraImagesOptions {
 struct HolderCommand : tasks::NeedleHolderCtTaskOptions {
   std::string size = "192x192";
   int slices = 72;
+  std::string joints_text, robot_text;
   Common common;
 };
+
+/// --joints or --robot into the task's options.
+Result<void> place_on_robot(HolderCommand& h) {
+  if (!h.joints_text.empty()) {
+    auto q = tasks::parse_numbers(h.joints_text, 4, "--joints", "x1,y1,x2,y2");
+    if (!q) return std::unexpected(q.error());
+    h.joints = robot::Joints{(*q)[0], (*q)[1], (*q)[2], (*q)[3]};
+  }
+  if (!h.robot_text.empty()) {
+    auto at = tasks::parse_endpoint(h.robot_text, "--robot");
+    if (!at) return std::unexpected(at.error());
+    h.robot = *at;
+  }
+  return {};
+}
 
 /// Progress on stderr while the task runs, then its report concluded.
 template <class Command, class Task, class Human>
@@ -125,8 +141,11 @@ void add_needle_holder(CLI::App& sim_cmd, int& exit_code) {
   holder->add_option("--tilt-deg", h->scene.tilt_deg, "the holder's tilt")->check(finite_range(-90, 90))->capture_default_str();
   holder->add_option("--noise-hu", h->scene.noise_hu, "CT noise sigma")->check(finite_range(0, 10000))->capture_default_str();
   holder->add_option("--seed", h->scene.seed, "noise and speck seed")->capture_default_str();
+  holder->add_option("--joints", h->joints_text, "the holder where the simulated robot puts it at x1,y1,x2,y2 (mm; see docs/robot.md)");
+  holder->add_option("--robot", h->robot_text, "the same, at the joints a robot server (HOST:PORT) reports now")->excludes("--joints");
   add_common(*holder, h->common);
   holder->footer("Example:\n  ignav sim needle-holder-ct -o holder.nrrd --model beads.txt --truth truth.json\n"
+                 "  ignav sim needle-holder-ct -o moved.nrrd --joints 5,0,8,-2   # the holder where the robot's joints put it\n"
                  "  ignav detect fiducials --ct holder.nrrd --model beads.txt");
   holder->callback([h, &exit_code] {
     auto size = parse_size(h->size);
@@ -135,6 +154,10 @@ void add_needle_holder(CLI::App& sim_cmd, int& exit_code) {
       return;
     }
     h->scene.dimensions = {static_cast<std::size_t>(size->first), static_cast<std::size_t>(size->second), static_cast<std::size_t>(h->slices)};
+    if (auto placed = place_on_robot(*h); !placed) {
+      exit_code = report("sim needle-holder-ct", placed.error());
+      return;
+    }
     conclude("sim needle-holder-ct", tasks::simulate_needle_holder(*h), h->common, exit_code, [&](const json& r) {
       fmt::print("wrote {} ({} beads, {} distractors) in {:.1f} s\n", h->out.string(), r["beads"].get<std::size_t>(),
                  r["distractors"].get<std::size_t>(), r["seconds"].get<double>());

@@ -23,8 +23,11 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "ignav/io/plan_io.hpp"
 #include "ignav/io/sequence_io.hpp"
+#include "ignav/sim/simulated_needle_robot.hpp"
 #include "ignav/streaming/igtl_server.hpp"
+#include "ignav/streaming/robot_server.hpp"
 
 namespace {
 
@@ -190,6 +193,45 @@ TEST_F(Cli, ServesTheSimulatedNeedleRobot) {
   const Outcome real = ignav("robot serve --port 0 --exit-after 0.5");
   EXPECT_EQ(real.exit_code, 2);
   EXPECT_NE(real.err.find("--sim"), std::string::npos) << real.err;
+}
+
+TEST_F(Cli, AlignsTheSimulatedRobotFromACtOfItsHolder) {
+  ignav::sim::SimulatedNeedleRobotOptions fast;
+  fast.max_speed_mm_s = 40;
+  fast.max_accel_mm_s2 = 400;
+  ignav::sim::SimulatedNeedleRobot robot(fast);
+  ASSERT_TRUE(robot.connect() && robot.enable());
+  ignav::streaming::igtl::RobotServerOptions o;
+  o.server.port = 0;
+  auto server = ignav::streaming::igtl::RobotServer::start(robot, o);
+  ASSERT_TRUE(server);
+  const std::string at_robot = fmt::format("127.0.0.1:{}", (*server)->port());
+  const Outcome made = ignav("sim needle-holder-ct -q -o " + at("home.nrrd") + " --model " + at("beads.txt") + " --robot " + at_robot);
+  ASSERT_EQ(made.exit_code, 0) << made.err;
+  // A path 5 mm beside the holder's axis at home, in the image.
+  ASSERT_TRUE(ignav::io::write_plan(dir_ / "plan.mrk.json", ignav::Plan{{}, {}, {{"Biopsy", {5, 2, 40}, {3, 8, -50}}}}));
+  const Outcome r = ignav("robot align --json --ct " + at("home.nrrd") + " --model " + at("beads.txt") + " --plan " + at("plan.mrk.json") +
+                          " --robot " + at_robot);
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json a = json::parse(r.out);
+  for (const char* key : {"trajectory", "detection", "T_image_robot", "commanded_joints_mm", "reached_joints_mm", "achieved", "seconds"})
+    EXPECT_TRUE(a.contains(key)) << key;
+  EXPECT_EQ(a["trajectory"]["label"], "Biopsy");
+  EXPECT_LT(a["achieved"]["target_offset_mm"].get<double>(), 0.01);
+  EXPECT_EQ(robot.status().state, ignav::robot::RobotState::enabled);
+  EXPECT_NE(robot.status().joints, (ignav::robot::Joints{0, 0, 0, 0}));
+  // The rescan at the pose reached: the holder there, its truth naming the joints.
+  const Outcome again = ignav("sim needle-holder-ct --json -o " + at("moved.nrrd") + " --truth " + at("moved.json") + " --robot " + at_robot);
+  ASSERT_EQ(again.exit_code, 0) << again.err;
+  EXPECT_EQ(json::parse(again.out)["joints_mm"], a["reached_joints_mm"]);
+
+  const Outcome spelled = ignav("robot align --ct " + at("home.nrrd") + " --model " + at("beads.txt") + " --plan " + at("plan.mrk.json") +
+                                " --robot localhost");
+  EXPECT_EQ(spelled.exit_code, 2);
+  EXPECT_NE(spelled.err.find("HOST:PORT"), std::string::npos) << spelled.err;
+  const Outcome joints = ignav("sim needle-holder-ct -q -o " + at("x.nrrd") + " --joints 1,2,30,4");
+  EXPECT_EQ(joints.exit_code, 2);
+  EXPECT_NE(joints.err.find("x2"), std::string::npos) << joints.err;
 }
 
 TEST_F(Cli, ConvertKeepsMeshesPointsAndVolumes) {

@@ -128,6 +128,18 @@ std::vector<Eigen::Vector3d> spiral_bead_model(std::size_t count, double radius_
   return out;
 }
 
+Rigid3 default_holder_pose(const NeedleHolderCtOptions& o) {
+  const double t = o.tilt_deg * std::numbers::pi / 180;
+  Rigid3 T = Rigid3::Identity();
+  T.linear() = so3_exp(Eigen::Vector3d(t, 0, 0)) * so3_exp(Eigen::Vector3d(0, 0.7 * t, 0));
+  T.translation() = Eigen::Vector3d::Zero();  // the grid is centred on the origin
+  return T;
+}
+
+Rigid3 robot_on_table(const NeedleHolderCtOptions& o, const robot::NeedleRobotGeometry& g) {
+  return default_holder_pose(o) * robot::holder_pose(g, robot::Joints{0, 0, 0, 0}).inverse();
+}
+
 Result<NeedleHolderCt> needle_holder_ct(const NeedleHolderCtOptions& o) {
   if (o.dimensions[0] == 0 || o.dimensions[1] == 0 || o.dimensions[2] == 0 || !(o.spacing_mm.minCoeff() > 0))
     return fail(Errc::invalid_argument, "the CT needs voxels: dimensions and spacing must be positive");
@@ -142,13 +154,7 @@ Result<NeedleHolderCt> needle_holder_ct(const NeedleHolderCtOptions& o) {
                                            static_cast<double>(o.dimensions[1] - 1) * o.spacing_mm.y(),
                                            static_cast<double>(o.dimensions[2] - 1) * o.spacing_mm.z());
   v.voxels.assign(v.voxel_count(), -1000.0f);
-  if (o.T_lps_holder) {
-    out.T_lps_holder = *o.T_lps_holder;
-  } else {
-    const double t = o.tilt_deg * std::numbers::pi / 180;
-    out.T_lps_holder.linear() = so3_exp(Eigen::Vector3d(t, 0, 0)) * so3_exp(Eigen::Vector3d(0, 0.7 * t, 0));
-    out.T_lps_holder.translation() = v.centre_lps_mm();
-  }
+  out.T_lps_holder = o.T_lps_holder ? *o.T_lps_holder : default_holder_pose(o);
   const Rigid3& H = out.T_lps_holder;
   const Rigid3 to_holder = H.inverse();
   // The body (soft tissue in an ellipse across the grid), a bone beside the holder, the holder.

@@ -1,22 +1,23 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/tasks/options.hpp"
 
+#include <charconv>
 #include <cmath>
 #include <cstdio>
 #include <string>
+#include <vector>
 
 #include <fmt/format.h>
 
 namespace ignav::tasks {
 
-Result<std::array<double, 3>> parse_triplet(std::string_view text, std::string_view what) {
-  std::array<double, 3> out{};
+Result<std::vector<double>> parse_numbers(std::string_view text, std::size_t count, std::string_view what, std::string_view spelled) {
+  std::vector<double> out(count);
   std::size_t start = 0;
-  for (std::size_t i = 0; i < 3; ++i) {
+  for (std::size_t i = 0; i < count; ++i) {
     const auto comma = text.find(',', start);
-    if ((i < 2) == (comma == std::string_view::npos)) {
-      return fail(Errc::invalid_argument, fmt::format("{} '{}' must be three numbers X,Y,Z", what, text));
-    }
+    if ((i + 1 < count) == (comma == std::string_view::npos))
+      return fail(Errc::invalid_argument, fmt::format("{} '{}' must be {} numbers {}", what, text, count, spelled));
     const std::string part(text.substr(start, comma == std::string_view::npos ? std::string_view::npos : comma - start));
     try {
       std::size_t used = 0;
@@ -28,6 +29,12 @@ Result<std::array<double, 3>> parse_triplet(std::string_view text, std::string_v
     start = comma + 1;
   }
   return out;
+}
+
+Result<std::array<double, 3>> parse_triplet(std::string_view text, std::string_view what) {
+  auto v = parse_numbers(text, 3, what, "X,Y,Z");
+  if (!v) return std::unexpected(v.error());
+  return std::array<double, 3>{(*v)[0], (*v)[1], (*v)[2]};
 }
 
 Result<std::pair<int, int>> parse_size(const std::string& text) {
@@ -70,6 +77,17 @@ Result<BoardSpec> parse_board(const std::string& text) {
   return fail(Errc::invalid_argument, fmt::format("--board '{}' must be chessboard:COLSxROWS (inner corners, e.g. chessboard:9x6) "
                                                   "or charuco:SQUARESXxSQUARESY:MARKER_MM[:DICTIONARY]",
                                                   text));
+}
+
+Result<Endpoint> parse_endpoint(std::string_view text, std::string_view what) {
+  const auto colon = text.rfind(':');
+  const auto bad = [&] { return fail(Errc::invalid_argument, fmt::format("{} '{}': give HOST:PORT, e.g. 127.0.0.1:18945", what, text)); };
+  if (colon == std::string_view::npos || colon == 0 || colon + 1 == text.size()) return bad();
+  unsigned port = 0;
+  const auto digits = text.substr(colon + 1);
+  const auto [end, ec] = std::from_chars(digits.data(), digits.data() + digits.size(), port);
+  if (ec != std::errc{} || end != digits.data() + digits.size() || port == 0 || port > 65535) return bad();
+  return Endpoint{std::string(text.substr(0, colon)), static_cast<std::uint16_t>(port)};
 }
 
 }  // namespace ignav::tasks

@@ -26,6 +26,7 @@
 #include "ignav/sim/simulated_camera.hpp"
 #include "ignav/sim/simulated_camera_source.hpp"
 #include "ignav/sim/simulated_tracker.hpp"
+#include "ignav/streaming/robot_client.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
 
 namespace ignav::tasks {
@@ -102,7 +103,24 @@ Result<json> simulate_phantom(PhantomOptions c) {
 Result<json> simulate_needle_holder(const NeedleHolderCtTaskOptions& c) {
   if (!io::is_volume_file(c.out)) return fail(Errc::invalid_argument, fmt::format("-o {}: write the CT as .nrrd, .nii, .nii.gz or .mha", c.out.string()));
   const auto start = std::chrono::steady_clock::now();
-  auto scan = sim::needle_holder_ct(c.scene);
+  sim::NeedleHolderCtOptions scene = c.scene;
+  std::optional<robot::Joints> joints = c.joints;
+  if (c.robot) {
+    auto client = streaming::igtl::RobotClient::connect(c.robot->host, c.robot->port);
+    if (!client) return fail(client.error(), fmt::format("the robot at {}:{}: ", c.robot->host, c.robot->port));
+    auto s = (*client)->status();
+    if (!s) return fail(s.error(), fmt::format("the robot at {}:{}: ", c.robot->host, c.robot->port));
+    if (s->state == robot::RobotState::moving) return fail(Errc::device, "the robot is moving: scan it at rest");
+    joints = s->joints;
+  }
+  const Rigid3 T_lps_robot = c.T_lps_robot ? *c.T_lps_robot : sim::robot_on_table(scene);
+  if (joints) {
+    const robot::NeedleRobotGeometry g;
+    if (const auto limits = robot::check_limits(g, *joints); !limits.within)
+      return fail(Errc::invalid_argument, fmt::format("the robot cannot stand there: {}", limits.reason));
+    scene.T_lps_holder = T_lps_robot * robot::holder_pose(g, *joints);
+  }
+  auto scan = sim::needle_holder_ct(scene);
   if (!scan) return std::unexpected(scan.error());
   if (auto ok = io::write_volume(c.out, scan->ct); !ok) return std::unexpected(ok.error());
   if (!c.model.empty())
@@ -111,11 +129,15 @@ Result<json> simulate_needle_holder(const NeedleHolderCtTaskOptions& c) {
   for (const auto& p : scan->beads_lps_mm) beads.push_back(json_xyz(p));
   for (const auto& p : scan->distractors_lps_mm) distractors.push_back(json_xyz(p));
   if (!c.truth.empty()) {
-    const json truth{{"generator", "ignav sim needle-holder-ct"},
+    json truth{{"generator", "ignav sim needle-holder-ct"},
                      {"T_lps_holder", to_json_row_major(scan->T_lps_holder.matrix())},
                      {"beads_lps_mm", beads},
                      {"distractors_lps_mm", distractors},
                      {"bead_diameter_mm", c.scene.bead_diameter_mm}};
+    if (joints) {
+      truth["T_lps_robot"] = to_json_row_major(T_lps_robot.matrix());
+      truth["joints_mm"] = *joints;
+    }
     if (auto ok = write_json_file(c.truth, truth); !ok) return std::unexpected(ok.error());
   }
   const auto& v = scan->ct;
@@ -126,6 +148,7 @@ Result<json> simulate_needle_holder(const NeedleHolderCtTaskOptions& c) {
               {"spacing_mm", json_xyz(v.spacing_mm)},
               {"beads", beads.size()},
               {"distractors", distractors.size()},
+              {"joints_mm", joints ? json(*joints) : json(nullptr)},
               {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
 }
 

@@ -21,6 +21,7 @@
 #include "ignav/core/frames.hpp"
 #include "ignav/core/result.hpp"
 #include "ignav/core/volume.hpp"
+#include "ignav/robot/needle_robot.hpp"
 
 namespace ignav::sim {
 
@@ -64,6 +65,15 @@ struct NeedleHolderCt {
   std::vector<Eigen::Vector3d> beads_lps_mm;       ///< the holder's beads, in model order
   std::vector<Eigen::Vector3d> distractors_lps_mm; ///< the specks and the stray bead
 };
+
+/// The holder's pose where the options give none: the grid's centre, tilted by tilt_deg about x
+/// and 0.7 tilt_deg about y.
+[[nodiscard]] Rigid3 default_holder_pose(const NeedleHolderCtOptions& options);
+
+/// Where the simulated needle robot stands on the CT table: T_lps_robot, the robot's frame in the
+/// CT's patient space, such that at home (every joint 0) its holder lies where the scene puts it by
+/// default. A CT of the holder at joints q then has T_lps_holder = T_lps_robot * holder_pose(g, q).
+[[nodiscard]] Rigid3 robot_on_table(const NeedleHolderCtOptions& options, const robot::NeedleRobotGeometry& geometry = {});
 
 /// invalid_argument for an empty grid, non-positive sizes, or fewer than one bead.
 [[nodiscard]] Result<NeedleHolderCt> needle_holder_ct(const NeedleHolderCtOptions& options = {});

@@ -7,11 +7,17 @@
 #pragma once
 
 #include <filesystem>
+#include <span>
+#include <string>
+#include <vector>
 
+#include <Eigen/Core>
 #include <nlohmann/json.hpp>
 
 #include "ignav/core/result.hpp"
+#include "ignav/core/volume.hpp"
 #include "ignav/imaging/beads.hpp"
+#include "ignav/registration/model_match.hpp"
 
 namespace ignav::tasks {
 
@@ -22,6 +28,24 @@ struct DetectFiducialsOptions {
   double tolerance_mm = 0.5;    ///< how far a bead may lie from where the match puts its model point
   std::size_t min_matched = 4;
 };
+
+/// The holder found in a CT: its beads, their match to the model, and what to warn of.
+struct HolderFound {
+  imaging::BeadDetection detection;
+  imaging::BeadDetectionOptions used;  ///< the options as applied (the margin set from the model)
+  registration::ModelMatch match;      ///< T_candidates_model is T_image_model
+  /// The match's warnings, and where model points the match places outside the scanned volume
+  /// went unfound (the holder partly outside the scan).
+  std::vector<std::string> warnings;
+  std::size_t outside_volume = 0;      ///< unmatched model points that the pose puts outside the grid
+  double seconds = 0.0;
+};
+
+/// Detection and matching on a CT in memory; the errors as detect_fiducials's, without file names.
+[[nodiscard]] Result<HolderFound> find_holder(const Volume& ct, std::span<const Eigen::Vector3d> model, const DetectFiducialsOptions& options);
+
+/// The report of detect_fiducials (keys above), `read_seconds` and `seconds` left to the caller.
+[[nodiscard]] nlohmann::json holder_report(const HolderFound& found, std::size_t model_points);
 
 /// not_found when the CT holds no metal; ill_conditioned for a degenerate model or too few beads
 /// matched; the io errors of the files, naming them.

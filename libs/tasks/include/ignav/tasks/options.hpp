@@ -1,16 +1,22 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // The spellings the command line's values share, parsed where the tasks take them: three numbers,
-// an image size, a calibration board.
+// an image size, a calibration board, a network address.
 #pragma once
 
 #include <array>
+#include <cstdint>
 #include <string>
 #include <string_view>
 #include <utility>
+#include <vector>
 
 #include "ignav/core/result.hpp"
 
 namespace ignav::tasks {
+
+/// "1,2.5,-3,4" -> `count` finite numbers; the error names the option, the text and the spelling
+/// expected (e.g. "x1,y1,x2,y2").
+[[nodiscard]] Result<std::vector<double>> parse_numbers(std::string_view text, std::size_t count, std::string_view what, std::string_view spelled);
 
 /// "1.5,2,3" -> three numbers; error names the value.
 [[nodiscard]] Result<std::array<double, 3>> parse_triplet(std::string_view text, std::string_view what);
@@ -30,5 +36,12 @@ struct BoardSpec {
   std::string dictionary = "DICT_4X4_50";
 };
 [[nodiscard]] Result<BoardSpec> parse_board(const std::string& text);
+
+/// "HOST:PORT" (a name or an address, a port 1-65535); the error names the option and the text.
+struct Endpoint {
+  std::string host;
+  std::uint16_t port = 0;
+};
+[[nodiscard]] Result<Endpoint> parse_endpoint(std::string_view text, std::string_view what);
 
 }  // namespace ignav::tasks

@@ -8,6 +8,7 @@
 #include <cstdint>
 #include <filesystem>
 #include <functional>
+#include <optional>
 #include <string>
 
 #include <nlohmann/json.hpp>
@@ -15,6 +16,7 @@
 #include "ignav/core/result.hpp"
 #include "ignav/sim/lego_phantom.hpp"
 #include "ignav/sim/needle_holder.hpp"
+#include "ignav/tasks/options.hpp"
 
 namespace ignav::tasks {
 
@@ -60,9 +62,16 @@ struct CameraImagesOptions {
 };
 
 /// The needle holder's CT with every distractor (sim/needle_holder.hpp), its bead model (x y z
-/// text, holder frame) and the truth (T_lps_holder, the beads and distractors in LPS).
+/// text, holder frame) and the truth (T_lps_holder, the beads and distractors in LPS; with the robot,
+/// T_lps_robot and the joints).
+/// At the robot's pose: with `joints`, or with `robot` (the joints read from a robot server, which
+/// must be at rest), the holder is where the simulated robot puts it, T_lps_robot * holder_pose(q),
+/// the robot standing where T_lps_robot says (sim::robot_on_table by default).
 struct NeedleHolderCtTaskOptions {
   sim::NeedleHolderCtOptions scene;
+  std::optional<robot::Joints> joints;
+  std::optional<Endpoint> robot;
+  std::optional<Rigid3> T_lps_robot;
   std::filesystem::path out;    ///< the CT (.nrrd, .nii, .nii.gz, .mha)
   std::filesystem::path model;  ///< the bead model, when given
   std::filesystem::path truth;  ///< JSON, when given
