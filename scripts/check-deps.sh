@@ -24,7 +24,7 @@ declare -A allowed=(
   [navigation]="core calibration registration imaging navigation"
   [viewer]="core io imaging navigation streaming viewer"
   [demo]="core io tracking sim calibration navigation demo"
-  [experiments]="core io tracking sim registration streaming experiments"
+  [experiments]="core io tracking robot sim registration imaging streaming tasks experiments"
   [tasks]="core io tracking robot sim calibration registration imaging streaming tasks"
 )
 for module in "${!allowed[@]}"; do

@@ -4,121 +4,39 @@
 //   tracking-rate      N transforms of a moving tool, timestamped in memory, written at the end
 //   tre-map            per-vertex TRE of a registration, as a heat map
 //   registration-mc    the touch-based study's cross-validation of paired-point registration
+//   needle-robot       the needle-placement study's validation: 3 groups x home + 3 known positions
 #include <unistd.h>
 
-#include <algorithm>
-#include <chrono>
-#include <cmath>
-#include <cstdio>
 #include <iostream>
-#include <limits>
-#include <random>
-#include <fstream>
 #include <string>
 
 #include <fmt/format.h>
-#include <opencv2/imgcodecs.hpp>
-#include <opencv2/imgproc.hpp>
 
 #include "cli.hpp"
-#include "ignav/core/rigid.hpp"
-#include "ignav/io/camera_io.hpp"
-#include "ignav/io/mesh_io.hpp"
-#include "ignav/io/pose_io.hpp"
-#include "ignav/io/sequence_io.hpp"
-#include "ignav/io/tool_io.hpp"
-#include "ignav/io/transform_io.hpp"
-#include "ignav/registration/icp.hpp"
-#include "ignav/registration/monte_carlo.hpp"
 #include "ignav/experiments/evaluations.hpp"
+#include "ignav/experiments/needle_robot_eval.hpp"
 #include "ignav/sim/accuracy_experiment.hpp"
-#include "ignav/sim/simulated_camera_source.hpp"
-#include "ignav/tracking/camera_tracker.hpp"
 
 namespace ignav::cli {
 namespace {
 
 using nlohmann::json;
 
-json summary_json(const sim::AccuracySummary& s) {
-  return {{"median_mm", s.median_mm}, {"p95_mm", s.p95_mm}, {"max_mm", s.max_mm}, {"locations_measured", s.measured}};
-}
-
 // ------------------------------------------------------------------------------------------------
 // eval tracking-accuracy
 // ------------------------------------------------------------------------------------------------
 
-struct AccuracyCommand {
-  std::string camera = "sim";
-  std::filesystem::path intrinsics;
-  std::string size = "640x480";
-  int frames = 30;
-  std::uint32_t seed = 1;
+struct AccuracyCommand : experiments::TrackingAccuracyOptions {
   Common common;
 };
 
-Result<json> run_accuracy(const AccuracyCommand& c) {
-  sim::AccuracyExperimentOptions options;
-  options.frames = c.frames;
-  options.seed = c.seed;
-  sim::AccuracyFrames frames;
-  io::CameraIntrinsics intrinsics;
-  std::unique_ptr<tracking::CameraSource> live;
-  if (c.camera == "sim") {
-    auto size = parse_size(c.size);
-    if (!size) return std::unexpected(size.error());
-    const sim::PinholeCamera camera = sim::PinholeCamera::webcam(size->first, size->second);
-    intrinsics = camera.intrinsics();
-    auto f = sim::simulated_accuracy_frames(camera, options);
-    if (!f) return std::unexpected(f.error());
-    frames = std::move(*f);
-  } else {
-    if (c.intrinsics.empty()) return fail(Errc::invalid_argument, "--intrinsics is required with a live camera");
-    auto read = io::read_camera_intrinsics(c.intrinsics);
-    if (!read) return std::unexpected(read.error());
-    intrinsics = *read;
-    live = tracking::video_source(c.camera, {intrinsics.image_width, intrinsics.image_height, 0});
-    if (auto ok = live->open(); !ok) return std::unexpected(ok.error());
-    // Live: the user places the two plates at each location and presses Enter.
-    frames = [&live, options](const sim::AccuracyLocation& where) -> Result<std::vector<cv::Mat>> {
-      fmt::print(stderr, "Place the plates at {} (row {}, column {}, {:g} mm above the table), hold still, press Enter: ",
-                 where.name(), where.row + 1, static_cast<char>('a' + where.column), where.height_mm);
-      std::string line;
-      if (!std::getline(std::cin, line)) return fail(Errc::device, "stdin closed before every location was measured");
-      std::vector<cv::Mat> images;
-      for (int i = 0; i < options.frames; ++i) {
-        auto shot = live->grab(std::chrono::milliseconds(2000));
-        if (!shot) return std::unexpected(shot.error());
-        images.push_back(shot->value.clone());
-      }
-      return images;
-    };
-  }
-  ProgressBar bar("27 locations", c.common);
-  auto result = sim::run_accuracy_experiment(intrinsics, options, frames, [&](double f) { bar.update(f); });
-  if (!result) return std::unexpected(result.error());
-  json rows = json::array();
-  for (const auto& r : result->rows) {
-    rows.push_back({{"location", r.location.name()},
-                    {"row", fmt::format("r{}", r.location.row + 1)},
-                    {"column", std::string(1, static_cast<char>('a' + r.location.column))},
-                    {"height_mm", r.location.height_mm},
-                    {"tre_paper_mm", std::isfinite(r.tre_paper_mm) ? json(r.tre_paper_mm) : json(nullptr)},
-                    {"tre_ignav_mm", std::isfinite(r.tre_ignav_mm) ? json(r.tre_ignav_mm) : json(nullptr)},
-                    {"ignav_frames", r.ignav_frames},
-                    {"note", r.note}});
-  }
-  const double ratio = result->paper.median_mm / result->ignav.median_mm;
-  const bool met = result->ignav.measured == 27 && result->ignav.median_mm < 2.0 && ratio >= 5.0;
-  return json{{"camera", c.camera},
-              {"frames_per_location", c.frames},
-              {"targets", options.targets},
-              {"paper", summary_json(result->paper)},
-              {"ignav", summary_json(result->ignav)},
-              {"ratio_median", ratio},
-              {"target", "ignav median < 2 mm and >= 5x lower than the paper's method"},
-              {"target_met", met},
-              {"locations", rows}};
+/// Live: the user places the two plates at each location and presses Enter.
+Result<void> wait_for_placement(const sim::AccuracyLocation& where) {
+  fmt::print(stderr, "Place the plates at {} (row {}, column {}, {:g} mm above the table), hold still, press Enter: ", where.name(),
+             where.row + 1, static_cast<char>('a' + where.column), where.height_mm);
+  std::string line;
+  if (!std::getline(std::cin, line)) return fail(Errc::device, "stdin closed before every location was measured");
+  return {};
 }
 
 void print_accuracy(const json& r) {
@@ -181,7 +99,12 @@ void add_accuracy(CLI::App& eval, int& exit_code) {
       "markers 0 and 2 alone. Print them with: ignav print marker --id N --size-mm 50 -o mN.png\n"
       "Example:\n  ignav eval tracking-accuracy            # simulation, seeded\n"
       "  ignav eval tracking-accuracy --camera 0 --intrinsics camera.yml");
-  accuracy->callback([a, &exit_code] { conclude("eval tracking-accuracy", run_accuracy(*a), a->common, exit_code, print_accuracy); });
+  accuracy->callback([a, &exit_code] {
+    ProgressBar bar("27 locations", a->common);
+    a->progress = [&bar](double f) { bar.update(f); };
+    a->wait_for_placement = wait_for_placement;
+    conclude("eval tracking-accuracy", experiments::run_tracking_accuracy(*a), a->common, exit_code, print_accuracy);
+  });
 }
 
 void add_tre_map(CLI::App& eval, int& exit_code) {
@@ -267,15 +190,74 @@ void add_rate(CLI::App& eval, int& exit_code) {
   });
 }
 
+struct NeedleRobotCommand : experiments::NeedleRobotEvalOptions {
+  std::string size = "512x512";
+  Common common;
+};
+
+void print_needle_robot(const json& r) {
+  fmt::print("group position  joints (mm)                   matched/candidates correct  RMS mm  tip mm | motion: commanded  tip err mm  angle err deg\n");
+  for (const auto& s : r["scans"]) {
+    const auto& q = s["joints_mm"];
+    const std::string where = fmt::format("{:3}   {:5}   ({:6.2f} {:6.2f} {:6.2f} {:6.2f})", s["group"].get<int>(), s["position"].get<std::string>(),
+                                          q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>());
+    if (s.contains("error")) {
+      fmt::print("{}  not registered: {}\n", where, s["error"].get<std::string>());
+      continue;
+    }
+    std::string motion;
+    if (s.contains("motion"))
+      motion = fmt::format("{:6.2f} mm {:4.1f} deg   {:7.3f}     {:7.3f}", s["motion"]["commanded_mm"].get<double>(), s["motion"]["commanded_deg"].get<double>(),
+                           s["motion"]["tip_error_mm"].get<double>(), s["motion"]["angle_error_deg"].get<double>());
+    fmt::print("{}   {:2}/{:<2}      {:2}     {:6.3f}  {:6.3f} | {}\n", where, s["matched"].get<int>(), s["candidates"].get<int>(), s["correct"].get<int>(),
+               s["rms_mm"].get<double>(), s["tip_error_mm"].get<double>(), motion);
+  }
+  const auto& m = r["summary"];
+  fmt::print("{} of {} scans registered, {} with every bead found, {} with every bead labelled right; RMS {:.3f} +- {:.3f} mm (max {:.3f}); tip "
+             "error max {:.3f} mm; motion tip error max {:.3f} mm; detection {:.3f} s per scan (study: 12 of 12, {} mm, {} s)\n",
+             m["detected"].get<int>(), m["scans"].get<int>(), m["all_found"].get<int>(), m["all_correct"].get<int>(), m["rms_mm"]["mean"].get<double>(),
+             m["rms_mm"]["sd"].get<double>(), m["rms_mm"]["max"].get<double>(), m["tip_error_mm"]["max"].get<double>(),
+             m["motion_tip_error_mm"]["max"].get<double>(), m["detect_seconds"]["mean"].get<double>(), r["study"]["rms_mm"].get<std::string>(),
+             r["study"]["seconds_per_scan"].get<int>());
+}
+
+void add_needle_robot(CLI::App& eval, int& exit_code) {
+  auto* cmd = eval.add_subcommand("needle-robot", "the needle robot's validation protocol in simulation: groups x (home + 3 known positions)");
+  auto n = std::make_shared<NeedleRobotCommand>();
+  cmd->add_option("--groups", n->groups, "set-ups of the robot on the table")->check(finite_range(1, 100))->capture_default_str();
+  cmd->add_option("--size", n->size, "in-plane voxels, COLUMNSxROWS (0.39 mm each)")->capture_default_str();
+  cmd->add_option("--slices", n->dimensions[2], "slices (1.25 mm each)")->check(finite_range(1, 2048))->capture_default_str();
+  cmd->add_option("--bead-error-mm", n->bead_build_error_mm, "the holder as built: each bead off its model position (sd per axis)")
+      ->check(finite_range(0, 5))->capture_default_str();
+  cmd->add_option("--tolerance-mm", n->tolerance_mm, "how far a bead may lie from its matched model point (0: 0.5, or 4x the build error)")
+      ->check(finite_range(0, 20))->capture_default_str();
+  cmd->add_option("--seed", n->seed, "placements, noise and specks")->capture_default_str();
+  add_common(*cmd, n->common);
+  cmd->footer("Every scan has the needle, the steel carriage, specks and a stray bead. Example:\n  ignav eval needle-robot --json");
+  cmd->callback([n, &exit_code] {
+    auto size = parse_size(n->size);
+    if (!size) {
+      exit_code = report("eval needle-robot", size.error());
+      return;
+    }
+    n->dimensions[0] = static_cast<std::size_t>(size->first);
+    n->dimensions[1] = static_cast<std::size_t>(size->second);
+    ProgressBar bar("scans", n->common);
+    n->progress = [&bar](double f) { bar.update(f); };
+    conclude("eval needle-robot", experiments::run_needle_robot_eval(*n), n->common, exit_code, print_needle_robot);
+  });
+}
+
 }  // namespace
 
 void add_eval_command(CLI::App& app, int& exit_code) {
-  auto* eval = app.add_subcommand("eval", "evaluation protocols: tracking accuracy (the teaching paper's Table I), rate, TRE maps, registration Monte Carlo");
+  auto* eval = app.add_subcommand("eval", "evaluation protocols: tracking accuracy (the teaching paper's Table I), rate, TRE maps, registration Monte Carlo, the needle robot");
   eval->require_subcommand(1);
   add_accuracy(*eval, exit_code);
   add_tre_map(*eval, exit_code);
   add_mc(*eval, exit_code);
   add_rate(*eval, exit_code);
+  add_needle_robot(*eval, exit_code);
 }
 
 }  // namespace ignav::cli

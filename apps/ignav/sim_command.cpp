@@ -141,6 +141,9 @@ void add_needle_holder(CLI::App& sim_cmd, int& exit_code) {
   holder->add_option("--tilt-deg", h->scene.tilt_deg, "the holder's tilt")->check(finite_range(-90, 90))->capture_default_str();
   holder->add_option("--noise-hu", h->scene.noise_hu, "CT noise sigma")->check(finite_range(0, 10000))->capture_default_str();
   holder->add_option("--seed", h->scene.seed, "noise and speck seed")->capture_default_str();
+  holder->add_option("--bead-error-mm", h->scene.bead_build_error_mm, "each bead off its model position as built (sd per axis)")
+      ->check(finite_range(0, 5))->capture_default_str();
+  holder->add_option("--build-seed", h->scene.build_seed, "which holder: the same seed, the same build errors")->capture_default_str();
   holder->add_option("--joints", h->joints_text, "the holder where the simulated robot puts it at x1,y1,x2,y2 (mm; see docs/robot.md)");
   holder->add_option("--robot", h->robot_text, "the same, at the joints a robot server (HOST:PORT) reports now")->excludes("--joints");
   add_common(*holder, h->common);

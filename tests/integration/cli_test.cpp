@@ -382,6 +382,34 @@ TEST_F(Cli, TracksTheSimulatedWebcamAndRecords) {
   EXPECT_NE(no_intrinsics.err.find("--intrinsics is required"), std::string::npos);
 }
 
+TEST_F(Cli, EvalNeedleRobotRegistersEveryScanAndTheMotion) {
+  // One group on the default scene's grid (the study's 512x512x105 takes a minute).
+  const Outcome r = ignav("eval needle-robot --groups 1 --size 192x192 --slices 72 --json");
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json j = json::parse(r.out);
+  ASSERT_EQ(j["scans"].size(), 4u);
+  EXPECT_EQ(j["scans"][0]["position"], "home");
+  EXPECT_FALSE(j["scans"][0].contains("motion"));
+  for (std::size_t k = 0; k < 4; ++k) {
+    const auto& s = j["scans"][k];
+    ASSERT_FALSE(s.contains("error")) << s.dump();
+    EXPECT_EQ(s["matched"], 19) << k;
+    EXPECT_EQ(s["correct"], 19) << k;
+    EXPECT_LT(s["rms_mm"].get<double>(), 0.3);
+    EXPECT_LT(s["tip_error_mm"].get<double>(), 0.25);
+    if (k > 0) {
+      EXPECT_GT(s["motion"]["commanded_mm"].get<double>(), 5.0);
+      EXPECT_LT(s["motion"]["tip_error_mm"].get<double>(), 0.25) << k;
+    }
+  }
+  EXPECT_EQ(j["summary"]["all_correct"], 4);
+  const Outcome table = ignav("eval needle-robot --groups 1 --size 160x160 --slices 64");
+  ASSERT_EQ(table.exit_code, 0) << table.err;
+  EXPECT_NE(table.out.find("P3"), std::string::npos);
+  EXPECT_EQ(ignav("eval needle-robot --groups 0").exit_code, 2);
+  EXPECT_EQ(ignav("eval needle-robot --size 5x5").exit_code, 2);
+}
+
 TEST_F(Cli, EvalTrackingAccuracyPrintsTheTableAndMeetsItsTarget) {
   const Outcome r = ignav("eval tracking-accuracy --frames 6 --json");
   ASSERT_EQ(r.exit_code, 0) << r.err;

@@ -20,6 +20,7 @@
 #include "ignav/registration/icp.hpp"
 #include "ignav/registration/monte_carlo.hpp"
 #include "ignav/sim/simulated_camera_source.hpp"
+#include "ignav/tasks/options.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
 
 namespace ignav::experiments {
@@ -297,6 +298,74 @@ Result<json> run_registration_mc(const RegistrationMcOptions& c) {
               {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()},
               {"plot", c.plot.string()},
               {"csv", c.csv.string()}};
+}
+
+namespace {
+
+json summary_json(const sim::AccuracySummary& s) {
+  return {{"median_mm", s.median_mm}, {"p95_mm", s.p95_mm}, {"max_mm", s.max_mm}, {"locations_measured", s.measured}};
+}
+
+}  // namespace
+
+Result<json> run_tracking_accuracy(const TrackingAccuracyOptions& c) {
+  sim::AccuracyExperimentOptions options;
+  options.frames = c.frames;
+  options.seed = c.seed;
+  sim::AccuracyFrames frames;
+  io::CameraIntrinsics intrinsics;
+  std::unique_ptr<tracking::CameraSource> live;
+  if (c.camera == "sim") {
+    auto size = tasks::parse_size(c.size);
+    if (!size) return std::unexpected(size.error());
+    const sim::PinholeCamera camera = sim::PinholeCamera::webcam(size->first, size->second);
+    intrinsics = camera.intrinsics();
+    auto f = sim::simulated_accuracy_frames(camera, options);
+    if (!f) return std::unexpected(f.error());
+    frames = std::move(*f);
+  } else {
+    if (c.intrinsics.empty()) return fail(Errc::invalid_argument, "--intrinsics is required with a live camera");
+    if (!c.wait_for_placement) return fail(Errc::invalid_argument, "a live camera needs someone to place the plates: no prompt was given");
+    auto read = io::read_camera_intrinsics(c.intrinsics);
+    if (!read) return std::unexpected(read.error());
+    intrinsics = *read;
+    live = tracking::video_source(c.camera, {intrinsics.image_width, intrinsics.image_height, 0});
+    if (auto ok = live->open(); !ok) return std::unexpected(ok.error());
+    frames = [&live, &c, options](const sim::AccuracyLocation& where) -> Result<std::vector<cv::Mat>> {
+      if (auto placed = c.wait_for_placement(where); !placed) return std::unexpected(placed.error());
+      std::vector<cv::Mat> images;
+      for (int i = 0; i < options.frames; ++i) {
+        auto shot = live->grab(std::chrono::milliseconds(2000));
+        if (!shot) return std::unexpected(shot.error());
+        images.push_back(shot->value.clone());
+      }
+      return images;
+    };
+  }
+  auto result = sim::run_accuracy_experiment(intrinsics, options, frames, c.progress);
+  if (!result) return std::unexpected(result.error());
+  json rows = json::array();
+  for (const auto& r : result->rows) {
+    rows.push_back({{"location", r.location.name()},
+                    {"row", fmt::format("r{}", r.location.row + 1)},
+                    {"column", std::string(1, static_cast<char>('a' + r.location.column))},
+                    {"height_mm", r.location.height_mm},
+                    {"tre_paper_mm", std::isfinite(r.tre_paper_mm) ? json(r.tre_paper_mm) : json(nullptr)},
+                    {"tre_ignav_mm", std::isfinite(r.tre_ignav_mm) ? json(r.tre_ignav_mm) : json(nullptr)},
+                    {"ignav_frames", r.ignav_frames},
+                    {"note", r.note}});
+  }
+  const double ratio = result->paper.median_mm / result->ignav.median_mm;
+  const bool met = result->ignav.measured == 27 && result->ignav.median_mm < 2.0 && ratio >= 5.0;
+  return json{{"camera", c.camera},
+              {"frames_per_location", c.frames},
+              {"targets", options.targets},
+              {"paper", summary_json(result->paper)},
+              {"ignav", summary_json(result->ignav)},
+              {"ratio_median", ratio},
+              {"target", "ignav median < 2 mm and >= 5x lower than the paper's method"},
+              {"target_met", met},
+              {"locations", rows}};
 }
 
 }  // namespace ignav::experiments

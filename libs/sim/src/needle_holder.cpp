@@ -144,6 +144,8 @@ Result<NeedleHolderCt> needle_holder_ct(const NeedleHolderCtOptions& o) {
   if (o.dimensions[0] == 0 || o.dimensions[1] == 0 || o.dimensions[2] == 0 || !(o.spacing_mm.minCoeff() > 0))
     return fail(Errc::invalid_argument, "the CT needs voxels: dimensions and spacing must be positive");
   if (o.beads_holder_mm.empty()) return fail(Errc::invalid_argument, "the holder needs at least one bead");
+  if (!(o.bead_build_error_mm >= 0) || !std::isfinite(o.bead_build_error_mm))
+    return fail(Errc::invalid_argument, fmt::format("the beads' build error must be finite and >= 0, not {} mm", o.bead_build_error_mm));
   if (!(o.bead_diameter_mm > 0) || !(o.holder_radius_mm > 0) || !(o.holder_length_mm > 0) || o.supersampling < 1)
     return fail(Errc::invalid_argument, "bead diameter, holder radius and length must be positive, supersampling at least 1");
   NeedleHolderCt out;
@@ -189,8 +191,11 @@ Result<NeedleHolderCt> needle_holder_ct(const NeedleHolderCtOptions& o) {
     }
   }
   if (o.needle) paint(v, rod(H * Eigen::Vector3d(0, 0, 0.5 * o.holder_length_mm + 10), H * Eigen::Vector3d(0, 0, -150), 0.6, 7000), n, o.blur_sigma_mm);
+  std::mt19937 build_rng(o.build_seed);
+  std::normal_distribution<double> build(0.0, 1.0);
   for (const auto& b : o.beads_holder_mm) {
-    out.beads_lps_mm.push_back(H * b);
+    const Eigen::Vector3d as_built = b + o.bead_build_error_mm * Eigen::Vector3d(build(build_rng), build(build_rng), build(build_rng));
+    out.beads_lps_mm.push_back(H * as_built);
     paint(v, sphere(out.beads_lps_mm.back(), bead_r, o.bead_hu), n, o.blur_sigma_mm);
   }
   std::mt19937 rng(o.seed);

@@ -5,6 +5,8 @@
 // path, no robot; a holder partly outside the scan warned of; a truncated CT.
 #include "ignav/tasks/robot.hpp"
 
+#include <cmath>
+
 #include <gtest/gtest.h>
 
 #include "../../io/tests/temp_dir.hpp"
@@ -195,6 +197,38 @@ TEST(FindHolder, AHolderPartlyOutsideTheScanIsMatchedOnWhatIsInsideAndSaysSo) {
   auto fine = find_holder(whole->ct, sim::NeedleHolderCtOptions{}.beads_holder_mm, {});
   ASSERT_TRUE(fine);
   EXPECT_EQ(fine->outside_volume, 0u);
+}
+
+TEST(FindHolder, AHolderBuiltOffItsDrawingIsTheSameHolderInEveryScanAndFitsAsLooselyAsItWasBuilt) {
+  sim::NeedleHolderCtOptions o;
+  o.bead_build_error_mm = 0.2;
+  o.build_seed = 5;
+  o.seed = 1;
+  auto a = sim::needle_holder_ct(o);
+  o.seed = 2;  // another scan: other noise and specks, the same holder
+  auto b = sim::needle_holder_ct(o);
+  o.build_seed = 6;  // another holder
+  auto c = sim::needle_holder_ct(o);
+  ASSERT_TRUE(a && b && c);
+  double off = 0, same = 0, other = 0;
+  for (std::size_t j = 0; j < 19; ++j) {
+    off += (a->beads_lps_mm[j] - a->T_lps_holder * o.beads_holder_mm[j]).squaredNorm();
+    same = std::max(same, (a->beads_lps_mm[j] - b->beads_lps_mm[j]).norm());
+    other = std::max(other, (a->beads_lps_mm[j] - c->beads_lps_mm[j]).norm());
+  }
+  EXPECT_NEAR(std::sqrt(off / 19), 0.2 * std::sqrt(3.0), 0.15) << "3D RMS of a 0.2 mm per-axis error";
+  EXPECT_EQ(same, 0.0);
+  EXPECT_GT(other, 0.1);
+  DetectFiducialsOptions loose;
+  loose.tolerance_mm = 1.0;
+  auto found = find_holder(a->ct, o.beads_holder_mm, loose);
+  ASSERT_TRUE(found) << found.error().message;
+  EXPECT_EQ(found->match.matched, 19u);
+  EXPECT_GT(found->match.rms_mm, 0.15) << "the fit is as loose as the holder was built";
+  o.bead_build_error_mm = -1;
+  const auto bad = sim::needle_holder_ct(o);
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("build error"), std::string::npos);
 }
 
 TEST(DetectFiducials, ATruncatedCtIsAnIoErrorNamingTheFile) {

@@ -40,6 +40,11 @@ struct NeedleHolderCtOptions {
   std::vector<Eigen::Vector3d> beads_holder_mm = spiral_bead_model();
   double bead_diameter_mm = 1.0;
   double bead_hu = 11000.0;   ///< steel, before partial volume and blur (an extended-range scan)
+  /// How far each bead sits from its model position as built (Gaussian, per axis, mm): a holder's
+  /// drilling and gluing tolerance, drawn from build_seed (one holder: the same seed in every scan
+  /// of it). The truth holds where the beads really are.
+  double bead_build_error_mm = 0.0;
+  std::uint32_t build_seed = 1;
   /// Where the holder lies, in the CT's patient space; identity: at the grid's centre, tilted as
   /// set by tilt_deg about x then y.
   std::optional<Rigid3> T_lps_holder;
