@@ -38,6 +38,27 @@ std::string joints_text(const robot::Joints& q) { return fmt::format("[{:.2f}, {
 
 }  // namespace
 
+namespace {
+
+/// The status object the server sends (in GetStatus's reply and in each STATUS), checked.
+Result<RemoteRobotStatus> parse_status(const json& s) {
+  if (!s.is_object() || !s.contains("state") || !s["state"].is_string()) return fail(Errc::protocol, "the robot's status has no \"state\"");
+  const auto state = robot::robot_state_from(s["state"].get<std::string>());
+  if (!state) return fail(Errc::protocol, fmt::format("the robot's state '{}' is not one that ignav knows", s["state"].get<std::string>()));
+  RemoteRobotStatus out;
+  out.state = *state;
+  auto q = joints_in(s, "joints_mm");
+  if (!q) return std::unexpected(q.error());
+  out.joints = *q;
+  auto t = joints_in(s, "target_mm");
+  if (!t) return std::unexpected(t.error());
+  out.target = *t;
+  if (s.contains("fault") && s["fault"].is_string()) out.fault = s["fault"].get<std::string>();
+  return out;
+}
+
+}  // namespace
+
 struct RobotClient::Impl {
   std::unique_ptr<Client> client;
   mutable std::mutex mutex;
@@ -45,6 +66,7 @@ struct RobotClient::Impl {
   std::map<std::uint32_t, std::string> replies;  ///< by command id, the content as received
   std::uint32_t next_id = 1;
   std::optional<Rigid3> holder;
+  std::optional<RemoteRobotStatus> streamed;
   bool closed = false;
 
   void on_event(const ConnectionEvent& e) {
@@ -59,6 +81,13 @@ struct RobotClient::Impl {
     if (type == "TRANSFORM") {
       auto pose = received_pose(e.message);
       if (pose && pose->from.name == "NeedleHolder" && pose->to.name == "Robot" && pose->status == ToolStatus::ok) holder = pose->T_to_from;
+      return;
+    }
+    if (type == "STATUS" && e.message.header.device_name == "Robot") {
+      auto st = decode_status(e.message.content);
+      if (!st) return;
+      const auto doc = json::parse(st->message, nullptr, false);
+      if (auto parsed = parse_status(doc)) streamed = *parsed;
       return;
     }
     if (type != "RTS_COMMAND") return;
@@ -143,21 +172,15 @@ Result<RemoteAlignment> RobotClient::align_to_path(const Eigen::Vector3d& entry,
 Result<RemoteRobotStatus> RobotClient::status() {
   auto reply = call("GetStatus");
   if (!reply) return std::unexpected(reply.error());
-  const auto& s = (*reply).value("status", json{});
-  if (!s.is_object() || !s.contains("state") || !s["state"].is_string()) return fail(Errc::protocol, "the robot's status has no \"state\"");
-  const auto state = robot::robot_state_from(s["state"].get<std::string>());
-  if (!state) return fail(Errc::protocol, fmt::format("the robot's state '{}' is not one that ignav knows", s["state"].get<std::string>()));
-  RemoteRobotStatus out;
-  out.state = *state;
-  auto q = joints_in(s, "joints_mm");
-  if (!q) return std::unexpected(q.error());
-  out.joints = *q;
-  auto t = joints_in(s, "target_mm");
-  if (!t) return std::unexpected(t.error());
-  out.target = *t;
-  if (s.contains("fault") && s["fault"].is_string()) out.fault = s["fault"].get<std::string>();
-  out.in_control = (*reply).contains("in_control") && (*reply)["in_control"].is_boolean() && (*reply)["in_control"].get<bool>();
+  auto out = parse_status((*reply).value("status", json{}));
+  if (!out) return out;
+  out->in_control = (*reply).contains("in_control") && (*reply)["in_control"].is_boolean() && (*reply)["in_control"].get<bool>();
   return out;
+}
+
+std::optional<RemoteRobotStatus> RobotClient::streamed_status() const {
+  std::lock_guard lock(impl_->mutex);
+  return impl_->streamed;
 }
 
 Result<RemoteRobotStatus> RobotClient::wait_until_reached(const robot::Joints& target, double tolerance_mm, std::chrono::milliseconds timeout,

@@ -12,23 +12,10 @@
 #include "ignav/io/plan_io.hpp"
 #include "ignav/io/point_set_io.hpp"
 #include "ignav/io/volume_io.hpp"
-#include "ignav/registration/paired_point.hpp"
-#include "ignav/streaming/robot_client.hpp"
 
 namespace ignav::tasks {
 
 using nlohmann::json;
-
-AxisError axis_error(const Rigid3& T, const Trajectory& path) {
-  const Eigen::Vector3d o = T.translation();
-  const Eigen::Vector3d u = T.linear().col(2);
-  const Eigen::Vector3d d = (path.target_lps_mm - path.entry_lps_mm).normalized();
-  const auto off = [&](const Eigen::Vector3d& p) {
-    const Eigen::Vector3d rel = p - o;
-    return (rel - rel.dot(u) * u).norm();
-  };
-  return {std::atan2(u.cross(d).norm(), std::abs(u.dot(d))) * 180 / std::numbers::pi, off(path.target_lps_mm), off(path.entry_lps_mm)};
-}
 
 Result<Trajectory> pick_trajectory(const Plan& plan, std::string_view label) {
   std::string have;
@@ -45,35 +32,12 @@ Result<Trajectory> pick_trajectory(const Plan& plan, std::string_view label) {
 
 namespace {
 
-json joints_json(const robot::Joints& q) { return json(q); }
-
 json trajectory_json(const Trajectory& t) {
   return {{"label", t.label}, {"entry_lps_mm", io::json_xyz(t.entry_lps_mm)}, {"target_lps_mm", io::json_xyz(t.target_lps_mm)}};
 }
 
 json axis_json(const AxisError& e) {
   return {{"angle_deg", e.angle_deg}, {"target_offset_mm", e.target_offset_mm}, {"entry_offset_mm", e.entry_offset_mm}};
-}
-
-/// The registration's expected RMS error at `target`, from the matched beads and their FRE.
-double predicted_tre(const HolderFound& h, std::span<const Eigen::Vector3d> model, const Eigen::Vector3d& target) {
-  std::vector<Eigen::Vector3d> fixed;
-  for (std::size_t m = 0; m < model.size(); ++m)
-    if (h.match.correspondence[m] >= 0) fixed.push_back(h.match.T_candidates_model * model[m]);
-  const double n = static_cast<double>(fixed.size());
-  if (n < 3) return std::nan("");
-  const double fle = h.match.rms_mm / std::sqrt(std::max(1e-9, 1.0 - 2.0 / n));  // <FRE^2> = (1 - 2/N) <FLE^2>
-  auto tre = registration::predict_tre_mm(fixed, std::span(&target, 1), fle);
-  return tre ? tre->front() : std::nan("");
-}
-
-/// The holder's pose the robot streams, waited for a moment after connecting.
-Result<Rigid3> streamed_holder(const streaming::igtl::RobotClient& client, const Endpoint& at) {
-  for (int k = 0; k < 100; ++k) {
-    if (auto pose = client.holder_pose()) return *pose;
-    std::this_thread::sleep_for(std::chrono::milliseconds(10));
-  }
-  return fail(Errc::timeout, fmt::format("the robot at {}:{} streamed no NeedleHolderToRobot within 1 s", at.host, at.port));
 }
 
 }  // namespace
@@ -94,71 +58,41 @@ Result<json> align_robot(const RobotAlignOptions& o) {
   if (!model) return std::unexpected(model.error());
   auto ct = io::read_volume(o.fiducials.ct);
   if (!ct) return std::unexpected(ct.error());
-  say(fmt::format("detecting the holder's beads in {}", o.fiducials.ct.string()));
-  auto found = find_holder(*ct, *model, o.fiducials);
-  if (!found) return fail(found.error(), fmt::format("{}: ", o.fiducials.ct.string()));
-  if (found->match.ambiguous && !o.accept_ambiguous)
-    return fail(Errc::ill_conditioned, fmt::format("the beads' labelling is ambiguous (the best matches {} at {:.3f} mm RMS, another {} at {:.3f} mm): "
-                                                   "the robot is not moved on a guess",
-                                                   found->match.matched, found->match.rms_mm, found->match.second_best.matched,
-                                                   found->match.second_best.rms_mm));
+  say(fmt::format("detecting the holder's beads in {}; the robot at {}:{}", o.fiducials.ct.string(), o.robot.host, o.robot.port));
+  RobotWorkflowOptions w;
+  w.robot = o.robot;
+  w.fiducials = o.fiducials;
+  w.accept_ambiguous = o.accept_ambiguous;
+  w.reach_tolerance_mm = o.reach_tolerance_mm;
+  w.move_timeout = o.move_timeout;
+  RobotWorkflow flow(std::move(*ct), *model, w);
+  auto registered = flow.detect();
+  if (!registered) return fail(registered.error(), fmt::format("{}: ", o.fiducials.ct.string()));
   const double detect_s = since(start);
-  say(fmt::format("{} of {} beads matched, {:.3f} mm RMS; connecting to the robot at {}:{}", found->match.matched, model->size(), found->match.rms_mm,
-                  o.robot.host, o.robot.port));
-
-  auto connected = streaming::igtl::RobotClient::connect(o.robot.host, o.robot.port);
-  if (!connected) return fail(connected.error(), fmt::format("the robot at {}:{}: ", o.robot.host, o.robot.port));
-  auto& client = **connected;
-  auto before = client.status();
-  if (!before) return std::unexpected(before.error());
-  if (before->state != robot::RobotState::enabled)
-    return fail(Errc::device, fmt::format("the robot is {}: it must be enabled and resting where it was scanned", robot::to_string(before->state)));
-  auto scan_pose = streamed_holder(client, o.robot);
-  if (!scan_pose) return std::unexpected(scan_pose.error());
-  const Rigid3 T_image_holder = found->match.T_candidates_model;
-  const Rigid3 T_image_robot = T_image_holder * scan_pose->inverse();
-  const Rigid3 T_robot_image = T_image_robot.inverse();
-  const Eigen::Vector3d entry_robot = T_robot_image * path->entry_lps_mm, target_robot = T_robot_image * path->target_lps_mm;
-
-  if (auto c = client.request_control(); !c) return std::unexpected(c.error());
-  const auto move_start = std::chrono::steady_clock::now();
+  say(flow.state().message);
+  auto sent = flow.align(*path);
+  if (!sent) return std::unexpected(sent.error());
   say(fmt::format("aligning to '{}'", path->label));
-  auto aligned = client.align_to_path(entry_robot, target_robot);
-  if (!aligned) {
-    (void)client.release_control();
-    return std::unexpected(aligned.error());
-  }
-  auto reached = client.wait_until_reached(aligned->joints, o.reach_tolerance_mm, o.move_timeout);
-  if (!reached) {
-    (void)client.stop();
-    (void)client.release_control();
-    return std::unexpected(reached.error());
-  }
-  std::this_thread::sleep_for(std::chrono::milliseconds(60));  // a streamed pose from after the arrival
-  auto now_pose = streamed_holder(client, o.robot);
-  (void)client.release_control();
-  if (!now_pose) return std::unexpected(now_pose.error());
-  const double move_s = since(move_start);
-  const auto achieved = axis_error(T_image_robot * *now_pose, *path);
-  say(fmt::format("reached in {:.1f} s: the axis {:.3f} deg and {:.3f} mm from the path at the target", move_s, achieved.angle_deg,
-                  achieved.target_offset_mm));
+  const auto done = flow.wait();
+  if (done.phase != AlignPhase::reached) return fail(Errc::device, done.message);
+  say(done.message);
 
-  json detection = holder_report(*found, model->size());
+  json detection = holder_report(registered->found, model->size());
   for (const char* bulky : {"beads_lps_mm", "expected_error_mm", "correspondence", "unmatched_candidates", "unmatched_model", "T_image_model"})
     detection.erase(bulky);
   return json{{"trajectory", trajectory_json(*path)},
               {"detection", detection},
-              {"T_image_holder", io::to_json_row_major(T_image_holder.matrix())},
-              {"T_robot_holder_scan", io::to_json_row_major(scan_pose->matrix())},
-              {"T_image_robot", io::to_json_row_major(T_image_robot.matrix())},
-              {"scan_joints_mm", joints_json(before->joints)},
-              {"commanded_joints_mm", joints_json(aligned->joints)},
-              {"residual_angle_deg", aligned->residual_angle_deg},
-              {"residual_offset_mm", aligned->residual_offset_mm},
-              {"reached_joints_mm", joints_json(reached->joints)},
-              {"achieved", axis_json(achieved)},
-              {"predicted_tre_at_target_mm", predicted_tre(*found, *model, path->target_lps_mm)},
-              {"seconds", {{"detect", detect_s}, {"move", move_s}, {"total", since(start)}}}};
+              {"T_image_holder", io::to_json_row_major(registered->T_image_holder.matrix())},
+              {"T_robot_holder_scan", io::to_json_row_major(registered->T_robot_holder_scan.matrix())},
+              {"T_image_robot", io::to_json_row_major(registered->T_image_robot.matrix())},
+              {"scan_joints_mm", registered->scan_joints},
+              {"commanded_joints_mm", done.commanded ? json(*done.commanded) : json(nullptr)},
+              {"residual_angle_deg", sent->alignment.residual_angle_rad * 180 / std::numbers::pi},
+              {"residual_offset_mm", sent->alignment.residual_offset_mm},
+              {"reached_joints_mm", done.joints},
+              {"achieved", axis_json(*done.achieved)},
+              {"predicted_tre_at_target_mm", sent->predicted_tre_mm},
+              {"seconds", {{"detect", detect_s}, {"move", done.move_seconds}, {"total", since(start)}}}};
 }
 
 }  // namespace ignav::tasks

@@ -70,6 +70,8 @@ class RobotClient {
 
   /// The last NeedleHolderToRobot the server streamed, if any.
   [[nodiscard]] std::optional<Rigid3> holder_pose() const;
+  /// The last STATUS the server streamed (in_control false: the stream does not say), if any.
+  [[nodiscard]] std::optional<RemoteRobotStatus> streamed_status() const;
   [[nodiscard]] bool connected() const;
   void close();
 

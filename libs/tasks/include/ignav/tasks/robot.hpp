@@ -26,16 +26,9 @@
 #include "ignav/core/result.hpp"
 #include "ignav/tasks/detect.hpp"
 #include "ignav/tasks/options.hpp"
+#include "ignav/tasks/robot_workflow.hpp"
 
 namespace ignav::tasks {
-
-/// How far a holder's axis (its z through its origin) is from a path, in the path's frame.
-struct AxisError {
-  double angle_deg = 0.0;         ///< between the axis and the path
-  double target_offset_mm = 0.0;  ///< the target's distance from the axis
-  double entry_offset_mm = 0.0;   ///< the entry's distance from the axis
-};
-[[nodiscard]] AxisError axis_error(const Rigid3& T_frame_holder, const Trajectory& path);
 
 /// The trajectory labelled `label` (empty: the plan's only one); the error names what the plan has.
 [[nodiscard]] Result<Trajectory> pick_trajectory(const Plan& plan, std::string_view label);
