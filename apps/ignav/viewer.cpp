@@ -95,4 +95,26 @@ void log_web_event(const streaming::web::WebEvent& event, bool quiet) {
   }
 }
 
+int serve_page(std::string_view command, const ViewerOptions& options, std::vector<streaming::web::Route> routes, const Common& common,
+               const nlohmann::json& extra, std::string_view what, std::string_view detail, const std::function<void()>& tick) {
+  const auto web_dir = find_web_dir(options.web_dir);
+  if (!web_dir) return report(command, web_dir.error());
+  const bool quiet = common.quiet;
+  auto server = streaming::web::WebServer::start(web_server_options(options, *web_dir), std::move(routes),
+                                                 [quiet](const auto& e) { log_web_event(e, quiet); });
+  if (!server) return report(command, server.error());
+  const std::string url = fmt::format("http://{}:{}/", options.bind_address == "0.0.0.0" ? "127.0.0.1" : options.bind_address, (*server)->port());
+  if (common.json) {
+    nlohmann::json out{{"url", url}, {"port", (*server)->port()}};
+    if (extra.is_object()) out.update(extra);
+    print_json(out);
+  } else {
+    fmt::print("{}: {}  {}\nPress Ctrl-C to stop.\n", what, url, detail);
+  }
+  std::fflush(stdout);
+  run_until_stopped(options.exit_after_s, std::chrono::milliseconds(50), tick);
+  (*server)->stop();
+  return kOk;
+}
+
 }  // namespace ignav::cli

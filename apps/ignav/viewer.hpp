@@ -8,9 +8,11 @@
 #include <filesystem>
 #include <functional>
 #include <string>
+#include <string_view>
 #include <vector>
 
 #include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
 
 #include "ignav/core/result.hpp"
 #include "ignav/streaming/web_server.hpp"
@@ -40,6 +42,14 @@ void add_viewer_options(CLI::App& command, ViewerOptions& options);
 /// `tick` about every `period` meanwhile.
 void run_until_stopped(double exit_after_s, std::chrono::milliseconds period = std::chrono::milliseconds(50),
                        const std::function<void()>& tick = {});
+
+struct Common;
+
+/// Serves a page: the web server started with `routes`, its address printed (with --json one
+/// object: url, port and the keys of `extra`; else "<what>: URL" and `detail`), until Ctrl-C or
+/// --exit-after; `tick` as run_until_stopped calls it. The exit code.
+int serve_page(std::string_view command, const ViewerOptions& options, std::vector<streaming::web::Route> routes, const Common& common,
+               const nlohmann::json& extra, std::string_view what, std::string_view detail, const std::function<void()>& tick = {});
 
 /// Logs the server's events that a user should see (a page came or went, a bad request) on stderr.
 void log_web_event(const streaming::web::WebEvent& event, bool quiet);
