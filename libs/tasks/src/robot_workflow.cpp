@@ -242,6 +242,7 @@ Result<Rescan> RobotWorkflow::rescan() {
   out.joints = joints;
   out.axis = axis_error(found->match.T_candidates_model, path->path);
   out.found = std::move(*found);
+  out.ct = std::move(*ct);
   return out;
 }
 

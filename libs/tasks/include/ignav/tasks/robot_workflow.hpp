@@ -60,6 +60,7 @@ struct PathCheck {
 
 struct Rescan {
   robot::Joints joints{};
+  Volume ct;  ///< the scan
   HolderFound found;
   AxisError axis;  ///< the detected holder's axis against the path aligned to
 };

@@ -15,6 +15,7 @@
 #include "ignav/core/result.hpp"
 #include "ignav/navigation/session.hpp"
 #include "ignav/navigation/workflow.hpp"
+#include "ignav/tasks/robot_workflow.hpp"
 
 namespace ignav::viewer {
 
@@ -38,6 +39,26 @@ namespace ignav::viewer {
 /// The page's plan, checked: labels non-empty and unique within their list, coordinates three
 /// finite numbers, a trajectory's entry and target apart. Errors name the item and the value.
 [[nodiscard]] Result<Plan> plan_from_json(const nlohmann::json& doc);
+
+/// The needle robot's page (TS RobotDetection): the holder found and the robot registered:
+/// {"beads_lps_mm", "matched", "model_points", "correspondence", "rms_mm", "second_best" {rms_mm,
+///  matched}, "ambiguous", "warnings", "outside_volume", "T_image_holder", "T_image_robot"
+///  (row-major 4x4), "scan_joints_mm", "workspace_lps_mm" (8 corners), "holder" {radius_mm,
+///  length_mm}}.
+[[nodiscard]] nlohmann::json robot_detection_json(const tasks::HolderRegistration& r, std::size_t model_points, double holder_radius_mm,
+                                                  double holder_length_mm);
+/// A path checked against the robot's reach (TS PathCheck): {"label", "entry_lps_mm",
+/// "target_lps_mm", "entry_robot_mm", "target_robot_mm", "reachable", "reason", "joints_mm",
+/// "residual_angle_deg", "residual_offset_mm", "predicted_tre_mm"}.
+[[nodiscard]] nlohmann::json path_check_json(const tasks::PathCheck& c);
+/// The workflow's state, polled by the page (TS RobotPageState): {"address", "connected",
+/// "robot_state" (or null), "joints_mm", "T_image_holder_live" (or null), "phase", "message",
+/// "aligning" (PathCheck or null), "commanded_joints_mm" (or null), "achieved" {angle_deg,
+/// target_offset_mm, entry_offset_mm} (or null), "move_seconds"}.
+[[nodiscard]] nlohmann::json robot_state_json(const tasks::RobotWorkflowState& s);
+/// A rescan at the pose reached (TS RobotRescan): {"joints_mm", "beads_lps_mm", "matched", "rms_mm",
+/// "T_image_holder", "achieved" {angle_deg, target_offset_mm, entry_offset_mm}}.
+[[nodiscard]] nlohmann::json rescan_json(const tasks::Rescan& r);
 
 /// A triangle mesh as the page reads it (surface.ts): little-endian uint32 point count, uint32
 /// triangle count, float32 x y z per point (LPS mm), uint32 i j k per triangle.
