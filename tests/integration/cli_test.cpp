@@ -234,6 +234,21 @@ TEST_F(Cli, AlignsTheSimulatedRobotFromACtOfItsHolder) {
   EXPECT_NE(joints.err.find("x2"), std::string::npos) << joints.err;
 }
 
+TEST_F(Cli, TheRobotDemoRunsUnattended) {
+  const Outcome r = ignav("robot demo --unattended --json --speed 40 --folder " + at("demo"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json d = json::parse(r.out);
+  EXPECT_EQ(d["detection"]["matched"], 19);
+  EXPECT_EQ(d["rescan"]["matched"], 19);
+  EXPECT_LT(d["rescan"]["achieved"]["target_offset_mm"].get<double>(), 0.25);
+  EXPECT_LT(d["truth"]["target_offset_mm"].get<double>(), 0.25);
+  EXPECT_LT(d["truth"]["angle_deg"].get<double>(), 0.3);
+  for (const char* file : {"home.nrrd", "reached.nrrd", "beads.txt", "plan.mrk.json"}) EXPECT_TRUE(fs::exists(dir_ / "demo" / file)) << file;
+  const Outcome page = ignav("robot page --ct " + at("demo/home.nrrd") + " --model " + at("missing.txt") + " --exit-after 0.1");
+  EXPECT_EQ(page.exit_code, 2);
+  EXPECT_NE(page.err.find("missing.txt"), std::string::npos) << page.err;
+}
+
 TEST_F(Cli, ConvertKeepsMeshesPointsAndVolumes) {
   const std::string kidney = "'" + (fs::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk").string() + "'";
   ASSERT_EQ(ignav("convert " + kidney + " " + at("kidney.stl")).exit_code, 0);

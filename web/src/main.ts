@@ -1,18 +1,20 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The page's entry: ask the server what this session is (planning or navigation), load the CT,
+// The page's entry: ask the server what this session is (planning, the needle robot, or
+// navigation), load the CT,
 // and start that mode. `window.ignav` exposes the live state to end-to-end tests.
 import { getJson } from './api';
 import type { Session } from './protocol';
 import { startNavigator } from './navigator';
 import { type Voxels, loadNifti } from './nifti';
 import { startPlanner } from './planner';
+import { startRobotPanel } from './robot';
 import { softwareWebgl } from './slices';
 import { setStatus } from './ui';
 import { Viewer } from './viewer';
 
 declare global {
   interface Window {
-    ignav: { ready: boolean; error?: string; viewer?: Viewer; session?: Session; mode?: unknown };
+    ignav: { ready: boolean; error?: string; viewer?: Viewer; session?: Session; mode?: unknown; robot?: unknown };
   }
 }
 
@@ -33,11 +35,13 @@ async function main(): Promise<void> {
   window.ignav.session = session;
   const canvas = document.getElementById('gl') as HTMLCanvasElement;
   setStatus(`loading ${session.ct.name} ...`);
-  if (session.mode === 'plan') {
+  if (session.mode === 'plan' || session.mode === 'robot') {
     if (!webgl2()) throw new Error('planning needs WebGL2, which this browser does not give (a machine without a GPU, or hardware acceleration turned off); navigation works without it');
     const viewer = await Viewer.create(canvas, session.ct, { meshThicknessOn2D: 3 });
     window.ignav.viewer = viewer;
-    window.ignav.mode = startPlanner(viewer, session);
+    const planner = startPlanner(viewer, session);
+    window.ignav.mode = planner;
+    if (session.mode === 'robot') window.ignav.robot = startRobotPanel(viewer, session, planner);
   } else {
     // Navigation works without WebGL too: the Canvas 2D views then draw from voxels read here.
     // Where WebGL draws on the CPU, NiiVue is not started unless the address asks for it

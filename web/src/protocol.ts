@@ -33,7 +33,7 @@ export interface Plan {
 }
 
 export interface Session {
-  mode: 'plan' | 'navigate';
+  mode: 'plan' | 'navigate' | 'robot';
   ct: CtDescription;
   plan: Plan;
   plan_path?: string;
@@ -146,3 +146,76 @@ export interface DemoStatus {
   };
 }
 
+
+// ------------------------------------------------------------------------------------------------
+// The needle robot's page (libs/viewer/include/ignav/viewer/robot_page.hpp)
+// ------------------------------------------------------------------------------------------------
+
+/** Row-major 4x4 (16 numbers). */
+export type Matrix4 = number[];
+export type Joints = [number, number, number, number];
+
+export interface AxisError {
+  angle_deg: number;
+  target_offset_mm: number;
+  entry_offset_mm: number;
+}
+
+/** The holder found in the CT and the robot registered to it. */
+export interface RobotDetection {
+  beads_lps_mm: Vec3[];
+  matched: number;
+  model_points: number;
+  /** Per model point, the index into beads_lps_mm or -1. */
+  correspondence: number[];
+  rms_mm: number;
+  second_best: { rms_mm: number; matched: number };
+  ambiguous: boolean;
+  warnings: string[];
+  outside_volume: number;
+  T_image_holder: Matrix4;
+  T_image_robot: Matrix4;
+  scan_joints_mm: Joints;
+  /** The box the holder's axis sweeps between the stages: 8 corners, x fastest, then y, then z. */
+  workspace_lps_mm: Vec3[];
+  holder: { radius_mm: number; length_mm: number };
+}
+
+/** A path against the robot's reach. */
+export interface PathCheck {
+  label: string;
+  entry_lps_mm: Vec3;
+  target_lps_mm: Vec3;
+  entry_robot_mm: Vec3;
+  target_robot_mm: Vec3;
+  reachable: boolean;
+  /** Why not (the joint or the tilt, and by how much); empty when reachable. */
+  reason: string;
+  joints_mm: Joints;
+  residual_angle_deg: number;
+  residual_offset_mm: number;
+  predicted_tre_mm: number | null;
+}
+
+export interface RobotPageState {
+  address: string;
+  connected: boolean;
+  robot_state: 'disconnected' | 'connected' | 'enabled' | 'moving' | 'fault' | null;
+  joints_mm: Joints;
+  T_image_holder_live: Matrix4 | null;
+  phase: 'idle' | 'aligning' | 'reached' | 'failed';
+  message: string;
+  aligning: PathCheck | null;
+  commanded_joints_mm: Joints | null;
+  achieved: AxisError | null;
+  move_seconds: number;
+}
+
+export interface RobotRescan {
+  joints_mm: Joints;
+  beads_lps_mm: Vec3[];
+  matched: number;
+  rms_mm: number;
+  T_image_holder: Matrix4;
+  achieved: AxisError;
+}

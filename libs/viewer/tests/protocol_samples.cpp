@@ -88,6 +88,57 @@ nlohmann::json unregistered_state() {
 
 }  // namespace
 
+tasks::HolderRegistration full_registration() {
+  tasks::HolderRegistration r;
+  r.found.detection.beads = {{Eigen::Vector3d(1, 2, 3), 9000, 12, 0.02, true}, {Eigen::Vector3d(4, 5, 6), 2500, 5, 0.04, false}};
+  r.found.match.correspondence = {0, 1, -1};
+  r.found.match.matched = 2;
+  r.found.match.rms_mm = 0.03;
+  r.found.match.second_best.matched = 1;
+  r.found.match.second_best.rms_mm = 0.3;
+  r.found.warnings = {"1 of the model's 3 points fall outside the scanned volume"};
+  r.found.outside_volume = 1;
+  r.scan_joints = {0, 1, 2, 3};
+  for (int k = 0; k < 8; ++k) r.workspace_lps_mm.emplace_back(k, 2 * k, 3 * k);
+  return r;
+}
+
+tasks::PathCheck full_check() {
+  tasks::PathCheck c;
+  c.path = {"Path-1", {0, 0, 30}, {1, 2, -40}};
+  c.alignment.joints = {1, 2, 3, 4};
+  c.alignment.reachable = false;
+  c.alignment.reason = "x2 is 23.00 mm, 4.00 mm beyond its 19 mm travel";
+  c.alignment.residual_angle_rad = 0.01;
+  c.alignment.residual_offset_mm = 2.5;
+  c.predicted_tre_mm = 0.02;
+  return c;
+}
+
+tasks::RobotWorkflowState full_robot_state() {
+  tasks::RobotWorkflowState s;
+  s.address = "127.0.0.1:18945";
+  s.connected = true;
+  s.robot_state = robot::RobotState::moving;
+  s.joints = {1, 2, 3, 4};
+  s.T_image_holder_live = Rigid3::Identity();
+  s.phase = tasks::AlignPhase::aligning;
+  s.message = "aligning to 'Path-1'";
+  s.aligning = full_check();
+  s.commanded = robot::Joints{1, 2, 3, 4};
+  s.achieved = tasks::AxisError{0.01, 0.02, 0.03};
+  s.move_seconds = 1.5;
+  return s;
+}
+
+tasks::Rescan full_rescan() {
+  tasks::Rescan r;
+  r.joints = {1, 2, 3, 4};
+  r.found = full_registration().found;
+  r.axis = {0.04, 0.02, 0.01};
+  return r;
+}
+
 std::vector<Sample> protocol_samples() {
   Plan plan;
   plan.fiducials = {{"F-1", {1, 2, 3}}};
@@ -98,6 +149,11 @@ std::vector<Sample> protocol_samples() {
           {"workflow", "WorkflowStatus", workflow_json(full_workflow())},
           {"demo", "DemoStatus", script_json(full_script())},
           {"plan", "Plan", plan_to_json(plan)},
+          {"robot_detection", "RobotDetection", robot_detection_json(full_registration(), 3, 12, 64)},
+          {"path_check", "PathCheck", path_check_json(full_check())},
+          {"robot_state", "RobotPageState", robot_state_json(full_robot_state())},
+          {"robot_idle", "RobotPageState", robot_state_json(tasks::RobotWorkflowState{})},
+          {"robot_rescan", "RobotRescan", rescan_json(full_rescan())},
           {"refusal", "ErrorMessage", nlohmann::json::parse(error_message("pivot.finish", "too few poses"))}};
 }
 
