@@ -213,9 +213,10 @@ void print_needle_robot(const json& r) {
                s["rms_mm"].get<double>(), s["tip_error_mm"].get<double>(), motion);
   }
   const auto& m = r["summary"];
-  fmt::print("{} of {} scans registered, {} with every bead found, {} with every bead labelled right; RMS {:.3f} +- {:.3f} mm (max {:.3f}); tip "
+  fmt::print("{} of {} scans registered, {} with every bead found, {} with every bead labelled right (the study's principal-axis sort: {}); RMS {:.3f} +- {:.3f} mm (max {:.3f}); tip "
              "error max {:.3f} mm; motion tip error max {:.3f} mm; detection {:.3f} s per scan (study: 12 of 12, {} mm, {} s)\n",
-             m["detected"].get<int>(), m["scans"].get<int>(), m["all_found"].get<int>(), m["all_correct"].get<int>(), m["rms_mm"]["mean"].get<double>(),
+             m["detected"].get<int>(), m["scans"].get<int>(), m["all_found"].get<int>(), m["all_correct"].get<int>(),
+             m["baseline_all_correct"].get<int>(), m["rms_mm"]["mean"].get<double>(),
              m["rms_mm"]["sd"].get<double>(), m["rms_mm"]["max"].get<double>(), m["tip_error_mm"]["max"].get<double>(),
              m["motion_tip_error_mm"]["max"].get<double>(), m["detect_seconds"]["mean"].get<double>(), r["study"]["rms_mm"].get<std::string>(),
              r["study"]["seconds_per_scan"].get<int>());

@@ -12,6 +12,7 @@
 #include <tbb/parallel_for.h>
 
 #include "ignav/core/rigid.hpp"
+#include "ignav/registration/study_baseline.hpp"
 #include "ignav/sim/needle_holder.hpp"
 #include "ignav/tasks/detect.hpp"
 
@@ -30,6 +31,8 @@ struct Scan {
   std::string error;
   Rigid3 T_lps_holder = Rigid3::Identity();
   std::size_t candidates = 0, matched = 0, correct = 0;
+  std::size_t baseline_correct = 0;  ///< the study's own labelling (study_baseline.hpp) of the same candidates
+  double baseline_tip_error_mm = 0;
   double rms_mm = 0, max_bead_error_mm = 0, tip_error_mm = 0, seconds = 0;
 };
 
@@ -73,6 +76,15 @@ void detect(Scan& s, const sim::NeedleHolderCtOptions& scene, double tolerance_m
   }
   const Eigen::Vector3d tip(0, 0, -tip_mm);
   s.tip_error_mm = (s.T_lps_holder * tip - s.T_lps_holder_true * tip).norm();
+  std::vector<Eigen::Vector3d> candidates;
+  for (const auto& b : h->detection.beads) candidates.push_back(b.p_lps_mm);
+  if (auto base = registration::principal_axis_match(candidates, scene.beads_holder_mm, tolerance_mm)) {
+    for (std::size_t j = 0; j < scene.beads_holder_mm.size(); ++j) {
+      const int c = base->correspondence[j];
+      if (c >= 0 && (candidates[static_cast<std::size_t>(c)] - ct->beads_lps_mm[j]).norm() < 0.5 * scene.bead_diameter_mm) ++s.baseline_correct;
+    }
+    s.baseline_tip_error_mm = (base->T_candidates_model * tip - s.T_lps_holder_true * tip).norm();
+  }
 }
 
 json summary_of(const std::vector<double>& v) {
@@ -138,7 +150,7 @@ Result<json> run_needle_robot_eval(const NeedleRobotEvalOptions& o) {
 
   json rows = json::array();
   std::vector<double> rms, tip, motion_tip, motion_angle, seconds;
-  std::size_t all_found = 0, all_correct = 0;
+  std::size_t all_found = 0, all_correct = 0, baseline_all_correct = 0;
   const std::size_t n_beads = base.beads_holder_mm.size();
   const Eigen::Vector3d tip_point(0, 0, -o.tip_mm);
   for (const auto& s : scans) {
@@ -156,9 +168,11 @@ Result<json> run_needle_robot_eval(const NeedleRobotEvalOptions& o) {
                     {"rms_mm", s.rms_mm},
                     {"max_bead_error_mm", s.max_bead_error_mm},
                     {"tip_error_mm", s.tip_error_mm},
-                    {"detect_seconds", s.seconds}});
+                    {"detect_seconds", s.seconds},
+                    {"baseline", {{"correct", s.baseline_correct}, {"tip_error_mm", s.baseline_tip_error_mm}}}});
     all_found += s.matched == n_beads ? 1 : 0;
     all_correct += s.correct == n_beads ? 1 : 0;
+    baseline_all_correct += s.baseline_correct == n_beads ? 1 : 0;
     rms.push_back(s.rms_mm);
     tip.push_back(s.tip_error_mm);
     seconds.push_back(s.seconds);
@@ -185,6 +199,7 @@ Result<json> run_needle_robot_eval(const NeedleRobotEvalOptions& o) {
                 {"detected", rms.size()},
                 {"all_found", all_found},
                 {"all_correct", all_correct},
+                {"baseline_all_correct", baseline_all_correct},
                 {"rms_mm", summary_of(rms)},
                 {"tip_error_mm", summary_of(tip)},
                 {"motion_tip_error_mm", summary_of(motion_tip)},

@@ -2,6 +2,7 @@
 // The model's points among candidates: missing points, extra candidates, the shifted labelling of
 // a regular spiral, a symmetric model, and bad input.
 #include "ignav/registration/model_match.hpp"
+#include "ignav/registration/study_baseline.hpp"
 
 #include <cmath>
 #include <numbers>
@@ -127,6 +128,72 @@ TEST(ModelMatch, BadInputIsNamed) {
   const auto none = match_model(noise_only, model, {.tolerance_mm = 0.3, .min_matched = 8});
   ASSERT_FALSE(none);
   EXPECT_EQ(none.error().code, Errc::ill_conditioned);
+}
+
+}  // namespace
+}  // namespace ignav::registration
+
+// ------------------------------------------------------------------------------------------------
+// The study's baseline (study_baseline.hpp), against the same candidates
+// ------------------------------------------------------------------------------------------------
+
+namespace ignav::registration {
+namespace {
+
+std::size_t right_labels(const std::vector<int>& correspondence, const std::vector<int>& truth) {
+  std::size_t n = 0;
+  for (std::size_t j = 0; j < truth.size(); ++j) n += correspondence[j] >= 0 && correspondence[j] == truth[j] ? 1 : 0;
+  return n;
+}
+
+TEST(StudyBaseline, LabelsEveryBeadWhenAllAreFoundAndNothingElse) {
+  const auto model = spiral(19);
+  std::vector<int> truth(19);
+  for (int j = 0; j < 19; ++j) truth[static_cast<std::size_t>(j)] = j;
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    auto b = principal_axis_match(seen(model, seed), model);
+    ASSERT_TRUE(b) << b.error().message;
+    EXPECT_EQ(right_labels(b->correspondence, truth), 19u) << "seed " << seed;
+    EXPECT_LT(b->rms_mm, 0.15);
+  }
+}
+
+TEST(StudyBaseline, OneMissingBeadAndOneExtraShiftItsLabelsButNotMatchModels) {
+  const auto model = spiral(19);
+  std::size_t baseline_right = 0, ours_right = 0, runs = 0;
+  for (std::uint32_t seed = 1; seed <= 10; ++seed) {
+    auto candidates = seen(model, seed);
+    // Bead 6 not found, and a speck beside bead 15, within the holder's extent.
+    const Eigen::Vector3d speck = candidates[15] + Eigen::Vector3d(3, -2, 1);
+    candidates.erase(candidates.begin() + 6);
+    candidates.push_back(speck);
+    std::vector<int> truth(19);
+    for (int j = 0; j < 19; ++j) truth[static_cast<std::size_t>(j)] = j < 6 ? j : j == 6 ? -1 : j - 1;
+    auto b = principal_axis_match(candidates, model);
+    auto m = match_model(candidates, model);
+    ASSERT_TRUE(b && m);
+    baseline_right += right_labels(b->correspondence, truth);
+    ours_right += right_labels(m->correspondence, truth);
+    runs += 18;
+  }
+  EXPECT_EQ(ours_right, runs) << "match_model labels every bead that was found";
+  EXPECT_LT(baseline_right, runs * 8 / 10) << "the sort shifts the labels past the gap: " << baseline_right << " of " << runs;
+}
+
+TEST(StudyBaseline, TheOutlierRuleDropsWhatLiesBeyondTheModelsExtentOnly) {
+  const auto model = spiral(19);
+  auto candidates = seen(model, 3);
+  const Eigen::Vector3d centre = (candidates.front() + candidates.back()) / 2;
+  candidates.push_back(centre + Eigen::Vector3d(80, 0, 0));  // a stray bead far away
+  candidates.push_back(centre + Eigen::Vector3d(2, 1, 0));   // a speck within the holder
+  double extent = 0;
+  for (const auto& a : model)
+    for (const auto& b : model) extent = std::max(extent, (a - b).norm());
+  const auto kept = drop_outliers_by_extent(candidates, extent, 0.5);
+  EXPECT_EQ(kept.size(), 20u);
+  EXPECT_EQ(std::find(kept.begin(), kept.end(), 19u) == kept.end(), true) << "the far one is dropped";
+  EXPECT_NE(std::find(kept.begin(), kept.end(), 20u), kept.end()) << "the near one is kept: the rule cannot see it";
+  EXPECT_FALSE(principal_axis_match(std::vector<Eigen::Vector3d>{{0, 0, 0}, {1, 0, 0}}, model));
 }
 
 }  // namespace

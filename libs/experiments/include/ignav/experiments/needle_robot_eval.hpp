@@ -42,9 +42,10 @@ struct NeedleRobotEvalOptions {
 };
 
 /// JSON: scans [{group, position, joints_mm, candidates, matched, correct, rms_mm,
-/// max_bead_error_mm, tip_error_mm, detect_seconds, motion {commanded_mm, translation_error_mm,
+/// max_bead_error_mm, tip_error_mm, detect_seconds, baseline {correct, tip_error_mm} (the study's
+/// own labelling of the same candidates, study_baseline.hpp), motion {commanded_mm, translation_error_mm,
 /// angle_error_deg, tip_error_mm} (not for home)}], summary {scans, all_found, all_correct, rms_mm
-/// {mean, sd, max}, tip_error_mm {mean, max}, motion tip_error_mm {mean, max}, angle_error_deg
+/// {mean, sd, max}, baseline_all_correct, tip_error_mm {mean, max}, motion tip_error_mm {mean, max}, angle_error_deg
 /// {mean, max}, detect_seconds {mean, max}}, study {rms_mm, seconds_per_scan}, seconds.
 /// invalid_argument for no groups, a position outside the limits, an empty grid.
 [[nodiscard]] Result<nlohmann::json> run_needle_robot_eval(const NeedleRobotEvalOptions& options);
