@@ -21,11 +21,12 @@ declare -A allowed=(
   [registration]="core registration"
   [streaming]="core tracking robot streaming"
   [imaging]="core imaging"
+  [xray]="core xray"
   [navigation]="core calibration registration imaging navigation"
-  [viewer]="core io imaging navigation robot registration streaming tasks viewer"
+  [viewer]="core io imaging navigation robot registration streaming tasks xray viewer"
   [demo]="core io tracking sim calibration navigation demo"
-  [experiments]="core io tracking robot sim registration imaging streaming tasks experiments"
-  [tasks]="core io tracking robot sim calibration registration imaging streaming tasks"
+  [experiments]="core io tracking robot sim registration imaging xray streaming tasks experiments"
+  [tasks]="core io tracking robot sim calibration registration imaging xray streaming tasks"
 )
 for module in "${!allowed[@]}"; do
   [ -d "libs/$module" ] || continue

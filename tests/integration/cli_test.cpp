@@ -23,6 +23,7 @@
 #include <nlohmann/json.hpp>
 #include <opencv2/imgcodecs.hpp>
 
+#include "ignav/io/carm_io.hpp"
 #include "ignav/io/plan_io.hpp"
 #include "ignav/io/sequence_io.hpp"
 #include "ignav/sim/simulated_needle_robot.hpp"
@@ -247,6 +248,36 @@ TEST_F(Cli, TheRobotDemoRunsUnattended) {
   const Outcome page = ignav("robot page --ct " + at("demo/home.nrrd") + " --model " + at("missing.txt") + " --exit-after 0.1");
   EXPECT_EQ(page.exit_code, 2);
   EXPECT_NE(page.err.find("missing.txt"), std::string::npos) << page.err;
+}
+
+TEST_F(Cli, DrrWritesOneRadiographPerViewAndRefusesAViewThatMisses) {
+  ignav::StandardViewGeometry g;
+  g.size_px = {128, 96};
+  g.pixel_mm = {2.4, 2.4};
+  ASSERT_TRUE(ignav::io::write_carm_geometry(dir_ / "carm.json", {ignav::standard_view("AP", 0, g), ignav::standard_view("LAT", 90, g)}));
+  std::ofstream(dir_ / "T.txt") << "1 0 0 0\n0 1 0 0\n0 0 1 186\n0 0 0 1\n";  // the LEGO CT's centre at the isocentre
+  const std::string lego = "'" + kLegoCt.string() + "'";
+  const Outcome r = ignav("drr --json --ct " + lego + " --geometry " + at("carm.json") + " --pose " + at("T.txt") + " -o " + at("drr"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json d = json::parse(r.out);
+  ASSERT_EQ(d["views"].size(), 2u);
+  for (const char* name : {"AP", "LAT"}) {
+    auto image = ignav::io::read_radiograph(dir_ / "drr" / (std::string(name) + ".nrrd"));
+    ASSERT_TRUE(image) << image.error().message;
+    EXPECT_EQ(image->columns, 128);
+    EXPECT_EQ(image->rows, 96);
+    EXPECT_GT(*std::max_element(image->values.begin(), image->values.end()), 0.5f) << name << ": the phantom's plastic shows";
+  }
+  auto written = ignav::io::read_carm_geometry(dir_ / "drr" / "geometry.json");
+  ASSERT_TRUE(written);
+  EXPECT_EQ((*written)[1].image, "LAT.nrrd");
+
+  std::ofstream(dir_ / "away.txt") << "1 0 0 0\n0 1 0 0\n0 0 1 5000\n0 0 0 1\n";
+  const Outcome missed = ignav("drr --ct " + lego + " --geometry " + at("carm.json") + " --pose " + at("away.txt") + " -o " + at("x"));
+  EXPECT_EQ(missed.exit_code, 2);
+  EXPECT_NE(missed.err.find("misses the CT"), std::string::npos) << missed.err;
+  std::ofstream(dir_ / "skew.txt") << "2 0 0 0\n0 1 0 0\n0 0 1 0\n0 0 0 1\n";
+  EXPECT_EQ(ignav("drr --ct " + lego + " --geometry " + at("carm.json") + " --pose " + at("skew.txt") + " -o " + at("x")).exit_code, 2);
 }
 
 TEST_F(Cli, ConvertKeepsMeshesPointsAndVolumes) {

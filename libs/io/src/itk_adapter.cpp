@@ -134,19 +134,22 @@ PlainVolume from_itk(const FloatImage* image, ScalarType stored) {
   return out;
 }
 
-template <class Pixel>
+template <class Pixel, unsigned Dim = 3>
 Result<void> write_typed(const std::string& path, itk::ImageIOBase* io, const PlainVolume& v, bool compress) {
-  using Image = itk::Image<Pixel, 3>;
+  if constexpr (Dim == 3) {
+    if (v.file_dimensions == 2) return write_typed<Pixel, 2>(path, io, v, compress);
+  }
+  using Image = itk::Image<Pixel, Dim>;
   auto image = Image::New();
   typename Image::RegionType region;
   typename Image::SpacingType spacing;
   typename Image::PointType origin;
   typename Image::DirectionType direction;
-  for (unsigned d = 0; d < 3; ++d) {
+  for (unsigned d = 0; d < Dim; ++d) {
     region.SetSize(d, v.dimensions[d]);
     spacing[d] = v.spacing[d];
     origin[d] = v.origin[d];
-    for (unsigned c = 0; c < 3; ++c) direction(d, c) = v.direction[d * 3 + c];
+    for (unsigned c = 0; c < Dim; ++c) direction(d, c) = v.direction[d * 3 + c];
   }
   image->SetRegions(region);
   image->SetSpacing(spacing);
@@ -203,7 +206,9 @@ Result<PlainVolume> read_image(const std::string& path, FileFormat format) {
     reader->SetFileName(path);
     reader->Update();
     if (auto warned = warnings.as_error("the image could not be read whole")) return std::unexpected(*warned);
-    return from_itk(reader->GetOutput(), stored);
+    auto out = from_itk(reader->GetOutput(), stored);
+    out.file_dimensions = io->GetNumberOfDimensions();
+    return out;
   } catch (const itk::ExceptionObject& e) {
     return fail(Errc::io, "ITK could not read the image: " + one_line(e.GetDescription()));
   }

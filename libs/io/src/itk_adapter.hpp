@@ -20,6 +20,8 @@ struct PlainVolume {
   std::array<double, 9> direction{1, 0, 0, 0, 1, 0, 0, 0, 1};  // row-major; columns are the axes
   std::vector<float> voxels;
   ScalarType stored_type = ScalarType::float32;
+  /// 2 for an image written as 2D (dimensions[2] must be 1) or read from a 2D file; else 3.
+  unsigned file_dimensions = 3;
 };
 
 enum class FileFormat { nrrd, metaimage, nifti };

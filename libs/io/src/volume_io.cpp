@@ -481,6 +481,11 @@ Result<void> write_volume(const std::filesystem::path& path, const Volume& volum
   }
   plain.voxels = volume.voxels;
   plain.stored_type = volume.stored_type;
+  if (options.two_dimensional) {
+    if (volume.dimensions[2] != 1)
+      return fail(Errc::invalid_argument, fmt::format("{}: a 2D image needs one slice, not {}", path.string(), volume.dimensions[2]));
+    plain.file_dimensions = 2;
+  }
   const bool compress = options.compress || detail::suffix(path) == ".nii.gz";
   // ITK writes into a folder of its own beside the path, under the final name (a detached header
   // names its data file by it), and what it wrote is checked as a reader would before each file is

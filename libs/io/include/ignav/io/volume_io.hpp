@@ -20,6 +20,7 @@ namespace ignav::io {
 
 struct VolumeWriteOptions {
   bool compress = true;  ///< gzip for NRRD/MHA (.mha becomes zlib-compressed); .nii.gz is always compressed
+  bool two_dimensional = false;  ///< write a one-slice volume as a 2D image (a radiograph)
 };
 
 /// Writes NRRD (.nrrd, .nhdr), MetaImage (.mha, .mhd) or NIfTI (.nii, .nii.gz), voxels converted to

@@ -1,0 +1,7 @@
+# SPDX-License-Identifier: BSD-3-Clause
+# X-ray imaging: digitally reconstructed radiographs by ray casting through a CT (TBB), on the
+# C-arm geometry of core/carm.hpp.
+ignav_add_module(xray
+  SOURCES src/drr.cpp
+  PUBLIC_DEPS ignav::core
+  PRIVATE_DEPS fmt::fmt TBB::tbb)
