@@ -63,12 +63,12 @@ if [ -d libs/calibration ] && grep -rnE '#include <(itk|vtk|opencv2)' libs/calib
   status=1
 fi
 itk_users=$(grep -rlE '#include <itk' libs apps | sort | tr '\n' ' ')
-if [ "$itk_users" != "libs/io/src/itk_adapter.cpp libs/tasks/bench/itk_peer.cpp " ]; then
-  echo "dependency: ITK headers must appear only in libs/io/src/itk_adapter.cpp (and the benchmark peer libs/tasks/bench/itk_peer.cpp), found in: $itk_users"
+if [ "$itk_users" != "libs/io/src/itk_adapter.cpp libs/tasks/bench/itk_peer.cpp libs/xray/bench/itk_drr_peer.cpp " ]; then
+  echo "dependency: ITK headers must appear only in libs/io/src/itk_adapter.cpp (and the benchmark peers libs/tasks/bench/itk_peer.cpp, libs/xray/bench/itk_drr_peer.cpp), found in: $itk_users"
   status=1
 fi
 if grep -nE '#include (<Eigen|"ignav/core/(frames|rigid|volume|mesh)\.hpp")' libs/io/src/itk_adapter.cpp libs/io/src/itk_adapter.hpp \
-     libs/tasks/bench/itk_peer.cpp libs/tasks/bench/itk_peer.hpp; then
+     libs/tasks/bench/itk_peer.cpp libs/tasks/bench/itk_peer.hpp libs/xray/bench/itk_drr_peer.cpp libs/xray/bench/itk_drr_peer.hpp; then
   echo "dependency: the ITK adapter must not see system Eigen (ITK 5.2 bundles its own)"
   status=1
 fi

@@ -20,7 +20,7 @@ void add_drr_command(CLI::App& app, int& exit_code) {
   cmd->add_option("--geometry", d->geometry, "the C-arm's views (JSON, docs/xray.md)")->required();
   cmd->add_option("--pose", d->pose, "T_carm_ct: 4x4 text, CT patient mm to C-arm mm")->required();
   cmd->add_option("-o,--output", d->out, "the folder for <view>.nrrd and geometry.json")->required();
-  cmd->add_option("--step-mm", d->drr.step_mm, "the sampling step along each ray (0: the smallest voxel spacing)")->check(finite_range(0, 100))->capture_default_str();
+  cmd->add_option("--step-mm", d->drr.step_mm, "trilinear samples this far apart along each ray (0: every voxel plane, bilinear in the plane)")->check(finite_range(0, 100))->capture_default_str();
   cmd->add_option("--mu-water", d->mu_water_per_mm, "water's attenuation, 1/mm")->check(finite_range(0, 10, true))->capture_default_str();
   add_common(*cmd, d->common);
   cmd->footer("Example:\n  ignav drr --ct spine.nrrd --geometry carm.json --pose T_carm_ct.txt -o drr/");

@@ -6,6 +6,7 @@
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
+#include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
 namespace ignav::xray {
@@ -31,22 +32,15 @@ std::pair<double, double> clip(const Eigen::Vector3d& a, const Eigen::Vector3d& 
   return {t0, t1};
 }
 
-/// Trilinear at (x, y, z) in voxel indices, the border voxels extended to the box's faces.
-inline float sample(const AttenuationVolume& v, double x, double y, double z) {
-  const int nx = v.dimensions[0], ny = v.dimensions[1], nz = v.dimensions[2];
-  const double fx0 = std::floor(x), fy0 = std::floor(y), fz0 = std::floor(z);
-  const float fx = static_cast<float>(x - fx0), fy = static_cast<float>(y - fy0), fz = static_cast<float>(z - fz0);
-  const int x0 = static_cast<int>(fx0), y0 = static_cast<int>(fy0), z0 = static_cast<int>(fz0);
-  const int xa = std::clamp(x0, 0, nx - 1), xb = std::clamp(x0 + 1, 0, nx - 1);
-  const int ya = std::clamp(y0, 0, ny - 1), yb = std::clamp(y0 + 1, 0, ny - 1);
-  const int za = std::clamp(z0, 0, nz - 1), zb = std::clamp(z0 + 1, 0, nz - 1);
-  const std::size_t sy = static_cast<std::size_t>(nx), sz = static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny);
-  const float* m = v.mu.data();
-  const auto at = [&](int i, int j, int k) { return m[static_cast<std::size_t>(k) * sz + static_cast<std::size_t>(j) * sy + static_cast<std::size_t>(i)]; };
-  const float c00 = at(xa, ya, za) + fx * (at(xb, ya, za) - at(xa, ya, za));
-  const float c10 = at(xa, yb, za) + fx * (at(xb, yb, za) - at(xa, yb, za));
-  const float c01 = at(xa, ya, zb) + fx * (at(xb, ya, zb) - at(xa, ya, zb));
-  const float c11 = at(xa, yb, zb) + fx * (at(xb, yb, zb) - at(xa, yb, zb));
+/// Trilinear at (x, y, z), indices of the padded grid, each within [0.5, n + 0.5].
+inline float sample(const float* m, std::size_t sy, std::size_t sz, float x, float y, float z) {
+  const int x0 = static_cast<int>(x), y0 = static_cast<int>(y), z0 = static_cast<int>(z);  // positive: truncation is floor
+  const float fx = x - static_cast<float>(x0), fy = y - static_cast<float>(y0), fz = z - static_cast<float>(z0);
+  const float* p = m + static_cast<std::size_t>(z0) * sz + static_cast<std::size_t>(y0) * sy + static_cast<std::size_t>(x0);
+  const float c00 = p[0] + fx * (p[1] - p[0]);
+  const float c10 = p[sy] + fx * (p[sy + 1] - p[sy]);
+  const float c01 = p[sz] + fx * (p[sz + 1] - p[sz]);
+  const float c11 = p[sz + sy] + fx * (p[sz + sy + 1] - p[sz + sy]);
   const float c0 = c00 + fy * (c10 - c00), c1 = c01 + fy * (c11 - c01);
   return c0 + fz * (c1 - c0);
 }
@@ -62,18 +56,30 @@ Result<AttenuationVolume> attenuation(const Volume& ct, double mu_water) {
   for (int a = 0; a < 3; ++a) out.dimensions[static_cast<std::size_t>(a)] = static_cast<int>(ct.dimensions[static_cast<std::size_t>(a)]);
   out.T_ijk_lps = ct.T_lps_ijk().inverse();
   out.spacing_mm = ct.spacing_mm;
-  out.mu.resize(ct.voxels.size());
+  const int nx = out.dimensions[0], ny = out.dimensions[1], nz = out.dimensions[2];
+  const std::size_t px = static_cast<std::size_t>(nx) + 2, py = static_cast<std::size_t>(ny) + 2, pz = static_cast<std::size_t>(nz) + 2;
+  out.mu.assign(px * py * pz, 0.0f);
   const float w = static_cast<float>(mu_water);
-  std::transform(ct.voxels.begin(), ct.voxels.end(), out.mu.begin(), [w](float hu) { return w * std::max(0.0f, 1.0f + hu / 1000.0f); });
+  for (std::size_t k = 0; k < pz; ++k)
+    for (std::size_t j = 0; j < py; ++j)
+      for (std::size_t i = 0; i < px; ++i) {
+        const auto ci = static_cast<std::size_t>(std::clamp(static_cast<int>(i) - 1, 0, nx - 1));
+        const auto cj = static_cast<std::size_t>(std::clamp(static_cast<int>(j) - 1, 0, ny - 1));
+        const auto ck = static_cast<std::size_t>(std::clamp(static_cast<int>(k) - 1, 0, nz - 1));
+        const float hu = ct.voxels[(ck * static_cast<std::size_t>(ny) + cj) * static_cast<std::size_t>(nx) + ci];
+        out.mu[(k * py + j) * px + i] = w * std::max(0.0f, 1.0f + hu / 1000.0f);
+      }
   return out;
 }
 
 Result<Radiograph> render_drr(const AttenuationVolume& mu, const CarmView& view, const Rigid3& T_carm_ct, const DrrOptions& o) {
   if (auto ok = check_view(view); !ok) return std::unexpected(ok.error());
-  if (mu.mu.empty() || mu.mu.size() != static_cast<std::size_t>(mu.dimensions[0]) * static_cast<std::size_t>(mu.dimensions[1]) * static_cast<std::size_t>(mu.dimensions[2]))
+  if (mu.mu.empty() || mu.mu.size() != static_cast<std::size_t>(mu.dimensions[0] + 2) * static_cast<std::size_t>(mu.dimensions[1] + 2) *
+                                           static_cast<std::size_t>(mu.dimensions[2] + 2))
     return fail(Errc::invalid_argument, "the attenuation volume holds no voxels");
   if (!T_carm_ct.matrix().allFinite()) return fail(Errc::invalid_argument, "T_carm_ct holds NaN or Inf");
-  const double step = o.step_mm > 0 ? o.step_mm : mu.spacing_mm.minCoeff();
+  const bool by_planes = !(o.step_mm > 0);
+  const double step = by_planes ? mu.spacing_mm.minCoeff() : o.step_mm;
   if (!std::isfinite(step) || step <= 0) return fail(Errc::invalid_argument, fmt::format("the step must be positive, not {} mm", o.step_mm));
   std::array<int, 4> roi{0, 0, view.size_px[0], view.size_px[1]};
   if (o.roi) {
@@ -88,23 +94,82 @@ Result<Radiograph> render_drr(const AttenuationVolume& mu, const CarmView& view,
   out.values.assign(static_cast<std::size_t>(out.columns) * static_cast<std::size_t>(out.rows), 0.0f);
   const Affine3 T = ijk_from_carm(mu, T_carm_ct);
   const Eigen::Vector3d a = T * view.source_mm;
-  tbb::parallel_for(roi[1], roi[1] + roi[3], [&](int row) {
-    for (int col = roi[0]; col < roi[0] + roi[2]; ++col) {
-      const Eigen::Vector3d p = pixel_centre(view, col, row);
-      const double length = (p - view.source_mm).norm();
-      const Eigen::Vector3d b = T * p;
-      const auto [t0, t1] = clip(a, b, mu.dimensions);
-      if (t0 >= t1) continue;
-      const double inside_mm = (t1 - t0) * length;
-      const int n = std::max(1, static_cast<int>(std::ceil(inside_mm / step)));
-      const double dt = (t1 - t0) / n;
-      const Eigen::Vector3d d = (b - a) * dt;
-      Eigen::Vector3d x = a + (t0 + 0.5 * dt) * (b - a);
-      float sum = 0.0f;
-      for (int k = 0; k < n; ++k, x += d) sum += sample(mu, x.x(), x.y(), x.z());
-      out.values[static_cast<std::size_t>(row) * static_cast<std::size_t>(out.columns) + static_cast<std::size_t>(col)] =
-          static_cast<float>(sum * (inside_mm / n));
-    }
+  const std::size_t sy = static_cast<std::size_t>(mu.dimensions[0]) + 2, sz = sy * (static_cast<std::size_t>(mu.dimensions[1]) + 2);
+  const float* m = mu.mu.data();
+  const float hi_x = static_cast<float>(mu.dimensions[0]) + 0.5f, hi_y = static_cast<float>(mu.dimensions[1]) + 0.5f,
+              hi_z = static_cast<float>(mu.dimensions[2]) + 0.5f;
+  const std::array<std::size_t, 3> stride{1, sy, sz};
+  tbb::parallel_for(tbb::blocked_range<int>(roi[1], roi[1] + roi[3], 2), [&](const tbb::blocked_range<int>& rows) {
+    for (int row = rows.begin(); row < rows.end(); ++row)
+      for (int col = roi[0]; col < roi[0] + roi[2]; ++col) {
+        const Eigen::Vector3d p = pixel_centre(view, col, row);
+        const double length = (p - view.source_mm).norm();
+        const Eigen::Vector3d b = T * p;
+        const auto [t0, t1] = clip(a, b, mu.dimensions);
+        if (t0 >= t1) continue;
+        float& value = out.values[static_cast<std::size_t>(row) * static_cast<std::size_t>(out.columns) + static_cast<std::size_t>(col)];
+        if (!by_planes) {
+          const double inside_mm = (t1 - t0) * length;
+          const int n = std::max(1, static_cast<int>(std::ceil(inside_mm / step)));
+          const double dt = (t1 - t0) / n;
+          // In the padded grid (+1), from the first midpoint, in float: n steps of d.
+          const Eigen::Vector3f d = ((b - a) * dt).cast<float>();
+          const Eigen::Vector3f x0 = (a + (t0 + 0.5 * dt) * (b - a) + Eigen::Vector3d::Ones()).cast<float>();
+          float sum = 0.0f;
+          for (int k = 0; k < n; ++k) {
+            const float fk = static_cast<float>(k);
+            // Within the box by the clip; the clamp only guards float rounding at its faces.
+            const float x = std::clamp(x0.x() + fk * d.x(), 0.5f, hi_x);
+            const float y = std::clamp(x0.y() + fk * d.y(), 0.5f, hi_y);
+            const float z = std::clamp(x0.z() + fk * d.z(), 0.5f, hi_z);
+            sum += sample(m, sy, sz, x, y, z);
+          }
+          value = static_cast<float>(sum * (inside_mm / n));
+          continue;
+        }
+        // Plane by plane along the ray's main axis D: each voxel plane s stands for D in
+        // [s - 0.5, s + 0.5], weighted by the length of the ray within that slab (the two end slabs
+        // cut by the clip), its value bilinear within the plane at the ray's crossing.
+        const Eigen::Vector3d ray = b - a;
+        int D = 0;
+        ray.cwiseAbs().maxCoeff(&D);
+        const int U = (D + 1) % 3, V = (D + 2) % 3;
+        const double da = a[D], dd = ray[D];
+        const double d_lo = std::min(da + t0 * dd, da + t1 * dd), d_hi = std::max(da + t0 * dd, da + t1 * dd);
+        const double mm_per_plane = length / std::abs(dd);  // the ray's length per unit of D
+        const double du = ray[U] / dd, dv = ray[V] / dd;
+        const int s0 = std::clamp(static_cast<int>(std::floor(d_lo + 0.5)), 0, mu.dimensions[static_cast<std::size_t>(D)] - 1);
+        const int s1 = std::clamp(static_cast<int>(std::floor(d_hi + 0.5)), 0, mu.dimensions[static_cast<std::size_t>(D)] - 1);
+        const std::size_t sd = stride[static_cast<std::size_t>(D)], su = stride[static_cast<std::size_t>(U)], sv = stride[static_cast<std::size_t>(V)];
+        // In the padded grid: u, v + 1 at plane s (D index s + 1).
+        const float u_at0 = static_cast<float>(a[U] + (s0 - da) * du + 1.0), v_at0 = static_cast<float>(a[V] + (s0 - da) * dv + 1.0);
+        const float fdu = static_cast<float>(du), fdv = static_cast<float>(dv);
+        const auto plane = [&](int s) {
+          const float fs = static_cast<float>(s - s0);
+          // Within [0.5, n + 0.5] by the clip, up to float rounding far below the half voxel of
+          // border that keeps every read inside the padded grid: no clamp in the inner loop.
+          const float u = u_at0 + fs * fdu, v = v_at0 + fs * fdv;
+          const int iu = static_cast<int>(u), iv = static_cast<int>(v);
+          const float fu = u - static_cast<float>(iu), fv = v - static_cast<float>(iv);
+          const float* q = m + static_cast<std::size_t>(s + 1) * sd + static_cast<std::size_t>(iu) * su + static_cast<std::size_t>(iv) * sv;
+          const float c0 = q[0] + fu * (q[su] - q[0]);
+          const float c1 = q[sv] + fu * (q[sv + su] - q[sv]);
+          return c0 + fv * (c1 - c0);
+        };
+        if (s0 == s1) {
+          value = static_cast<float>(plane(s0) * (d_hi - d_lo) * mm_per_plane);
+          continue;
+        }
+        float even = 0.0f, odd = 0.0f;  // two sums, so that the additions need not wait on each other
+        int sl = s0 + 1;
+        for (; sl + 1 < s1; sl += 2) {
+          even += plane(sl);
+          odd += plane(sl + 1);
+        }
+        if (sl < s1) even += plane(sl);
+        const double first = (s0 + 0.5 - d_lo), last = (d_hi - (s1 - 0.5));
+        value = static_cast<float>((even + odd + first * plane(s0) + last * plane(s1)) * mm_per_plane);
+      }
   });
   return out;
 }

@@ -66,6 +66,50 @@ TEST(Drr, AUniformBoxIntegratesToMuTimesTheChordOnEveryRay) {
   }
 }
 
+TEST(Drr, PlaneByPlaneIsExactOnTheBoxAndAgreesWithFineSamplingOnBone) {
+  const Volume box = water_box(40, 2.0);
+  auto mu = attenuation(box);
+  ASSERT_TRUE(mu);
+  StandardViewGeometry g;
+  g.size_px = {96, 80};
+  g.pixel_mm = {2.0, 2.0};
+  for (const double angle : {0.0, 90.0, 33.0, 45.0}) {
+    const CarmView v = standard_view("V", angle, g);
+    Rigid3 T = Rigid3::Identity();
+    T.linear() = so3_exp(Eigen::Vector3d(0.1, -0.2, 0.15));
+    T.translation() = Eigen::Vector3d(5, -3, 4);
+    auto drr = render_drr(*mu, v, T);
+    ASSERT_TRUE(drr) << drr.error().message;
+    double worst = 0;
+    for (int row = 0; row < drr->rows; ++row)
+      for (int col = 0; col < drr->columns; ++col) {
+        const double expected = 0.02 * chord(T.inverse() * v.source_mm, T.inverse() * pixel_centre(v, col, row), 40.0);
+        worst = std::max(worst, std::abs(drr->at(col, row) - expected));
+      }
+    EXPECT_LT(worst, 1e-5) << "angle " << angle << ": the slabs' lengths add up to the chord";
+  }
+  // A bone-like rod and a sphere in water: plane by plane against trilinear samples 0.1 mm apart.
+  Volume bone = water_box(48, 1.5);
+  for (std::size_t k = 0; k < 48; ++k)
+    for (std::size_t j = 0; j < 48; ++j)
+      for (std::size_t i = 0; i < 48; ++i) {
+        const Eigen::Vector3d p = bone.T_lps_ijk() * Eigen::Vector3d(static_cast<double>(i), static_cast<double>(j), static_cast<double>(k));
+        if (std::hypot(p.x() - 8, p.y() + 5) < 9 || (p - Eigen::Vector3d(-15, 10, 12)).norm() < 10) bone.voxels[(k * 48 + j) * 48 + i] = 1200.0f;
+      }
+  auto bone_mu = attenuation(bone);
+  ASSERT_TRUE(bone_mu);
+  const CarmView v = standard_view("OBL", 30, g);
+  auto planes = render_drr(*bone_mu, v, Rigid3::Identity());
+  auto fine = render_drr(*bone_mu, v, Rigid3::Identity(), {.step_mm = 0.1, .roi = std::nullopt});
+  ASSERT_TRUE(planes && fine);
+  double worst = 0, peak = 0;
+  for (std::size_t i = 0; i < planes->values.size(); ++i) {
+    worst = std::max(worst, static_cast<double>(std::abs(planes->values[i] - fine->values[i])));
+    peak = std::max(peak, static_cast<double>(fine->values[i]));
+  }
+  EXPECT_LT(worst, 0.01 * peak) << "worst " << worst << " of " << peak << " (measured 0.42 %: the bone's edges, which bilinear planes blur differently)";
+}
+
 TEST(Drr, AirIsZeroAndAViewThatMissesTheVolumeSeesNothing) {
   Volume air = water_box(16, 2.0);
   std::fill(air.voxels.begin(), air.voxels.end(), -1000.0f);

@@ -1,9 +1,13 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // Digitally reconstructed radiographs: per detector pixel, the line integral of attenuation along
 // the ray from the source to the pixel's centre through the CT, with
-//   mu = mu_water * max(0, 1 + HU / 1000)   (mm^-1; water 0.02 mm^-1, air 0, bone about twice water),
-// sampled trilinearly every step_mm. Each ray is clipped to the volume's box (the voxels' outer
-// faces) first; a ray that misses it integrates to 0. Rows are cast in parallel (TBB).
+//   mu = mu_water * max(0, 1 + HU / 1000)   (mm^-1; water 0.02 mm^-1, air 0, bone about twice water).
+// Each ray is clipped to the volume's box (the voxels' outer faces) first; a ray that misses it
+// integrates to 0. By default the ray visits each voxel plane across its main axis (the index
+// that changes fastest along it), each plane standing for the slab a voxel thick around it,
+// weighted by the ray's length in that slab (the end slabs cut by the clip), its value bilinear
+// within the plane: 4 voxels per plane. With step_mm it is sampled trilinearly instead, at the
+// midpoints of equal steps of at most step_mm. Rows are cast in parallel (TBB).
 #pragma once
 
 #include <array>
@@ -18,19 +22,21 @@
 
 namespace ignav::xray {
 
-/// The CT as attenuation (mm^-1) per voxel, computed once for many DRRs, with its grid.
+/// The CT as attenuation (mm^-1) per voxel, computed once for many DRRs, with its grid. The voxels
+/// are stored with a border of one voxel on every side, copies of their neighbours, so that a ray
+/// sampled anywhere within the voxels' outer faces interpolates without bounds checks.
 struct AttenuationVolume {
-  std::array<int, 3> dimensions{0, 0, 0};
-  Affine3 T_ijk_lps = Affine3::Identity();  ///< patient mm to (fractional) voxel indices
+  std::array<int, 3> dimensions{0, 0, 0};   ///< the CT's
+  Affine3 T_ijk_lps = Affine3::Identity();  ///< patient mm to (fractional) voxel indices of the CT
   Eigen::Vector3d spacing_mm = Eigen::Vector3d::Ones();
-  std::vector<float> mu;                    ///< i fastest, then j, then k
+  std::vector<float> mu;                    ///< (n + 2) per axis, i fastest, then j, then k; voxel (i, j, k) at (i + 1, j + 1, k + 1)
 };
 
 /// invalid_argument for an empty volume or a non-positive, non-finite mu_water.
 [[nodiscard]] Result<AttenuationVolume> attenuation(const Volume& ct, double mu_water_per_mm = 0.02);
 
 struct DrrOptions {
-  double step_mm = 0.0;  ///< 0: the smallest voxel spacing
+  double step_mm = 0.0;  ///< 0: plane by plane along the main axis; > 0: trilinear samples this far apart
   /// Only these pixels: first column, first row, columns, rows (the rest of the image is 0).
   std::optional<std::array<int, 4>> roi;
 };
