@@ -1,0 +1,69 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// 3D-2D registration of a CT to radiographs: the pose T_carm_ct that makes the CT's DRRs most like
+// the radiographs, over all views at once. The pose is searched as a rotation about the CT's centre
+// and a translation, relative to the start: a global stage (CMA-ES, spread over the search range)
+// on the coarsest level of a pyramid, then narrower CMA-ES stages on finer levels, each starting
+// where the last one ended. The similarity is one of xray/metrics.hpp, averaged over the views
+// (the global stage's may differ from the rest's).
+#pragma once
+
+#include <functional>
+#include <span>
+#include <string>
+#include <vector>
+
+#include "ignav/core/carm.hpp"
+#include "ignav/core/frames.hpp"
+#include "ignav/core/result.hpp"
+#include "ignav/xray/drr.hpp"
+
+namespace ignav::xray {
+
+enum class Metric { gradient_orientation, gradient_correlation, ncc };
+[[nodiscard]] std::string_view to_string(Metric m) noexcept;
+
+struct XrayView {
+  CarmView view;
+  Radiograph image;  ///< line integrals, view.size_px in size
+};
+
+struct Registration3d2dOptions {
+  Metric metric = Metric::gradient_orientation;         ///< the finer stages' (and the result's)
+  /// The global stage's: GC by default, whose weighting by the gradients' strength makes its
+  /// landscape smoother far from the optimum than GO's (on the synthetic spine, GO alone found the
+  /// pose from 8 mm / 4 degrees in 4 of 8 starts, GC then GO in every one).
+  Metric global_metric = Metric::gradient_correlation;
+  std::vector<int> levels{4, 2};  ///< the pyramid's factors, coarse to fine; the first is the global stage
+  double search_mm = 20.0;        ///< the global stage's spread, per axis
+  double search_deg = 10.0;
+  double narrowing = 4.0;         ///< each finer stage's spread is this much smaller
+  int evaluations_per_level = 900;  ///< per CMA-ES run
+  int global_restarts = 3;          ///< the global stage runs this many times from other seeds; the best is kept
+  std::uint32_t seed = 1;
+  /// After each level: its factor, the evaluations so far and the best similarity.
+  std::function<void(int, int, double)> progress;
+};
+
+struct Registration3d2dResult {
+  Rigid3 T_carm_ct = Rigid3::Identity();
+  double similarity = 0.0;                ///< the mean over the views, at the finest level
+  std::vector<double> similarity_per_view;
+  int evaluations = 0;                    ///< DRRs of all views together
+  double seconds = 0.0;
+};
+
+/// invalid_argument for no views, an image whose size is not its view's, a view check_view refuses,
+/// levels that are not positive, search ranges that are not; ill_conditioned when a view misses the
+/// CT at the start.
+[[nodiscard]] Result<Registration3d2dResult> register_3d2d(const AttenuationVolume& mu, std::span<const XrayView> views, const Rigid3& T_start,
+                                                           const Registration3d2dOptions& options = {});
+
+/// The similarity of each view's DRR at T_carm_ct to its radiograph.
+[[nodiscard]] Result<std::vector<double>> similarity(const AttenuationVolume& mu, std::span<const XrayView> views, const Rigid3& T_carm_ct,
+                                                     Metric metric);
+
+/// A radiograph averaged in blocks of factor x factor (the image's size divided, rounded down):
+/// the image that downsampled(view, factor) sees.
+[[nodiscard]] Radiograph downsample_image(const Radiograph& image, int factor);
+
+}  // namespace ignav::xray

@@ -1,0 +1,146 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/xray/registration.hpp"
+
+#include <chrono>
+#include <cmath>
+#include <limits>
+#include <numbers>
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+
+#include "ignav/xray/cmaes.hpp"
+#include "ignav/xray/metrics.hpp"
+
+namespace ignav::xray {
+
+std::string_view to_string(Metric m) noexcept {
+  switch (m) {
+    case Metric::gradient_orientation: return "GO";
+    case Metric::gradient_correlation: return "GC";
+    case Metric::ncc: return "NCC";
+  }
+  return "?";
+}
+
+Radiograph downsample_image(const Radiograph& image, int factor) {
+  if (factor <= 1) return image;
+  Radiograph out;
+  out.columns = std::max(1, image.columns / factor);
+  out.rows = std::max(1, image.rows / factor);
+  out.values.assign(static_cast<std::size_t>(out.columns) * static_cast<std::size_t>(out.rows), 0.0f);
+  for (int r = 0; r < out.rows; ++r)
+    for (int c = 0; c < out.columns; ++c) {
+      double sum = 0;
+      int n = 0;
+      for (int dr = 0; dr < factor; ++dr)
+        for (int dc = 0; dc < factor; ++dc) {
+          const int rr = r * factor + dr, cc = c * factor + dc;
+          if (rr >= image.rows || cc >= image.columns) continue;
+          sum += image.at(cc, rr);
+          ++n;
+        }
+      out.values[static_cast<std::size_t>(r) * static_cast<std::size_t>(out.columns) + static_cast<std::size_t>(c)] = static_cast<float>(sum / std::max(1, n));
+    }
+  return out;
+}
+
+namespace {
+
+Result<double> score(const Radiograph& drr, const Radiograph& image, Metric m) {
+  switch (m) {
+    case Metric::gradient_orientation: return gradient_orientation(drr, image);
+    case Metric::gradient_correlation: return gradient_correlation(drr, image);
+    case Metric::ncc: return ncc(drr, image);
+  }
+  return fail(Errc::invalid_argument, "unknown metric");
+}
+
+/// The pose for parameters (rotation vector in degrees, translation in mm) about the CT's centre.
+Rigid3 pose_of(const Rigid3& start, const Eigen::Vector3d& centre, const Eigen::VectorXd& p) {
+  const Eigen::Vector3d w = p.head<3>() * std::numbers::pi / 180;
+  Rigid3 d = Rigid3::Identity();
+  if (w.norm() > 0) d.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+  d.translation() = centre + p.tail<3>() - d.linear() * centre;
+  return start * d;
+}
+
+}  // namespace
+
+Result<std::vector<double>> similarity(const AttenuationVolume& mu, std::span<const XrayView> views, const Rigid3& T, Metric metric) {
+  std::vector<double> out;
+  for (const auto& v : views) {
+    auto drr = render_drr(mu, v.view, T);
+    if (!drr) return std::unexpected(drr.error());
+    auto s = score(*drr, v.image, metric);
+    if (!s) return fail(s.error(), fmt::format("view '{}': ", v.view.name));
+    out.push_back(*s);
+  }
+  return out;
+}
+
+Result<Registration3d2dResult> register_3d2d(const AttenuationVolume& mu, std::span<const XrayView> views, const Rigid3& T_start,
+                                             const Registration3d2dOptions& o) {
+  const auto start_time = std::chrono::steady_clock::now();
+  if (views.empty()) return fail(Errc::invalid_argument, "no views to register to");
+  for (const auto& v : views) {
+    if (auto ok = check_view(v.view); !ok) return std::unexpected(ok.error());
+    if (v.image.columns != v.view.size_px[0] || v.image.rows != v.view.size_px[1] ||
+        v.image.values.size() != static_cast<std::size_t>(v.image.columns) * static_cast<std::size_t>(v.image.rows))
+      return fail(Errc::invalid_argument, fmt::format("view '{}': its geometry says {}x{} pixels, its image is {}x{}", v.view.name, v.view.size_px[0],
+                                                      v.view.size_px[1], v.image.columns, v.image.rows));
+    if (!view_sees_volume(mu, v.view, T_start))
+      return fail(Errc::ill_conditioned, fmt::format("view '{}' misses the CT at the starting pose: give a start (--init) that puts the CT in view", v.view.name));
+  }
+  if (o.levels.empty() || std::any_of(o.levels.begin(), o.levels.end(), [](int f) { return f < 1; }))
+    return fail(Errc::invalid_argument, "the pyramid's levels must be factors of 1 or more");
+  if (!(o.search_mm > 0) || !(o.search_deg > 0) || !(o.narrowing >= 1) || o.evaluations_per_level < 10)
+    return fail(Errc::invalid_argument, "the search ranges must be positive, the narrowing at least 1, and each level at least 10 evaluations");
+  // The CT's centre in its patient frame: the rotations turn about it.
+  const Eigen::Vector3d centre_ijk(0.5 * (mu.dimensions[0] - 1), 0.5 * (mu.dimensions[1] - 1), 0.5 * (mu.dimensions[2] - 1));
+  const Eigen::Vector3d centre = mu.T_ijk_lps.inverse() * centre_ijk;
+
+  Registration3d2dResult out;
+  Eigen::VectorXd best = Eigen::VectorXd::Zero(6);
+  Eigen::VectorXd scale(6);
+  scale << o.search_deg, o.search_deg, o.search_deg, o.search_mm, o.search_mm, o.search_mm;
+  for (std::size_t level = 0; level < o.levels.size(); ++level) {
+    const int factor = o.levels[level];
+    std::vector<XrayView> coarse;
+    for (const auto& v : views) coarse.push_back({downsampled(v.view, factor), downsample_image(v.image, factor)});
+    const auto objective = [&](const Eigen::VectorXd& p) {
+      auto s = similarity(mu, coarse, pose_of(T_start, centre, p), level == 0 ? o.global_metric : o.metric);
+      if (!s) return std::numeric_limits<double>::infinity();
+      double mean = 0;
+      for (const double x : *s) mean += x;
+      return -mean / static_cast<double>(s->size());
+    };
+    CmaesOptions c;
+    c.max_evaluations = o.evaluations_per_level;
+    c.tolerance_x = 0.02;  // of the stage's spread
+    c.tolerance_f = 1e-6;
+    // The global stage: a wider population, and restarts from other seeds, the best one kept.
+    const int runs = level == 0 ? std::max(1, o.global_restarts) : 1;
+    if (level == 0) c.population = 16;
+    Result<CmaesResult> found = fail(Errc::invalid_argument, "no run");
+    for (int run = 0; run < runs; ++run) {
+      c.seed = o.seed + 1000u * static_cast<std::uint32_t>(run) + static_cast<std::uint32_t>(level);
+      auto r = minimise_cmaes(objective, best, scale, c);
+      if (!r) return std::unexpected(r.error());
+      out.evaluations += r->evaluations;
+      if (!found || r->f < found->f) found = std::move(r);
+    }
+    best = found->x;
+    if (o.progress) o.progress(factor, out.evaluations, -found->f);
+    scale /= o.narrowing;
+  }
+  out.T_carm_ct = pose_of(T_start, centre, best);
+  auto final_scores = similarity(mu, views, out.T_carm_ct, o.metric);
+  if (!final_scores) return std::unexpected(final_scores.error());
+  out.similarity_per_view = *final_scores;
+  for (const double s : out.similarity_per_view) out.similarity += s / static_cast<double>(out.similarity_per_view.size());
+  out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
+  return out;
+}
+
+}  // namespace ignav::xray
