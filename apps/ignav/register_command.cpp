@@ -119,10 +119,11 @@ void add_surface(CLI::App& reg, int& exit_code) {
 }  // namespace
 
 void add_register_command(CLI::App& app, int& exit_code) {
-  auto* reg = app.add_subcommand("register", "register patient images to the tracker: paired points, surfaces");
+  auto* reg = app.add_subcommand("register", "register patient images to the tracker (paired points, surfaces) or to radiographs (xray)");
   reg->require_subcommand(1);
   add_points(*reg, exit_code);
   add_surface(*reg, exit_code);
+  add_xray_registration(*reg, exit_code);
 }
 
 }  // namespace ignav::cli

@@ -280,6 +280,37 @@ TEST_F(Cli, DrrWritesOneRadiographPerViewAndRefusesAViewThatMisses) {
   EXPECT_EQ(ignav("drr --ct " + lego + " --geometry " + at("carm.json") + " --pose " + at("skew.txt") + " -o " + at("x")).exit_code, 2);
 }
 
+TEST_F(Cli, RegisterXrayFindsTheCtInItsOwnDrrs) {
+  // Radiographs: DRRs of the LEGO CT at a known pose; the registration starts from the isocentre.
+  ignav::StandardViewGeometry g;
+  g.size_px = {96, 96};
+  g.pixel_mm = {3.2, 3.2};
+  auto ap = ignav::standard_view("AP", 0, g), lat = ignav::standard_view("LAT", 90, g);
+  ap.image = "AP.nrrd";
+  lat.image = "LAT.nrrd";
+  ASSERT_TRUE(ignav::io::write_carm_geometry(dir_ / "carm.json", {ap, lat}));
+  std::ofstream(dir_ / "T.txt") << "0.9986 -0.0523 0 3\n0.0523 0.9986 0 -4\n0 0 1 190\n0 0 0 1\n";  // 3 degrees about z, 5 mm off the isocentre
+  const std::string lego = "'" + kLegoCt.string() + "'";
+  ASSERT_EQ(ignav("drr -q --ct " + lego + " --geometry " + at("carm.json") + " --pose " + at("T.txt") + " -o " + at("xr")).exit_code, 0);
+  const Outcome r = ignav("register xray --json --ct " + lego + " --geometry " + at("xr/geometry.json") + " --search-mm 10 --search-deg 5 -o " + at("out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json d = json::parse(r.out);
+  for (const char* key : {"T_carm_ct", "similarity", "overlays", "seconds", "isocentre_mm"}) EXPECT_TRUE(d.contains(key)) << key;
+  Eigen::Matrix4d T;
+  for (int i = 0; i < 16; ++i) T(i / 4, i % 4) = d["T_carm_ct"][static_cast<std::size_t>(i)].get<double>();
+  EXPECT_LT((T.block<3, 1>(0, 3) - Eigen::Vector3d(3, -4, 190)).norm(), 1.0) << T;
+  EXPECT_LT(std::abs(std::atan2(T(1, 0), T(0, 0)) - std::atan2(0.0523, 0.9986)), 0.01);
+  EXPECT_EQ(d["overlays"].size(), 2u);
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "AP_overlay.png"));
+  // A geometry whose image is not the view's size, and a view naming no image.
+  auto wrong = ap;
+  wrong.size_px = {64, 64};
+  ASSERT_TRUE(ignav::io::write_carm_geometry(dir_ / "xr" / "wrong.json", {wrong, lat}));
+  const Outcome sizes = ignav("register xray --ct " + lego + " --geometry " + at("xr/wrong.json") + " -o " + at("out2"));
+  EXPECT_EQ(sizes.exit_code, 2);
+  EXPECT_NE(sizes.err.find("AP"), std::string::npos) << sizes.err;
+}
+
 TEST_F(Cli, ConvertKeepsMeshesPointsAndVolumes) {
   const std::string kidney = "'" + (fs::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk").string() + "'";
   ASSERT_EQ(ignav("convert " + kidney + " " + at("kidney.stl")).exit_code, 0);
