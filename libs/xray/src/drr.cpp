@@ -144,11 +144,13 @@ Result<Radiograph> render_drr(const AttenuationVolume& mu, const CarmView& view,
         // In the padded grid: u, v + 1 at plane s (D index s + 1).
         const float u_at0 = static_cast<float>(a[U] + (s0 - da) * du + 1.0), v_at0 = static_cast<float>(a[V] + (s0 - da) * dv + 1.0);
         const float fdu = static_cast<float>(du), fdv = static_cast<float>(dv);
-        const auto plane = [&](int s) {
-          const float fs = static_cast<float>(s - s0);
-          // Within [0.5, n + 0.5] by the clip, up to float rounding far below the half voxel of
-          // border that keeps every read inside the padded grid: no clamp in the inner loop.
-          const float u = u_at0 + fs * fdu, v = v_at0 + fs * fdv;
+        const float u_hi = static_cast<float>(mu.dimensions[static_cast<std::size_t>(U)]) + 0.5f;
+        const float v_hi = static_cast<float>(mu.dimensions[static_cast<std::size_t>(V)]) + 0.5f;
+        // Planes strictly between the end planes cross the ray inside the box (the clip), where
+        // u, v lie in [0.5, n + 0.5] up to float rounding, far below the border voxel that keeps
+        // every read inside the padded grid: no clamp there. The end planes may lie up to half a
+        // plane outside the clipped segment, so their crossing is clamped to the box.
+        const auto read = [&](int s, float u, float v) {
           const int iu = static_cast<int>(u), iv = static_cast<int>(v);
           const float fu = u - static_cast<float>(iu), fv = v - static_cast<float>(iv);
           const float* q = m + static_cast<std::size_t>(s + 1) * sd + static_cast<std::size_t>(iu) * su + static_cast<std::size_t>(iv) * sv;
@@ -156,19 +158,27 @@ Result<Radiograph> render_drr(const AttenuationVolume& mu, const CarmView& view,
           const float c1 = q[sv] + fu * (q[sv + su] - q[sv]);
           return c0 + fv * (c1 - c0);
         };
+        const auto inner = [&](int s) {
+          const float fs = static_cast<float>(s - s0);
+          return read(s, u_at0 + fs * fdu, v_at0 + fs * fdv);
+        };
+        const auto end = [&](int s) {
+          const float fs = static_cast<float>(s - s0);
+          return read(s, std::clamp(u_at0 + fs * fdu, 0.5f, u_hi), std::clamp(v_at0 + fs * fdv, 0.5f, v_hi));
+        };
         if (s0 == s1) {
-          value = static_cast<float>(plane(s0) * (d_hi - d_lo) * mm_per_plane);
+          value = static_cast<float>(end(s0) * (d_hi - d_lo) * mm_per_plane);
           continue;
         }
         float even = 0.0f, odd = 0.0f;  // two sums, so that the additions need not wait on each other
         int sl = s0 + 1;
         for (; sl + 1 < s1; sl += 2) {
-          even += plane(sl);
-          odd += plane(sl + 1);
+          even += inner(sl);
+          odd += inner(sl + 1);
         }
-        if (sl < s1) even += plane(sl);
+        if (sl < s1) even += inner(sl);
         const double first = (s0 + 0.5 - d_lo), last = (d_hi - (s1 - 0.5));
-        value = static_cast<float>((even + odd + first * plane(s0) + last * plane(s1)) * mm_per_plane);
+        value = static_cast<float>((even + odd + first * end(s0) + last * end(s1)) * mm_per_plane);
       }
   });
   return out;
