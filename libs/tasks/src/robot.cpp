@@ -36,10 +36,6 @@ json trajectory_json(const Trajectory& t) {
   return {{"label", t.label}, {"entry_lps_mm", io::json_xyz(t.entry_lps_mm)}, {"target_lps_mm", io::json_xyz(t.target_lps_mm)}};
 }
 
-json axis_json(const AxisError& e) {
-  return {{"angle_deg", e.angle_deg}, {"target_offset_mm", e.target_offset_mm}, {"entry_offset_mm", e.entry_offset_mm}};
-}
-
 }  // namespace
 
 Result<json> align_robot(const RobotAlignOptions& o) {
@@ -90,7 +86,7 @@ Result<json> align_robot(const RobotAlignOptions& o) {
               {"residual_angle_deg", sent->alignment.residual_angle_rad * 180 / std::numbers::pi},
               {"residual_offset_mm", sent->alignment.residual_offset_mm},
               {"reached_joints_mm", done.joints},
-              {"achieved", axis_json(*done.achieved)},
+              {"achieved", to_json(*done.achieved)},
               {"predicted_tre_at_target_mm", sent->predicted_tre_mm},
               {"seconds", {{"detect", detect_s}, {"move", done.move_seconds}, {"total", since(start)}}}};
 }

@@ -103,14 +103,6 @@ Result<std::unique_ptr<RobotWorkflow>> prepare_robot_demo(RobotDemoWorld& world)
   return std::make_unique<RobotWorkflow>(std::move(*home), o.scene.beads_holder_mm, w);
 }
 
-namespace {
-
-json axis_json(const AxisError& e) {
-  return {{"angle_deg", e.angle_deg}, {"target_offset_mm", e.target_offset_mm}, {"entry_offset_mm", e.entry_offset_mm}};
-}
-
-}  // namespace
-
 Result<json> run_robot_demo(const RobotDemoOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   const auto say = [&](std::string_view line) {
@@ -149,9 +141,9 @@ Result<json> run_robot_demo(const RobotDemoOptions& o) {
                 {"joints_mm", sent->alignment.joints},
                 {"predicted_tre_mm", sent->predicted_tre_mm}}},
               {"reached_joints_mm", again->joints},
-              {"achieved", axis_json(*done.achieved)},
-              {"rescan", {{"matched", again->found.match.matched}, {"rms_mm", again->found.match.rms_mm}, {"achieved", axis_json(again->axis)}}},
-              {"truth", axis_json(truth)},
+              {"achieved", to_json(*done.achieved)},
+              {"rescan", {{"matched", again->found.match.matched}, {"rms_mm", again->found.match.rms_mm}, {"achieved", to_json(again->axis)}}},
+              {"truth", to_json(truth)},
               {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
 }
 

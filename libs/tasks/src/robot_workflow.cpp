@@ -26,6 +26,10 @@ AxisError axis_error(const Rigid3& T, const Trajectory& path) {
   return {std::atan2(u.cross(d).norm(), std::abs(u.dot(d))) * 180 / std::numbers::pi, off(path.target_lps_mm), off(path.entry_lps_mm)};
 }
 
+nlohmann::json to_json(const AxisError& e) {
+  return {{"angle_deg", e.angle_deg}, {"target_offset_mm", e.target_offset_mm}, {"entry_offset_mm", e.entry_offset_mm}};
+}
+
 std::string_view to_string(AlignPhase p) noexcept {
   switch (p) {
     case AlignPhase::idle: return "idle";
@@ -171,11 +175,6 @@ Result<HolderRegistration> RobotWorkflow::detect() {
   impl_->registered = r;
   impl_->state.message = fmt::format("{} of {} beads matched, {:.3f} mm RMS", r.found.match.matched, impl_->model.size(), r.found.match.rms_mm);
   return r;
-}
-
-std::optional<HolderRegistration> RobotWorkflow::registration() const {
-  std::lock_guard lock(impl_->mutex);
-  return impl_->registered;
 }
 
 Result<PathCheck> RobotWorkflow::check(const Trajectory& path) const {

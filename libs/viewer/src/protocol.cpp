@@ -242,28 +242,14 @@ std::string encode_mesh(const Mesh& m) {
 
 namespace {
 
-nlohmann::json xyz_json(const Eigen::Vector3d& p) { return {p.x(), p.y(), p.z()}; }
-
-nlohmann::json row_major(const Rigid3& T) {
-  nlohmann::json out = nlohmann::json::array();
-  const Eigen::Matrix4d m = T.matrix();
-  for (int r = 0; r < 4; ++r)
-    for (int c = 0; c < 4; ++c) out.push_back(m(r, c));
-  return out;
-}
-
-nlohmann::json axis_json(const tasks::AxisError& e) {
-  return {{"angle_deg", e.angle_deg}, {"target_offset_mm", e.target_offset_mm}, {"entry_offset_mm", e.entry_offset_mm}};
-}
-
 nlohmann::json finite_or_null(double v) { return std::isfinite(v) ? nlohmann::json(v) : nlohmann::json(nullptr); }
 
 }  // namespace
 
 nlohmann::json robot_detection_json(const tasks::HolderRegistration& r, std::size_t model_points, double holder_radius_mm, double holder_length_mm) {
   nlohmann::json beads = nlohmann::json::array(), corners = nlohmann::json::array();
-  for (const auto& b : r.found.detection.beads) beads.push_back(xyz_json(b.p_lps_mm));
-  for (const auto& c : r.workspace_lps_mm) corners.push_back(xyz_json(c));
+  for (const auto& b : r.found.detection.beads) beads.push_back(io::json_xyz(b.p_lps_mm));
+  for (const auto& c : r.workspace_lps_mm) corners.push_back(io::json_xyz(c));
   const auto& m = r.found.match;
   return {{"beads_lps_mm", beads},
           {"matched", m.matched},
@@ -274,8 +260,8 @@ nlohmann::json robot_detection_json(const tasks::HolderRegistration& r, std::siz
           {"ambiguous", m.ambiguous},
           {"warnings", r.found.warnings},
           {"outside_volume", r.found.outside_volume},
-          {"T_image_holder", row_major(r.T_image_holder)},
-          {"T_image_robot", row_major(r.T_image_robot)},
+          {"T_image_holder", io::to_json_row_major(r.T_image_holder.matrix())},
+          {"T_image_robot", io::to_json_row_major(r.T_image_robot.matrix())},
           {"scan_joints_mm", r.scan_joints},
           {"workspace_lps_mm", corners},
           {"holder", {{"radius_mm", holder_radius_mm}, {"length_mm", holder_length_mm}}}};
@@ -283,10 +269,10 @@ nlohmann::json robot_detection_json(const tasks::HolderRegistration& r, std::siz
 
 nlohmann::json path_check_json(const tasks::PathCheck& c) {
   return {{"label", c.path.label},
-          {"entry_lps_mm", xyz_json(c.path.entry_lps_mm)},
-          {"target_lps_mm", xyz_json(c.path.target_lps_mm)},
-          {"entry_robot_mm", xyz_json(c.entry_robot)},
-          {"target_robot_mm", xyz_json(c.target_robot)},
+          {"entry_lps_mm", io::json_xyz(c.path.entry_lps_mm)},
+          {"target_lps_mm", io::json_xyz(c.path.target_lps_mm)},
+          {"entry_robot_mm", io::json_xyz(c.entry_robot)},
+          {"target_robot_mm", io::json_xyz(c.target_robot)},
           {"reachable", c.alignment.reachable},
           {"reason", c.alignment.reason},
           {"joints_mm", c.alignment.joints},
@@ -300,24 +286,24 @@ nlohmann::json robot_state_json(const tasks::RobotWorkflowState& s) {
           {"connected", s.connected},
           {"robot_state", s.robot_state ? nlohmann::json(std::string(robot::to_string(*s.robot_state))) : nlohmann::json(nullptr)},
           {"joints_mm", s.joints},
-          {"T_image_holder_live", s.T_image_holder_live ? row_major(*s.T_image_holder_live) : nlohmann::json(nullptr)},
+          {"T_image_holder_live", s.T_image_holder_live ? io::to_json_row_major(s.T_image_holder_live->matrix()) : nlohmann::json(nullptr)},
           {"phase", std::string(tasks::to_string(s.phase))},
           {"message", s.message},
           {"aligning", s.aligning ? path_check_json(*s.aligning) : nlohmann::json(nullptr)},
           {"commanded_joints_mm", s.commanded ? nlohmann::json(*s.commanded) : nlohmann::json(nullptr)},
-          {"achieved", s.achieved ? axis_json(*s.achieved) : nlohmann::json(nullptr)},
+          {"achieved", s.achieved ? tasks::to_json(*s.achieved) : nlohmann::json(nullptr)},
           {"move_seconds", s.move_seconds}};
 }
 
 nlohmann::json rescan_json(const tasks::Rescan& r) {
   nlohmann::json beads = nlohmann::json::array();
-  for (const auto& b : r.found.detection.beads) beads.push_back(xyz_json(b.p_lps_mm));
+  for (const auto& b : r.found.detection.beads) beads.push_back(io::json_xyz(b.p_lps_mm));
   return {{"joints_mm", r.joints},
           {"beads_lps_mm", beads},
           {"matched", r.found.match.matched},
           {"rms_mm", r.found.match.rms_mm},
-          {"T_image_holder", row_major(r.found.match.T_candidates_model)},
-          {"achieved", axis_json(r.axis)}};
+          {"T_image_holder", io::to_json_row_major(r.found.match.T_candidates_model.matrix())},
+          {"achieved", tasks::to_json(r.axis)}};
 }
 
 }  // namespace ignav::viewer

@@ -20,6 +20,7 @@
 #include <vector>
 
 #include <Eigen/Core>
+#include <nlohmann/json.hpp>
 
 #include "ignav/core/frames.hpp"
 #include "ignav/core/plan.hpp"
@@ -39,6 +40,8 @@ struct AxisError {
   double entry_offset_mm = 0.0;   ///< the entry's distance from the axis
 };
 [[nodiscard]] AxisError axis_error(const Rigid3& T_frame_holder, const Trajectory& path);
+/// {"angle_deg", "target_offset_mm", "entry_offset_mm"}, as every report and the page write it.
+[[nodiscard]] nlohmann::json to_json(const AxisError& e);
 
 struct HolderRegistration {
   HolderFound found;
@@ -102,7 +105,6 @@ class RobotWorkflow {
   /// Detection, matching, the robot's pose: ill_conditioned for an ambiguous labelling unless
   /// accepted; Errc::device for a robot not enabled or moving; the connection's errors.
   [[nodiscard]] Result<HolderRegistration> detect();
-  [[nodiscard]] std::optional<HolderRegistration> registration() const;
   /// invalid_argument before detect or for a degenerate path; an unreachable path is no error
   /// (alignment.reachable false, with the reason).
   [[nodiscard]] Result<PathCheck> check(const Trajectory& path) const;
