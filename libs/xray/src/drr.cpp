@@ -9,6 +9,8 @@
 #include <tbb/blocked_range.h>
 #include <tbb/parallel_for.h>
 
+#include "internal.hpp"
+
 namespace ignav::xray {
 
 namespace {
@@ -81,13 +83,9 @@ Result<Radiograph> render_drr(const AttenuationVolume& mu, const CarmView& view,
   const bool by_planes = !(o.step_mm > 0);
   const double step = by_planes ? mu.spacing_mm.minCoeff() : o.step_mm;
   if (!std::isfinite(step) || step <= 0) return fail(Errc::invalid_argument, fmt::format("the step must be positive, not {} mm", o.step_mm));
-  std::array<int, 4> roi{0, 0, view.size_px[0], view.size_px[1]};
-  if (o.roi) {
-    roi = *o.roi;
-    if (roi[0] < 0 || roi[1] < 0 || roi[2] <= 0 || roi[3] <= 0 || roi[0] + roi[2] > view.size_px[0] || roi[1] + roi[3] > view.size_px[1])
-      return fail(Errc::invalid_argument, fmt::format("view '{}': the region ({}, {}) {}x{} is not inside its {}x{} image", view.name, roi[0], roi[1],
-                                                      roi[2], roi[3], view.size_px[0], view.size_px[1]));
-  }
+  const auto region = detail::region_of(view, o.roi);
+  if (!region) return std::unexpected(region.error());
+  const std::array<int, 4> roi = *region;
   Radiograph out;
   out.columns = view.size_px[0];
   out.rows = view.size_px[1];

@@ -9,8 +9,8 @@
 #include <Eigen/Geometry>
 #include <fmt/format.h>
 
-#include "ignav/xray/cmaes.hpp"
 #include "ignav/xray/metrics.hpp"
+#include "internal.hpp"
 
 namespace ignav::xray {
 
@@ -56,15 +56,6 @@ Result<double> score(const Radiograph& drr, const Radiograph& image, Metric m) {
   return fail(Errc::invalid_argument, "unknown metric");
 }
 
-/// The pose for parameters (rotation vector in degrees, translation in mm) about the CT's centre.
-Rigid3 pose_of(const Rigid3& start, const Eigen::Vector3d& centre, const Eigen::VectorXd& p) {
-  const Eigen::Vector3d w = p.head<3>() * std::numbers::pi / 180;
-  Rigid3 d = Rigid3::Identity();
-  if (w.norm() > 0) d.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
-  d.translation() = centre + p.tail<3>() - d.linear() * centre;
-  return start * d;
-}
-
 }  // namespace
 
 Result<std::vector<double>> similarity(const AttenuationVolume& mu, std::span<const XrayView> views, const Rigid3& T, Metric metric) {
@@ -101,40 +92,27 @@ Result<Registration3d2dResult> register_3d2d(const AttenuationVolume& mu, std::s
   const Eigen::Vector3d centre = mu.T_ijk_lps.inverse() * centre_ijk;
 
   Registration3d2dResult out;
-  Eigen::VectorXd best = Eigen::VectorXd::Zero(6);
-  Eigen::VectorXd scale(6);
-  scale << o.search_deg, o.search_deg, o.search_deg, o.search_mm, o.search_mm, o.search_mm;
-  for (std::size_t level = 0; level < o.levels.size(); ++level) {
-    const int factor = o.levels[level];
-    std::vector<XrayView> coarse;
-    for (const auto& v : views) coarse.push_back({downsampled(v.view, factor), downsample_image(v.image, factor)});
-    const auto objective = [&](const Eigen::VectorXd& p) {
-      auto s = similarity(mu, coarse, pose_of(T_start, centre, p), level == 0 ? o.global_metric : o.metric);
-      if (!s) return std::numeric_limits<double>::infinity();
-      double mean = 0;
-      for (const double x : *s) mean += x;
-      return -mean / static_cast<double>(s->size());
-    };
-    CmaesOptions c;
-    c.max_evaluations = o.evaluations_per_level;
-    c.tolerance_x = 0.02;  // of the stage's spread
-    c.tolerance_f = 1e-6;
-    // The global stage: a wider population, and restarts from other seeds, the best one kept.
-    const int runs = level == 0 ? std::max(1, o.global_restarts) : 1;
-    if (level == 0) c.population = 16;
-    Result<CmaesResult> found = fail(Errc::invalid_argument, "no run");
-    for (int run = 0; run < runs; ++run) {
-      c.seed = o.seed + 1000u * static_cast<std::uint32_t>(run) + static_cast<std::uint32_t>(level);
-      auto r = minimise_cmaes(objective, best, scale, c);
-      if (!r) return std::unexpected(r.error());
-      out.evaluations += r->evaluations;
-      if (!found || r->f < found->f) found = std::move(r);
+  std::vector<XrayView> coarse;
+  std::size_t coarse_level = o.levels.size();
+  const auto objective = [&](std::size_t level, const Eigen::VectorXd& p) {
+    if (level != coarse_level) {
+      coarse.clear();
+      for (const auto& v : views) coarse.push_back({downsampled(v.view, o.levels[level]), downsample_image(v.image, o.levels[level])});
+      coarse_level = level;
     }
-    best = found->x;
-    if (o.progress) o.progress(factor, out.evaluations, -found->f);
-    scale /= o.narrowing;
-  }
-  out.T_carm_ct = pose_of(T_start, centre, best);
+    auto s = similarity(mu, coarse, detail::pose_about(T_start, centre, p), level == 0 ? o.global_metric : o.metric);
+    if (!s) return std::numeric_limits<double>::infinity();
+    double mean = 0;
+    for (const double x : *s) mean += x;
+    return -mean / static_cast<double>(s->size());
+  };
+  const detail::LevelSearch search = detail::level_search(o);
+  auto found = detail::coarse_to_fine(objective, search, [&](std::size_t level, int evaluations, double f) {
+    if (o.progress) o.progress(o.levels[level], evaluations, -f);
+  });
+  if (!found) return std::unexpected(found.error());
+  out.evaluations = found->evaluations;
+  out.T_carm_ct = detail::pose_about(T_start, centre, found->best);
   auto final_scores = similarity(mu, views, out.T_carm_ct, o.metric);
   if (!final_scores) return std::unexpected(final_scores.error());
   out.similarity_per_view = *final_scores;

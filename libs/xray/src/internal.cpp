@@ -1,0 +1,60 @@
+// SPDX-License-Identifier: BSD-3-Clause
+#include "internal.hpp"
+
+#include <numbers>
+
+#include <Eigen/Geometry>
+#include <fmt/format.h>
+
+#include "ignav/xray/cmaes.hpp"
+
+namespace ignav::xray::detail {
+
+Rigid3 pose_about(const Rigid3& start, const Eigen::Vector3d& centre, const Eigen::VectorXd& p) {
+  const Eigen::Vector3d w = p.head<3>() * std::numbers::pi / 180;
+  Rigid3 d = Rigid3::Identity();
+  if (w.norm() > 0) d.linear() = Eigen::AngleAxisd(w.norm(), w.normalized()).toRotationMatrix();
+  d.translation() = centre + p.tail<3>() - d.linear() * centre;
+  return start * d;
+}
+
+Result<std::array<int, 4>> region_of(const CarmView& view, const std::optional<std::array<int, 4>>& roi) {
+  if (!roi) return std::array<int, 4>{0, 0, view.size_px[0], view.size_px[1]};
+  const auto& r = *roi;
+  if (r[0] < 0 || r[1] < 0 || r[2] <= 0 || r[3] <= 0 || r[0] + r[2] > view.size_px[0] || r[1] + r[3] > view.size_px[1])
+    return fail(Errc::invalid_argument, fmt::format("view '{}': the region ({}, {}) {}x{} is not inside its {}x{} image", view.name, r[0], r[1], r[2], r[3],
+                                                    view.size_px[0], view.size_px[1]));
+  return r;
+}
+
+Result<SearchOutcome> coarse_to_fine(const std::function<double(std::size_t, const Eigen::VectorXd&)>& objective, const LevelSearch& s,
+                                     const std::function<void(std::size_t, int, double)>& after_level,
+                                     const std::function<void(std::size_t, const Eigen::VectorXd&, const Eigen::VectorXd&)>& before_level) {
+  SearchOutcome out;
+  Eigen::VectorXd scale(6);
+  scale << s.search_deg, s.search_deg, s.search_deg, s.search_mm, s.search_mm, s.search_mm;
+  for (std::size_t level = 0; level < s.levels; ++level) {
+    if (before_level) before_level(level, out.best, scale);
+    CmaesOptions c;
+    c.max_evaluations = s.evaluations_per_level;
+    c.tolerance_x = 0.02;  // of the stage's spread
+    c.tolerance_f = 1e-6;
+    const int runs = level == 0 ? std::max(1, s.global_restarts) : 1;
+    if (level == 0) c.population = s.global_population;
+    Result<CmaesResult> found = fail(Errc::invalid_argument, "no run");
+    for (int run = 0; run < runs; ++run) {
+      c.seed = s.seed + 1000u * static_cast<std::uint32_t>(run) + static_cast<std::uint32_t>(level);
+      auto r = minimise_cmaes([&](const Eigen::VectorXd& p) { return objective(level, p); }, out.best, scale, c);
+      if (!r) return std::unexpected(r.error());
+      out.evaluations += r->evaluations;
+      if (!found || r->f < found->f) found = std::move(r);
+    }
+    out.best = found->x;
+    out.f = found->f;
+    if (after_level) after_level(level, out.evaluations, found->f);
+    scale /= s.narrowing;
+  }
+  return out;
+}
+
+}  // namespace ignav::xray::detail
