@@ -113,6 +113,7 @@ void add_detect_command(CLI::App& app, int& exit_code);
 void add_drr_command(CLI::App& app, int& exit_code);
 /// `register xray`, beside `register points` and `register surface`.
 void add_xray_registration(CLI::App& reg, int& exit_code);
+void add_spine_xray(CLI::App& sim_cmd, int& exit_code);
 void add_robot_command(CLI::App& app, int& exit_code);
 void add_bench_command(CLI::App& app, int& exit_code);
 void add_plan_command(CLI::App& app, int& exit_code);

@@ -171,12 +171,13 @@ void add_needle_holder(CLI::App& sim_cmd, int& exit_code) {
 }  // namespace
 
 void add_sim_command(CLI::App& app, int& exit_code) {
-  auto* sim_cmd = app.add_subcommand("sim", "simulated devices with ground truth: phantom CT, tracker, camera");
+  auto* sim_cmd = app.add_subcommand("sim", "simulated devices with ground truth: phantom CT, tracker, camera, C-arm");
   sim_cmd->require_subcommand(1);
   add_phantom(*sim_cmd, exit_code);
   add_tracker(*sim_cmd, exit_code);
   add_camera(*sim_cmd, exit_code);
   add_needle_holder(*sim_cmd, exit_code);
+  add_spine_xray(*sim_cmd, exit_code);
 }
 
 }  // namespace ignav::cli

@@ -16,6 +16,13 @@ struct XrayCommand : tasks::XrayRegistrationTaskOptions {
   std::string metric = "go";
   Common common;
 };
+struct SpineXrayCommand : tasks::SpineXrayTaskOptions {
+  std::string vertebrae = "L2-L4";
+  double spacing_mm = 1.0;
+  int size = 512;
+  double pixel_mm = 0.6;
+  Common common;
+};
 }  // namespace
 
 void add_xray_registration(CLI::App& reg, int& exit_code) {
@@ -30,7 +37,11 @@ void add_xray_registration(CLI::App& reg, int& exit_code) {
   cmd->add_option("--search-deg", x->registration.search_deg, "the same for the rotations")->check(finite_range(0, 180, true))->capture_default_str();
   cmd->add_option("--levels", x->registration.levels, "the pyramid's factors, coarse to fine")->capture_default_str();
   cmd->add_option("-o,--output", x->out, "the folder for T_carm_ct.txt and the overlays")->capture_default_str();
+  cmd->add_option("--component", x->component, "a known component's closed mesh (STL, PLY, VTK, OBJ), registered after the CT");
+  cmd->add_option("--component-init", x->component_init, "T_carm_component to start from (default: located from the images)");
+  cmd->add_option("--component-mu", x->component_mu_per_mm, "the component's attenuation, 1/mm (titanium)")->check(finite_range(0, 100, true))->capture_default_str();
   add_common(*cmd, x->common);
+  cmd->footer("Example:\n  ignav sim spine-xray -o spine/\n  ignav register xray --ct spine/ct.nrrd --geometry spine/geometry.json --component spine/drill_guide.stl");
   cmd->callback([x, &exit_code] {
     x->registration.metric = x->metric == "gc" ? xray::Metric::gradient_correlation : x->metric == "ncc" ? xray::Metric::ncc : xray::Metric::gradient_orientation;
     if (!x->common.json && !x->common.quiet)
@@ -38,7 +49,44 @@ void add_xray_registration(CLI::App& reg, int& exit_code) {
     conclude("register xray", tasks::register_xray(*x), x->common, exit_code, [](const nlohmann::json& r) {
       fmt::print("T_carm_ct found in {:.1f} s ({} DRR sets): mean {} {:.4f}; wrote {}\n", r["seconds"].get<double>(), r["evaluations"].get<int>(),
                  r["metric"].get<std::string>(), r["similarity"]["mean"].get<double>(), r["transform"].get<std::string>());
+      if (r.contains("component"))
+        fmt::print("T_carm_component found in {:.1f} s from a {} start: mean GC {:.4f}\n", r["component"]["seconds"].get<double>(),
+                   r["component"]["start"].get<std::string>(), r["component"]["similarity"]["mean"].get<double>());
       for (const auto& o : r["overlays"]) fmt::print("overlay: {}\n", o.get<std::string>());
+    });
+  });
+}
+
+void add_spine_xray(CLI::App& sim_cmd, int& exit_code) {
+  auto* cmd = sim_cmd.add_subcommand("spine-xray", "a spine phantom's CT and plan, a drill guide on a trajectory, and simulated C-arm radiographs of both, "
+                                                   "with the truth");
+  auto x = std::make_shared<SpineXrayCommand>();
+  cmd->add_option("-o,--output", x->out, "the folder")->required();
+  cmd->add_option("--vertebrae", x->vertebrae, "which vertebrae, T1 to L5")->capture_default_str();
+  cmd->add_option("--spacing-mm", x->spacing_mm, "the CT's voxels (isotropic)")->check(finite_range(0.2, 10))->capture_default_str();
+  cmd->add_option("--views", x->view_angles_deg, "the C-arm's angles (0 AP, 90 lateral)")->capture_default_str();
+  cmd->add_option("--size", x->size, "the detector's pixels per side")->check(CLI::Range(8, 4096))->capture_default_str();
+  cmd->add_option("--pixel-mm", x->pixel_mm, "the detector's pixel")->check(finite_range(0.05, 10))->capture_default_str();
+  cmd->add_option("--guide-on", x->guide_on, "the trajectory the drill guide stands on (default: the middle vertebra's; none: no guide)");
+  cmd->add_option("--photons", x->exposure.photons_per_pixel, "the dose: photons per pixel unattenuated")->check(finite_range(1, 1e9))->capture_default_str();
+  cmd->add_option("--offset-mm", x->offset_mm, "the CT's offset from the isocentre")->check(finite_range(0, 200))->capture_default_str();
+  cmd->add_option("--offset-deg", x->offset_deg, "and its turn")->check(finite_range(0, 90))->capture_default_str();
+  cmd->add_option("--seed", x->exposure.seed, "the noise's seed")->capture_default_str();
+  add_common(*cmd, x->common);
+  cmd->callback([x, &exit_code] {
+    auto range = tasks::parse_vertebra_range(x->vertebrae);
+    if (!range) {
+      exit_code = report("sim spine-xray", range.error());
+      return;
+    }
+    std::tie(x->phantom.first, x->phantom.last) = *range;
+    x->phantom.spacing_mm = Eigen::Vector3d::Constant(x->spacing_mm);
+    x->geometry.size_px = {x->size, x->size};
+    x->geometry.pixel_mm = {x->pixel_mm, x->pixel_mm};
+    conclude("sim spine-xray", tasks::simulate_spine_xray(*x), x->common, exit_code, [](const nlohmann::json& r) {
+      fmt::print("wrote {} views, the CT, the plan and the truth in {:.1f} s; the guide on {}\n", r["views"].size(), r["seconds"].get<double>(),
+                 r["guide_trajectory"].get<std::string>());
+      fmt::print("geometry: {}\n", r["geometry"].get<std::string>());
     });
   });
 }

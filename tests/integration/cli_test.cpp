@@ -311,6 +311,41 @@ TEST_F(Cli, RegisterXrayFindsTheCtInItsOwnDrrs) {
   EXPECT_NE(sizes.err.find("AP"), std::string::npos) << sizes.err;
 }
 
+TEST_F(Cli, SimSpineXrayThenRegisterThePatientAndTheGuide) {
+  // The simulated C-arm's dataset, then the patient from the isocentre and the guide from the start
+  // a robot would report (5 mm, 5 degrees off); T_ct_component against the truth.
+  const Outcome sim = ignav("sim spine-xray -q --json -o " + at("sx") + " --vertebrae L3-L4 --spacing-mm 2 --size 128 --pixel-mm 2.4");
+  ASSERT_EQ(sim.exit_code, 0) << sim.err;
+  for (const char* file : {"ct.nrrd", "plan.mrk.json", "drill_guide.stl", "geometry.json", "AP.nrrd", "LAT.nrrd", "OBL40.nrrd", "truth.json"})
+    EXPECT_TRUE(fs::exists(dir_ / "sx" / file)) << file;
+  const Outcome r = ignav("register xray --json --ct " + at("sx/ct.nrrd") + " --geometry " + at("sx/geometry.json") + " --search-mm 10 --search-deg 5" +
+                          " --component " + at("sx/drill_guide.stl") + " --component-init " + at("sx/T_carm_component_start.txt") + " -o " + at("out"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json d = json::parse(r.out);
+  for (const char* key : {"T_carm_ct", "T_carm_component", "T_ct_component", "component", "similarity", "overlays", "seconds"}) EXPECT_TRUE(d.contains(key)) << key;
+  EXPECT_EQ(d["component"]["start"], "given");
+  EXPECT_TRUE(fs::exists(dir_ / "out" / "T_ct_component.txt"));
+  const auto matrix = [](const json& m) {
+    Eigen::Matrix4d T;
+    for (int i = 0; i < 16; ++i) T(i / 4, i % 4) = m[static_cast<std::size_t>(i)].get<double>();
+    return T;
+  };
+  std::ifstream truth_file(dir_ / "sx" / "truth.json");
+  const json truth = json::parse(truth_file);
+  const Eigen::Matrix4d found = matrix(d["T_ct_component"]), expected = matrix(truth["T_ct_component"]);
+  // The guide's tip in the CT (the patient's error and the guide's together), 2 mm voxels and 1.4 mm pixels at the isocentre.
+  EXPECT_LT((found.block<3, 1>(0, 3) - expected.block<3, 1>(0, 3)).norm(), 1.0) << found << "\n" << expected;
+  const double axes = found.col(2).head<3>().dot(expected.col(2).head<3>());
+  EXPECT_GT(axes, std::cos(1.0 * std::numbers::pi / 180));
+  // An open mesh is refused, naming the edge.
+  std::ofstream(dir_ / "open.obj") << "v 0 0 0\nv 10 0 0\nv 0 10 0\nv 0 0 10\nf 1 3 2\nf 1 2 4\nf 1 4 3\n";
+  const Outcome open = ignav("register xray --ct " + at("sx/ct.nrrd") + " --geometry " + at("sx/geometry.json") + " --levels 4 --component " + at("open.obj") +
+                             " --component-init " + at("sx/T_carm_component_start.txt") + " -o " + at("out2"));
+  EXPECT_EQ(open.exit_code, 2) << open.err;
+  EXPECT_NE(open.err.find("not closed"), std::string::npos) << open.err;
+  EXPECT_EQ(ignav("sim spine-xray -o " + at("bad") + " --vertebrae L4-L2").exit_code, 2);
+}
+
 TEST_F(Cli, ConvertKeepsMeshesPointsAndVolumes) {
   const std::string kidney = "'" + (fs::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk").string() + "'";
   ASSERT_EQ(ignav("convert " + kidney + " " + at("kidney.stl")).exit_code, 0);

@@ -92,6 +92,19 @@ Mesh tube_mesh(const TubeShape& s) {
   return m;
 }
 
+Mesh prism_mesh(std::span<const Eigen::Vector2d> outline, std::span<const std::array<std::uint32_t, 3>> cap, double z0, double z1) {
+  Mesh m;
+  const auto n = static_cast<std::uint32_t>(outline.size());
+  for (const auto& p : outline) m.points.emplace_back(p.x(), p.y(), z0);
+  for (const auto& p : outline) m.points.emplace_back(p.x(), p.y(), z1);
+  for (const auto& t : cap) {
+    m.triangles.push_back(Tri{t[0], t[2], t[1]});             // the bottom faces -z
+    m.triangles.push_back(Tri{t[0] + n, t[1] + n, t[2] + n});  // the top faces +z
+  }
+  for (std::uint32_t i = 0; i < n; ++i) quad(m, i, (i + 1) % n, (i + 1) % n + n, i + n);
+  return m;
+}
+
 Mesh merged(std::span<const Mesh> parts) {
   Mesh out;
   for (const Mesh& part : parts) {

@@ -250,9 +250,27 @@ Mesh drill_guide_mesh() {
   cannula.teeth = 4;
   cannula.tooth_mm = 2.0;
   cannula.segments = 32;
-  // The handle's part: an arm out to +x from the cannula's side, and a foot at its end towards +y.
-  const std::array<Mesh, 3> parts{tube_mesh(cannula), box_mesh({3.0, -7.5, 60.0}, {45.0, 7.5, 75.0}), box_mesh({35.0, 7.5, 60.0}, {45.0, 25.0, 75.0})};
+  // The handle's part, one solid: an arm out to +x from the cannula's side and a foot at its end
+  // towards +y, an L-shaped prism (a single surface: two boxes sharing a face would share edges
+  // among four triangles once a file's reader welds their corners).
+  const std::array<Eigen::Vector2d, 7> outline{{{3.0, -7.5}, {45.0, -7.5}, {45.0, 7.5}, {45.0, 25.0}, {35.0, 25.0}, {35.0, 7.5}, {3.0, 7.5}}};
+  const std::array<std::array<std::uint32_t, 3>, 5> cap{{{0, 1, 2}, {0, 2, 5}, {0, 5, 6}, {5, 2, 3}, {5, 3, 4}}};
+  const std::array<Mesh, 2> parts{tube_mesh(cannula), prism_mesh(outline, cap, 60.0, 75.0)};
   return merged(parts);
+}
+
+Rigid3 drill_guide_on(const Trajectory& t, double stand_off_mm, double roll_rad) {
+  const Eigen::Vector3d along = (t.target_lps_mm - t.entry_lps_mm).normalized();
+  const Eigen::Vector3d z = -along;
+  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ());
+  x = x.norm() > 1e-6 ? x.normalized() : Eigen::Vector3d::UnitX();
+  x = Eigen::AngleAxisd(roll_rad, z) * x;
+  Rigid3 T = Rigid3::Identity();
+  T.linear().col(0) = x;
+  T.linear().col(1) = z.cross(x);
+  T.linear().col(2) = z;
+  T.translation() = t.entry_lps_mm - stand_off_mm * along;
+  return T;
 }
 
 }  // namespace ignav::sim

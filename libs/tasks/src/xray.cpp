@@ -4,6 +4,8 @@
 #include <algorithm>
 #include <chrono>
 #include <numeric>
+#include <numbers>
+#include <random>
 
 #include <Eigen/Eigenvalues>
 #include <fmt/format.h>
@@ -12,6 +14,8 @@
 #include "ignav/core/rigid.hpp"
 #include "ignav/io/carm_io.hpp"
 #include "ignav/io/json_values.hpp"
+#include "ignav/io/mesh_io.hpp"
+#include "ignav/io/plan_io.hpp"
 #include "ignav/io/transform_io.hpp"
 #include "ignav/io/volume_io.hpp"
 #include "ignav/xray/metrics.hpp"
@@ -108,6 +112,52 @@ Result<void> write_overlay(const std::filesystem::path& file, const Radiograph& 
   return {};
 }
 
+Result<Rigid3> read_pose(const std::filesystem::path& file, std::string_view name) {
+  auto matrices = io::read_matrices(file);
+  if (!matrices) return std::unexpected(matrices.error());
+  if (matrices->size() != 1) return fail(Errc::invalid_argument, fmt::format("{}: expected one 4x4 {}, found {}", file.string(), name, matrices->size()));
+  auto T = to_rigid(matrices->front());
+  if (!T) return fail(T.error(), fmt::format("{}: {} ", file.string(), name));
+  return *T;
+}
+
+struct ComponentFound {
+  xray::Component component;
+  xray::ComponentRegistrationResult result;
+  Rigid3 start;
+  bool located = false;
+};
+
+/// The component registered on the patient's DRRs (the backgrounds), from its given start or located.
+Result<ComponentFound> register_component_task(const XrayRegistrationTaskOptions& o, std::span<const xray::XrayView> views,
+                                               std::span<const Radiograph> backgrounds) {
+  auto mesh = io::read_mesh(o.component);
+  if (!mesh) return std::unexpected(mesh.error());
+  auto component = xray::make_component(std::move(*mesh), o.component_mu_per_mm);
+  if (!component) return fail(component.error(), fmt::format("{}: ", o.component.string()));
+  ComponentFound out;
+  out.component = std::move(*component);
+  xray::ComponentRegistrationOptions options = o.component_registration;
+  if (!o.component_init.empty()) {
+    auto T = read_pose(o.component_init, "T_carm_component");
+    if (!T) return std::unexpected(T.error());
+    out.start = *T;
+  } else {
+    auto located = xray::locate_component(out.component, views, backgrounds);
+    if (!located) return fail(located.error(), "the component, without --component-init: ");
+    out.start = *located;
+    out.located = true;
+    // A located start is tens of mm and degrees off (its moments): search wider.
+    options.search_mm *= 1.5;
+    options.search_deg *= 2;
+    options.global_restarts = std::max(options.global_restarts, 3);
+  }
+  auto r = xray::register_component(out.component, views, backgrounds, out.start, options);
+  if (!r) return std::unexpected(r.error());
+  out.result = std::move(*r);
+  return out;
+}
+
 }  // namespace
 
 Result<json> register_xray(const XrayRegistrationTaskOptions& o) {
@@ -128,11 +178,8 @@ Result<json> register_xray(const XrayRegistrationTaskOptions& o) {
   Rigid3 T_start = Rigid3::Identity();
   json report;
   if (!o.init.empty()) {
-    auto matrices = io::read_matrices(o.init);
-    if (!matrices) return std::unexpected(matrices.error());
-    if (matrices->size() != 1) return fail(Errc::invalid_argument, fmt::format("{}: expected one 4x4 T_carm_ct, found {}", o.init.string(), matrices->size()));
-    auto T = to_rigid(matrices->front());
-    if (!T) return fail(T.error(), fmt::format("{}: T_carm_ct ", o.init.string()));
+    auto T = read_pose(o.init, "T_carm_ct");
+    if (!T) return std::unexpected(T.error());
     T_start = *T;
   } else {
     auto iso = views_isocentre(*views);
@@ -146,23 +193,157 @@ Result<json> register_xray(const XrayRegistrationTaskOptions& o) {
   std::filesystem::create_directories(o.out, ec);
   if (ec) return fail(Errc::io, fmt::format("{}: cannot create the folder: {}", o.out.string(), ec.message()));
   if (auto ok = io::write_matrices(o.out / "T_carm_ct.txt", {r->T_carm_ct.matrix()}); !ok) return std::unexpected(ok.error());
-  json per_view = json::array(), overlays = json::array();
-  for (std::size_t i = 0; i < xviews.size(); ++i) {
-    auto drr = xray::render_drr(*mu, xviews[i].view, r->T_carm_ct);
+  std::vector<Radiograph> drrs;
+  for (const auto& v : xviews) {
+    auto drr = xray::render_drr(*mu, v.view, r->T_carm_ct);
     if (!drr) return std::unexpected(drr.error());
+    drrs.push_back(std::move(*drr));
+  }
+  const auto named = [&](const std::vector<double>& values) {
+    json rows = json::array();
+    for (std::size_t i = 0; i < xviews.size() && i < values.size(); ++i) rows.push_back({{"name", xviews[i].view.name}, {"value", values[i]}});
+    return rows;
+  };
+  std::vector<Radiograph> models = drrs;  // what the overlays outline: the patient, and the component where there is one
+  if (!o.component.empty()) {
+    auto c = register_component_task(o, xviews, drrs);
+    if (!c) return std::unexpected(c.error());
+    for (std::size_t i = 0; i < xviews.size(); ++i)
+      if (auto p = xray::render_component(c->component, xviews[i].view, c->result.T_carm_component))
+        for (std::size_t k = 0; k < p->values.size(); ++k) models[i].values[k] += p->values[k];
+    const Rigid3 T_ct_component = r->T_carm_ct.inverse() * c->result.T_carm_component;
+    if (auto ok = io::write_matrices(o.out / "T_carm_component.txt", {c->result.T_carm_component.matrix()}); !ok) return std::unexpected(ok.error());
+    if (auto ok = io::write_matrices(o.out / "T_ct_component.txt", {T_ct_component.matrix()}); !ok) return std::unexpected(ok.error());
+    report["T_carm_component"] = io::to_json_row_major(c->result.T_carm_component.matrix());
+    report["T_ct_component"] = io::to_json_row_major(T_ct_component.matrix());
+    report["component"] = {{"start", c->located ? "located" : "given"},
+                           {"T_start", io::to_json_row_major(c->start.matrix())},
+                           {"metric", std::string(xray::to_string(o.component_registration.metric))},
+                           {"similarity", {{"views", named(c->result.similarity_per_view)}, {"mean", c->result.similarity}}},
+                           {"evaluations", c->result.evaluations},
+                           {"seconds", c->result.seconds}};
+  }
+  json overlays = json::array();
+  for (std::size_t i = 0; i < xviews.size(); ++i) {
     const auto file = o.out / (xviews[i].view.name + "_overlay.png");
-    if (auto ok = write_overlay(file, xviews[i].image, *drr); !ok) return std::unexpected(ok.error());
-    per_view.push_back({{"name", xviews[i].view.name}, {"value", r->similarity_per_view[i]}});
+    if (auto ok = write_overlay(file, xviews[i].image, models[i]); !ok) return std::unexpected(ok.error());
     overlays.push_back(file.string());
   }
   report.update(json{{"T_carm_ct", io::to_json_row_major(r->T_carm_ct.matrix())},
                      {"T_start", io::to_json_row_major(T_start.matrix())},
                      {"metric", std::string(xray::to_string(o.registration.metric))},
-                     {"similarity", {{"views", per_view}, {"mean", r->similarity}}},
+                     {"similarity", {{"views", named(r->similarity_per_view)}, {"mean", r->similarity}}},
                      {"evaluations", r->evaluations},
                      {"overlays", overlays},
                      {"transform", (o.out / "T_carm_ct.txt").string()},
                      {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}});
+  return report;
+}
+
+Result<std::pair<int, int>> parse_vertebra_range(std::string_view text) {
+  const auto index = [](std::string_view name) -> std::optional<int> {
+    for (int k = 0; k < sim::vertebra_count; ++k)
+      if (sim::vertebra_name(k) == name) return k;
+    return std::nullopt;
+  };
+  const auto dash = text.find('-');
+  const auto first = index(text.substr(0, dash)), last = index(dash == std::string_view::npos ? text : text.substr(dash + 1));
+  if (!first || !last || *first > *last)
+    return fail(Errc::invalid_argument, fmt::format("'{}' is not a range of vertebrae from T1 to L5 such as L2-L4 (superior first)", text));
+  return std::pair{*first, *last};
+}
+
+Result<json> simulate_spine_xray(const SpineXrayTaskOptions& o) {
+  const auto start = std::chrono::steady_clock::now();
+  if (o.view_angles_deg.empty()) return fail(Errc::invalid_argument, "no views: give at least one angle");
+  for (const double x : {o.offset_mm, o.offset_deg, o.start_mm, o.start_deg})
+    if (!(x >= 0) || !std::isfinite(x)) return fail(Errc::invalid_argument, fmt::format("the poses' offsets must be 0 or more, not {}", x));
+  auto phantom = sim::spine_phantom(o.phantom);
+  if (!phantom) return std::unexpected(phantom.error());
+  // The guide's trajectory: named, or the middle vertebra's.
+  std::optional<Trajectory> on;
+  if (o.guide_on != "none") {
+    const auto& all = phantom->plan.trajectories;
+    if (o.guide_on.empty()) {
+      on = all[all.size() / 2];
+    } else {
+      const auto it = std::find_if(all.begin(), all.end(), [&](const Trajectory& t) { return t.label == o.guide_on; });
+      if (it == all.end()) {
+        std::string names;
+        for (const auto& t : all) names += (names.empty() ? "" : ", ") + t.label;
+        return fail(Errc::invalid_argument, fmt::format("the phantom has no trajectory '{}'; it has: {}", o.guide_on, names));
+      }
+      on = *it;
+    }
+  }
+  // The CT's centre at the isocentre, then the offset.
+  std::mt19937 rng(o.pose_seed);
+  std::normal_distribution<double> n(0, 1);
+  const auto direction = [&] {
+    Eigen::Vector3d d(n(rng), n(rng), n(rng));
+    return Eigen::Vector3d(d.normalized());
+  };
+  Rigid3 T_carm_ct = Rigid3::Identity();
+  T_carm_ct.linear() = so3_exp(direction() * o.offset_deg * std::numbers::pi / 180);
+  T_carm_ct.translation() = direction() * o.offset_mm - T_carm_ct.linear() * phantom->ct.centre_lps_mm();
+  auto mu = xray::attenuation(phantom->ct);
+  if (!mu) return std::unexpected(mu.error());
+  std::optional<xray::Component> guide;
+  Rigid3 T_carm_component = Rigid3::Identity();
+  if (on) {
+    auto c = xray::make_component(sim::drill_guide_mesh());
+    if (!c) return std::unexpected(c.error());
+    guide = std::move(*c);
+    T_carm_component = T_carm_ct * sim::drill_guide_on(*on, o.stand_off_mm, o.roll_deg * std::numbers::pi / 180);
+  }
+  std::vector<CarmView> views;
+  for (const double angle : o.view_angles_deg) {
+    const std::string name = angle == 0 ? "AP" : angle == 90 ? "LAT" : fmt::format("OBL{:g}", angle);
+    views.push_back(standard_view(name, angle, o.geometry));
+    views.back().image = name + ".nrrd";
+  }
+  std::vector<sim::PlacedComponent> placed;
+  if (guide) placed.push_back({&*guide, T_carm_component});
+  auto shots = sim::simulate_radiographs(&*mu, T_carm_ct, placed, views, o.exposure);
+  if (!shots) return std::unexpected(shots.error());
+
+  std::error_code ec;
+  std::filesystem::create_directories(o.out, ec);
+  if (ec) return fail(Errc::io, fmt::format("{}: cannot create the folder: {}", o.out.string(), ec.message()));
+  if (auto ok = io::write_volume(o.out / "ct.nrrd", phantom->ct); !ok) return std::unexpected(ok.error());
+  if (auto ok = io::write_plan(o.out / "plan.mrk.json", phantom->plan); !ok) return std::unexpected(ok.error());
+  json view_rows = json::array();
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    if (auto ok = io::write_radiograph(o.out / views[i].image, (*shots)[i].radiograph, views[i].pixel_mm); !ok) return std::unexpected(ok.error());
+    view_rows.push_back({{"name", views[i].name}, {"file", (o.out / views[i].image).string()}});
+  }
+  if (auto ok = io::write_carm_geometry(o.out / "geometry.json", views); !ok) return std::unexpected(ok.error());
+  json truth{{"generator", "ignav sim spine-xray"}, {"T_carm_ct", io::to_json_row_major(T_carm_ct.matrix())}};
+  std::string mesh_file, start_file;
+  if (guide) {
+    mesh_file = (o.out / "drill_guide.stl").string();
+    if (auto ok = io::write_mesh(mesh_file, guide->mesh); !ok) return std::unexpected(ok.error());
+    Rigid3 off = Rigid3::Identity();
+    off.linear() = so3_exp(direction() * o.start_deg * std::numbers::pi / 180);
+    off.translation() = direction() * o.start_mm;
+    start_file = (o.out / "T_carm_component_start.txt").string();
+    if (auto ok = io::write_matrices(start_file, {(T_carm_component * off).matrix()}); !ok) return std::unexpected(ok.error());
+    truth["T_carm_component"] = io::to_json_row_major(T_carm_component.matrix());
+    truth["T_ct_component"] = io::to_json_row_major((T_carm_ct.inverse() * T_carm_component).matrix());
+    truth["guide_trajectory"] = on->label;
+  }
+  if (auto ok = io::write_json_file(o.out / "truth.json", truth); !ok) return std::unexpected(ok.error());
+  json report{{"ct", (o.out / "ct.nrrd").string()},
+              {"plan", (o.out / "plan.mrk.json").string()},
+              {"mesh", mesh_file},
+              {"component_start", start_file},
+              {"geometry", (o.out / "geometry.json").string()},
+              {"views", view_rows},
+              {"truth", (o.out / "truth.json").string()},
+              {"guide_trajectory", on ? on->label : ""},
+              {"T_carm_ct", truth["T_carm_ct"]},
+              {"seconds", std::chrono::duration<double>(std::chrono::steady_clock::now() - start).count()}};
+  if (guide) report["T_carm_component"] = truth["T_carm_component"];
   return report;
 }
 

@@ -4,6 +4,8 @@
 #include <limits>
 #include <numbers>
 
+#include <Eigen/Eigenvalues>
+#include <Eigen/SVD>
 #include <fmt/format.h>
 
 #include "ignav/xray/component.hpp"
@@ -134,9 +136,172 @@ Result<ComponentRegistrationResult> register_component(const Component& componen
   out.T_carm_component = detail::pose_about(T_start, centre, found->best);
   out.evaluations = found->evaluations;
   const double f = score_at(out.T_carm_component, &out.similarity_per_view);
+  if (out.similarity_per_view.empty())
+    return fail(Errc::ill_conditioned, "the component left every view during the search (or reached the source): give a start nearer the truth");
   out.similarity = std::isfinite(f) ? -f : 0.0;
   out.seconds = std::chrono::duration<double>(std::chrono::steady_clock::now() - start_time).count();
   return out;
+}
+
+}  // namespace ignav::xray
+
+namespace ignav::xray {
+
+namespace {
+
+/// The volume's centroid and covariance (mm, mm^2) of a closed, outward mesh, from signed
+/// tetrahedra on the origin: per tetrahedron, the integral of x x^T is V/20 (sum v v^T + s s^T).
+std::pair<Eigen::Vector3d, Eigen::Matrix3d> volume_moments(const Mesh& m) {
+  double volume = 0;
+  Eigen::Vector3d first = Eigen::Vector3d::Zero();
+  Eigen::Matrix3d second = Eigen::Matrix3d::Zero();
+  for (const auto& t : m.triangles) {
+    const Eigen::Vector3d &a = m.points[t[0]], &b = m.points[t[1]], &c = m.points[t[2]];
+    const double v = a.dot(b.cross(c)) / 6;
+    const Eigen::Vector3d s = a + b + c;
+    volume += v;
+    first += v * s / 4;
+    second += v / 20 * (a * a.transpose() + b * b.transpose() + c * c.transpose() + s * s.transpose());
+  }
+  const Eigen::Vector3d centroid = first / volume;
+  return {centroid, second / volume - centroid * centroid.transpose()};
+}
+
+}  // namespace
+
+Result<Rigid3> locate_component(const Component& component, std::span<const XrayView> views, std::span<const Radiograph> backgrounds) {
+  if (views.empty()) return fail(Errc::invalid_argument, "no views to find the component in");
+  if (!backgrounds.empty() && backgrounds.size() != views.size())
+    return fail(Errc::invalid_argument, fmt::format("{} backgrounds for {} views", backgrounds.size(), views.size()));
+  struct Seen {
+    const CarmView* view;
+    Eigen::Vector2d centre;
+    Eigen::Matrix2d covariance;  // pixels^2
+  };
+  std::vector<Seen> seen;
+  std::string cut;  // the views whose residual reaches the image's border: the component is not whole there
+  for (std::size_t i = 0; i < views.size(); ++i) {
+    const auto& v = views[i];
+    if (auto ok = check_view(v.view); !ok) return std::unexpected(ok.error());
+    const auto n = static_cast<std::size_t>(v.view.size_px[0]) * static_cast<std::size_t>(v.view.size_px[1]);
+    if (v.image.values.size() != n || (!backgrounds.empty() && backgrounds[i].values.size() != n))
+      return fail(Errc::invalid_argument, fmt::format("view '{}': an image or background is not its geometry's {}x{} pixels", v.view.name, v.view.size_px[0],
+                                                      v.view.size_px[1]));
+    std::vector<float> residual(n);
+    for (std::size_t k = 0; k < n; ++k) {
+      residual[k] = v.image.values[k] - (backgrounds.empty() ? 0.0f : backgrounds[i].values[k]);
+      if (!std::isfinite(residual[k])) residual[k] = 0.0f;
+    }
+    // The component's pixels: above three robust deviations of the residual (the noise, and what
+    // the background's pose left), and above 0.05 (a quarter millimetre of titanium).
+    std::vector<float> sorted = residual;
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n / 2), sorted.end());
+    const float median = sorted[n / 2];
+    for (float& x : sorted) x = std::abs(x - median);
+    std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n / 2), sorted.end());
+    const float threshold = std::max(0.05f, median + 3 * 1.4826f * sorted[n / 2]);
+    double mass = 0;
+    bool touches = false;
+    Eigen::Vector2d m1 = Eigen::Vector2d::Zero();
+    Eigen::Matrix2d m2 = Eigen::Matrix2d::Zero();
+    for (int r = 0; r < v.view.size_px[1]; ++r)
+      for (int c = 0; c < v.view.size_px[0]; ++c) {
+        const float x = residual[static_cast<std::size_t>(r) * static_cast<std::size_t>(v.view.size_px[0]) + static_cast<std::size_t>(c)];
+        if (!(x > threshold)) continue;
+        touches = touches || c == 0 || r == 0 || c == v.view.size_px[0] - 1 || r == v.view.size_px[1] - 1;
+        const Eigen::Vector2d q(c, r);
+        mass += x;
+        m1 += x * q;
+        m2 += x * q * q.transpose();
+      }
+    if (!(mass > 0)) continue;
+    if (touches) {
+      cut += (cut.empty() ? "'" : ", '") + v.view.name + "'";
+      continue;
+    }
+    const Eigen::Vector2d centre = m1 / mass;
+    seen.push_back({&v.view, centre, m2 / mass - centre * centre.transpose()});
+  }
+  if (seen.size() < 2)
+    return fail(Errc::ill_conditioned, fmt::format("the component shows whole in {} view(s){}: locating it needs two; give a start", seen.size(),
+                                                   cut.empty() ? "" : fmt::format(" (it leaves the image in {})", cut)));
+  // The centroid: the point nearest every view's ray through its residual's centre.
+  Eigen::Matrix3d A = Eigen::Matrix3d::Zero();
+  Eigen::Vector3d b = Eigen::Vector3d::Zero();
+  for (const auto& s : seen) {
+    const Eigen::Vector3d d = (pixel_centre(*s.view, s.centre.x(), s.centre.y()) - s.view->source_mm).normalized();
+    const Eigen::Matrix3d P = Eigen::Matrix3d::Identity() - d * d.transpose();
+    A += P;
+    b += P * s.view->source_mm;
+  }
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> rays(A);
+  if (!(rays.eigenvalues()(0) > 1e-6 * rays.eigenvalues()(2))) return fail(Errc::ill_conditioned, "the views that show the component look along one line");
+  const Eigen::Vector3d centroid = A.ldlt().solve(b);
+  // The 3D covariance S from each view's: C_i = P_i S P_i^T, P_i its local projection at the
+  // centroid (detector axes, magnified, in pixels); six unknowns, three equations a view.
+  Eigen::MatrixXd M(3 * static_cast<Eigen::Index>(seen.size()), 6);
+  Eigen::VectorXd y(3 * static_cast<Eigen::Index>(seen.size()));
+  const std::array<std::pair<int, int>, 6> entries{{{0, 0}, {1, 1}, {2, 2}, {0, 1}, {0, 2}, {1, 2}}};
+  for (std::size_t i = 0; i < seen.size(); ++i) {
+    const CarmView& v = *seen[i].view;
+    const Eigen::Vector3d n = detector_normal(v);
+    const double magnification = n.dot(v.detector_origin_mm - v.source_mm) / n.dot(centroid - v.source_mm);
+    Eigen::Matrix<double, 2, 3> P;
+    P.row(0) = v.detector_u.transpose() * magnification / v.pixel_mm.x();
+    P.row(1) = v.detector_v.transpose() * magnification / v.pixel_mm.y();
+    const std::array<std::pair<int, int>, 3> rows{{{0, 0}, {1, 1}, {0, 1}}};
+    for (std::size_t r = 0; r < 3; ++r) {
+      const auto [a, c] = rows[r];
+      const auto row = static_cast<Eigen::Index>(3 * i + r);
+      for (std::size_t e = 0; e < 6; ++e) {
+        const auto [j, k] = entries[e];
+        M(row, static_cast<Eigen::Index>(e)) = j == k ? P(a, j) * P(c, k) : P(a, j) * P(c, k) + P(a, k) * P(c, j);
+      }
+      y(row) = seen[i].covariance(a, c);
+    }
+  }
+  const Eigen::JacobiSVD<Eigen::MatrixXd> svd(M, Eigen::ComputeThinU | Eigen::ComputeThinV);
+  if (!(svd.singularValues()(5) > 1e-3 * svd.singularValues()(0)))
+    return fail(Errc::ill_conditioned, "the views do not determine the component's orientation (two views about one axis?): add an oblique view or give a start");
+  const Eigen::VectorXd s = svd.solve(y);
+  Eigen::Matrix3d S;
+  S << s(0), s(3), s(4), s(3), s(1), s(5), s(4), s(5), s(2);
+  const auto [body_centroid, body_covariance] = volume_moments(component.mesh);
+  const Eigen::SelfAdjointEigenSolver<Eigen::Matrix3d> seen_axes(S), body_axes(body_covariance);
+  const Eigen::Vector3d ev = body_axes.eigenvalues();
+  if (!(ev(1) - ev(0) > 0.05 * ev(2)) || !(ev(2) - ev(1) > 0.05 * ev(2)))
+    return fail(Errc::ill_conditioned, "the component's own axes are not distinct (it looks alike turned): give a start");
+  // The four rotations that take the mesh's axes onto the seen ones; the best by GC.
+  std::optional<Rigid3> best;
+  double best_score = -std::numeric_limits<double>::infinity();
+  for (int signs = 0; signs < 4; ++signs) {
+    const Eigen::Vector3d d((signs & 1) ? -1.0 : 1.0, (signs & 2) ? -1.0 : 1.0, 1.0);
+    Eigen::Matrix3d R = seen_axes.eigenvectors() * d.asDiagonal() * body_axes.eigenvectors().transpose();
+    if (R.determinant() < 0) R = seen_axes.eigenvectors() * Eigen::Vector3d(d.x(), d.y(), -1.0).asDiagonal() * body_axes.eigenvectors().transpose();
+    Rigid3 T = Rigid3::Identity();
+    T.linear() = R;
+    T.translation() = centroid - R * body_centroid;
+    double score = 0;
+    for (std::size_t i = 0; i < views.size(); ++i) {
+      auto r = render_component(component, views[i].view, T);
+      if (!r) {
+        score = -std::numeric_limits<double>::infinity();
+        break;
+      }
+      const auto box = footprint(component, views[i].view, T);
+      if (!box) continue;
+      if (!backgrounds.empty())
+        for (std::size_t k = 0; k < r->values.size(); ++k) r->values[k] += backgrounds[i].values[k];
+      auto g = gradient_correlation(*r, views[i].image, neighbourhood(views[i].view, *box, 10.0));
+      if (g) score += *g;
+    }
+    if (score > best_score) {
+      best_score = score;
+      best = T;
+    }
+  }
+  if (!best) return fail(Errc::ill_conditioned, "no orientation of the component renders in the views: give a start");
+  return *best;
 }
 
 }  // namespace ignav::xray

@@ -2,7 +2,8 @@
 // Known-component registration on the simulated C-arm: the spine phantom (L2 to L4) and the drill
 // guide standing off a planned pedicle trajectory, three views with counting noise and scatter; the
 // patient registered first (with the guide in the images), then the guide from 5 mm and 5 degrees
-// off; its tip and axis against the truth. And bad input.
+// off, or from no start at all (located from the residuals' moments); its tip and axis against the
+// truth. And bad input.
 #include <cmath>
 
 #include <gtest/gtest.h>
@@ -22,20 +23,6 @@ Rigid3 offset(const Rigid3& T, const Eigen::Vector3d& mm, const Eigen::Vector3d&
   return d * T;
 }
 
-/// The guide's pose on a trajectory: its tip `stand_off_mm` before the entry, -z along the path.
-Rigid3 guide_on(const Trajectory& t, double stand_off_mm, double roll_rad) {
-  const Eigen::Vector3d along = (t.target_lps_mm - t.entry_lps_mm).normalized();
-  const Eigen::Vector3d z = -along;
-  Eigen::Vector3d x = z.cross(Eigen::Vector3d::UnitZ()).normalized();
-  x = Eigen::AngleAxisd(roll_rad, z) * x;
-  Rigid3 T = Rigid3::Identity();
-  T.linear().col(0) = x;
-  T.linear().col(1) = z.cross(x);
-  T.linear().col(2) = z;
-  T.translation() = t.entry_lps_mm - stand_off_mm * along;
-  return T;
-}
-
 struct Scene {
   sim::SpinePhantom phantom;
   AttenuationVolume mu;
@@ -44,8 +31,8 @@ struct Scene {
   Rigid3 T_carm_ct, T_carm_guide;
 };
 
-const Scene& scene() {
-  static const Scene built = [] {
+Scene make_scene(double pixel_mm) {
+  {
     Scene s;
     sim::SpinePhantomOptions o;
     o.first = 13;
@@ -60,17 +47,27 @@ const Scene& scene() {
     s.T_carm_ct = Rigid3::Identity();
     s.T_carm_ct.linear() = so3_exp(Eigen::Vector3d(0.03, -0.02, 0.04));
     s.T_carm_ct.translation() = -(s.T_carm_ct.linear() * l3) + Eigen::Vector3d(2, -1, 3);
-    s.T_carm_guide = s.T_carm_ct * guide_on(s.phantom.plan.trajectories[1], 5.0, 0.3);
+    s.T_carm_guide = s.T_carm_ct * sim::drill_guide_on(s.phantom.plan.trajectories[1], 5.0, 0.3);
     StandardViewGeometry g;
     g.size_px = {192, 192};
-    g.pixel_mm = {1.6, 1.6};
+    g.pixel_mm = {pixel_mm, pixel_mm};
     std::vector<CarmView> views{standard_view("AP", 0, g), standard_view("LAT", 90, g), standard_view("OBL", 40, g)};
     const sim::PlacedComponent placed{&s.guide, s.T_carm_guide};
     auto shots = sim::simulate_radiographs(&s.mu, s.T_carm_ct, std::span(&placed, 1), views, {});
     for (std::size_t i = 0; i < views.size(); ++i) s.views.push_back({views[i], std::move((*shots)[i].radiograph)});
     return s;
-  }();
-  return built;
+  }
+}
+
+const Scene& scene() {
+  static const Scene s = make_scene(1.6);
+  return s;
+}
+
+/// The guide whole in every view (1.6 mm pixels cut its handle off in the lateral and oblique views).
+const Scene& wide_scene() {
+  static const Scene s = make_scene(2.6);
+  return s;
 }
 
 double tip_error(const Rigid3& a, const Rigid3& b) { return (a.translation() - b.translation()).norm(); }
@@ -105,6 +102,28 @@ TEST(ComponentRegistration, FindsTheGuideFromFiveMillimetresAndFiveDegrees) {
   EXPECT_LT(tip_error(found->T_carm_component, s.T_carm_guide), 0.5);
   EXPECT_LT(axis_error_deg(found->T_carm_component, s.T_carm_guide), 0.5);
   ASSERT_EQ(found->similarity_per_view.size(), 3u);
+}
+
+TEST(ComponentRegistration, LocatesTheGuideWithoutAStart) {
+  const Scene& s = wide_scene();
+  std::vector<Radiograph> backgrounds;
+  for (const auto& v : s.views) backgrounds.push_back(*render_drr(s.mu, v.view, s.T_carm_ct));
+  const auto start = locate_component(s.guide, s.views, backgrounds);
+  ASSERT_TRUE(start) << start.error().message;
+  const Rigid3 d = start->inverse() * s.T_carm_guide;
+  RecordProperty("located_mm", std::to_string((start->translation() - s.T_carm_guide.translation()).norm()));
+  RecordProperty("located_deg", std::to_string(so3_log(d.linear()).norm() * 180 / std::numbers::pi));
+  EXPECT_LT((start->translation() - s.T_carm_guide.translation()).norm(), 40.0);
+  EXPECT_LT(so3_log(d.linear()).norm() * 180 / std::numbers::pi, 30.0);
+  ComponentRegistrationOptions o;  // the wider search a located start needs
+  o.search_mm = 15;
+  o.search_deg = 20;
+  o.global_restarts = 3;
+  const auto found = register_component(s.guide, s.views, backgrounds, *start, o);
+  ASSERT_TRUE(found);
+  // 2.6 mm pixels (1.6 mm at the isocentre): 0.67 mm and 0.52 degrees.
+  EXPECT_LT(tip_error(found->T_carm_component, s.T_carm_guide), 1.0);
+  EXPECT_LT(axis_error_deg(found->T_carm_component, s.T_carm_guide), 1.0);
 }
 
 TEST(ComponentRegistration, RefusesBadInput) {

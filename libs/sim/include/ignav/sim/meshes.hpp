@@ -31,6 +31,10 @@ struct TubeShape {
 };
 [[nodiscard]] Mesh tube_mesh(const TubeShape& shape);
 
+/// A prism: the outline (counter-clockwise about +z, a simple polygon) from z0 to z1, its caps
+/// the given triangles of outline indices (counter-clockwise too).
+[[nodiscard]] Mesh prism_mesh(std::span<const Eigen::Vector2d> outline, std::span<const std::array<std::uint32_t, 3>> cap, double z0, double z1);
+
 /// The parts in one mesh (their points and triangles side by side; overlapping parts count twice in a path length).
 [[nodiscard]] Mesh merged(std::span<const Mesh> parts);
 [[nodiscard]] Mesh transformed(Mesh mesh, const Rigid3& T);

@@ -68,4 +68,9 @@ struct SpinePhantom {
 /// long, four 2 mm teeth; the handle's part 15 mm wide from z = 60 to 75, reaching 45 mm out.
 [[nodiscard]] Mesh drill_guide_mesh();
 
+/// The guide's pose aligned with a trajectory (T_lps_guide): its tip stand_off_mm before the
+/// entry on the trajectory's line, -z along it (entry to target), turned roll_rad about it from
+/// the handle's pointing along the trajectory's direction crossed with the patient's z.
+[[nodiscard]] Rigid3 drill_guide_on(const Trajectory& trajectory, double stand_off_mm = 5.0, double roll_rad = 0.0);
+
 }  // namespace ignav::sim
