@@ -15,6 +15,7 @@
 #include "cli.hpp"
 #include "ignav/experiments/evaluations.hpp"
 #include "ignav/experiments/needle_robot_eval.hpp"
+#include "ignav/experiments/summaries.hpp"
 #include "ignav/sim/accuracy_experiment.hpp"
 
 namespace ignav::cli {
@@ -39,36 +40,6 @@ Result<void> wait_for_placement(const sim::AccuracyLocation& where) {
   return {};
 }
 
-void print_accuracy(const json& r) {
-  const auto cell = [](const json& v) { return v.is_null() ? std::string("   --") : fmt::format("{:5.2f}", v.get<double>()); };
-  fmt::print("TRE (mm) over {} points in [0,100]^3 mm: paper's method | ignav ({} frames per location, camera {})\n\n",
-             r["targets"].get<int>(), r["frames_per_location"].get<int>(), r["camera"].get<std::string>());
-  fmt::print("{:10}{:^18}{:^18}{:^18}\n", "", "a", "b", "c");
-  const auto& rows = r["locations"];
-  for (int row = 0; row < 3; ++row) {
-    for (int h = 0; h < 3; ++h) {
-      std::string line = h == 0 ? fmt::format("r{} ", row + 1) : "   ";
-      line += fmt::format("{:>4g} mm ", rows[static_cast<std::size_t>(row * 9 + h)]["height_mm"].get<double>());
-      for (int col = 0; col < 3; ++col) {
-        const auto& x = rows[static_cast<std::size_t>(row * 9 + col * 3 + h)];
-        line += fmt::format("  {} | {}    ", cell(x["tre_paper_mm"]), cell(x["tre_ignav_mm"]));
-      }
-      fmt::print("{}\n", line);
-    }
-  }
-  const auto stats = [](const json& s) {
-    return fmt::format("median {:.2f} mm, p95 {:.2f} mm, max {:.2f} mm ({} of 27 locations)", s["median_mm"].get<double>(),
-                       s["p95_mm"].get<double>(), s["max_mm"].get<double>(), s["locations_measured"].get<int>());
-  };
-  fmt::print("\npaper's method (one marker each, one frame, no refinement): {}\n", stats(r["paper"]));
-  fmt::print("ignav (two-marker plates, edge-refined corners, {} frames averaged): {}\n", r["frames_per_location"].get<int>(),
-             stats(r["ignav"]));
-  fmt::print("ignav's median is {:.1f}x lower; target (median < 2 mm, >= 5x lower): {}\n", r["ratio_median"].get<double>(),
-             r["target_met"].get<bool>() ? "met" : "NOT met");
-  for (const auto& x : rows) {
-    if (!x["note"].get<std::string>().empty()) fmt::print("  {}: {}\n", x["location"].get<std::string>(), x["note"].get<std::string>());
-  }
-}
 
 struct RateCommand : experiments::TrackingRateOptions {
   std::string size = "640x480";
@@ -103,7 +74,7 @@ void add_accuracy(CLI::App& eval, int& exit_code) {
     ProgressBar bar("27 locations", a->common);
     a->progress = [&bar](double f) { bar.update(f); };
     a->wait_for_placement = wait_for_placement;
-    conclude("eval tracking-accuracy", experiments::run_tracking_accuracy(*a), a->common, exit_code, print_accuracy);
+    conclude("eval tracking-accuracy", experiments::run_tracking_accuracy(*a), a->common, exit_code, [](const json& x) { fmt::print("{}", experiments::tracking_accuracy_summary(x)); });
   });
 }
 
@@ -141,19 +112,8 @@ void add_mc(CLI::App& eval, int& exit_code) {
   mc->callback([q, &exit_code] {
     ProgressBar bar("Monte Carlo", q->common);
     q->progress = [&bar](double f) { bar.update(f); };
-    conclude("eval registration-mc", experiments::run_registration_mc(*q), q->common, exit_code, [&](const json& x) {
-      fmt::print("{} candidates, {} repetitions per N, FLE {:.2f} mm ({:.1f} s)\n", x["candidates"].get<std::size_t>(),
-                 x["repetitions"].get<std::size_t>(), x["fle_mm"].get<double>(), x["seconds"].get<double>());
-      fmt::print("   N    FRE   FLE est   TRE rms   TRE p95   TRE pred   corr(FRE,TRE)\n");
-      for (const auto& row : x["rows"]) {
-        fmt::print("  {:2}  {:5.3f}    {:5.3f}     {:5.3f}     {:5.3f}      {:5.3f}        {:+.2f}\n", row["points"].get<std::size_t>(),
-                   row["fre_rms_mm"].get<double>(), row["fle_estimate_rms_mm"].get<double>(), row["tre_rms_mm"].get<double>(),
-                   row["tre_p95_mm"].get<double>(), row["predicted_tre_rms_mm"].get<double>(), row["fre_tre_correlation"].get<double>());
-      }
-      fmt::print("FRE and TRE are uncorrelated: a small FRE does not mean a small TRE.\n");
-      if (!x["plot"].get<std::string>().empty()) fmt::print("wrote {}\n", x["plot"].get<std::string>());
-      if (!x["csv"].get<std::string>().empty()) fmt::print("wrote {}\n", x["csv"].get<std::string>());
-    });
+    conclude("eval registration-mc", experiments::run_registration_mc(*q), q->common, exit_code,
+             [](const json& x) { fmt::print("{}", experiments::registration_mc_summary(x)); });
   });
 }
 
@@ -195,32 +155,6 @@ struct NeedleRobotCommand : experiments::NeedleRobotEvalOptions {
   Common common;
 };
 
-void print_needle_robot(const json& r) {
-  fmt::print("group position  joints (mm)                   matched/candidates correct  RMS mm  tip mm | motion: commanded  tip err mm  angle err deg\n");
-  for (const auto& s : r["scans"]) {
-    const auto& q = s["joints_mm"];
-    const std::string where = fmt::format("{:3}   {:5}   ({:6.2f} {:6.2f} {:6.2f} {:6.2f})", s["group"].get<int>(), s["position"].get<std::string>(),
-                                          q[0].get<double>(), q[1].get<double>(), q[2].get<double>(), q[3].get<double>());
-    if (s.contains("error")) {
-      fmt::print("{}  not registered: {}\n", where, s["error"].get<std::string>());
-      continue;
-    }
-    std::string motion;
-    if (s.contains("motion"))
-      motion = fmt::format("{:6.2f} mm {:4.1f} deg   {:7.3f}     {:7.3f}", s["motion"]["commanded_mm"].get<double>(), s["motion"]["commanded_deg"].get<double>(),
-                           s["motion"]["tip_error_mm"].get<double>(), s["motion"]["angle_error_deg"].get<double>());
-    fmt::print("{}   {:2}/{:<2}      {:2}     {:6.3f}  {:6.3f} | {}\n", where, s["matched"].get<int>(), s["candidates"].get<int>(), s["correct"].get<int>(),
-               s["rms_mm"].get<double>(), s["tip_error_mm"].get<double>(), motion);
-  }
-  const auto& m = r["summary"];
-  fmt::print("{} of {} scans registered, {} with every bead found, {} with every bead labelled right (the study's principal-axis sort: {}); RMS {:.3f} +- {:.3f} mm (max {:.3f}); tip "
-             "error max {:.3f} mm; motion tip error max {:.3f} mm; detection {:.3f} s per scan (study: 12 of 12, {} mm, {} s)\n",
-             m["detected"].get<int>(), m["scans"].get<int>(), m["all_found"].get<int>(), m["all_correct"].get<int>(),
-             m["baseline_all_correct"].get<int>(), m["rms_mm"]["mean"].get<double>(),
-             m["rms_mm"]["sd"].get<double>(), m["rms_mm"]["max"].get<double>(), m["tip_error_mm"]["max"].get<double>(),
-             m["motion_tip_error_mm"]["max"].get<double>(), m["detect_seconds"]["mean"].get<double>(), r["study"]["rms_mm"].get<std::string>(),
-             r["study"]["seconds_per_scan"].get<int>());
-}
 
 void add_needle_robot(CLI::App& eval, int& exit_code) {
   auto* cmd = eval.add_subcommand("needle-robot", "the needle robot's validation protocol in simulation: groups x (home + 3 known positions)");
@@ -245,7 +179,7 @@ void add_needle_robot(CLI::App& eval, int& exit_code) {
     n->dimensions[1] = static_cast<std::size_t>(size->second);
     ProgressBar bar("scans", n->common);
     n->progress = [&bar](double f) { bar.update(f); };
-    conclude("eval needle-robot", experiments::run_needle_robot_eval(*n), n->common, exit_code, print_needle_robot);
+    conclude("eval needle-robot", experiments::run_needle_robot_eval(*n), n->common, exit_code, [](const json& x) { fmt::print("{}", experiments::needle_robot_summary(x)); });
   });
 }
 

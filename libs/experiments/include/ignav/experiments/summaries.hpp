@@ -1,0 +1,19 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// The evaluations' reports as a person reads them (the command line prints these; --json prints
+// the reports themselves): tables and one-line summaries with the study's figures beside ours.
+#pragma once
+
+#include <string>
+
+#include <nlohmann/json.hpp>
+
+namespace ignav::experiments {
+
+/// run_tracking_accuracy's report: the 27 locations' table, both methods' statistics, the target.
+[[nodiscard]] std::string tracking_accuracy_summary(const nlohmann::json& report);
+/// run_registration_mc's report: FRE, the FLE estimate and TRE per N.
+[[nodiscard]] std::string registration_mc_summary(const nlohmann::json& report);
+/// run_needle_robot_eval's report: per scan, then the summary beside the study's.
+[[nodiscard]] std::string needle_robot_summary(const nlohmann::json& report);
+
+}  // namespace ignav::experiments
