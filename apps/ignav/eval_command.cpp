@@ -16,6 +16,7 @@
 #include "ignav/experiments/evaluations.hpp"
 #include "ignav/experiments/needle_robot_eval.hpp"
 #include "ignav/experiments/summaries.hpp"
+#include "ignav/experiments/xray_eval.hpp"
 #include "ignav/sim/accuracy_experiment.hpp"
 
 namespace ignav::cli {
@@ -183,6 +184,28 @@ void add_needle_robot(CLI::App& eval, int& exit_code) {
   });
 }
 
+struct XrayCaptureCommand : experiments::XrayCaptureOptions {
+  Common common;
+};
+
+void add_xray_capture(CLI::App& eval, int& exit_code) {
+  auto* cmd = eval.add_subcommand("xray-capture", "the 3D-2D registration's success rate against the initial offset, on the simulated C-arm");
+  auto x = std::make_shared<XrayCaptureCommand>();
+  cmd->add_option("--offsets-mm", x->offsets_mm, "initial offsets (each with offset x --deg-per-mm degrees)")->delimiter(',')->capture_default_str();
+  cmd->add_option("--deg-per-mm", x->deg_per_mm, "the rotation per mm of offset")->check(finite_range(0, 10))->capture_default_str();
+  cmd->add_option("--trials", x->trials, "registrations per offset")->check(CLI::Range(1, 10000))->capture_default_str();
+  cmd->add_option("--success-mm", x->success_mm, "the mean target error below which a registration succeeds")->check(finite_range(0, 100, true))->capture_default_str();
+  cmd->add_option("--seed", x->seed, "directions and noise")->capture_default_str();
+  cmd->add_option("--plot", x->plot, "the success rate against the offset (PNG)");
+  add_common(*cmd, x->common);
+  cmd->callback([x, &exit_code] {
+    ProgressBar bar("registrations", x->common);
+    x->progress = [&bar](double f) { bar.update(f); };
+    conclude("eval xray-capture", experiments::run_xray_capture_range(*x), x->common, exit_code,
+             [](const json& r) { fmt::print("{}", experiments::xray_capture_summary(r)); });
+  });
+}
+
 }  // namespace
 
 void add_eval_command(CLI::App& app, int& exit_code) {
@@ -193,6 +216,7 @@ void add_eval_command(CLI::App& app, int& exit_code) {
   add_mc(*eval, exit_code);
   add_rate(*eval, exit_code);
   add_needle_robot(*eval, exit_code);
+  add_xray_capture(*eval, exit_code);
 }
 
 }  // namespace ignav::cli

@@ -35,7 +35,7 @@ void add_xray_registration(CLI::App& reg, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--search-mm", x->registration.search_mm, "the global stage's spread per axis")->check(finite_range(0, 500, true))->capture_default_str();
   cmd->add_option("--search-deg", x->registration.search_deg, "the same for the rotations")->check(finite_range(0, 180, true))->capture_default_str();
-  cmd->add_option("--levels", x->registration.levels, "the pyramid's factors, coarse to fine")->capture_default_str();
+  cmd->add_option("--levels", x->registration.levels, "the pyramid's factors, coarse to fine")->delimiter(',')->capture_default_str();
   cmd->add_option("-o,--output", x->out, "the folder for T_carm_ct.txt and the overlays")->capture_default_str();
   cmd->add_option("--component", x->component, "a known component's closed mesh (STL, PLY, VTK, OBJ), registered after the CT");
   cmd->add_option("--component-init", x->component_init, "T_carm_component to start from (default: located from the images)");
@@ -64,7 +64,7 @@ void add_spine_xray(CLI::App& sim_cmd, int& exit_code) {
   cmd->add_option("-o,--output", x->out, "the folder")->required();
   cmd->add_option("--vertebrae", x->vertebrae, "which vertebrae, T1 to L5")->capture_default_str();
   cmd->add_option("--spacing-mm", x->spacing_mm, "the CT's voxels (isotropic)")->check(finite_range(0.2, 10))->capture_default_str();
-  cmd->add_option("--views", x->view_angles_deg, "the C-arm's angles (0 AP, 90 lateral)")->capture_default_str();
+  cmd->add_option("--views", x->view_angles_deg, "the C-arm's angles (0 AP, 90 lateral)")->delimiter(',')->capture_default_str();
   cmd->add_option("--size", x->size, "the detector's pixels per side")->check(CLI::Range(8, 4096))->capture_default_str();
   cmd->add_option("--pixel-mm", x->pixel_mm, "the detector's pixel")->check(finite_range(0.05, 10))->capture_default_str();
   cmd->add_option("--guide-on", x->guide_on, "the trajectory the drill guide stands on (default: the middle vertebra's; none: no guide)");

@@ -346,6 +346,18 @@ TEST_F(Cli, SimSpineXrayThenRegisterThePatientAndTheGuide) {
   EXPECT_EQ(ignav("sim spine-xray -o " + at("bad") + " --vertebrae L4-L2").exit_code, 2);
 }
 
+TEST_F(Cli, EvalXrayCaptureWritesItsTableAndPlot) {
+  const Outcome r = ignav("eval xray-capture --json --trials 1 --offsets-mm 0,20 --plot " + at("capture.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json d = json::parse(r.out);
+  ASSERT_EQ(d["rows"].size(), 2u);
+  EXPECT_EQ(d["rows"][0]["successes"], 1);  // from the truth itself
+  EXPECT_LT(d["rows"][0]["mtre_mm"]["median"].get<double>(), 1.0);
+  EXPECT_DOUBLE_EQ(d["rows"][1]["offset_deg"].get<double>(), 10.0);
+  EXPECT_TRUE(fs::exists(dir_ / "capture.png"));
+  EXPECT_EQ(ignav("eval xray-capture --offsets-mm=-5").exit_code, 2);
+}
+
 TEST_F(Cli, ConvertKeepsMeshesPointsAndVolumes) {
   const std::string kidney = "'" + (fs::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk").string() + "'";
   ASSERT_EQ(ignav("convert " + kidney + " " + at("kidney.stl")).exit_code, 0);

@@ -101,4 +101,17 @@ std::string needle_robot_summary(const json& r) {
   return out;
 }
 
+std::string xray_capture_summary(const json& r) {
+  std::string out = fmt::format("3D-2D capture range: {} views, success = mTRE < {:g} mm\n offset mm  deg   success   mTRE median   max\n", r["views"].size(),
+                                r["success_mm"].get<double>());
+  for (const auto& row : r["rows"])
+    out += fmt::format("  {:6.1f}  {:5.1f}   {:2}/{:<2}     {:8.3f}  {:8.3f}\n", row["offset_mm"].get<double>(), row["offset_deg"].get<double>(),
+                       row["successes"].get<int>(), row["trials"].get<int>(), row["mtre_mm"]["median"].get<double>(), row["mtre_mm"]["max"].get<double>());
+  const double capture = r["capture_mm"].get<double>();
+  out += capture < 0 ? std::string("no offset had every trial succeed") : fmt::format("every trial succeeded up to {:g} mm", capture);
+  out += fmt::format(" ({:.0f} s)\n", r["seconds"].get<double>());
+  if (!r["plot"].get<std::string>().empty()) out += fmt::format("wrote {}\n", r["plot"].get<std::string>());
+  return out;
+}
+
 }  // namespace ignav::experiments

@@ -16,4 +16,7 @@ namespace ignav::experiments {
 /// run_needle_robot_eval's report: per scan, then the summary beside the study's.
 [[nodiscard]] std::string needle_robot_summary(const nlohmann::json& report);
 
+/// run_xray_capture_range's report: the success rate and the mTRE per offset.
+[[nodiscard]] std::string xray_capture_summary(const nlohmann::json& report);
+
 }  // namespace ignav::experiments
