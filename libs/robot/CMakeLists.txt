@@ -2,6 +2,6 @@
 # Robots: the needle robot's kinematics (two parallel stages), its limits and path alignment, and
 # the NeedleRobot interface with its lifecycle. The simulated twin is sim's.
 ignav_add_module(robot
-  SOURCES src/robot.cpp src/needle_robot.cpp
+  SOURCES src/robot.cpp src/needle_robot.cpp src/serial_arm.cpp
   PUBLIC_DEPS ignav::core
   PRIVATE_DEPS fmt::fmt)
