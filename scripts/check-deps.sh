@@ -25,7 +25,7 @@ declare -A allowed=(
   [navigation]="core calibration registration imaging navigation"
   [viewer]="core io imaging navigation robot registration streaming tasks xray viewer"
   [demo]="core io tracking sim calibration navigation demo"
-  [experiments]="core io tracking robot sim registration imaging xray streaming tasks experiments"
+  [experiments]="core io tracking robot sim calibration registration imaging xray streaming tasks experiments"
   [tasks]="core io tracking robot sim calibration registration imaging xray streaming tasks"
 )
 for module in "${!allowed[@]}"; do

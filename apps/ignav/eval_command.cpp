@@ -17,6 +17,7 @@
 #include "ignav/experiments/needle_robot_eval.hpp"
 #include "ignav/experiments/summaries.hpp"
 #include "ignav/experiments/xray_eval.hpp"
+#include "ignav/experiments/xray_robot_eval.hpp"
 #include "ignav/sim/accuracy_experiment.hpp"
 
 namespace ignav::cli {
@@ -206,6 +207,33 @@ void add_xray_capture(CLI::App& eval, int& exit_code) {
   });
 }
 
+struct XrayRobotCommand : experiments::XrayRobotOptions {
+  int guidance_size = 256;
+  Common common;
+};
+
+void add_xray_robot(CLI::App& eval, int& exit_code) {
+  auto* cmd = eval.add_subcommand("xray-robot", "the X-ray guided robot study in simulation: hand-eye by KC-Reg, 17 pedicle trajectories, vs optical tracking");
+  auto x = std::make_shared<XrayRobotCommand>();
+  cmd->add_option("--trajectories", x->trajectories, "labels such as 'L3 left' (default: all 17)")->delimiter(',');
+  cmd->add_option("--calibration-poses", x->calibration_poses, "hand-eye stations")->check(CLI::Range(4, 1000))->capture_default_str();
+  cmd->add_option("--calibration-views", x->calibration_views, "radial views per station")->check(CLI::Range(2, 64))->capture_default_str();
+  cmd->add_option("--ct-spacing-mm", x->ct_spacing_mm, "the phantom CT's voxels")->check(finite_range(0.5, 5))->capture_default_str();
+  cmd->add_option("--guidance-size", x->guidance_size, "the guidance views' pixels per side (the field of view kept: 307 mm)")->check(CLI::Range(32, 2048))->capture_default_str();
+  cmd->add_option("--seed", x->seed, "the room, the noise, the starts")->capture_default_str();
+  cmd->add_option("--tip-plot", x->tip_plot, "TRE_x per vertebra (PNG)");
+  cmd->add_option("--axis-plot", x->axis_plot, "TRE_phi per vertebra (PNG)");
+  add_common(*cmd, x->common);
+  cmd->callback([x, &exit_code] {
+    x->guidance_geometry.size_px = {x->guidance_size, x->guidance_size};
+    x->guidance_geometry.pixel_mm = Eigen::Vector2d::Constant(307.2 / x->guidance_size);
+    ProgressBar bar("xray-robot", x->common);
+    x->progress = [&bar](double f, const std::string&) { bar.update(f); };
+    conclude("eval xray-robot", experiments::run_xray_robot_eval(*x), x->common, exit_code,
+             [](const json& r) { fmt::print("{}", experiments::xray_robot_summary(r)); });
+  });
+}
+
 }  // namespace
 
 void add_eval_command(CLI::App& app, int& exit_code) {
@@ -217,6 +245,7 @@ void add_eval_command(CLI::App& app, int& exit_code) {
   add_rate(*eval, exit_code);
   add_needle_robot(*eval, exit_code);
   add_xray_capture(*eval, exit_code);
+  add_xray_robot(*eval, exit_code);
 }
 
 }  // namespace ignav::cli

@@ -358,6 +358,25 @@ TEST_F(Cli, EvalXrayCaptureWritesItsTableAndPlot) {
   EXPECT_EQ(ignav("eval xray-capture --offsets-mm=-5").exit_code, 2);
 }
 
+TEST_F(Cli, EvalXrayRobotRunsTheChainOnOneTrajectory) {
+  // The whole chain, small: 6 hand-eye stations of 3 views, one trajectory on 128^2 views of a 2.5 mm CT.
+  const Outcome r = ignav("eval xray-robot --json --trajectories 'L3 left' --calibration-poses 6 --calibration-views 3 --ct-spacing-mm 2.5"
+                          " --guidance-size 128 --tip-plot " + at("tip.png"));
+  ASSERT_EQ(r.exit_code, 0) << r.err;
+  const json d = json::parse(r.out);
+  EXPECT_EQ(d["calibration"]["methods"].size(), 8u);
+  ASSERT_EQ(d["trajectories"].size(), 1u);
+  EXPECT_EQ(d["trajectories"][0]["label"], "L3 left");
+  EXPECT_LT(d["trajectories"][0]["kc"]["tip_mm"].get<double>(), 3.0);
+  EXPECT_LT(d["trajectories"][0]["kc"]["axis_deg"].get<double>(), 2.0);
+  EXPECT_LT(d["trajectories"][0]["tracker"]["tip_mm"].get<double>(), 3.0);
+  for (const char* key : {"summary", "targets", "study", "seconds"}) EXPECT_TRUE(d.contains(key)) << key;
+  EXPECT_TRUE(fs::exists(dir_ / "tip.png"));
+  const Outcome bad = ignav("eval xray-robot --trajectories 'L9 left'");
+  EXPECT_EQ(bad.exit_code, 2);
+  EXPECT_NE(bad.err.find("T1 left"), std::string::npos) << bad.err;  // it names those there are
+}
+
 TEST_F(Cli, ConvertKeepsMeshesPointsAndVolumes) {
   const std::string kidney = "'" + (fs::path(IGNAV_TEST_DATA_SOURCE) / "organ_meshes" / "Kidney_kidney.vtk").string() + "'";
   ASSERT_EQ(ignav("convert " + kidney + " " + at("kidney.stl")).exit_code, 0);

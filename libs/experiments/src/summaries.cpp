@@ -114,4 +114,31 @@ std::string xray_capture_summary(const json& r) {
   return out;
 }
 
+std::string xray_robot_summary(const json& r) {
+  std::string out = fmt::format("hand-eye from {} stations x {} views (used: {}):\n  method             X tip mm  X axis deg  leave-one-out mm mean  max\n",
+                                r["calibration"]["poses"].get<int>(), r["calibration"]["views"].get<int>(), r["calibration"]["used"].get<std::string>());
+  for (const auto& m : r["calibration"]["methods"]) {
+    if (m.contains("error")) {
+      out += fmt::format("  {:18} failed: {}\n", m["method"].get<std::string>(), m["error"].get<std::string>());
+      continue;
+    }
+    out += fmt::format("  {:18} {:8.3f}  {:9.3f}  {:20.3f}  {:6.3f}\n", m["method"].get<std::string>(), m["X_tip_error_mm"].get<double>(),
+                       m["X_axis_error_deg"].get<double>(), m["leave_one_out_mm"]["mean"].get<double>(), m["leave_one_out_mm"]["max"].get<double>());
+  }
+  out += "trajectory    KC-Reg: TRE_x mm  TRE_phi deg | tracker: TRE_x mm  TRE_phi deg\n";
+  for (const auto& t : r["trajectories"])
+    out += fmt::format("  {:10}  {:15.3f}  {:11.3f} | {:16.3f}  {:11.3f}\n", t["label"].get<std::string>(), t["kc"]["tip_mm"].get<double>(),
+                       t["kc"]["axis_deg"].get<double>(), t["tracker"]["tip_mm"].get<double>(), t["tracker"]["axis_deg"].get<double>());
+  const auto line = [](const json& s) {
+    return fmt::format("tip {:.2f} +- {:.2f} mm (max {:.2f}), axis {:.2f} +- {:.2f} deg (max {:.2f})", s["tip_mm"]["mean"].get<double>(),
+                       s["tip_mm"]["sd"].get<double>(), s["tip_mm"]["max"].get<double>(), s["axis_deg"]["mean"].get<double>(),
+                       s["axis_deg"]["sd"].get<double>(), s["axis_deg"]["max"].get<double>());
+  };
+  out += fmt::format("KC-Reg:  {}   (study: {})\ntracker: {}   (study: {})\n", line(r["summary"]["kc"]), r["study"]["kc"].get<std::string>(),
+                     line(r["summary"]["tracker"]), r["study"]["tracker"].get<std::string>());
+  out += fmt::format("targets (tip <= 1.5 mm, axis <= 1 deg, better than the tracker): {} ({:.0f} s)\n", r["targets"]["met"].get<bool>() ? "met" : "NOT met",
+                     r["seconds"].get<double>());
+  return out;
+}
+
 }  // namespace ignav::experiments

@@ -157,6 +157,10 @@ Result<SpinePhantom> spine_phantom(const SpinePhantomOptions& o) {
     v.half_depth_mm = s.b;
     v.height_mm = s.h;
     v.medial_angle_rad = s.alpha;
+    const double back = s.lamina + s.spinous;
+    v.spinous_tip_lps_mm = s.T_lps * Eigen::Vector3d(0, s.entry_end[0].y() + back, -s.slope * back);
+    for (int side = 0; side < 2; ++side)
+      v.transverse_tips_lps_mm[static_cast<std::size_t>(side)] = s.T_lps * (s.entry_end[side] + s.transverse * Eigen::Vector3d(side == 0 ? 0.95 : -0.95, 0.3, 0));
     out.vertebrae.push_back(v);
     // The trajectory: in where the pedicle's axis leaves the lamina at the back, to 1.5 half depths
     // into the body from the pedicle's junction.

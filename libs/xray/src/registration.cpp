@@ -89,7 +89,8 @@ Result<Registration3d2dResult> register_3d2d(const AttenuationVolume& mu, std::s
     return fail(Errc::invalid_argument, "the search ranges must be positive, the narrowing at least 1, and each level at least 10 evaluations");
   // The CT's centre in its patient frame: the rotations turn about it.
   const Eigen::Vector3d centre_ijk(0.5 * (mu.dimensions[0] - 1), 0.5 * (mu.dimensions[1] - 1), 0.5 * (mu.dimensions[2] - 1));
-  const Eigen::Vector3d centre = mu.T_ijk_lps.inverse() * centre_ijk;
+  const Eigen::Vector3d centre = o.rotation_centre_lps_mm ? *o.rotation_centre_lps_mm : Eigen::Vector3d(mu.T_ijk_lps.inverse() * centre_ijk);
+  if (!centre.allFinite()) return fail(Errc::invalid_argument, "the rotation centre holds NaN or Inf");
 
   Registration3d2dResult out;
   std::vector<XrayView> coarse;

@@ -19,4 +19,7 @@ namespace ignav::experiments {
 /// run_xray_capture_range's report: the success rate and the mTRE per offset.
 [[nodiscard]] std::string xray_capture_summary(const nlohmann::json& report);
 
+/// run_xray_robot_eval's report: the hand-eye solvers, the trajectories, both methods beside the study's.
+[[nodiscard]] std::string xray_robot_summary(const nlohmann::json& report);
+
 }  // namespace ignav::experiments

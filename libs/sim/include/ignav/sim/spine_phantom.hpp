@@ -52,6 +52,8 @@ struct Vertebra {
   double half_depth_mm = 0;   ///< along y
   double height_mm = 0;
   double medial_angle_rad = 0;
+  Eigen::Vector3d spinous_tip_lps_mm = Eigen::Vector3d::Zero();  ///< the spinous process's posterior end (a landmark)
+  std::array<Eigen::Vector3d, 2> transverse_tips_lps_mm{};       ///< the transverse processes' ends, left then right
 };
 
 struct SpinePhantom {

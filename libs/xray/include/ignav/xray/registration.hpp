@@ -8,6 +8,7 @@
 #pragma once
 
 #include <functional>
+#include <optional>
 #include <span>
 #include <string>
 #include <vector>
@@ -40,6 +41,9 @@ struct Registration3d2dOptions {
   int evaluations_per_level = 900;  ///< per CMA-ES run
   int global_restarts = 3;          ///< the global stage runs this many times from other seeds; the best is kept
   std::uint32_t seed = 1;
+  /// The point (CT patient mm) the rotations turn about; none: the CT's centre. A long CT (a whole
+  /// spine) seen at one level turns best about the point the views look at, not its far centre.
+  std::optional<Eigen::Vector3d> rotation_centre_lps_mm;
   /// After each level: its factor, the evaluations so far and the best similarity.
   std::function<void(int, int, double)> progress;
 };
