@@ -61,14 +61,9 @@ Result<ComponentRegistrationResult> register_component(const Component& componen
   bool seen = false;
   for (std::size_t i = 0; i < views.size(); ++i) {
     const auto& v = views[i];
-    if (auto ok = check_view(v.view); !ok) return std::unexpected(ok.error());
-    const auto n = static_cast<std::size_t>(v.view.size_px[0]) * static_cast<std::size_t>(v.view.size_px[1]);
-    if (v.image.columns != v.view.size_px[0] || v.image.rows != v.view.size_px[1] || v.image.values.size() != n)
-      return fail(Errc::invalid_argument, fmt::format("view '{}': its geometry says {}x{} pixels, its image is {}x{}", v.view.name, v.view.size_px[0],
-                                                      v.view.size_px[1], v.image.columns, v.image.rows));
-    if (!backgrounds.empty() && (backgrounds[i].columns != v.image.columns || backgrounds[i].rows != v.image.rows || backgrounds[i].values.size() != n))
-      return fail(Errc::invalid_argument, fmt::format("view '{}': its background is {}x{}, not its image's size", v.view.name, backgrounds[i].columns,
-                                                      backgrounds[i].rows));
+    if (auto ok = detail::check_image(v.view, v.image); !ok) return std::unexpected(ok.error());
+    if (!backgrounds.empty())
+      if (auto ok = detail::check_image(v.view, backgrounds[i], "background"); !ok) return std::unexpected(ok.error());
     seen = seen || footprint(component, v.view, T_start).has_value();
   }
   if (!seen) return fail(Errc::ill_conditioned, "the component projects onto no view at its starting pose: give a start that puts it in view");
@@ -182,11 +177,10 @@ Result<Rigid3> locate_component(const Component& component, std::span<const Xray
   std::string cut;  // the views whose residual reaches the image's border: the component is not whole there
   for (std::size_t i = 0; i < views.size(); ++i) {
     const auto& v = views[i];
-    if (auto ok = check_view(v.view); !ok) return std::unexpected(ok.error());
-    const auto n = static_cast<std::size_t>(v.view.size_px[0]) * static_cast<std::size_t>(v.view.size_px[1]);
-    if (v.image.values.size() != n || (!backgrounds.empty() && backgrounds[i].values.size() != n))
-      return fail(Errc::invalid_argument, fmt::format("view '{}': an image or background is not its geometry's {}x{} pixels", v.view.name, v.view.size_px[0],
-                                                      v.view.size_px[1]));
+    if (auto ok = detail::check_image(v.view, v.image); !ok) return std::unexpected(ok.error());
+    if (!backgrounds.empty())
+      if (auto ok = detail::check_image(v.view, backgrounds[i], "background"); !ok) return std::unexpected(ok.error());
+    const auto n = v.image.values.size();
     std::vector<float> residual(n);
     for (std::size_t k = 0; k < n; ++k) {
       residual[k] = v.image.values[k] - (backgrounds.empty() ? 0.0f : backgrounds[i].values[k]);

@@ -1,6 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "internal.hpp"
 
+#include <cmath>
 #include <numbers>
 
 #include <Eigen/Geometry>
@@ -25,6 +26,19 @@ Result<std::array<int, 4>> region_of(const CarmView& view, const std::optional<s
     return fail(Errc::invalid_argument, fmt::format("view '{}': the region ({}, {}) {}x{} is not inside its {}x{} image", view.name, r[0], r[1], r[2], r[3],
                                                     view.size_px[0], view.size_px[1]));
   return r;
+}
+
+Result<void> check_image(const CarmView& view, const Radiograph& image, std::string_view what) {
+  if (auto ok = check_view(view); !ok) return std::unexpected(ok.error());
+  if (image.columns != view.size_px[0] || image.rows != view.size_px[1] ||
+      image.values.size() != static_cast<std::size_t>(image.columns) * static_cast<std::size_t>(image.rows))
+    return fail(Errc::invalid_argument, fmt::format("view '{}': its geometry says {}x{} pixels, its {} is {}x{}", view.name, view.size_px[0],
+                                                    view.size_px[1], what, image.columns, image.rows));
+  for (std::size_t i = 0; i < image.values.size(); ++i)
+    if (!std::isfinite(image.values[i]))
+      return fail(Errc::invalid_argument, fmt::format("view '{}': its {} holds NaN or Inf (pixel {}, {} first)", view.name, what,
+                                                      i % static_cast<std::size_t>(image.columns), i / static_cast<std::size_t>(image.columns)));
+  return {};
 }
 
 Result<SearchOutcome> coarse_to_fine(const std::function<double(std::size_t, const Eigen::VectorXd&)>& objective, const LevelSearch& s,

@@ -9,6 +9,7 @@
 #include <array>
 #include <cstdint>
 #include <optional>
+#include <string_view>
 #include <functional>
 #include <vector>
 
@@ -49,6 +50,10 @@ template <class Options>
 /// The region (first column, first row, columns, rows) to render: the whole image without one;
 /// invalid_argument, naming the view, for a region not inside it.
 [[nodiscard]] Result<std::array<int, 4>> region_of(const CarmView& view, const std::optional<std::array<int, 4>>& roi);
+
+/// A view and its radiograph fit for registering to: check_view's checks, the image the geometry's
+/// size, every value finite (invalid_argument naming the view and the first bad pixel).
+[[nodiscard]] Result<void> check_image(const CarmView& view, const Radiograph& image, std::string_view what = "image");
 
 struct SearchOutcome {
   Eigen::VectorXd best = Eigen::VectorXd::Zero(6);

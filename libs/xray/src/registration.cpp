@@ -75,11 +75,7 @@ Result<Registration3d2dResult> register_3d2d(const AttenuationVolume& mu, std::s
   const auto start_time = std::chrono::steady_clock::now();
   if (views.empty()) return fail(Errc::invalid_argument, "no views to register to");
   for (const auto& v : views) {
-    if (auto ok = check_view(v.view); !ok) return std::unexpected(ok.error());
-    if (v.image.columns != v.view.size_px[0] || v.image.rows != v.view.size_px[1] ||
-        v.image.values.size() != static_cast<std::size_t>(v.image.columns) * static_cast<std::size_t>(v.image.rows))
-      return fail(Errc::invalid_argument, fmt::format("view '{}': its geometry says {}x{} pixels, its image is {}x{}", v.view.name, v.view.size_px[0],
-                                                      v.view.size_px[1], v.image.columns, v.image.rows));
+    if (auto ok = detail::check_image(v.view, v.image); !ok) return std::unexpected(ok.error());
     if (!view_sees_volume(mu, v.view, T_start))
       return fail(Errc::ill_conditioned, fmt::format("view '{}' misses the CT at the starting pose: give a start (--init) that puts the CT in view", v.view.name));
   }

@@ -139,6 +139,12 @@ TEST(ComponentRegistration, RefusesBadInput) {
   std::vector<XrayView> wrong = s.views;
   wrong[0].image.values.pop_back();
   EXPECT_FALSE(register_component(s.guide, wrong, {}, s.T_carm_guide));
+  std::vector<XrayView> nans = s.views;
+  nans[1].image.values[500] = std::nanf("");
+  const auto nan = register_component(s.guide, nans, {}, s.T_carm_guide);
+  ASSERT_FALSE(nan);
+  EXPECT_NE(nan.error().message.find("NaN"), std::string::npos) << nan.error().message;
+  EXPECT_FALSE(locate_component(s.guide, nans, {}));
 }
 
 }  // namespace

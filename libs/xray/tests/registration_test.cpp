@@ -7,6 +7,7 @@
 // ended 4 to 14 degrees off (a vertebra's near-symmetry about the spine's axis).
 #include "ignav/xray/registration.hpp"
 
+#include <algorithm>
 #include <cmath>
 #include <random>
 
@@ -104,6 +105,16 @@ TEST(Register3d2d, BadInputIsNamed) {
   Registration3d2dOptions zero;
   zero.levels = {0};
   EXPECT_FALSE(register_3d2d(s.mu, s.views, s.truth, zero));
+  // An image of NaNs (a detector's dead frame, a failed conversion) is named, not registered to.
+  auto nans = s.views;
+  std::fill(nans[0].image.values.begin(), nans[0].image.values.end(), std::nanf(""));
+  const auto nan = register_3d2d(s.mu, nans, s.truth);
+  ASSERT_FALSE(nan);
+  EXPECT_NE(nan.error().message.find("'AP'"), std::string::npos) << nan.error().message;
+  EXPECT_NE(nan.error().message.find("NaN"), std::string::npos) << nan.error().message;
+  Registration3d2dOptions centre;
+  centre.rotation_centre_lps_mm = Eigen::Vector3d(std::nan(""), 0, 0);
+  EXPECT_FALSE(register_3d2d(s.mu, s.views, s.truth, centre));
 }
 
 }  // namespace
