@@ -5,6 +5,7 @@
 #include <cmath>
 #include <limits>
 #include <numbers>
+#include <optional>
 
 #include <Eigen/Geometry>
 #include <fmt/format.h>
@@ -58,6 +59,15 @@ Result<double> score(const Radiograph& drr, const Radiograph& image, Metric m) {
 
 }  // namespace
 
+std::vector<int> default_levels(std::span<const XrayView> views) {
+  int side = 0;
+  for (const auto& v : views) side = std::max({side, v.view.size_px[0], v.view.size_px[1]});
+  if (side < 256) return {4, 2};
+  int k = 1;
+  while (side / (2 * k) >= 128) k *= 2;
+  return {4 * k, 2 * k, k};
+}
+
 Result<std::vector<double>> similarity(const AttenuationVolume& mu, std::span<const XrayView> views, const Rigid3& T, Metric metric) {
   std::vector<double> out;
   for (const auto& v : views) {
@@ -79,7 +89,8 @@ Result<Registration3d2dResult> register_3d2d(const AttenuationVolume& mu, std::s
     if (!view_sees_volume(mu, v.view, T_start))
       return fail(Errc::ill_conditioned, fmt::format("view '{}' misses the CT at the starting pose: give a start (--init) that puts the CT in view", v.view.name));
   }
-  if (o.levels.empty() || std::any_of(o.levels.begin(), o.levels.end(), [](int f) { return f < 1; }))
+  const std::vector<int> levels = o.levels.empty() ? default_levels(views) : o.levels;
+  if (std::any_of(levels.begin(), levels.end(), [](int f) { return f < 1; }))
     return fail(Errc::invalid_argument, "the pyramid's levels must be factors of 1 or more");
   if (!(o.search_mm > 0) || !(o.search_deg > 0) || !(o.narrowing >= 1) || o.evaluations_per_level < 10)
     return fail(Errc::invalid_argument, "the search ranges must be positive, the narrowing at least 1, and each level at least 10 evaluations");
@@ -90,11 +101,11 @@ Result<Registration3d2dResult> register_3d2d(const AttenuationVolume& mu, std::s
 
   Registration3d2dResult out;
   std::vector<XrayView> coarse;
-  std::size_t coarse_level = o.levels.size();
+  std::optional<std::size_t> coarse_level;  // the level `coarse` holds
   const auto objective = [&](std::size_t level, const Eigen::VectorXd& p) {
-    if (level != coarse_level) {
+    if (coarse_level != level) {
       coarse.clear();
-      for (const auto& v : views) coarse.push_back({downsampled(v.view, o.levels[level]), downsample_image(v.image, o.levels[level])});
+      for (const auto& v : views) coarse.push_back({downsampled(v.view, levels[level]), downsample_image(v.image, levels[level])});
       coarse_level = level;
     }
     auto s = similarity(mu, coarse, detail::pose_about(T_start, centre, p), level == 0 ? o.global_metric : o.metric);
@@ -103,9 +114,10 @@ Result<Registration3d2dResult> register_3d2d(const AttenuationVolume& mu, std::s
     for (const double x : *s) mean += x;
     return -mean / static_cast<double>(s->size());
   };
-  const detail::LevelSearch search = detail::level_search(o);
+  detail::LevelSearch search = detail::level_search(o);
+  search.levels = levels.size();
   auto found = detail::coarse_to_fine(objective, search, [&](std::size_t level, int evaluations, double f) {
-    if (o.progress) o.progress(o.levels[level], evaluations, -f);
+    if (o.progress) o.progress(levels[level], evaluations, -f);
   });
   if (!found) return std::unexpected(found.error());
   out.evaluations = found->evaluations;

@@ -91,6 +91,28 @@ TEST(Register3d2d, ComesBackFromEightMillimetresAndFourDegreesWithEveryMetric) {
   }
 }
 
+TEST(Register3d2d, DefaultPyramidFollowsTheViewsSizeAndItsGlobalStageRuns) {
+  const auto views_of = [](int side) {
+    StandardViewGeometry g;
+    g.size_px = {side, side};
+    return std::vector<XrayView>{{standard_view("AP", 0, g), {}}};
+  };
+  EXPECT_EQ(default_levels(views_of(128)), (std::vector<int>{4, 2}));
+  EXPECT_EQ(default_levels(views_of(256)), (std::vector<int>{8, 4, 2}));
+  EXPECT_EQ(default_levels(views_of(512)), (std::vector<int>{16, 8, 4}));
+  EXPECT_EQ(default_levels(views_of(1024)), (std::vector<int>{32, 16, 8}));
+  // With the default (empty) levels every stage renders: the global stage's best is a similarity,
+  // not the -infinity of DRRs that were never made.
+  const Scene s = scene();
+  Registration3d2dOptions o;
+  std::vector<double> best;
+  o.progress = [&](int, int, double similarity) { best.push_back(similarity); };
+  const auto r = register_3d2d(s.mu, s.views, offset(s.truth, {2, -1, 1}, {1, 0, -1}), o);
+  ASSERT_TRUE(r) << r.error().message;
+  ASSERT_EQ(best.size(), 2u);
+  for (const double b : best) EXPECT_TRUE(std::isfinite(b) && b > 0.3) << b;
+}
+
 TEST(Register3d2d, BadInputIsNamed) {
   const Scene s = scene();
   EXPECT_FALSE(register_3d2d(s.mu, {}, s.truth));

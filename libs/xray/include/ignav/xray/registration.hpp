@@ -34,7 +34,10 @@ struct Registration3d2dOptions {
   /// landscape smoother far from the optimum than GO's (on the synthetic spine, GO alone found the
   /// pose from 8 mm / 4 degrees in 4 of 8 starts, GC then GO in every one).
   Metric global_metric = Metric::gradient_correlation;
-  std::vector<int> levels{4, 2};  ///< the pyramid's factors, coarse to fine; the first is the global stage
+  /// The pyramid's factors, coarse to fine; the first is the global stage. Empty: by the views'
+  /// size, {4, 2} up to 255 pixels a side, else {4k, 2k, k} with k the largest power of two that
+  /// leaves 128 pixels or more (512: 16, 8, 4), so the finest stage works on about 128^2.
+  std::vector<int> levels;
   double search_mm = 20.0;        ///< the global stage's spread, per axis
   double search_deg = 10.0;
   double narrowing = 4.0;         ///< each finer stage's spread is this much smaller
@@ -61,6 +64,9 @@ struct Registration3d2dResult {
 /// CT at the start.
 [[nodiscard]] Result<Registration3d2dResult> register_3d2d(const AttenuationVolume& mu, std::span<const XrayView> views, const Rigid3& T_start,
                                                            const Registration3d2dOptions& options = {});
+
+/// The pyramid register_3d2d uses when its options name none (see Registration3d2dOptions::levels).
+[[nodiscard]] std::vector<int> default_levels(std::span<const XrayView> views);
 
 /// The similarity of each view's DRR at T_carm_ct to its radiograph.
 [[nodiscard]] Result<std::vector<double>> similarity(const AttenuationVolume& mu, std::span<const XrayView> views, const Rigid3& T_carm_ct,
