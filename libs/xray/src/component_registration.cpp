@@ -186,28 +186,61 @@ Result<Rigid3> locate_component(const Component& component, std::span<const Xray
       residual[k] = v.image.values[k] - (backgrounds.empty() ? 0.0f : backgrounds[i].values[k]);
       if (!std::isfinite(residual[k])) residual[k] = 0.0f;
     }
-    // The component's pixels: above three robust deviations of the residual (the noise, and what
-    // the background's pose left), and above 0.05 (a quarter millimetre of titanium).
+    // The component's pixels: above the residual's median (scatter biases it) by three robust
+    // deviations (the noise, and what the background's pose left) and by at least 0.15 (about a
+    // millimetre of titanium).
     std::vector<float> sorted = residual;
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n / 2), sorted.end());
     const float median = sorted[n / 2];
     for (float& x : sorted) x = std::abs(x - median);
     std::nth_element(sorted.begin(), sorted.begin() + static_cast<std::ptrdiff_t>(n / 2), sorted.end());
-    const float threshold = std::max(0.05f, median + 3 * 1.4826f * sorted[n / 2]);
+    const float threshold = median + std::max(0.15f, 3 * 1.4826f * sorted[n / 2]);
+    // The component is the heaviest 8-connected blob above the threshold; noise that crosses it
+    // here and there (behind thick tissue, where counts are few) makes small blobs of its own.
+    const int W = v.view.size_px[0], H = v.view.size_px[1];
+    std::vector<int> blob(n, -1);
     double mass = 0;
     bool touches = false;
     Eigen::Vector2d m1 = Eigen::Vector2d::Zero();
     Eigen::Matrix2d m2 = Eigen::Matrix2d::Zero();
-    for (int r = 0; r < v.view.size_px[1]; ++r)
-      for (int c = 0; c < v.view.size_px[0]; ++c) {
-        const float x = residual[static_cast<std::size_t>(r) * static_cast<std::size_t>(v.view.size_px[0]) + static_cast<std::size_t>(c)];
-        if (!(x > threshold)) continue;
-        touches = touches || c == 0 || r == 0 || c == v.view.size_px[0] - 1 || r == v.view.size_px[1] - 1;
+    std::vector<std::size_t> stack;
+    int blobs = 0;
+    for (std::size_t seed = 0; seed < n; ++seed) {
+      if (blob[seed] >= 0 || !(residual[seed] > threshold)) continue;
+      double bm = 0;
+      bool bt = false;
+      Eigen::Vector2d b1 = Eigen::Vector2d::Zero();
+      Eigen::Matrix2d b2 = Eigen::Matrix2d::Zero();
+      stack.assign(1, seed);
+      blob[seed] = blobs;
+      while (!stack.empty()) {
+        const std::size_t k = stack.back();
+        stack.pop_back();
+        const int c = static_cast<int>(k % static_cast<std::size_t>(W)), r = static_cast<int>(k / static_cast<std::size_t>(W));
         const Eigen::Vector2d q(c, r);
-        mass += x;
-        m1 += x * q;
-        m2 += x * q * q.transpose();
+        bm += residual[k];
+        b1 += residual[k] * q;
+        b2 += residual[k] * q * q.transpose();
+        bt = bt || c == 0 || r == 0 || c == W - 1 || r == H - 1;
+        for (int dr = -1; dr <= 1; ++dr)
+          for (int dc = -1; dc <= 1; ++dc) {
+            const int cc = c + dc, rr = r + dr;
+            if (cc < 0 || rr < 0 || cc >= W || rr >= H) continue;
+            const std::size_t j = static_cast<std::size_t>(rr) * static_cast<std::size_t>(W) + static_cast<std::size_t>(cc);
+            if (blob[j] < 0 && residual[j] > threshold) {
+              blob[j] = blobs;
+              stack.push_back(j);
+            }
+          }
       }
+      ++blobs;
+      if (bm > mass) {
+        mass = bm;
+        touches = bt;
+        m1 = b1;
+        m2 = b2;
+      }
+    }
     if (!(mass > 0)) continue;
     if (touches) {
       cut += (cut.empty() ? "'" : ", '") + v.view.name + "'";

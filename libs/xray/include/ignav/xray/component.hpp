@@ -81,14 +81,14 @@ struct ComponentRegistrationResult {
                                                                      const ComponentRegistrationOptions& options = {});
 
 /// A start for register_component without one: the component's pose from what the radiographs
-/// show beyond the backgrounds. Per view, the residual (radiograph minus background, where it
-/// stands out of its noise) gives the component's projected centre and the second
+/// show beyond the backgrounds. Per view, the residual (radiograph minus background), where it
+/// stands out of its noise in one blob (the heaviest, 8-connected), gives the component's projected centre and the second
 /// moments of its projection; the centres' rays meet (least squares) at the component's centroid,
 /// and the moments, each the 3D covariance of the component's volume seen through that view's
 /// local projection, give that covariance's axes, matched to the mesh's own. Of the four rotations
 /// that match the axes, the one whose radiographs are most like the images (GC, in the residuals'
 /// neighbourhoods) is returned. invalid_argument as register_component; ill_conditioned when fewer
-/// than two views show the component whole (a residual that reaches the image's border is cut off), the views determine the covariance poorly (two views about one
+/// than two views show the component whole (a blob that reaches the image's border is cut off), the views determine the covariance poorly (two views about one
 /// axis, or parallel), or the mesh's own axes are not distinct (a sphere has no orientation).
 [[nodiscard]] Result<Rigid3> locate_component(const Component& component, std::span<const XrayView> views, std::span<const Radiograph> backgrounds);
 
