@@ -5,6 +5,8 @@
 //   tre-map            per-vertex TRE of a registration, as a heat map
 //   registration-mc    the touch-based study's cross-validation of paired-point registration
 //   needle-robot       the needle-placement study's validation: 3 groups x home + 3 known positions
+//   xray-capture       the 3D-2D registration's success rate against the initial offset
+//   xray-robot         the X-ray guided robot study: hand-eye by KC-Reg, 17 trajectories, vs tracking
 #include <unistd.h>
 
 #include <iostream>
@@ -237,7 +239,7 @@ void add_xray_robot(CLI::App& eval, int& exit_code) {
 }  // namespace
 
 void add_eval_command(CLI::App& app, int& exit_code) {
-  auto* eval = app.add_subcommand("eval", "evaluation protocols: tracking accuracy (the teaching paper's Table I), rate, TRE maps, registration Monte Carlo, the needle robot");
+  auto* eval = app.add_subcommand("eval", "evaluation protocols: tracking accuracy (the teaching paper's Table I), rate, TRE maps, registration Monte Carlo, the needle robot, X-ray capture range and the X-ray guided robot");
   eval->require_subcommand(1);
   add_accuracy(*eval, exit_code);
   add_tre_map(*eval, exit_code);
