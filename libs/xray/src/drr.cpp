@@ -47,6 +47,23 @@ inline float sample(const float* m, std::size_t sy, std::size_t sz, float x, flo
   return c0 + fz * (c1 - c0);
 }
 
+/// out.mu filled for out.dimensions from value(index of voxel (i, j, k) unpadded, i fastest), with
+/// the border of one voxel on every side copying its neighbour.
+template <class Value>
+void pad_into(AttenuationVolume& out, const Value& value) {
+  const int nx = out.dimensions[0], ny = out.dimensions[1], nz = out.dimensions[2];
+  const std::size_t px = static_cast<std::size_t>(nx) + 2, py = static_cast<std::size_t>(ny) + 2, pz = static_cast<std::size_t>(nz) + 2;
+  out.mu.assign(px * py * pz, 0.0f);
+  for (std::size_t k = 0; k < pz; ++k)
+    for (std::size_t j = 0; j < py; ++j)
+      for (std::size_t i = 0; i < px; ++i) {
+        const auto ci = static_cast<std::size_t>(std::clamp(static_cast<int>(i) - 1, 0, nx - 1));
+        const auto cj = static_cast<std::size_t>(std::clamp(static_cast<int>(j) - 1, 0, ny - 1));
+        const auto ck = static_cast<std::size_t>(std::clamp(static_cast<int>(k) - 1, 0, nz - 1));
+        out.mu[(k * py + j) * px + i] = value((ck * static_cast<std::size_t>(ny) + cj) * static_cast<std::size_t>(nx) + ci);
+      }
+}
+
 Affine3 ijk_from_carm(const AttenuationVolume& mu, const Rigid3& T_carm_ct) { return mu.T_ijk_lps * Affine3(T_carm_ct.inverse().matrix()); }
 
 }  // namespace
@@ -58,19 +75,40 @@ Result<AttenuationVolume> attenuation(const Volume& ct, double mu_water) {
   for (int a = 0; a < 3; ++a) out.dimensions[static_cast<std::size_t>(a)] = static_cast<int>(ct.dimensions[static_cast<std::size_t>(a)]);
   out.T_ijk_lps = ct.T_lps_ijk().inverse();
   out.spacing_mm = ct.spacing_mm;
-  const int nx = out.dimensions[0], ny = out.dimensions[1], nz = out.dimensions[2];
-  const std::size_t px = static_cast<std::size_t>(nx) + 2, py = static_cast<std::size_t>(ny) + 2, pz = static_cast<std::size_t>(nz) + 2;
-  out.mu.assign(px * py * pz, 0.0f);
   const float w = static_cast<float>(mu_water);
-  for (std::size_t k = 0; k < pz; ++k)
-    for (std::size_t j = 0; j < py; ++j)
-      for (std::size_t i = 0; i < px; ++i) {
-        const auto ci = static_cast<std::size_t>(std::clamp(static_cast<int>(i) - 1, 0, nx - 1));
-        const auto cj = static_cast<std::size_t>(std::clamp(static_cast<int>(j) - 1, 0, ny - 1));
-        const auto ck = static_cast<std::size_t>(std::clamp(static_cast<int>(k) - 1, 0, nz - 1));
-        const float hu = ct.voxels[(ck * static_cast<std::size_t>(ny) + cj) * static_cast<std::size_t>(nx) + ci];
-        out.mu[(k * py + j) * px + i] = w * std::max(0.0f, 1.0f + hu / 1000.0f);
+  pad_into(out, [&](std::size_t index) { return w * std::max(0.0f, 1.0f + ct.voxels[index] / 1000.0f); });
+  return out;
+}
+
+AttenuationVolume coarser(const AttenuationVolume& mu, int f) {
+  if (f <= 1 || mu.mu.empty()) return mu;
+  AttenuationVolume out;
+  for (std::size_t a = 0; a < 3; ++a) out.dimensions[a] = (mu.dimensions[a] + f - 1) / f;
+  out.spacing_mm = mu.spacing_mm * f;
+  // New index = (old index - (f - 1) / 2) / f.
+  Affine3 A = Affine3::Identity();
+  A.linear() = Eigen::Matrix3d::Identity() / f;
+  A.translation() = Eigen::Vector3d::Constant(-0.5 * (f - 1) / f);
+  out.T_ijk_lps = A * mu.T_ijk_lps;
+  const std::size_t sy = static_cast<std::size_t>(mu.dimensions[0]) + 2, sz = sy * (static_cast<std::size_t>(mu.dimensions[1]) + 2);
+  const int nx = out.dimensions[0], ny = out.dimensions[1], nz = out.dimensions[2];
+  std::vector<float> inner(static_cast<std::size_t>(nx) * static_cast<std::size_t>(ny) * static_cast<std::size_t>(nz));
+  tbb::parallel_for(0, nz, [&](int k) {
+    for (int j = 0; j < ny; ++j)
+      for (int i = 0; i < nx; ++i) {
+        double sum = 0;
+        int n = 0;
+        for (int dk = 0; dk < f && k * f + dk < mu.dimensions[2]; ++dk)
+          for (int dj = 0; dj < f && j * f + dj < mu.dimensions[1]; ++dj)
+            for (int di = 0; di < f && i * f + di < mu.dimensions[0]; ++di) {
+              sum += mu.mu[static_cast<std::size_t>(k * f + dk + 1) * sz + static_cast<std::size_t>(j * f + dj + 1) * sy + static_cast<std::size_t>(i * f + di + 1)];
+              ++n;
+            }
+        inner[(static_cast<std::size_t>(k) * static_cast<std::size_t>(ny) + static_cast<std::size_t>(j)) * static_cast<std::size_t>(nx) + static_cast<std::size_t>(i)] =
+            static_cast<float>(sum / n);
       }
+  });
+  pad_into(out, [&](std::size_t index) { return inner[index]; });
   return out;
 }
 

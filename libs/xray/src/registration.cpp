@@ -4,6 +4,7 @@
 #include <chrono>
 #include <cmath>
 #include <limits>
+#include <map>
 #include <numbers>
 #include <optional>
 
@@ -102,13 +103,31 @@ Result<Registration3d2dResult> register_3d2d(const AttenuationVolume& mu, std::s
   Registration3d2dResult out;
   std::vector<XrayView> coarse;
   std::optional<std::size_t> coarse_level;  // the level `coarse` holds
+  // Per level, the CT as coarse as the level's pixels at the CT allow (a voxel no larger than half
+  // a pixel there; a whole pixel let a two-vertebra CT jump a level): the coarse stages then cross
+  // a half or a quarter as many planes.
+  const Eigen::Vector3d at = T_start * centre;
+  double magnification = 0;
+  for (const auto& v : views) {
+    const Eigen::Vector3d nrm = detector_normal(v.view);
+    magnification = std::max(magnification, nrm.dot(v.view.detector_origin_mm - v.view.source_mm) / std::max(1.0, nrm.dot(at - v.view.source_mm)));
+  }
+  double pixel = std::numeric_limits<double>::infinity();
+  for (const auto& v : views) pixel = std::min(pixel, v.view.pixel_mm.minCoeff());
+  std::map<int, AttenuationVolume> ct_levels;
+  const AttenuationVolume* ct = &mu;
   const auto objective = [&](std::size_t level, const Eigen::VectorXd& p) {
     if (coarse_level != level) {
       coarse.clear();
       for (const auto& v : views) coarse.push_back({downsampled(v.view, levels[level]), downsample_image(v.image, levels[level])});
       coarse_level = level;
+      int f = 1;
+      const double at_ct = pixel * levels[level] / std::max(1e-9, magnification);
+      while (o.ct_pyramid && 4 * f * mu.spacing_mm.minCoeff() <= at_ct && *std::min_element(mu.dimensions.begin(), mu.dimensions.end()) / (2 * f) >= 16) f *= 2;
+      if (f > 1 && !ct_levels.contains(f)) ct_levels.emplace(f, coarser(mu, f));
+      ct = f > 1 ? &ct_levels.at(f) : &mu;
     }
-    auto s = similarity(mu, coarse, detail::pose_about(T_start, centre, p), level == 0 ? o.global_metric : o.metric);
+    auto s = similarity(*ct, coarse, detail::pose_about(T_start, centre, p), level == 0 ? o.global_metric : o.metric);
     if (!s) return std::numeric_limits<double>::infinity();
     double mean = 0;
     for (const double x : *s) mean += x;

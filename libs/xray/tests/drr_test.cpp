@@ -110,6 +110,42 @@ TEST(Drr, PlaneByPlaneIsExactOnTheBoxAndAgreesWithFineSamplingOnBone) {
   EXPECT_LT(worst, 0.01 * peak) << "worst " << worst << " of " << peak << " (measured 0.42 %: the bone's edges, which bilinear planes blur differently)";
 }
 
+TEST(Drr, ACoarserVolumeKeepsTheBoxAndItsLineIntegrals) {
+  // 40^3 voxels of 2 mm, 80 mm across: halved and quartered, the box keeps its faces (40 divides
+  // by 2 and 4), so every ray's integral stays mu times its chord, up to the plane-by-plane
+  // rule's end slabs.
+  const Volume box = water_box(40, 2.0);
+  const auto mu = attenuation(box);
+  ASSERT_TRUE(mu);
+  StandardViewGeometry g;
+  g.size_px = {64, 64};
+  g.pixel_mm = {3.0, 3.0};
+  const CarmView v = standard_view("V", 30, g);
+  Rigid3 T = Rigid3::Identity();
+  T.translation() = Eigen::Vector3d(3, -2, 1);
+  const auto fine = render_drr(*mu, v, T);
+  ASSERT_TRUE(fine);
+  for (const int f : {2, 4}) {
+    const AttenuationVolume c = coarser(*mu, f);
+    EXPECT_EQ(c.dimensions[0], 40 / f);
+    EXPECT_DOUBLE_EQ(c.spacing_mm.x(), 2.0 * f);
+    // The same patient point lands on the same place in both grids.
+    const Eigen::Vector3d p(7.3, -11.1, 20.4);
+    const Eigen::Vector3d i_fine = mu->T_ijk_lps * p, i_coarse = c.T_ijk_lps * p;
+    EXPECT_LT((i_coarse - (i_fine - Eigen::Vector3d::Constant(0.5 * (f - 1))) / f).norm(), 1e-12);
+    const auto drr = render_drr(c, v, T);
+    ASSERT_TRUE(drr);
+    double worst = 0, peak = 0;
+    for (std::size_t k = 0; k < drr->values.size(); ++k) {
+      worst = std::max(worst, static_cast<double>(std::abs(drr->values[k] - fine->values[k])));
+      peak = std::max(peak, static_cast<double>(fine->values[k]));
+    }
+    EXPECT_GT(peak, 1.5);
+    EXPECT_LT(worst, 0.05 * peak) << f;  // the box's rim, seen through a coarser grid
+  }
+  EXPECT_EQ(coarser(*mu, 1).mu, mu->mu);
+}
+
 TEST(Drr, AirIsZeroAndAViewThatMissesTheVolumeSeesNothing) {
   Volume air = water_box(16, 2.0);
   std::fill(air.voxels.begin(), air.voxels.end(), -1000.0f);

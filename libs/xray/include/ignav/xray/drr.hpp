@@ -35,6 +35,10 @@ struct AttenuationVolume {
 /// invalid_argument for an empty volume or a non-positive, non-finite mu_water.
 [[nodiscard]] Result<AttenuationVolume> attenuation(const Volume& ct, double mu_water_per_mm = 0.02);
 
+/// The volume `factor` times coarser along each axis: each voxel the mean of a block of factor^3
+/// (fewer at the far faces), its centre where the block's is, the padding remade. factor 1: a copy.
+[[nodiscard]] AttenuationVolume coarser(const AttenuationVolume& mu, int factor);
+
 struct DrrOptions {
   double step_mm = 0.0;  ///< 0: plane by plane along the main axis; > 0: trilinear samples this far apart
   /// Only these pixels: first column, first row, columns, rows (the rest of the image is 0).
