@@ -123,7 +123,7 @@ Result<Registration3d2dResult> register_3d2d(const AttenuationVolume& mu, std::s
       coarse_level = level;
       int f = 1;
       const double at_ct = pixel * levels[level] / std::max(1e-9, magnification);
-      while (o.ct_pyramid && 4 * f * mu.spacing_mm.minCoeff() <= at_ct && *std::min_element(mu.dimensions.begin(), mu.dimensions.end()) / (2 * f) >= 16) f *= 2;
+      while (o.ct_pyramid && 4 * f * mu.spacing_mm.maxCoeff() <= at_ct && *std::min_element(mu.dimensions.begin(), mu.dimensions.end()) / (2 * f) >= 16) f *= 2;
       if (f > 1 && !ct_levels.contains(f)) ct_levels.emplace(f, coarser(mu, f));
       ct = f > 1 ? &ct_levels.at(f) : &mu;
     }

@@ -47,8 +47,9 @@ struct Registration3d2dOptions {
   /// The point (CT patient mm) the rotations turn about; none: the CT's centre. A long CT (a whole
   /// spine) seen at one level turns best about the point the views look at, not its far centre.
   std::optional<Eigen::Vector3d> rotation_centre_lps_mm;
-  /// Coarse levels render through a coarser CT (coarser(mu, 2^m)), its voxels no larger than half
-  /// the level's pixels at the CT; the result's similarity is always at full resolution.
+  /// Coarse levels render through a coarser CT (coarser(mu, 2^m)), its voxels' longest side no
+  /// larger than half the level's pixels at the CT; the result's similarity is always at full
+  /// resolution.
   bool ct_pyramid = true;
   /// After each level: its factor, the evaluations so far and the best similarity.
   std::function<void(int, int, double)> progress;
