@@ -35,8 +35,10 @@ struct AttenuationVolume {
 /// invalid_argument for an empty volume or a non-positive, non-finite mu_water.
 [[nodiscard]] Result<AttenuationVolume> attenuation(const Volume& ct, double mu_water_per_mm = 0.02);
 
-/// The volume `factor` times coarser along each axis: each voxel the mean of a block of factor^3
-/// (fewer at the far faces), its centre where the block's is, the padding remade. factor 1: a copy.
+/// The volume `factor` times coarser along each axis: each voxel the mean of a block of factor^3,
+/// its centre where the block's is, the padding remade; factor 1: a copy. Where a side is not a
+/// multiple of factor, the last block is partial but stands for a whole one, so the coarse volume
+/// reaches up to factor - 1 voxels past that face (filled with the partial block's mean).
 [[nodiscard]] AttenuationVolume coarser(const AttenuationVolume& mu, int factor);
 
 struct DrrOptions {
