@@ -15,6 +15,7 @@
 #include "ignav/registration/study_baseline.hpp"
 #include "ignav/sim/needle_holder.hpp"
 #include "ignav/tasks/detect.hpp"
+#include "report.hpp"
 
 namespace ignav::experiments {
 
@@ -87,18 +88,6 @@ void detect(Scan& s, const sim::NeedleHolderCtOptions& scene, double tolerance_m
   }
 }
 
-json summary_of(const std::vector<double>& v) {
-  if (v.empty()) return json{{"mean", nullptr}, {"max", nullptr}};
-  double mean = 0, mx = v.front();
-  for (const double x : v) {
-    mean += x;
-    mx = std::max(mx, x);
-  }
-  mean /= static_cast<double>(v.size());
-  double var = 0;
-  for (const double x : v) var += (x - mean) * (x - mean);
-  return {{"mean", mean}, {"sd", v.size() > 1 ? std::sqrt(var / static_cast<double>(v.size() - 1)) : 0.0}, {"max", mx}};
-}
 
 }  // namespace
 
@@ -200,11 +189,11 @@ Result<json> run_needle_robot_eval(const NeedleRobotEvalOptions& o) {
                 {"all_found", all_found},
                 {"all_correct", all_correct},
                 {"baseline_all_correct", baseline_all_correct},
-                {"rms_mm", summary_of(rms)},
-                {"tip_error_mm", summary_of(tip)},
-                {"motion_tip_error_mm", summary_of(motion_tip)},
-                {"motion_angle_error_deg", summary_of(motion_angle)},
-                {"detect_seconds", summary_of(seconds)}}},
+                {"rms_mm", detail::summary_of(rms)},
+                {"tip_error_mm", detail::summary_of(tip)},
+                {"motion_tip_error_mm", detail::summary_of(motion_tip)},
+                {"motion_angle_error_deg", detail::summary_of(motion_angle)},
+                {"detect_seconds", detail::summary_of(seconds)}}},
               {"study", {{"scans", 12}, {"registered", 12}, {"rms_mm", "0.298 +- 0.018"}, {"seconds_per_scan", 30}}},
               {"bead_build_error_mm", o.bead_build_error_mm},
               {"tolerance_mm", tolerance},

@@ -12,6 +12,7 @@
 
 #include "ignav/core/rigid.hpp"
 #include "plot.hpp"
+#include "report.hpp"
 
 namespace ignav::experiments {
 
@@ -31,11 +32,6 @@ double mean_target_error(const Plan& plan, const Rigid3& a, const Rigid3& b) {
   return n == 0 ? 0.0 : sum / n;
 }
 
-Eigen::Vector3d random_direction(std::mt19937& rng) {
-  std::normal_distribution<double> n(0, 1);
-  const Eigen::Vector3d d(n(rng), n(rng), n(rng));
-  return d.normalized();
-}
 
 }  // namespace
 
@@ -73,13 +69,11 @@ Result<json> run_xray_capture_range(const XrayCaptureOptions& o) {
     std::vector<double> errors;
     for (int t = 0; t < o.trials; ++t) {
       // The start: the truth moved and turned about the CT's centre.
-      Rigid3 d = Rigid3::Identity();
-      d.linear() = so3_exp(random_direction(rng) * offset * o.deg_per_mm * std::numbers::pi / 180);
-      d.translation() = centre + random_direction(rng) * offset - d.linear() * centre;
+      const Rigid3 start_pose = detail::perturbed(truth, centre, offset, offset * o.deg_per_mm, rng);
       xray::Registration3d2dOptions ro = o.registration;
       ro.seed = o.seed + static_cast<std::uint32_t>(done) * 7919u;
       ro.progress = {};
-      auto r = xray::register_3d2d(*mu, xviews, truth * d, ro);
+      auto r = xray::register_3d2d(*mu, xviews, start_pose, ro);
       const double e = r ? mean_target_error(phantom->plan, r->T_carm_ct, truth) : std::numeric_limits<double>::infinity();
       errors.push_back(e);
       if (e < o.success_mm) ++successes;

@@ -20,6 +20,7 @@
 #include "ignav/xray/component.hpp"
 #include "ignav/xray/registration.hpp"
 #include "plot.hpp"
+#include "report.hpp"
 
 namespace ignav::experiments {
 
@@ -28,19 +29,6 @@ using nlohmann::json;
 namespace {
 
 constexpr double deg = std::numbers::pi / 180;
-
-Eigen::Vector3d direction(std::mt19937& rng) {
-  std::normal_distribution<double> n(0, 1);
-  return Eigen::Vector3d(n(rng), n(rng), n(rng)).normalized();
-}
-
-/// T moved by mm and turned by degrees about `centre` (in T's own frame), in random directions.
-Rigid3 perturbed(const Rigid3& T, const Eigen::Vector3d& centre, double mm, double degrees, std::mt19937& rng) {
-  Rigid3 d = Rigid3::Identity();
-  d.linear() = so3_exp(direction(rng) * degrees * deg);
-  d.translation() = centre + direction(rng) * mm - d.linear() * centre;
-  return T * d;
-}
 
 Rigid3 pose(const Eigen::Matrix3d& R, const Eigen::Vector3d& t) {
   Rigid3 T = Rigid3::Identity();
@@ -62,16 +50,6 @@ Rigid3 tracked(std::span<const Eigen::Vector3d> markers, const Rigid3& T_true, d
   return registration::fit_rigid(seen, markers);
 }
 
-json stats(const std::vector<double>& v) {
-  double mean = 0, sq = 0, mx = 0;
-  for (const double x : v) {
-    mean += x;
-    mx = std::max(mx, x);
-  }
-  mean /= std::max<std::size_t>(1, v.size());
-  for (const double x : v) sq += (x - mean) * (x - mean);
-  return {{"mean", mean}, {"sd", v.size() > 1 ? std::sqrt(sq / static_cast<double>(v.size() - 1)) : 0.0}, {"max", mx}};
-}
 
 /// The world (the CT's patient frame) and what stands in it.
 struct Room {
@@ -145,9 +123,9 @@ Result<json> run_xray_robot_eval(const XrayRobotOptions& o) {
   Rb.col(1) = Eigen::Vector3d::UnitZ();
   Rb.col(2) = Eigen::Vector3d::UnitY();
   room.T_world_base_design = pose(Rb, Eigen::Vector3d(380, 0, zc));
-  room.T_world_base = perturbed(room.T_world_base_design, Eigen::Vector3d::Zero(), 3.0, 1.0, rng);
+  room.T_world_base = detail::perturbed(room.T_world_base_design, Eigen::Vector3d::Zero(), 3.0, 1.0, rng);
   room.X_design = pose(Eigen::Vector3d(1, -1, -1).asDiagonal().toDenseMatrix(), Eigen::Vector3d(0, 0, 120));
-  room.X_true = perturbed(room.X_design, Eigen::Vector3d::Zero(), 1.0, 1.0, rng);
+  room.X_true = detail::perturbed(room.X_design, Eigen::Vector3d::Zero(), 1.0, 1.0, rng);
 
   // ---- Hand-eye calibration: random poses about a point above L3, the guide in 8 radial views.
   const auto& l3 = phantom->vertebrae[std::min<std::size_t>(14, phantom->vertebrae.size() - 1)];
@@ -164,7 +142,7 @@ Result<json> run_xray_robot_eval(const XrayRobotOptions& o) {
   std::uniform_real_distribution<double> cube(-0.5 * o.calibration_cube_mm, 0.5 * o.calibration_cube_mm), tilt(0, o.calibration_tilt_deg);
   for (int i = 0; i < o.calibration_poses; ++i) {
     progress(0.3 * i / o.calibration_poses, "hand-eye calibration");
-    const Rigid3 wanted = pose(so3_exp(direction(rng) * tilt(rng) * deg) * R_down, p0 + Eigen::Vector3d(cube(rng), cube(rng), cube(rng)));
+    const Rigid3 wanted = pose(so3_exp(detail::random_direction(rng) * tilt(rng) * deg) * R_down, p0 + Eigen::Vector3d(cube(rng), cube(rng), cube(rng)));
     auto q = command(room, wanted, room.q_home);
     if (!q) return fail(q.error(), fmt::format("calibration pose {}: ", i + 1));
     const Rigid3 T_carm_guide = T_carm_world_cal * guide_at(room, *q);
@@ -177,7 +155,7 @@ Result<json> run_xray_robot_eval(const XrayRobotOptions& o) {
     for (std::size_t k = 0; k < cal_views.size(); ++k) xv.push_back({cal_views[k], (*shots)[k].radiograph});
     xray::ComponentRegistrationOptions co;
     co.seed = o.seed + static_cast<std::uint32_t>(i);
-    auto found = xray::register_component(*guide, xv, {}, perturbed(T_carm_guide, Eigen::Vector3d::Zero(), o.guide_start_mm, o.guide_start_deg, rng), co);
+    auto found = xray::register_component(*guide, xv, {}, detail::perturbed(T_carm_guide, Eigen::Vector3d::Zero(), o.guide_start_mm, o.guide_start_deg, rng), co);
     if (!found) return fail(found.error(), fmt::format("calibration pose {}: ", i + 1));
     G.push_back(*robot::forward_kinematics(room.nominal, *q));  // what the robot reports
     C_inverse.push_back(found->T_carm_component.inverse());     // T_guide_carm
@@ -193,7 +171,7 @@ Result<json> run_xray_robot_eval(const XrayRobotOptions& o) {
       methods.push_back({{"method", std::string(calibration::to_string(m))}, {"error", !r ? r.error().message : loo.error().message}});
       continue;
     }
-    const json l = stats(*loo);
+    const json l = detail::summary_of(*loo);
     methods.push_back({{"method", std::string(calibration::to_string(m))},
                        {"X_tip_error_mm", (r->T_gripper_camera.translation() - room.X_true.translation()).norm()},
                        {"X_axis_error_deg", axis_angle_deg(r->T_gripper_camera, room.X_true)},
@@ -233,7 +211,7 @@ Result<json> run_xray_robot_eval(const XrayRobotOptions& o) {
   const Rigid3 pivot_place = T_tracker_world * pose(R_down, p0);
   std::vector<Rigid3> pivoting, spinning;
   for (int k = 0; k < 80; ++k) {
-    const Rigid3 about_tip = pivot_place * pose(so3_exp(direction(rng) * 25 * deg * std::uniform_real_distribution<double>(0.2, 1)(rng)), Eigen::Vector3d::Zero());
+    const Rigid3 about_tip = pivot_place * pose(so3_exp(detail::random_direction(rng) * 25 * deg * std::uniform_real_distribution<double>(0.2, 1)(rng)), Eigen::Vector3d::Zero());
     pivoting.push_back(tracked(markers, about_tip, o.tracker_fle_mm, rng));
     const Rigid3 spun = pivot_place * pose(Eigen::AngleAxisd(std::numbers::pi * k / 80, Eigen::Vector3d::UnitZ()).toRotationMatrix(), Eigen::Vector3d::Zero());
     spinning.push_back(tracked(markers, spun, o.tracker_fle_mm, rng));
@@ -259,7 +237,7 @@ Result<json> run_xray_robot_eval(const XrayRobotOptions& o) {
     const auto& v = phantom->vertebrae[chosen[n]];
     const Rigid3 planned = sim::drill_guide_on(t, o.stand_off_mm, 0.0);
     // The C-arm at the vertebra (30 mm posterior of its body, so the guide is in view too), placed as it was.
-    const Rigid3 T_carm_ct = perturbed(pose(Eigen::Matrix3d::Identity(), -(v.T_lps_vertebra.translation() + Eigen::Vector3d(0, 30, 0))),
+    const Rigid3 T_carm_ct = detail::perturbed(pose(Eigen::Matrix3d::Identity(), -(v.T_lps_vertebra.translation() + Eigen::Vector3d(0, 30, 0))),
                                        v.T_lps_vertebra.translation(), 5.0, 2.0, rng);
     auto q_approach = command(room, sim::drill_guide_on(t, o.stand_off_mm + 20, 0.0), room.q_home);
     if (!q_approach) return fail(q_approach.error(), fmt::format("{}: the approach: ", t.label));
@@ -272,7 +250,7 @@ Result<json> run_xray_robot_eval(const XrayRobotOptions& o) {
     std::vector<xray::XrayView> xv;
     for (std::size_t k = 0; k < guidance_views.size(); ++k) xv.push_back({guidance_views[k], (*shots)[k].radiograph});
     // The patient, about the isocentre, from where the C-arm's set-up puts it.
-    const Rigid3 patient_start = perturbed(T_carm_ct, v.T_lps_vertebra.translation(), o.patient_start_mm, o.patient_start_deg, rng);
+    const Rigid3 patient_start = detail::perturbed(T_carm_ct, v.T_lps_vertebra.translation(), o.patient_start_mm, o.patient_start_deg, rng);
     xray::Registration3d2dOptions ro;
     ro.rotation_centre_lps_mm = patient_start.inverse() * Eigen::Vector3d::Zero();
     ro.seed = o.seed + static_cast<std::uint32_t>(n);
@@ -285,7 +263,7 @@ Result<json> run_xray_robot_eval(const XrayRobotOptions& o) {
     for (const auto& view : guidance_views) backgrounds.push_back(*xray::render_drr(*mu, view, patient->T_carm_ct));
     xray::ComponentRegistrationOptions co;
     co.seed = o.seed + static_cast<std::uint32_t>(n);
-    auto found = xray::register_component(*guide, xv, backgrounds, perturbed(T_carm_guide, Eigen::Vector3d::Zero(), o.guide_start_mm, o.guide_start_deg, rng), co);
+    auto found = xray::register_component(*guide, xv, backgrounds, detail::perturbed(T_carm_guide, Eigen::Vector3d::Zero(), o.guide_start_mm, o.guide_start_deg, rng), co);
     if (!found) return fail(found.error(), fmt::format("{}: the guide: ", t.label));
     // The robot in the C-arm's frame, then the study's eq. 3: the flange that puts the guide on the plan.
     const Rigid3 G_approach = *robot::forward_kinematics(room.nominal, *q_approach);
@@ -316,7 +294,7 @@ Result<json> run_xray_robot_eval(const XrayRobotOptions& o) {
                       {"guide_seconds", found->seconds}}},
                     {"tracker", {{"tip_mm", tt}, {"axis_deg", ta}}}});
   }
-  const json kc{{"tip_mm", stats(kc_tip)}, {"axis_deg", stats(kc_axis)}}, tracker{{"tip_mm", stats(tr_tip)}, {"axis_deg", stats(tr_axis)}};
+  const json kc{{"tip_mm", detail::summary_of(kc_tip)}, {"axis_deg", detail::summary_of(kc_axis)}}, tracker{{"tip_mm", detail::summary_of(tr_tip)}, {"axis_deg", detail::summary_of(tr_axis)}};
   const bool met = kc["tip_mm"]["mean"].get<double>() <= 1.5 && kc["axis_deg"]["mean"].get<double>() <= 1.0 &&
                    kc["tip_mm"]["mean"].get<double>() < tracker["tip_mm"]["mean"].get<double>();
   const auto plot = [&](const std::filesystem::path& file, const std::string& what, const std::vector<double>& a, const std::vector<double>& b) -> Result<void> {

@@ -115,10 +115,5 @@ Mesh merged(std::span<const Mesh> parts) {
   return out;
 }
 
-Mesh transformed(Mesh mesh, const Rigid3& T) {
-  for (auto& p : mesh.points) p = T * p;
-  for (auto& n : mesh.normals) n = T.linear() * n;
-  return mesh;
-}
 
 }  // namespace ignav::sim

@@ -127,7 +127,6 @@ TEST(SimulatedCarm, WithoutNoiseScatterOrBlurItIsTheLineIntegral) {
 }
 
 TEST(SimulatedCarm, CountingNoiseFallsWithTheSquareRootOfTheDose) {
-  const auto box = xray::make_component(drill_guide_mesh());
   const std::array<CarmView, 1> views{small_view(0)};
   std::vector<double> sd;
   for (const double dose : {1e4, 4e4}) {
@@ -152,7 +151,6 @@ TEST(SimulatedCarm, CountingNoiseFallsWithTheSquareRootOfTheDose) {
   CarmExposure e;
   const auto a = simulate_radiographs(nullptr, Rigid3::Identity(), {}, views, e), b = simulate_radiographs(nullptr, Rigid3::Identity(), {}, views, e);
   EXPECT_EQ(a->front().radiograph.values, b->front().radiograph.values);
-  (void)box;
 }
 
 TEST(SimulatedCarm, ScatterLowersTheLineIntegralsBehindTheObject) {

@@ -24,15 +24,25 @@ namespace ignav::tasks {
 
 using nlohmann::json;
 
+namespace {
+
+Result<Rigid3> read_pose(const std::filesystem::path& file, std::string_view name) {
+  auto matrices = io::read_matrices(file);
+  if (!matrices) return std::unexpected(matrices.error());
+  if (matrices->size() != 1) return fail(Errc::invalid_argument, fmt::format("{}: expected one 4x4 {}, found {}", file.string(), name, matrices->size()));
+  auto T = to_rigid(matrices->front());
+  if (!T) return fail(T.error(), fmt::format("{}: {} ", file.string(), name));
+  return *T;
+}
+
+}  // namespace
+
 Result<json> render_drrs(const DrrTaskOptions& o) {
   const auto start = std::chrono::steady_clock::now();
   auto views = io::read_carm_geometry(o.geometry);
   if (!views) return std::unexpected(views.error());
-  auto matrices = io::read_matrices(o.pose);
-  if (!matrices) return std::unexpected(matrices.error());
-  if (matrices->size() != 1) return fail(Errc::invalid_argument, fmt::format("{}: expected one 4x4 T_carm_ct, found {}", o.pose.string(), matrices->size()));
-  auto T = to_rigid(matrices->front());
-  if (!T) return fail(T.error(), fmt::format("{}: T_carm_ct ", o.pose.string()));
+  auto T = read_pose(o.pose, "T_carm_ct");
+  if (!T) return std::unexpected(T.error());
   auto ct = io::read_volume(o.ct);
   if (!ct) return std::unexpected(ct.error());
   auto mu = xray::attenuation(*ct, o.mu_water_per_mm);
@@ -112,14 +122,6 @@ Result<void> write_overlay(const std::filesystem::path& file, const Radiograph& 
   return {};
 }
 
-Result<Rigid3> read_pose(const std::filesystem::path& file, std::string_view name) {
-  auto matrices = io::read_matrices(file);
-  if (!matrices) return std::unexpected(matrices.error());
-  if (matrices->size() != 1) return fail(Errc::invalid_argument, fmt::format("{}: expected one 4x4 {}, found {}", file.string(), name, matrices->size()));
-  auto T = to_rigid(matrices->front());
-  if (!T) return fail(T.error(), fmt::format("{}: {} ", file.string(), name));
-  return *T;
-}
 
 struct ComponentFound {
   xray::Component component;

@@ -107,12 +107,7 @@ Result<ComponentRegistrationResult> register_component(const Component& componen
       if (!r) return std::numeric_limits<double>::infinity();
       const auto& bg = level_views.backgrounds[i].values;
       for (std::size_t k = 0; k < r->values.size(); ++k) r->values[k] += bg[k];
-      Result<double> s = fail(Errc::invalid_argument, "metric");
-      switch (o.metric) {
-        case Metric::gradient_correlation: s = gradient_correlation(*r, level_views.views[i].image, level_views.masks[i]); break;
-        case Metric::gradient_orientation: s = gradient_orientation(*r, level_views.views[i].image, level_views.masks[i]); break;
-        case Metric::ncc: s = ncc(*r, level_views.views[i].image, level_views.masks[i]); break;
-      }
+      const auto s = detail::score(*r, level_views.views[i].image, o.metric, level_views.masks[i]);
       if (!s) return std::numeric_limits<double>::infinity();
       if (per_view) per_view->push_back(*s);
       sum += *s;

@@ -41,6 +41,15 @@ Result<void> check_image(const CarmView& view, const Radiograph& image, std::str
   return {};
 }
 
+Result<double> score(const Radiograph& model, const Radiograph& image, Metric metric, const Mask& mask) {
+  switch (metric) {
+    case Metric::gradient_orientation: return gradient_orientation(model, image, mask);
+    case Metric::gradient_correlation: return gradient_correlation(model, image, mask);
+    case Metric::ncc: return ncc(model, image, mask);
+  }
+  return fail(Errc::invalid_argument, "unknown metric");
+}
+
 Result<SearchOutcome> coarse_to_fine(const std::function<double(std::size_t, const Eigen::VectorXd&)>& objective, const LevelSearch& s,
                                      const std::function<void(std::size_t, int, double)>& after_level,
                                      const std::function<void(std::size_t, const Eigen::VectorXd&, const Eigen::VectorXd&)>& before_level) {

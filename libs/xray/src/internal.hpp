@@ -18,6 +18,8 @@
 #include "ignav/core/carm.hpp"
 #include "ignav/core/frames.hpp"
 #include "ignav/core/result.hpp"
+#include "ignav/xray/metrics.hpp"
+#include "ignav/xray/registration.hpp"
 
 namespace ignav::xray::detail {
 
@@ -54,6 +56,9 @@ template <class Options>
 /// A view and its radiograph fit for registering to: check_view's checks, the image the geometry's
 /// size, every value finite (invalid_argument naming the view and the first bad pixel).
 [[nodiscard]] Result<void> check_image(const CarmView& view, const Radiograph& image, std::string_view what = "image");
+
+/// The metric's similarity of a model to a radiograph, within the mask.
+[[nodiscard]] Result<double> score(const Radiograph& model, const Radiograph& image, Metric metric, const Mask& mask = {});
 
 struct SearchOutcome {
   Eigen::VectorXd best = Eigen::VectorXd::Zero(6);

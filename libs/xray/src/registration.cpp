@@ -47,19 +47,6 @@ Radiograph downsample_image(const Radiograph& image, int factor) {
   return out;
 }
 
-namespace {
-
-Result<double> score(const Radiograph& drr, const Radiograph& image, Metric m) {
-  switch (m) {
-    case Metric::gradient_orientation: return gradient_orientation(drr, image);
-    case Metric::gradient_correlation: return gradient_correlation(drr, image);
-    case Metric::ncc: return ncc(drr, image);
-  }
-  return fail(Errc::invalid_argument, "unknown metric");
-}
-
-}  // namespace
-
 std::vector<int> default_levels(std::span<const XrayView> views) {
   int side = 0;
   for (const auto& v : views) side = std::max({side, v.view.size_px[0], v.view.size_px[1]});
@@ -74,7 +61,7 @@ Result<std::vector<double>> similarity(const AttenuationVolume& mu, std::span<co
   for (const auto& v : views) {
     auto drr = render_drr(mu, v.view, T);
     if (!drr) return std::unexpected(drr.error());
-    auto s = score(*drr, v.image, metric);
+    auto s = detail::score(*drr, v.image, metric);
     if (!s) return fail(s.error(), fmt::format("view '{}': ", v.view.name));
     out.push_back(*s);
   }

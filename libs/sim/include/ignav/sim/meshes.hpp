@@ -37,6 +37,5 @@ struct TubeShape {
 
 /// The parts in one mesh (their points and triangles side by side; overlapping parts count twice in a path length).
 [[nodiscard]] Mesh merged(std::span<const Mesh> parts);
-[[nodiscard]] Mesh transformed(Mesh mesh, const Rigid3& T);
 
 }  // namespace ignav::sim
