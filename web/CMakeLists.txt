@@ -44,5 +44,7 @@ if(IGNAV_BUILD_TESTS)
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
   add_test(NAME web_robot_e2e COMMAND ${CMAKE_COMMAND} -E env ${_env} ${IGNAV_NODE} tests/robot.e2e.mjs
            WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
-  set_tests_properties(web_planner_e2e web_navigate_e2e web_workflow_e2e web_nowebgl_e2e web_robot_e2e PROPERTIES TIMEOUT 300 RESOURCE_LOCK browser)
+  add_test(NAME web_xray_e2e COMMAND ${CMAKE_COMMAND} -E env ${_env} ${IGNAV_NODE} tests/xray.e2e.mjs
+           WORKING_DIRECTORY ${CMAKE_CURRENT_SOURCE_DIR})
+  set_tests_properties(web_planner_e2e web_navigate_e2e web_workflow_e2e web_nowebgl_e2e web_robot_e2e web_xray_e2e PROPERTIES TIMEOUT 300 RESOURCE_LOCK browser)
 endif()

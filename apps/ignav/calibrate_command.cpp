@@ -2,10 +2,10 @@
 // ignav calibrate: the command line of the calibrations in tasks/calibrate.hpp (camera, camera-check,
 // pivot, axis, hand-eye), with their summaries.
 #include <fmt/format.h>
-#include <fmt/ranges.h>
 
 #include "cli.hpp"
 #include "ignav/tasks/calibrate.hpp"
+#include "ignav/tasks/summaries.hpp"
 
 namespace ignav::cli {
 namespace {
@@ -39,19 +39,7 @@ void add_camera(CLI::App& calibrate, int& exit_code) {
   camera->callback([c, &exit_code] {
     ProgressBar bar("detecting corners", c->common);
     c->progress = [&bar](double f) { bar.update(f); };
-    conclude("calibrate camera", tasks::calibrate_camera_images(*c), c->common, exit_code, [&](const json& r) {
-      fmt::print("fx {:.3f}  fy {:.3f}  cx {:.3f}  cy {:.3f} px\n", r["fx"].get<double>(), r["fy"].get<double>(),
-                 r["cx"].get<double>(), r["cy"].get<double>());
-      fmt::print("distortion {}\n", fmt::join(r["distortion"].get<std::vector<double>>(), " "));
-      fmt::print("RMS reprojection error {:.3f} px over {} views\n", r["rms_px"].get<double>(), r["views_used"].size());
-      for (const auto& v : r["views_used"]) {
-        fmt::print("  {:<40} {:.3f} px\n", v["image"].get<std::string>(), v["rms_px"].get<double>());
-      }
-      for (const auto& v : r["views_rejected"]) {
-        fmt::print("  {:<40} not used: {}\n", v["image"].get<std::string>(), v["reason"].get<std::string>());
-      }
-      if (!c->out.empty()) fmt::print("wrote {}\n", c->out.string());
-    });
+    conclude("calibrate camera", tasks::calibrate_camera_images(*c), c->common, exit_code, [&](const json& r) { fmt::print("{}", tasks::calibrate_camera_summary(r, c->out)); });
   });
 }
 
@@ -67,15 +55,7 @@ void add_pivot(CLI::App& calibrate, int& exit_code) {
   pivot->footer("Example:\n  ignav sim tracker --motion pivot -o pivot.igs.mha\n"
                 "  ignav calibrate pivot pivot.igs.mha --transform StylusToReference -o tip.json");
   pivot->callback([p, &exit_code] {
-    conclude("calibrate pivot", tasks::calibrate_pivot_recording(*p), p->common, exit_code, [&](const json& r) {
-      const auto v = [](const json& a) { return fmt::format("({:.3f}, {:.3f}, {:.3f})", a[0].get<double>(), a[1].get<double>(), a[2].get<double>()); };
-      fmt::print("tip in the tool frame {} mm\npivot in the tracker frame {} mm\n", v(r["p_tool_tip_mm"]), v(r["p_tracker_pivot_mm"]));
-      fmt::print("RMS {:.3f} mm over {} of {} poses ({}), rotation span {:.1f} deg about the second axis{}\n", r["rms_mm"].get<double>(),
-                 r["poses_used"].get<std::size_t>(), r["poses_read"].get<std::size_t>(), r["method"].get<std::string>(),
-                 r["rotation_span_deg"].get<double>(),
-                 r["frames_skipped"].get<std::size_t>() ? fmt::format("; {} frames without the transform", r["frames_skipped"].get<std::size_t>()) : "");
-      if (!p->out.empty()) fmt::print("wrote {}\n", p->out.string());
-    });
+    conclude("calibrate pivot", tasks::calibrate_pivot_recording(*p), p->common, exit_code, [&](const json& r) { fmt::print("{}", tasks::calibrate_pivot_summary(r, p->out)); });
   });
 }
 
@@ -88,13 +68,7 @@ void add_axis(CLI::App& calibrate, int& exit_code) {
   axis->add_option("-o,--output", x->out, "write the result (.json)");
   add_common(*axis, x->common);
   axis->callback([x, &exit_code] {
-    conclude("calibrate axis", tasks::calibrate_axis_recording(*x), x->common, exit_code, [&](const json& r) {
-      fmt::print("axis direction (tool) ({:.4f}, {:.4f}, {:.4f}) through ({:.3f}, {:.3f}, {:.3f}) mm; RMS {:.3f} mm, {:.2f} deg; spin {:.0f} deg over {} poses\n",
-                 r["direction_tool"][0].get<double>(), r["direction_tool"][1].get<double>(), r["direction_tool"][2].get<double>(),
-                 r["point_tool_mm"][0].get<double>(), r["point_tool_mm"][1].get<double>(), r["point_tool_mm"][2].get<double>(),
-                 r["rms_mm"].get<double>(), r["rms_axis_deg"].get<double>(), r["rotation_span_deg"].get<double>(),
-                 r["poses_used"].get<std::size_t>());
-    });
+    conclude("calibrate axis", tasks::calibrate_axis_recording(*x), x->common, exit_code, [&](const json& r) { fmt::print("{}", tasks::calibrate_axis_summary(r)); });
   });
 }
 
@@ -113,26 +87,7 @@ void add_hand_eye(CLI::App& calibrate, int& exit_code) {
   hand_eye->add_option("-o,--output", h->out, "write X = T_gripper_camera of the (first) method as 4x4 text");
   add_common(*hand_eye, h->common);
   hand_eye->callback([h, &exit_code] {
-    conclude("calibrate handeye", tasks::calibrate_hand_eye_files(*h), h->common, exit_code, [&](const json& r) {
-      fmt::print("{} stations\n", r["stations"].get<std::size_t>());
-      for (const auto& s : r["solvers"]) {
-        const auto& T = s["T_gripper_camera"];
-        fmt::print("  {:<16} t = ({:8.3f}, {:8.3f}, {:8.3f}) mm  residual {:.3f} deg, {:.3f} mm", s["method"].get<std::string>(),
-                   T[3].get<double>(), T[7].get<double>(), T[11].get<double>(), s["rotation_rms_deg"].get<double>(),
-                   s["translation_rms_mm"].get<double>());
-        if (s.contains("leave_one_out_mm")) {
-          fmt::print("  leave-one-out median {:.3f}, p95 {:.3f}, max {:.3f} mm", s["leave_one_out_mm"]["median"].get<double>(),
-                     s["leave_one_out_mm"]["p95"].get<double>(), s["leave_one_out_mm"]["max"].get<double>());
-        }
-        fmt::print("\n");
-      }
-      const auto& rw = r["robot_world"];
-      fmt::print("  AX = ZB: X t = ({:.3f}, {:.3f}, {:.3f}) mm, target in the base at ({:.3f}, {:.3f}, {:.3f}) mm; residual {:.3f} deg, {:.3f} mm\n",
-                 rw["T_gripper_camera"][3].get<double>(), rw["T_gripper_camera"][7].get<double>(), rw["T_gripper_camera"][11].get<double>(),
-                 rw["T_base_target"][3].get<double>(), rw["T_base_target"][7].get<double>(), rw["T_base_target"][11].get<double>(),
-                 rw["rotation_rms_deg"].get<double>(), rw["translation_rms_mm"].get<double>());
-      if (!h->out.empty()) fmt::print("wrote {} ({})\n", h->out.string(), r["written"].get<std::string>());
-    });
+    conclude("calibrate handeye", tasks::calibrate_hand_eye_files(*h), h->common, exit_code, [&](const json& r) { fmt::print("{}", tasks::calibrate_hand_eye_summary(r, h->out)); });
   });
 }
 
@@ -152,20 +107,7 @@ void add_check(CLI::App& calibrate, int& exit_code) {
   check->footer("Example:\n  ignav print check-pattern -o check.png      # print at 100 %, measure it\n"
                 "  ignav calibrate camera-check --intrinsics camera.yml --images 'check/*.png'");
   check->callback([k, &exit_code] {
-    conclude("calibrate camera-check", tasks::check_camera(*k), k->common, exit_code, [&](const json& r) {
-      for (const auto& v : r["views_used"]) {
-        fmt::print("  {:<40} distance {:8.2f} mm ({:+.2f}), angle error {:.2f} deg\n", v["image"].get<std::string>(),
-                   v["distance_mm"].get<double>(), v["distance_error_mm"].get<double>(), v["angle_error_deg"].get<double>());
-      }
-      for (const auto& v : r["views_rejected"]) {
-        fmt::print("  {:<40} not used: {}\n", v["image"].get<std::string>(), v["reason"].get<std::string>());
-      }
-      fmt::print("median distance error {:.2f} mm (limit {:.2f}), median angle error {:.2f} deg (limit {:.2f}): {}\n",
-                 r["median_distance_error_mm"].get<double>(), r["max_distance_error_allowed_mm"].get<double>(),
-                 r["median_angle_error_deg"].get<double>(), r["max_angle_error_allowed_deg"].get<double>(),
-                 r["pass"].get<bool>() ? "PASS" : "FAIL");
-      if (!r["pass"].get<bool>()) fmt::print("{}\n", r["advice"].get<std::string>());
-    });
+    conclude("calibrate camera-check", tasks::check_camera(*k), k->common, exit_code, [&](const json& r) { fmt::print("{}", tasks::camera_check_summary(r)); });
   });
 }
 

@@ -36,7 +36,8 @@ int report(std::string_view command, const Error& error) {
     case Errc::io: return kBadInput;
     case Errc::device:
     case Errc::protocol:
-    case Errc::timeout: return kInternal;
+    case Errc::timeout:
+    case Errc::cancelled: return kInternal;
   }
   return kInternal;
 }

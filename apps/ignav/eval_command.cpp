@@ -91,10 +91,7 @@ void add_tre_map(CLI::App& eval, int& exit_code) {
   tre_map->add_option("-o,--output", m->out, "the mesh with a TRE_mm point scalar (.vtk or .ply)")->required();
   add_common(*tre_map, m->common);
   tre_map->callback([m, &exit_code] {
-    conclude("eval tre-map", experiments::run_tre_map(*m), m->common, exit_code, [&](const json& r) {
-      fmt::print("TRE over {} vertices: RMS {:.3f} mm, max {:.3f} mm; wrote {} (scalar TRE_mm)\n", r["vertices"].get<std::size_t>(),
-                 r["rms_mm"].get<double>(), r["max_mm"].get<double>(), r["output"].get<std::string>());
-    });
+    conclude("eval tre-map", experiments::run_tre_map(*m), m->common, exit_code, [](const json& r) { fmt::print("{}", experiments::tre_map_summary(r)); });
   });
 }
 
@@ -142,15 +139,7 @@ void add_rate(CLI::App& eval, int& exit_code) {
       return;
     }
     r->image_size = *size;
-    conclude("eval tracking-rate", experiments::run_tracking_rate(*r), r->common, exit_code, [&](const json& x) {
-      fmt::print("{} frames in {:.2f} s: {:.1f} Hz; latency median {:.2f} ms, p95 {:.2f} ms, max {:.2f} ms; tools ok in {:.1f} % of frames{}\n",
-                 x["frames"].get<std::size_t>(), x["seconds"].get<double>(), x["rate_hz"].get<double>(),
-                 x["latency_ms"]["median"].get<double>(), x["latency_ms"]["p95"].get<double>(),
-                 x["latency_ms"]["max"].get<double>(), 100 * x["ok_fraction"].get<double>(),
-                 x["ended"].get<std::string>().empty() ? "" : "; " + x["ended"].get<std::string>());
-      if (r->filter) fmt::print("one-euro filter on: it adds {:.0f} ms of lag at 100 mm/s\n", x["filter_lag_ms_at_100_mm_s"].get<double>());
-      if (!r->out.empty()) fmt::print("wrote {}\n", r->out.string());
-    });
+    conclude("eval tracking-rate", experiments::run_tracking_rate(*r), r->common, exit_code, [](const json& x) { fmt::print("{}", experiments::tracking_rate_summary(x)); });
   });
 }
 

@@ -1,10 +1,14 @@
 // SPDX-License-Identifier: BSD-3-Clause
 // ignav drr: radiographs of a CT for each view of a C-arm geometry (tasks/xray.hpp).
-// ignav register xray: the CT registered to those radiographs.
+// ignav register xray: the CT registered to those radiographs (--view: followed in the page).
 #include <fmt/format.h>
 
 #include "cli.hpp"
+#include "ignav/tasks/summaries.hpp"
 #include "ignav/tasks/xray.hpp"
+#include "ignav/tasks/xray_workflow.hpp"
+#include "ignav/viewer/xray_page.hpp"
+#include "viewer.hpp"
 
 namespace ignav::cli {
 
@@ -14,6 +18,8 @@ struct DrrCommand : tasks::DrrTaskOptions {
 };
 struct XrayCommand : tasks::XrayRegistrationTaskOptions {
   std::string metric = "go";
+  bool view = false;
+  ViewerOptions viewer;
   Common common;
 };
 struct SpineXrayCommand : tasks::SpineXrayTaskOptions {
@@ -23,6 +29,26 @@ struct SpineXrayCommand : tasks::SpineXrayTaskOptions {
   double pixel_mm = 0.6;
   Common common;
 };
+const auto print_registration = [](const nlohmann::json& r) { fmt::print("{}", tasks::register_xray_summary(r)); };
+
+/// --view: the registration on its own thread, started when the page opens, the page following it
+/// until Ctrl-C or --exit-after (which stop a registration still running); then its report.
+void register_with_page(XrayCommand& x, int& exit_code) {
+  auto flow = tasks::XrayWorkflow::create(x);
+  if (!flow) {
+    exit_code = report("register xray", flow.error());
+    return;
+  }
+  auto routes = viewer::xray_routes(**flow, x.ct.filename().string(), x.viewer.max_view_voxels);
+  if (!routes) {
+    exit_code = report("register xray", routes.error());
+    return;
+  }
+  exit_code = serve_page("register xray", x.viewer, std::move(*routes), x.common, {}, "X-ray registration", "(it starts when the page opens)");
+  (*flow)->stop();
+  conclude("register xray", (*flow)->wait(), x.common, exit_code, print_registration);
+}
+
 }  // namespace
 
 void add_xray_registration(CLI::App& reg, int& exit_code) {
@@ -40,20 +66,18 @@ void add_xray_registration(CLI::App& reg, int& exit_code) {
   cmd->add_option("--component", x->component, "a known component's closed mesh (STL, PLY, VTK, OBJ), registered after the CT");
   cmd->add_option("--component-init", x->component_init, "T_carm_component to start from (default: located from the images)");
   cmd->add_option("--component-mu", x->component_mu_per_mm, "the component's attenuation, 1/mm (titanium)")->check(finite_range(0, 100, true))->capture_default_str();
+  cmd->add_flag("--view", x->view, "follow it in the browser: the radiographs with the model's edges at the start and the best pose, the guide on the CT");
+  add_viewer_options(*cmd, x->viewer);
   add_common(*cmd, x->common);
-  cmd->footer("Example:\n  ignav sim spine-xray -o spine/\n  ignav register xray --ct spine/ct.nrrd --geometry spine/geometry.json --component spine/drill_guide.stl");
+  cmd->footer("Example:\n  ignav sim spine-xray -o spine/\n  ignav register xray --ct spine/ct.nrrd --geometry spine/geometry.json --component spine/drill_guide.stl --view");
   cmd->callback([x, &exit_code] {
     x->registration.metric = x->metric == "gc" ? xray::Metric::gradient_correlation : x->metric == "ncc" ? xray::Metric::ncc : xray::Metric::gradient_orientation;
     if (!x->common.json && !x->common.quiet)
-      x->registration.progress = [](int factor, int evaluations, double s) { fmt::print(stderr, "level 1/{}: similarity {:.4f} after {} DRR sets\n", factor, s, evaluations); };
-    conclude("register xray", tasks::register_xray(*x), x->common, exit_code, [](const nlohmann::json& r) {
-      fmt::print("T_carm_ct found in {:.1f} s ({} DRR sets): mean {} {:.4f}; wrote {}\n", r["seconds"].get<double>(), r["evaluations"].get<int>(),
-                 r["metric"].get<std::string>(), r["similarity"]["mean"].get<double>(), r["transform"].get<std::string>());
-      if (r.contains("component"))
-        fmt::print("T_carm_component found in {:.1f} s from a {} start: mean GC {:.4f}\n", r["component"]["seconds"].get<double>(),
-                   r["component"]["start"].get<std::string>(), r["component"]["similarity"]["mean"].get<double>());
-      for (const auto& o : r["overlays"]) fmt::print("overlay: {}\n", o.get<std::string>());
-    });
+      x->registration.progress = [](const xray::SearchProgress& p) {
+        if (p.level_done()) fmt::print(stderr, "level 1/{}: similarity {:.4f} after {} DRR sets\n", p.factor, p.similarity, p.evaluations);
+      };
+    if (x->view) return register_with_page(*x, exit_code);
+    conclude("register xray", tasks::register_xray(*x), x->common, exit_code, print_registration);
   });
 }
 
@@ -83,11 +107,7 @@ void add_spine_xray(CLI::App& sim_cmd, int& exit_code) {
     x->phantom.spacing_mm = Eigen::Vector3d::Constant(x->spacing_mm);
     x->geometry.size_px = {x->size, x->size};
     x->geometry.pixel_mm = {x->pixel_mm, x->pixel_mm};
-    conclude("sim spine-xray", tasks::simulate_spine_xray(*x), x->common, exit_code, [](const nlohmann::json& r) {
-      fmt::print("wrote {} views, the CT, the plan and the truth in {:.1f} s; the guide on {}\n", r["views"].size(), r["seconds"].get<double>(),
-                 r["guide_trajectory"].get<std::string>());
-      fmt::print("geometry: {}\n", r["geometry"].get<std::string>());
-    });
+    conclude("sim spine-xray", tasks::simulate_spine_xray(*x), x->common, exit_code, [](const nlohmann::json& r) { fmt::print("{}", tasks::spine_xray_summary(r)); });
   });
 }
 
@@ -105,12 +125,7 @@ void add_drr_command(CLI::App& app, int& exit_code) {
   cmd->callback([d, &exit_code] {
     ProgressBar bar("views", d->common);
     d->progress = [&bar](double f) { bar.update(f); };
-    conclude("drr", tasks::render_drrs(*d), d->common, exit_code, [](const nlohmann::json& r) {
-      for (const auto& v : r["views"])
-        fmt::print("{}: {}x{} in {:.3f} s, line integrals up to {:.2f} -> {}\n", v["name"].get<std::string>(), v["columns"].get<int>(),
-                   v["rows"].get<int>(), v["seconds"].get<double>(), v["max"].get<double>(), v["file"].get<std::string>());
-      fmt::print("geometry: {}\n", r["geometry"].get<std::string>());
-    });
+    conclude("drr", tasks::render_drrs(*d), d->common, exit_code, [](const nlohmann::json& r) { fmt::print("{}", tasks::render_drrs_summary(r)); });
   });
 }
 

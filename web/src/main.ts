@@ -1,6 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
-// The page's entry: ask the server what this session is (planning, the needle robot, or
-// navigation), load the CT,
+// The page's entry: ask the server what this session is (planning, the needle robot, an X-ray
+// registration, or navigation), load the CT,
 // and start that mode. `window.ignav` exposes the live state to end-to-end tests.
 import { getJson } from './api';
 import type { Session } from './protocol';
@@ -8,6 +8,7 @@ import { startNavigator } from './navigator';
 import { type Voxels, loadNifti } from './nifti';
 import { startPlanner } from './planner';
 import { startRobotPanel } from './robot';
+import { startXrayPanel } from './xray';
 import { softwareWebgl } from './slices';
 import { setStatus } from './ui';
 import { Viewer } from './viewer';
@@ -42,6 +43,11 @@ async function main(): Promise<void> {
     const planner = startPlanner(viewer, session);
     window.ignav.mode = planner;
     if (session.mode === 'robot') window.ignav.robot = startRobotPanel(viewer, session, planner);
+  } else if (session.mode === 'xray') {
+    if (!webgl2()) throw new Error('the X-ray page needs WebGL2 for the CT and the guide in 3D, which this browser does not give; the overlays are also written as PNG files');
+    const viewer = await Viewer.create(canvas, session.ct, { meshThicknessOn2D: 3 });
+    window.ignav.viewer = viewer;
+    window.ignav.mode = startXrayPanel(viewer, session);
   } else {
     // Navigation works without WebGL too: the Canvas 2D views then draw from voxels read here.
     // Where WebGL draws on the CPU, NiiVue is not started unless the address asks for it

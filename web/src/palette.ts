@@ -10,6 +10,7 @@ export const PALETTE = {
   trajectory: [90, 230, 120, 255],
   bead: [255, 140, 0, 255],
   holder: [200, 120, 255, 160],
+  guide: [120, 200, 255, 255],
   workspace: [160, 160, 160, 255],
   pointer: [255, 215, 40, 255],
   surface: [230, 220, 200, 255],

@@ -33,7 +33,7 @@ export interface Plan {
 }
 
 export interface Session {
-  mode: 'plan' | 'navigate' | 'robot';
+  mode: 'plan' | 'navigate' | 'robot' | 'xray';
   ct: CtDescription;
   plan: Plan;
   plan_path?: string;
@@ -218,4 +218,42 @@ export interface RobotRescan {
   rms_mm: number;
   T_image_holder: Matrix4;
   achieved: AxisError;
+}
+
+// ------------------------------------------------------------------------------------------------
+// The X-ray registration's page (libs/viewer/include/ignav/viewer/xray_page.hpp)
+// ------------------------------------------------------------------------------------------------
+
+/** The session's "xray" key: the views (their order is the overlays' index) and whether a known
+ * component is registered after the patient. */
+export interface XraySession {
+  views: Array<{ name: string; columns: number; rows: number }>;
+  component: boolean;
+}
+
+/** Where a registration's search stands: after each CMA-ES run (the global stage's restarts each count). */
+export interface XraySearch {
+  factor: number;
+  level: number;
+  levels: number;
+  run: number;
+  runs: number;
+  evaluations: number;
+  similarity: number;
+}
+
+export interface XrayPageState {
+  phase: 'loaded' | 'patient' | 'component' | 'done' | 'failed';
+  search: XraySearch | null;
+  /** Every report so far, oldest first. */
+  history: Array<XraySearch & { stage: 'patient' | 'component' }>;
+  /** Counts the best poses' changes: the overlays and the component's mesh are redrawn when it moves. */
+  revision: number;
+  T_carm_ct: Matrix4;
+  T_carm_component: Matrix4 | null;
+  T_ct_component: Matrix4 | null;
+  seconds: number;
+  message: string;
+  /** register_xray's report (docs/xray.md), once done. */
+  result: { seconds: number; evaluations: number; similarity: { mean: number }; component?: { similarity: { mean: number }; seconds: number } } | null;
 }

@@ -14,6 +14,7 @@ std::string_view to_string(Errc code) noexcept {
     case Errc::device: return "device error";
     case Errc::protocol: return "protocol error";
     case Errc::timeout: return "timeout";
+    case Errc::cancelled: return "cancelled";
   }
   return "unknown error";
 }

@@ -101,6 +101,21 @@ std::string needle_robot_summary(const json& r) {
   return out;
 }
 
+std::string tre_map_summary(const json& r) {
+  return fmt::format("TRE over {} vertices: RMS {:.3f} mm, max {:.3f} mm; wrote {} (scalar TRE_mm)\n", r["vertices"].get<std::size_t>(),
+                     r["rms_mm"].get<double>(), r["max_mm"].get<double>(), r["output"].get<std::string>());
+}
+
+std::string tracking_rate_summary(const json& x) {
+  std::string out = fmt::format("{} frames in {:.2f} s: {:.1f} Hz; latency median {:.2f} ms, p95 {:.2f} ms, max {:.2f} ms; tools ok in {:.1f} % of frames{}\n",
+                                x["frames"].get<std::size_t>(), x["seconds"].get<double>(), x["rate_hz"].get<double>(), x["latency_ms"]["median"].get<double>(),
+                                x["latency_ms"]["p95"].get<double>(), x["latency_ms"]["max"].get<double>(), 100 * x["ok_fraction"].get<double>(),
+                                x["ended"].get<std::string>().empty() ? "" : "; " + x["ended"].get<std::string>());
+  if (x["filter"] != "none") out += fmt::format("one-euro filter on: it adds {:.0f} ms of lag at 100 mm/s\n", x["filter_lag_ms_at_100_mm_s"].get<double>());
+  if (!x["recording"].get<std::string>().empty()) out += fmt::format("wrote {}\n", x["recording"].get<std::string>());
+  return out;
+}
+
 std::string xray_capture_summary(const json& r) {
   std::string out = fmt::format("3D-2D capture range: {} views, success = mTRE < {:g} mm\n offset mm  deg   success   mTRE median   max\n", r["views"].size(),
                                 r["success_mm"].get<double>());

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <chrono>
+#include <fstream>
 #include <numeric>
 #include <numbers>
 #include <random>
@@ -33,6 +34,12 @@ Result<Rigid3> read_pose(const std::filesystem::path& file, std::string_view nam
   auto T = to_rigid(matrices->front());
   if (!T) return fail(T.error(), fmt::format("{}: {} ", file.string(), name));
   return *T;
+}
+
+Result<void> write_bytes(const std::filesystem::path& file, const std::string& bytes) {
+  std::ofstream out(file, std::ios::binary);
+  if (!out.write(bytes.data(), static_cast<std::streamsize>(bytes.size())) || !out.flush()) return fail(Errc::io, fmt::format("{}: could not write it", file.string()));
+  return {};
 }
 
 }  // namespace
@@ -98,19 +105,19 @@ Result<Eigen::Vector3d> views_isocentre(const std::vector<CarmView>& views) {
   return Eigen::Vector3d(A.ldlt().solve(b));
 }
 
-namespace {
-
-/// The radiograph in grey (its 1st to 99th percentile) and the DRR's strong edges in green.
-Result<void> write_overlay(const std::filesystem::path& file, const Radiograph& image, const Radiograph& drr) {
+Result<std::string> overlay_png(const Radiograph& image, const Radiograph& model) {
+  if (image.values.empty() || image.columns != model.columns || image.rows != model.rows)
+    return fail(Errc::invalid_argument, fmt::format("an overlay needs a radiograph and a model of one size ({}x{} and {}x{})", image.columns, image.rows,
+                                                    model.columns, model.rows));
   std::vector<float> sorted = image.values;
   std::sort(sorted.begin(), sorted.end());
   const float lo = sorted[sorted.size() / 100], hi = std::max(lo + 1e-6f, sorted[sorted.size() * 99 / 100]);
-  const auto g = xray::sobel(drr);
-  std::vector<float> magnitude(drr.values.size());
+  const auto g = xray::sobel(model);
+  std::vector<float> magnitude(model.values.size());
   for (std::size_t i = 0; i < magnitude.size(); ++i) magnitude[i] = std::hypot(g.dx.values[i], g.dy.values[i]);
   std::vector<float> m_sorted = magnitude;
   std::nth_element(m_sorted.begin(), m_sorted.begin() + static_cast<std::ptrdiff_t>(m_sorted.size() * 95 / 100), m_sorted.end());
-  const float edge = m_sorted[m_sorted.size() * 95 / 100];  // the strongest 5 % of the DRR's gradients
+  const float edge = m_sorted[m_sorted.size() * 95 / 100];  // the strongest 5 % of the model's gradients
   cv::Mat out(image.rows, image.columns, CV_8UC3);
   for (int r = 0; r < image.rows; ++r)
     for (int c = 0; c < image.columns; ++c) {
@@ -118,34 +125,82 @@ Result<void> write_overlay(const std::filesystem::path& file, const Radiograph& 
       const auto grey = static_cast<unsigned char>(std::clamp(255.0f * (1.0f - (image.values[i] - lo) / (hi - lo)), 0.0f, 255.0f));
       out.at<cv::Vec3b>(r, c) = edge > 0 && magnitude[i] > edge ? cv::Vec3b(0, 230, 0) : cv::Vec3b(grey, grey, grey);
     }
-  if (!cv::imwrite(file.string(), out)) return fail(Errc::io, fmt::format("{}: could not write the overlay", file.string()));
-  return {};
+  std::vector<unsigned char> png;
+  if (!cv::imencode(".png", out, png)) return fail(Errc::io, "the overlay could not be encoded as PNG");
+  return std::string(png.begin(), png.end());
 }
 
+Result<std::vector<Radiograph>> overlay_models(const XrayInputs& in, const Rigid3& T_carm_ct, const std::optional<Rigid3>& T_carm_component) {
+  std::vector<Radiograph> out;
+  for (const auto& v : in.views) {
+    auto drr = xray::render_drr(in.mu, v.view, T_carm_ct);
+    if (!drr) return std::unexpected(drr.error());
+    if (in.component && T_carm_component)
+      if (auto p = xray::render_component(*in.component, v.view, *T_carm_component))
+        for (std::size_t k = 0; k < p->values.size(); ++k) drr->values[k] += p->values[k];
+    out.push_back(std::move(*drr));
+  }
+  return out;
+}
+
+Result<XrayInputs> load_xray_inputs(const XrayRegistrationTaskOptions& o) {
+  XrayInputs in;
+  auto views = io::read_carm_geometry(o.geometry);
+  if (!views) return std::unexpected(views.error());
+  for (const auto& v : *views) {
+    if (v.image.empty()) return fail(Errc::invalid_argument, fmt::format("{}: view '{}' names no image", o.geometry.string(), v.name));
+    auto image = io::read_radiograph(io::view_image_path(o.geometry, v));
+    if (!image) return std::unexpected(image.error());
+    in.views.push_back({v, std::move(*image)});
+  }
+  auto ct = io::read_volume(o.ct);
+  if (!ct) return std::unexpected(ct.error());
+  in.ct = std::move(*ct);
+  auto mu = xray::attenuation(in.ct, o.mu_water_per_mm);
+  if (!mu) return std::unexpected(mu.error());
+  in.mu = std::move(*mu);
+  if (!o.init.empty()) {
+    auto T = read_pose(o.init, "T_carm_ct");
+    if (!T) return std::unexpected(T.error());
+    in.T_start = *T;
+  } else {
+    auto iso = views_isocentre(*views);
+    if (!iso) return std::unexpected(iso.error());
+    in.T_start.translation() = *iso - in.ct.centre_lps_mm();
+    in.isocentre_mm = *iso;
+  }
+  if (!o.component.empty()) {
+    auto mesh = io::read_mesh(o.component);
+    if (!mesh) return std::unexpected(mesh.error());
+    auto component = xray::make_component(std::move(*mesh), o.component_mu_per_mm);
+    if (!component) return fail(component.error(), fmt::format("{}: ", o.component.string()));
+    in.component = std::move(*component);
+  }
+  if (!o.component_init.empty()) {
+    if (!in.component) return fail(Errc::invalid_argument, "a start for the component (--component-init) needs the component (--component)");
+    auto T = read_pose(o.component_init, "T_carm_component");
+    if (!T) return std::unexpected(T.error());
+    in.T_component_start = *T;
+  }
+  return in;
+}
+
+namespace {
 
 struct ComponentFound {
-  xray::Component component;
   xray::ComponentRegistrationResult result;
   Rigid3 start;
   bool located = false;
 };
 
 /// The component registered on the patient's DRRs (the backgrounds), from its given start or located.
-Result<ComponentFound> register_component_task(const XrayRegistrationTaskOptions& o, std::span<const xray::XrayView> views,
-                                               std::span<const Radiograph> backgrounds) {
-  auto mesh = io::read_mesh(o.component);
-  if (!mesh) return std::unexpected(mesh.error());
-  auto component = xray::make_component(std::move(*mesh), o.component_mu_per_mm);
-  if (!component) return fail(component.error(), fmt::format("{}: ", o.component.string()));
+Result<ComponentFound> register_component_task(const XrayInputs& in, const XrayRegistrationTaskOptions& o, std::span<const Radiograph> backgrounds) {
   ComponentFound out;
-  out.component = std::move(*component);
   xray::ComponentRegistrationOptions options = o.component_registration;
-  if (!o.component_init.empty()) {
-    auto T = read_pose(o.component_init, "T_carm_component");
-    if (!T) return std::unexpected(T.error());
-    out.start = *T;
+  if (in.T_component_start) {
+    out.start = *in.T_component_start;
   } else {
-    auto located = xray::locate_component(out.component, views, backgrounds);
+    auto located = xray::locate_component(*in.component, in.views, backgrounds);
     if (!located) return fail(located.error(), "the component, without --component-init: ");
     out.start = *located;
     out.located = true;
@@ -154,7 +209,7 @@ Result<ComponentFound> register_component_task(const XrayRegistrationTaskOptions
     options.search_deg *= 2;
     options.global_restarts = std::max(options.global_restarts, 3);
   }
-  auto r = xray::register_component(out.component, views, backgrounds, out.start, options);
+  auto r = xray::register_component(*in.component, in.views, backgrounds, out.start, options);
   if (!r) return std::unexpected(r.error());
   out.result = std::move(*r);
   return out;
@@ -163,56 +218,34 @@ Result<ComponentFound> register_component_task(const XrayRegistrationTaskOptions
 }  // namespace
 
 Result<json> register_xray(const XrayRegistrationTaskOptions& o) {
+  auto in = load_xray_inputs(o);
+  if (!in) return std::unexpected(in.error());
+  return register_xray(*in, o);
+}
+
+Result<json> register_xray(const XrayInputs& in, const XrayRegistrationTaskOptions& o) {
   const auto start = std::chrono::steady_clock::now();
-  auto views = io::read_carm_geometry(o.geometry);
-  if (!views) return std::unexpected(views.error());
-  std::vector<xray::XrayView> xviews;
-  for (const auto& v : *views) {
-    if (v.image.empty()) return fail(Errc::invalid_argument, fmt::format("{}: view '{}' names no image", o.geometry.string(), v.name));
-    auto image = io::read_radiograph(io::view_image_path(o.geometry, v));
-    if (!image) return std::unexpected(image.error());
-    xviews.push_back({v, std::move(*image)});
-  }
-  auto ct = io::read_volume(o.ct);
-  if (!ct) return std::unexpected(ct.error());
-  auto mu = xray::attenuation(*ct, o.mu_water_per_mm);
-  if (!mu) return std::unexpected(mu.error());
-  Rigid3 T_start = Rigid3::Identity();
+  const auto& xviews = in.views;
   json report;
-  if (!o.init.empty()) {
-    auto T = read_pose(o.init, "T_carm_ct");
-    if (!T) return std::unexpected(T.error());
-    T_start = *T;
-  } else {
-    auto iso = views_isocentre(*views);
-    if (!iso) return std::unexpected(iso.error());
-    T_start.translation() = *iso - ct->centre_lps_mm();
-    report["isocentre_mm"] = io::json_xyz(*iso);
-  }
-  auto r = xray::register_3d2d(*mu, xviews, T_start, o.registration);
+  if (in.isocentre_mm) report["isocentre_mm"] = io::json_xyz(*in.isocentre_mm);
+  auto r = xray::register_3d2d(in.mu, xviews, in.T_start, o.registration);
   if (!r) return std::unexpected(r.error());
   std::error_code ec;
   std::filesystem::create_directories(o.out, ec);
   if (ec) return fail(Errc::io, fmt::format("{}: cannot create the folder: {}", o.out.string(), ec.message()));
   if (auto ok = io::write_matrices(o.out / "T_carm_ct.txt", {r->T_carm_ct.matrix()}); !ok) return std::unexpected(ok.error());
-  std::vector<Radiograph> drrs;
-  for (const auto& v : xviews) {
-    auto drr = xray::render_drr(*mu, v.view, r->T_carm_ct);
-    if (!drr) return std::unexpected(drr.error());
-    drrs.push_back(std::move(*drr));
-  }
+  auto drrs = overlay_models(in, r->T_carm_ct);
+  if (!drrs) return std::unexpected(drrs.error());
   const auto named = [&](const std::vector<double>& values) {
     json rows = json::array();
     for (std::size_t i = 0; i < xviews.size() && i < values.size(); ++i) rows.push_back({{"name", xviews[i].view.name}, {"value", values[i]}});
     return rows;
   };
-  std::vector<Radiograph> models = drrs;  // what the overlays outline: the patient, and the component where there is one
-  if (!o.component.empty()) {
-    auto c = register_component_task(o, xviews, drrs);
+  std::optional<Rigid3> T_carm_component;
+  if (in.component) {
+    auto c = register_component_task(in, o, *drrs);
     if (!c) return std::unexpected(c.error());
-    for (std::size_t i = 0; i < xviews.size(); ++i)
-      if (auto p = xray::render_component(c->component, xviews[i].view, c->result.T_carm_component))
-        for (std::size_t k = 0; k < p->values.size(); ++k) models[i].values[k] += p->values[k];
+    T_carm_component = c->result.T_carm_component;
     const Rigid3 T_ct_component = r->T_carm_ct.inverse() * c->result.T_carm_component;
     if (auto ok = io::write_matrices(o.out / "T_carm_component.txt", {c->result.T_carm_component.matrix()}); !ok) return std::unexpected(ok.error());
     if (auto ok = io::write_matrices(o.out / "T_ct_component.txt", {T_ct_component.matrix()}); !ok) return std::unexpected(ok.error());
@@ -225,14 +258,19 @@ Result<json> register_xray(const XrayRegistrationTaskOptions& o) {
                            {"evaluations", c->result.evaluations},
                            {"seconds", c->result.seconds}};
   }
+  // What the overlays outline: the patient, and the component where there is one.
+  auto models = T_carm_component ? overlay_models(in, r->T_carm_ct, T_carm_component) : std::move(drrs);
+  if (!models) return std::unexpected(models.error());
   json overlays = json::array();
   for (std::size_t i = 0; i < xviews.size(); ++i) {
     const auto file = o.out / (xviews[i].view.name + "_overlay.png");
-    if (auto ok = write_overlay(file, xviews[i].image, models[i]); !ok) return std::unexpected(ok.error());
+    auto png = overlay_png(xviews[i].image, (*models)[i]);
+    if (!png) return std::unexpected(png.error());
+    if (auto ok = write_bytes(file, *png); !ok) return std::unexpected(ok.error());
     overlays.push_back(file.string());
   }
   report.update(json{{"T_carm_ct", io::to_json_row_major(r->T_carm_ct.matrix())},
-                     {"T_start", io::to_json_row_major(T_start.matrix())},
+                     {"T_start", io::to_json_row_major(in.T_start.matrix())},
                      {"metric", std::string(xray::to_string(o.registration.metric))},
                      {"similarity", {{"views", named(r->similarity_per_view)}, {"mean", r->similarity}}},
                      {"evaluations", r->evaluations},

@@ -295,6 +295,31 @@ nlohmann::json robot_state_json(const tasks::RobotWorkflowState& s) {
           {"move_seconds", s.move_seconds}};
 }
 
+nlohmann::json xray_state_json(const tasks::XrayWorkflowState& s) {
+  const auto search_json = [](const xray::SearchProgress& p) {
+    return nlohmann::json{{"factor", p.factor}, {"level", p.level},           {"levels", p.levels},        {"run", p.run},
+                          {"runs", p.runs},     {"evaluations", p.evaluations}, {"similarity", p.similarity}};
+  };
+  nlohmann::json history = nlohmann::json::array();
+  for (const auto& [phase, p] : s.history) {
+    auto row = search_json(p);
+    row["stage"] = std::string(tasks::to_string(phase));
+    history.push_back(std::move(row));
+  }
+  const nlohmann::json search = s.search ? search_json(*s.search) : nlohmann::json(nullptr);
+  const auto matrix = [](const std::optional<Rigid3>& T) { return T ? io::to_json_row_major(T->matrix()) : nlohmann::json(nullptr); };
+  return {{"phase", std::string(tasks::to_string(s.phase))},
+          {"search", search},
+          {"history", history},
+          {"revision", s.revision},
+          {"T_carm_ct", io::to_json_row_major(s.T_carm_ct.matrix())},
+          {"T_carm_component", matrix(s.T_carm_component)},
+          {"T_ct_component", matrix(s.T_carm_component ? std::optional<Rigid3>(s.T_carm_ct.inverse() * *s.T_carm_component) : std::nullopt)},
+          {"seconds", s.seconds},
+          {"message", s.message},
+          {"result", s.result.is_null() ? nlohmann::json(nullptr) : s.result}};
+}
+
 nlohmann::json rescan_json(const tasks::Rescan& r) {
   nlohmann::json beads = nlohmann::json::array();
   for (const auto& b : r.found.detection.beads) beads.push_back(io::json_xyz(b.p_lps_mm));

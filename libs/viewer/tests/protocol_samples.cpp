@@ -131,6 +131,19 @@ tasks::RobotWorkflowState full_robot_state() {
   return s;
 }
 
+tasks::XrayWorkflowState full_xray_state() {
+  tasks::XrayWorkflowState s;
+  s.phase = tasks::XrayPhase::done;
+  s.search = xray::SearchProgress{4, 2, 3, 0, 1, 2400, 0.71, Rigid3::Identity()};
+  s.history = {{tasks::XrayPhase::patient, *s.search}, {tasks::XrayPhase::component, *s.search}};
+  s.revision = 9;
+  s.T_carm_component = Rigid3(Eigen::Translation3d(1, 2, 3));
+  s.seconds = 17.5;
+  s.result = {{"seconds", 17.5}, {"evaluations", 2400}, {"similarity", {{"mean", 0.71}}},
+              {"component", {{"similarity", {{"mean", 0.5}}}, {"seconds", 6.0}}}};
+  return s;
+}
+
 tasks::Rescan full_rescan() {
   tasks::Rescan r;
   r.joints = {1, 2, 3, 4};
@@ -154,6 +167,8 @@ std::vector<Sample> protocol_samples() {
           {"robot_state", "RobotPageState", robot_state_json(full_robot_state())},
           {"robot_idle", "RobotPageState", robot_state_json(tasks::RobotWorkflowState{})},
           {"robot_rescan", "RobotRescan", rescan_json(full_rescan())},
+          {"xray_state", "XrayPageState", xray_state_json(full_xray_state())},
+          {"xray_loaded", "XrayPageState", xray_state_json(tasks::XrayWorkflowState{})},
           {"refusal", "ErrorMessage", nlohmann::json::parse(error_message("pivot.finish", "too few poses"))}};
 }
 

@@ -6,6 +6,7 @@
 
 #include <gtest/gtest.h>
 
+#include "ignav/viewer/xray_page.hpp"
 #include "protocol_samples.hpp"
 
 namespace ignav::viewer {
@@ -101,6 +102,32 @@ TEST(ViewerProtocol, ARefusalNamesTheActionAndSurvivesBadUtf8) {
   const auto j = nlohmann::json::parse(error_message("sim.touch", "no hotspot '\xff'"));
   EXPECT_EQ(j["type"], "error");
   EXPECT_EQ(j["action"], "sim.touch");
+}
+
+TEST(ViewerProtocol, TheXrayStateSaysWhatIsNotKnownYetAsNull) {
+  const auto& full = sample("xray_state");
+  EXPECT_EQ(full["phase"], "done");
+  EXPECT_EQ(full["search"]["levels"], 3);
+  EXPECT_EQ(full["history"][1]["stage"], "component");
+  // T_ct_component = T_carm_ct^-1 T_carm_component: with T_carm_ct the identity, the component's.
+  EXPECT_EQ(full["T_ct_component"][3], 1.0);
+  EXPECT_EQ(full["T_ct_component"][11], 3.0);
+  const auto& loaded = sample("xray_loaded");
+  for (const char* key : {"search", "T_carm_component", "T_ct_component", "result"}) EXPECT_TRUE(loaded[key].is_null()) << key;
+}
+
+TEST(ViewerProtocol, AnOverlayQueryIsCheckedWhereItEnters) {
+  EXPECT_EQ(parse_overlay_query("view=2&at=start", 3).value(), std::make_pair(std::size_t{2}, true));
+  EXPECT_EQ(parse_overlay_query("at=best&view=0&revision=4", 3).value(), std::make_pair(std::size_t{0}, false));
+  EXPECT_EQ(parse_overlay_query("view=1", 3).value(), std::make_pair(std::size_t{1}, false)) << "best by default";
+  for (const char* bad : {"", "view=3", "view=-1", "view=1x", "view=", "views=1", "view=99999999999999999999"}) {
+    const auto r = parse_overlay_query(bad, 3);
+    ASSERT_FALSE(r) << bad;
+    EXPECT_NE(r.error().message.find("from 0 to 2"), std::string::npos) << r.error().message;
+  }
+  const auto at = parse_overlay_query("view=0&at=end", 3);
+  ASSERT_FALSE(at);
+  EXPECT_NE(at.error().message.find("expected start or best"), std::string::npos);
 }
 
 }  // namespace

@@ -117,8 +117,8 @@ Result<ComponentRegistrationResult> register_component(const Component& componen
   };
   const detail::LevelSearch search = detail::level_search(o);
   auto found = detail::coarse_to_fine([&](std::size_t, const Eigen::VectorXd& p) { return score_at(detail::pose_about(T_start, centre, p), nullptr); }, search,
-                                      [&](std::size_t level, int evaluations, double f) {
-                                        if (o.progress) o.progress(o.levels[level], evaluations, -f);
+                                      [&](const detail::RunDone& d) {
+                                        if (o.progress) o.progress(detail::progress_of(d, o.levels, T_start, centre));
                                       },
                                       before);
   if (!found) return std::unexpected(found.error());

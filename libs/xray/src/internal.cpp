@@ -50,8 +50,21 @@ Result<double> score(const Radiograph& model, const Radiograph& image, Metric me
   return fail(Errc::invalid_argument, "unknown metric");
 }
 
+SearchProgress progress_of(const RunDone& d, const std::vector<int>& levels, const Rigid3& start, const Eigen::Vector3d& centre) {
+  SearchProgress p;
+  p.level = static_cast<int>(d.level);
+  p.levels = static_cast<int>(levels.size());
+  p.factor = d.level < levels.size() ? levels[d.level] : 1;
+  p.run = d.run;
+  p.runs = d.runs;
+  p.evaluations = d.evaluations;
+  p.similarity = -d.f;
+  p.pose = pose_about(start, centre, d.best);
+  return p;
+}
+
 Result<SearchOutcome> coarse_to_fine(const std::function<double(std::size_t, const Eigen::VectorXd&)>& objective, const LevelSearch& s,
-                                     const std::function<void(std::size_t, int, double)>& after_level,
+                                     const std::function<void(const RunDone&)>& after_run,
                                      const std::function<void(std::size_t, const Eigen::VectorXd&, const Eigen::VectorXd&)>& before_level) {
   SearchOutcome out;
   Eigen::VectorXd scale(6);
@@ -66,15 +79,16 @@ Result<SearchOutcome> coarse_to_fine(const std::function<double(std::size_t, con
     if (level == 0) c.population = s.global_population;
     Result<CmaesResult> found = fail(Errc::invalid_argument, "no run");
     for (int run = 0; run < runs; ++run) {
+      if (s.stop && s.stop()) return fail(Errc::cancelled, "the registration was stopped before it finished");
       c.seed = s.seed + 1000u * static_cast<std::uint32_t>(run) + static_cast<std::uint32_t>(level);
       auto r = minimise_cmaes([&](const Eigen::VectorXd& p) { return objective(level, p); }, out.best, scale, c);
       if (!r) return std::unexpected(r.error());
       out.evaluations += r->evaluations;
       if (!found || r->f < found->f) found = std::move(r);
+      if (after_run) after_run(RunDone{level, run, runs, out.evaluations, found->f, found->x});
     }
     out.best = found->x;
     out.f = found->f;
-    if (after_level) after_level(level, out.evaluations, found->f);
     scale /= s.narrowing;
   }
   return out;

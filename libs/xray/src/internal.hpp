@@ -33,6 +33,7 @@ struct LevelSearch {
   int global_restarts = 1;
   int global_population = 16;
   std::uint32_t seed = 1;
+  std::function<bool()> stop;  ///< asked before each CMA-ES run; true: cancelled
 };
 
 /// The options' search settings (the patient's and the component's options name them alike).
@@ -46,6 +47,7 @@ template <class Options>
   s.evaluations_per_level = o.evaluations_per_level;
   s.global_restarts = o.global_restarts;
   s.seed = o.seed;
+  s.stop = o.stop;
   return s;
 }
 
@@ -66,10 +68,23 @@ struct SearchOutcome {
   int evaluations = 0;
 };
 
-/// objective(level, params) to minimise (non-finite: that candidate loses); after_level(level,
-/// evaluations so far, best f) when set.
+/// What after_run sees: after each CMA-ES run (the global stage's restarts each count), the level,
+/// the run and how many the level has, the evaluations so far, and the level's best f and
+/// parameters so far.
+struct RunDone {
+  std::size_t level = 0;
+  int run = 0, runs = 1;
+  int evaluations = 0;
+  double f = 0;
+  Eigen::VectorXd best;
+};
+
+/// The public progress of a run done: the level's factor, the similarity (-f) and the pose.
+[[nodiscard]] SearchProgress progress_of(const RunDone& d, const std::vector<int>& levels, const Rigid3& start, const Eigen::Vector3d& centre);
+
+/// objective(level, params) to minimise (non-finite: that candidate loses); after_run when set.
 [[nodiscard]] Result<SearchOutcome> coarse_to_fine(const std::function<double(std::size_t, const Eigen::VectorXd&)>& objective, const LevelSearch& s,
-                                                   const std::function<void(std::size_t, int, double)>& after_level = {},
+                                                   const std::function<void(const RunDone&)>& after_run = {},
                                                    const std::function<void(std::size_t, const Eigen::VectorXd&, const Eigen::VectorXd&)>& before_level = {});
 
 }  // namespace ignav::xray::detail

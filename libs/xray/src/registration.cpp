@@ -122,8 +122,8 @@ Result<Registration3d2dResult> register_3d2d(const AttenuationVolume& mu, std::s
   };
   detail::LevelSearch search = detail::level_search(o);
   search.levels = levels.size();
-  auto found = detail::coarse_to_fine(objective, search, [&](std::size_t level, int evaluations, double f) {
-    if (o.progress) o.progress(levels[level], evaluations, -f);
+  auto found = detail::coarse_to_fine(objective, search, [&](const detail::RunDone& d) {
+    if (o.progress) o.progress(detail::progress_of(d, levels, T_start, centre));
   });
   if (!found) return std::unexpected(found.error());
   out.evaluations = found->evaluations;

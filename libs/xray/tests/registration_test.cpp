@@ -80,7 +80,9 @@ TEST(Register3d2d, ComesBackFromEightMillimetresAndFourDegreesWithEveryMetric) {
     o.search_mm = 10;
     o.search_deg = 5;
     std::vector<int> levels;
-    o.progress = [&](int factor, int, double) { levels.push_back(factor); };
+    o.progress = [&](const xray::SearchProgress& p) {
+      if (p.level_done()) levels.push_back(p.factor);
+    };
     auto r = register_3d2d(s.mu, s.views, start, o);
     ASSERT_TRUE(r) << r.error().message;
     EXPECT_EQ(levels, (std::vector<int>{4, 2, 1}));
@@ -106,11 +108,21 @@ TEST(Register3d2d, DefaultPyramidFollowsTheViewsSizeAndItsGlobalStageRuns) {
   const Scene s = scene();
   Registration3d2dOptions o;
   std::vector<double> best;
-  o.progress = [&](int, int, double similarity) { best.push_back(similarity); };
+  std::vector<xray::SearchProgress> reports;
+  o.progress = [&](const xray::SearchProgress& p) {
+    reports.push_back(p);
+    if (p.level_done()) best.push_back(p.similarity);
+  };
   const auto r = register_3d2d(s.mu, s.views, offset(s.truth, {2, -1, 1}, {1, 0, -1}), o);
   ASSERT_TRUE(r) << r.error().message;
   ASSERT_EQ(best.size(), 2u);
   for (const double b : best) EXPECT_TRUE(std::isfinite(b) && b > 0.3) << b;
+  // Every run reports (the global stage's restarts too), evaluations never go back, and the last
+  // report's pose is the result.
+  ASSERT_EQ(reports.size(), static_cast<std::size_t>(o.global_restarts + 1));
+  for (std::size_t i = 1; i < reports.size(); ++i) EXPECT_GE(reports[i].evaluations, reports[i - 1].evaluations);
+  EXPECT_EQ(reports.back().evaluations, r->evaluations);
+  EXPECT_TRUE(reports.back().pose.isApprox(r->T_carm_ct, 1e-9));
 }
 
 TEST(Register3d2d, BadInputIsNamed) {

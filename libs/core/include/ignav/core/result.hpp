@@ -19,6 +19,7 @@ enum class Errc {
   device,            ///< a device (camera, tracker, robot) failed or is in the wrong state
   protocol,          ///< bytes on a wire do not follow the protocol
   timeout,           ///< nothing arrived in time
+  cancelled,         ///< the caller asked the work to stop
 };
 
 [[nodiscard]] std::string_view to_string(Errc code) noexcept;

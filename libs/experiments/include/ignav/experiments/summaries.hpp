@@ -16,6 +16,11 @@ namespace ignav::experiments {
 /// run_needle_robot_eval's report: per scan, then the summary beside the study's.
 [[nodiscard]] std::string needle_robot_summary(const nlohmann::json& report);
 
+/// run_tre_map's report: the RMS and the largest TRE and the file written.
+[[nodiscard]] std::string tre_map_summary(const nlohmann::json& report);
+/// run_tracking_rate's report: the rate, the latency, the share of frames with every tool.
+[[nodiscard]] std::string tracking_rate_summary(const nlohmann::json& report);
+
 /// run_xray_capture_range's report: the success rate and the mTRE per offset.
 [[nodiscard]] std::string xray_capture_summary(const nlohmann::json& report);
 

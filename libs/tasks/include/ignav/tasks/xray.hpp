@@ -7,6 +7,8 @@
 
 #include <filesystem>
 #include <functional>
+#include <optional>
+#include <string>
 #include <vector>
 
 #include <Eigen/Core>
@@ -14,7 +16,9 @@
 #include <nlohmann/json.hpp>
 
 #include "ignav/core/carm.hpp"
+#include "ignav/core/frames.hpp"
 #include "ignav/core/result.hpp"
+#include "ignav/core/volume.hpp"
 #include "ignav/sim/simulated_carm.hpp"
 #include "ignav/sim/spine_phantom.hpp"
 #include "ignav/xray/drr.hpp"
@@ -54,11 +58,40 @@ struct XrayRegistrationTaskOptions {
   xray::ComponentRegistrationOptions component_registration;
 };
 
+/// What a registration works on, read and checked before it starts: the radiographs with their
+/// views, the CT and its attenuation, the start (given, or the CT's centre at the views'
+/// isocentre), the component and its given start where there is one.
+struct XrayInputs {
+  std::vector<xray::XrayView> views;
+  Volume ct;
+  xray::AttenuationVolume mu;
+  Rigid3 T_start = Rigid3::Identity();
+  std::optional<Eigen::Vector3d> isocentre_mm;  ///< when the start is the isocentre's
+  std::optional<xray::Component> component;
+  std::optional<Rigid3> T_component_start;      ///< --component-init; none: located
+};
+
+/// The files' errors, a view without an image, a component that make_component refuses (naming the
+/// file), a component start without a component.
+[[nodiscard]] Result<XrayInputs> load_xray_inputs(const XrayRegistrationTaskOptions& options);
+
 /// JSON: T_carm_ct (row-major), T_start, metric, similarity (per view {name, value} and the mean),
 /// evaluations, overlays (files), isocentre_mm (when no start was given), seconds; with a
 /// component also T_carm_component, T_ct_component and component {start ("given" or "located"),
 /// T_start, metric, similarity, evaluations, seconds}.
 [[nodiscard]] Result<nlohmann::json> register_xray(const XrayRegistrationTaskOptions& options);
+/// The same on inputs already loaded (the options' files other than `out` are not read again);
+/// the options' progress callbacks see the patient's search, then the component's.
+[[nodiscard]] Result<nlohmann::json> register_xray(const XrayInputs& inputs, const XrayRegistrationTaskOptions& options);
+
+/// Per view, what an overlay outlines: the CT's DRR at T_carm_ct, plus the component's projection
+/// at T_carm_component where the inputs have a component and the pose is given.
+[[nodiscard]] Result<std::vector<Radiograph>> overlay_models(const XrayInputs& inputs, const Rigid3& T_carm_ct,
+                                                             const std::optional<Rigid3>& T_carm_component = std::nullopt);
+
+/// A PNG of the radiograph in grey (its 1st to 99th percentile, dense bone dark) with the model's
+/// strongest 5 % of edges in green; invalid_argument for images of different sizes.
+[[nodiscard]] Result<std::string> overlay_png(const Radiograph& image, const Radiograph& model);
 
 /// The point nearest every view's central ray (from the source through the detector's centre),
 /// least squares; invalid_argument for fewer than 2 views or parallel central rays.

@@ -16,6 +16,7 @@
 #include "ignav/navigation/session.hpp"
 #include "ignav/navigation/workflow.hpp"
 #include "ignav/tasks/robot_workflow.hpp"
+#include "ignav/tasks/xray_workflow.hpp"
 
 namespace ignav::viewer {
 
@@ -59,6 +60,12 @@ namespace ignav::viewer {
 /// A rescan at the pose reached (TS RobotRescan): {"joints_mm", "beads_lps_mm", "matched", "rms_mm",
 /// "T_image_holder", "achieved" {angle_deg, target_offset_mm, entry_offset_mm}}.
 [[nodiscard]] nlohmann::json rescan_json(const tasks::Rescan& r);
+
+/// The X-ray registration, polled by the page (TS XrayPageState): {"phase" (loaded, patient,
+/// component, done, failed), "search" {factor, level, levels, run, runs, evaluations, similarity}
+/// (or null), "history" [the same with "stage" (patient or component), every report so far], "revision", "T_carm_ct", "T_carm_component" (or null), "T_ct_component" (or null),
+/// "seconds", "message", "result" (register_xray's report, or null)}.
+[[nodiscard]] nlohmann::json xray_state_json(const tasks::XrayWorkflowState& s);
 
 /// A triangle mesh as the page reads it (surface.ts): little-endian uint32 point count, uint32
 /// triangle count, float32 x y z per point (LPS mm), uint32 i j k per triangle.

@@ -61,7 +61,8 @@ struct ComponentRegistrationOptions {
   int evaluations_per_level = 600;
   int global_restarts = 2;
   std::uint32_t seed = 1;
-  std::function<void(int, int, double)> progress;  ///< after each level: its factor, evaluations so far, the best similarity
+  std::function<void(const SearchProgress&)> progress;  ///< after each CMA-ES run (registration.hpp)
+  std::function<bool()> stop;                           ///< asked before each run; true: Errc::cancelled
 };
 
 struct ComponentRegistrationResult {

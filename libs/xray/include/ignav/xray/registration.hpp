@@ -28,6 +28,19 @@ struct XrayView {
   Radiograph image;  ///< line integrals, view.size_px in size
 };
 
+/// Where a registration's search stands, after each CMA-ES run (each of the global stage's
+/// restarts counts): the pyramid level (its factor, its index of how many), the run of the level's
+/// runs, the evaluations so far, and the level's best similarity and pose so far.
+struct SearchProgress {
+  int factor = 1;
+  int level = 0, levels = 1;
+  int run = 0, runs = 1;
+  int evaluations = 0;
+  double similarity = 0;
+  Rigid3 pose = Rigid3::Identity();
+  [[nodiscard]] bool level_done() const noexcept { return run + 1 == runs; }
+};
+
 struct Registration3d2dOptions {
   Metric metric = Metric::gradient_orientation;         ///< the finer stages' (and the result's)
   /// The global stage's: GC by default, whose weighting by the gradients' strength makes its
@@ -51,8 +64,9 @@ struct Registration3d2dOptions {
   /// larger than half the level's pixels at the CT; the result's similarity is always at full
   /// resolution.
   bool ct_pyramid = true;
-  /// After each level: its factor, the evaluations so far and the best similarity.
-  std::function<void(int, int, double)> progress;
+  std::function<void(const SearchProgress&)> progress;
+  /// Asked before each CMA-ES run; true stops the search with Errc::cancelled.
+  std::function<bool()> stop;
 };
 
 struct Registration3d2dResult {
