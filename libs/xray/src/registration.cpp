@@ -48,12 +48,13 @@ Radiograph downsample_image(const Radiograph& image, int factor) {
 }
 
 std::vector<int> default_levels(std::span<const XrayView> views) {
-  int side = 0;
-  for (const auto& v : views) side = std::max({side, v.view.size_px[0], v.view.size_px[1]});
-  if (side < 256) return {4, 2};
-  int k = 1;
-  while (side / (2 * k) >= 128) k *= 2;
-  return {4 * k, 2 * k, k};
+  int side = std::numeric_limits<int>::max();
+  for (const auto& v : views) side = std::min({side, v.view.size_px[0], v.view.size_px[1]});
+  if (views.empty()) side = 1;
+  int f = 1;
+  while (side / (2 * f) >= 64) f *= 2;
+  if (f == 1) return {1};
+  return {f, f / 2};
 }
 
 Result<std::vector<double>> similarity(const AttenuationVolume& mu, std::span<const XrayView> views, const Rigid3& T, Metric metric) {

@@ -99,10 +99,11 @@ TEST(Register3d2d, DefaultPyramidFollowsTheViewsSizeAndItsGlobalStageRuns) {
     g.size_px = {side, side};
     return std::vector<XrayView>{{standard_view("AP", 0, g), {}}};
   };
-  EXPECT_EQ(default_levels(views_of(128)), (std::vector<int>{4, 2}));
-  EXPECT_EQ(default_levels(views_of(256)), (std::vector<int>{8, 4, 2}));
-  EXPECT_EQ(default_levels(views_of(512)), (std::vector<int>{16, 8, 4}));
-  EXPECT_EQ(default_levels(views_of(1024)), (std::vector<int>{32, 16, 8}));
+  EXPECT_EQ(default_levels(views_of(96)), (std::vector<int>{1}));
+  EXPECT_EQ(default_levels(views_of(128)), (std::vector<int>{2, 1}));
+  EXPECT_EQ(default_levels(views_of(256)), (std::vector<int>{4, 2}));
+  EXPECT_EQ(default_levels(views_of(512)), (std::vector<int>{8, 4}));
+  EXPECT_EQ(default_levels(views_of(1024)), (std::vector<int>{16, 8}));
   // With the default (empty) levels every stage renders: the global stage's best is a similarity,
   // not the -infinity of DRRs that were never made.
   const Scene s = scene();

@@ -48,12 +48,15 @@ struct Registration3d2dOptions {
   /// pose from 8 mm / 4 degrees in 4 of 8 starts, GC then GO in every one).
   Metric global_metric = Metric::gradient_correlation;
   /// The pyramid's factors, coarse to fine; the first is the global stage. Empty: by the views'
-  /// size, {4, 2} up to 255 pixels a side, else {4k, 2k, k} with k the largest power of two that
-  /// leaves 128 pixels or more (512: 16, 8, 4), so the finest stage works on about 128^2.
+  /// size, {f, f / 2} with f the largest power of two that leaves the views' shorter side 64
+  /// pixels or more (128: 2, 1; 512: 8, 4), so the global stage works on about 64^2 and the finer
+  /// on about 128^2. A global stage on 32^2 (the default before) found two vertebrae 15 to 23
+  /// degrees off in 5 of 6 noise draws at 128^2, and three vertebrae 1.9 degrees off at 512^2;
+  /// on 64^2 with the narrowing below, every one within 0.3 degrees.
   std::vector<int> levels;
   double search_mm = 20.0;        ///< the global stage's spread, per axis
   double search_deg = 10.0;
-  double narrowing = 4.0;         ///< each finer stage's spread is this much smaller
+  double narrowing = 2.0;         ///< each finer stage's spread is this much smaller (4 left the finer stage no room to leave a basin 2 degrees off)
   int evaluations_per_level = 900;  ///< per CMA-ES run
   int global_restarts = 3;          ///< the global stage runs this many times from other seeds; the best is kept
   std::uint32_t seed = 1;
