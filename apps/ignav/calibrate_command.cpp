@@ -29,9 +29,9 @@ void add_camera(CLI::App& calibrate, int& exit_code) {
   auto* camera = calibrate.add_subcommand("camera", "camera intrinsics and distortion from checkerboard or ChArUco images (Zhang)");
   auto c = std::make_shared<CameraCommand>();
   camera->add_option("--images", c->images, "image files, a glob in quotes: 'calib/*.png'")->required();
-  camera->add_option("--board", c->board, "chessboard:COLSxROWS (inner corners) | charuco:SQUARESXxSQUARESY:MARKER_MM[:DICT]")
+  camera->add_option("--board", c->board, "chessboard:COLSxROWS (inner corners) | charuco:SQUARESXxSQUARESY:MARKER_MM[:DICT] | circles:COLSxROWS | acircles:COLSxROWS")
       ->required();
-  camera->add_option("--square-mm", c->square_mm, "edge of one square, measured on the print")->check(finite_range(0, 1000, true))->required();
+  camera->add_option("--square-mm,--spacing-mm", c->square_mm, "edge of one square, or the circles' spacing (docs/calibration.md), measured on the print")->check(finite_range(0, 1000, true))->required();
   camera->add_option("-o,--output", c->out, "write the intrinsics (OpenCV YAML .yml or JSON .json)");
   add_common(*camera, c->common);
   camera->footer("Examples:\n  ignav calibrate camera --images 'calib/*.png' --board chessboard:9x6 --square-mm 25 -o camera.yml\n"

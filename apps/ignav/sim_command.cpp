@@ -103,10 +103,10 @@ void add_camera(CLI::App& sim_cmd, int& exit_code) {
   auto* camera = sim_cmd.add_subcommand("camera", "render calibration images with the simulated webcam, with ground truth");
   auto cam = std::make_shared<CameraCommand>();
   camera->add_option("--board", cam->board,
-                     "chessboard:COLSxROWS (inner corners) | charuco:SQUARESXxSQUARESY:MARKER_MM[:DICT] | check (the calibration "
+                     "chessboard:COLSxROWS (inner corners) | charuco:SQUARESXxSQUARESY:MARKER_MM[:DICT] | circles:COLSxROWS | acircles:COLSxROWS | check (the calibration "
                      "check pattern, ignav print check-pattern)")
       ->capture_default_str();
-  camera->add_option("--square-mm", cam->square_mm, "square edge")->check(finite_range(0, 1000, true))->capture_default_str();
+  camera->add_option("--square-mm,--spacing-mm", cam->square_mm, "square edge, or the circles' spacing")->check(finite_range(0, 1000, true))->capture_default_str();
   camera->add_option("--views", cam->views, "number of images")->check(finite_range(1, 10000))->capture_default_str();
   camera->add_option("--size", cam->size, "WIDTHxHEIGHT (640x480, 1280x720)")->capture_default_str();
   camera->add_option("--fov-deg", cam->fov_deg, "horizontal field of view")->check(finite_range(0, 179, true))->capture_default_str();

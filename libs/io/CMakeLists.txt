@@ -5,7 +5,7 @@
 find_package(ITK 5.2 REQUIRED COMPONENTS ITKIOGDCM ITKIONRRD ITKIOMeta ITKIONIFTI ITKIOImageBase ITKCommon)
 
 ignav_add_module(io
-  SOURCES src/text_util.cpp src/itk_adapter.cpp src/volume_io.cpp src/nifti_encode.cpp src/mesh_io.cpp src/point_set_io.cpp
+  SOURCES src/text_util.cpp src/file_list.cpp src/itk_adapter.cpp src/volume_io.cpp src/nifti_encode.cpp src/mesh_io.cpp src/point_set_io.cpp
           src/transform_io.cpp src/sequence_io.cpp src/camera_io.cpp src/tool_io.cpp src/png_io.cpp
           src/file_kind.cpp src/pose_io.cpp src/plan_io.cpp src/json_values.cpp src/carm_io.cpp
   PUBLIC_DEPS ignav::core nlohmann_json::nlohmann_json

@@ -468,6 +468,29 @@ TEST_F(Cli, CalibratesFromChArUcoViews) {
   EXPECT_EQ(big_marker.exit_code, 2);
 }
 
+TEST_F(Cli, CalibratesFromCircleGridsSymmetricAndAsymmetric) {
+  // The laser-triangulation study's board kind (a 7x7 grid) and OpenCV's asymmetric one, found in
+  // natural order (view_2 before view_10 does not matter to the camera, but the listing is checked).
+  for (const std::string board : {"circles:7x7", "acircles:4x11"}) {
+    const std::string spacing = board == "circles:7x7" ? "20" : "12";
+    const Outcome made = ignav("sim camera --board " + board + " --spacing-mm " + spacing + " --size 1280x720 --views 12 --seed 5 --json -o " + at(board.substr(0, 3)));
+    ASSERT_EQ(made.exit_code, 0) << made.err;
+    const json truth = json::parse(made.out);
+    const Outcome r = ignav("calibrate camera --images '" + (dir_ / board.substr(0, 3)).string() + "/*.png' --board " + board + " --spacing-mm " + spacing + " --json");
+    ASSERT_EQ(r.exit_code, 0) << r.err;
+    const json c = json::parse(r.out);
+    EXPECT_GE(c["views_used"].size(), 9u) << board << " (a view whose edge circle is cut by the image is refused)";
+    EXPECT_LT(c["rms_px"].get<double>(), 0.1) << board;
+    EXPECT_NEAR(c["fx"].get<double>(), truth["fx"].get<double>(), 0.003 * truth["fx"].get<double>()) << board;
+    EXPECT_NEAR(c["fy"].get<double>(), truth["fy"].get<double>(), 0.003 * truth["fy"].get<double>()) << board;
+    EXPECT_NEAR(c["cx"].get<double>(), truth["cx"].get<double>(), 2.0) << board;
+    EXPECT_NEAR(c["cy"].get<double>(), truth["cy"].get<double>(), 2.0) << board;
+  }
+  const Outcome tiny = ignav("calibrate camera --images 'x' --board circles:2x2 --spacing-mm 10");
+  EXPECT_EQ(tiny.exit_code, 2);
+  EXPECT_NE(tiny.err.find("at least 3x3"), std::string::npos) << tiny.err;
+}
+
 TEST_F(Cli, CameraCheckPassesTheTrueCalibrationAndFailsAWrongOne) {
   ASSERT_EQ(ignav("sim camera --board check --views 6 --seed 2 -o " + at("check")).exit_code, 0);
   const std::string images = "'" + (dir_ / "check").string() + "/*.png'";

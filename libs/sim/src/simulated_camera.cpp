@@ -135,6 +135,36 @@ Result<PrintedSheet> checkerboard_sheet(int inner_cols, int inner_rows, double s
   return sheet;
 }
 
+Result<PrintedSheet> circle_grid_sheet(int cols, int rows, double spacing_mm, bool asymmetric, const Rigid3& T_world_sheet, double diameter_fraction) {
+  // Asymmetric rows lie `spacing` apart and their circles 2 spacings apart along the row, so the
+  // nearest neighbours (the next row's) are sqrt(2) spacings away; symmetric, one.
+  const double nearest = asymmetric ? std::sqrt(2.0) : 1.0;
+  if (cols < (asymmetric ? 2 : 3) || rows < 3 || !(spacing_mm > 0) || !std::isfinite(spacing_mm) || !(diameter_fraction > 0) ||
+      !(diameter_fraction < 0.9 * nearest))
+    return fail(Errc::invalid_argument, fmt::format("a grid of circles needs at least {}x3 of them, a positive spacing and circles that do not touch, "
+                                                    "got {}x{}, {} mm, diameter {} of the spacing",
+                                                    asymmetric ? 2 : 3, cols, rows, spacing_mm, diameter_fraction));
+  constexpr int kSpacingPx = 48;
+  const int span_x = asymmetric ? 2 * (cols - 1) + 1 : cols - 1, span_y = rows - 1;
+  PrintedSheet sheet;
+  sheet.texture = cv::Mat(cv::Size((span_x + 2) * kSpacingPx, (span_y + 2) * kSpacingPx), CV_8UC1, cv::Scalar(255));
+  sheet.width_mm = (span_x + 2) * spacing_mm;
+  sheet.height_mm = (span_y + 2) * spacing_mm;
+  sheet.T_world_sheet = T_world_sheet;
+  // Drawn at 16x sub-pixel precision with anti-aliased edges (shift 4).
+  const double radius_px = 0.5 * diameter_fraction * kSpacingPx;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c) {
+      const int i = asymmetric ? 2 * c + r % 2 : c;
+      const double x_px = (1 + i) * kSpacingPx - 0.5, y_px = (1 + r) * kSpacingPx - 0.5;  // pixel centres at integers
+      cv::circle(sheet.texture, cv::Point(static_cast<int>(std::lround(x_px * 16)), static_cast<int>(std::lround(y_px * 16))),
+                 static_cast<int>(std::lround(radius_px * 16)), cv::Scalar(0), cv::FILLED, cv::LINE_AA, 4);
+      sheet.p_sheet_points.emplace_back(-sheet.width_mm / 2 + (1 + i) * spacing_mm, sheet.height_mm / 2 - (1 + r) * spacing_mm, 0.0);
+      sheet.point_ids.push_back(r * cols + c);
+    }
+  return sheet;
+}
+
 Result<PrintedSheet> charuco_board_sheet(int squares_x, int squares_y, double square_mm, double marker_mm,
                                          const std::string& dictionary, const Rigid3& T_world_sheet) {
   if (squares_x < 2 || squares_y < 2 || !(square_mm > 0) || !(marker_mm > 0) || !(marker_mm < square_mm)) {
@@ -421,9 +451,11 @@ Result<BoardView> render_board_view(CameraRenderer& renderer, const PinholeCamer
                                     const BoardPoseSpread& spread, std::mt19937& rng, int max_poses) {
   BoardView view;
   PrintedSheet sheet = board;
+  // A board taller than wide (acircles:4x11) is sized by its height, as the image's aspect allows.
+  const double span_mm = board.height_mm > board.width_mm ? std::max(board.width_mm, board.height_mm * camera.width / camera.height) : board.width_mm;
   while (view.poses_drawn < max_poses) {
     ++view.poses_drawn;
-    view.T_camera_board = sample_board_pose(camera, board.width_mm, spread, rng);
+    view.T_camera_board = sample_board_pose(camera, span_mm, spread, rng);
     sheet.T_world_sheet = view.T_camera_board;
     view.shot = renderer.render({sheet}, Rigid3::Identity());
     if (all_points_inside(view.shot, camera)) return view;

@@ -1,8 +1,6 @@
 // SPDX-License-Identifier: BSD-3-Clause
 #include "ignav/tasks/calibrate.hpp"
 
-#include <glob.h>
-
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
@@ -19,6 +17,7 @@
 #include "ignav/core/rigid.hpp"
 #include "ignav/core/statistics.hpp"
 #include "ignav/io/camera_io.hpp"
+#include "ignav/io/file_list.hpp"
 #include "ignav/io/json_values.hpp"
 #include "ignav/io/pose_io.hpp"
 #include "ignav/io/sequence_io.hpp"
@@ -33,22 +32,6 @@ using io::to_json_row_major;
 using io::write_json_file;
 
 
-namespace {
-
-Result<std::vector<std::string>> expand(const std::string& pattern) {
-  glob_t g{};
-  const int rc = ::glob(pattern.c_str(), 0, nullptr, &g);
-  std::vector<std::string> files;
-  if (rc == 0) {
-    for (std::size_t i = 0; i < g.gl_pathc; ++i) files.emplace_back(g.gl_pathv[i]);
-  }
-  globfree(&g);
-  if (files.empty()) return fail(Errc::not_found, fmt::format("--images '{}' matches no file", pattern));
-  std::sort(files.begin(), files.end());
-  return files;
-}
-
-}  // namespace
 
 Result<json> calibrate_camera_images(const CameraCalibrationOptions& c) {
   auto board = parse_board(c.board);
@@ -61,12 +44,15 @@ Result<json> calibrate_camera_images(const CameraCalibrationOptions& c) {
   if (!(c.square_mm > 0) || !std::isfinite(c.square_mm)) {
     return fail(Errc::invalid_argument, fmt::format("--square-mm {} must be a positive length", c.square_mm));
   }
-  auto files = expand(c.images);
+  auto files = io::list_files(c.images);
   if (!files) return std::unexpected(files.error());
 
   std::vector<Eigen::Vector3d> p_board;
-  for (int r = 0; r < board->rows; ++r) {
-    for (int k = 0; k < board->cols; ++k) p_board.emplace_back(k * c.square_mm, r * c.square_mm, 0.0);
+  if (board->circles) {
+    p_board = tracking::circle_grid_points(board->cols, board->rows, c.square_mm, board->asymmetric);
+  } else {
+    for (int r = 0; r < board->rows; ++r)
+      for (int k = 0; k < board->cols; ++k) p_board.emplace_back(k * c.square_mm, r * c.square_mm, 0.0);
   }
   std::vector<calibration::CalibrationView> views;
   json rejected = json::array();
@@ -101,7 +87,8 @@ Result<json> calibrate_camera_images(const CameraCalibrationOptions& c) {
       views.push_back(calibration::CalibrationView{file, seen->p_board_mm, seen->pixels});
       continue;
     }
-    auto corners = tracking::detect_checkerboard(image, board->cols, board->rows);
+    auto corners = board->circles ? tracking::detect_circle_grid(image, board->cols, board->rows, board->asymmetric)
+                                  : tracking::detect_checkerboard(image, board->cols, board->rows);
     if (!corners) {
       rejected.push_back({{"image", file}, {"reason", corners.error().message}});
       continue;
@@ -148,7 +135,7 @@ Result<json> check_camera(const CameraCheckOptions& c) {
                                                     c.thresholds.max_angle_error_deg));
   }
   if (auto sheet = sim::check_pattern_sheet(c.pattern, Rigid3::Identity()); !sheet) return std::unexpected(sheet.error());
-  auto files = expand(c.images);
+  auto files = io::list_files(c.images);
   if (!files) return std::unexpected(files.error());
   std::vector<tracking::CheckView> views;
   json used = json::array(), rejected = json::array();

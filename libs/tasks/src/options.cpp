@@ -53,6 +53,16 @@ Result<BoardSpec> parse_board(const std::string& text) {
     if (b.cols < 2 || b.rows < 2) return fail(Errc::invalid_argument, fmt::format("--board {}: at least 2x2 inner corners", text));
     return b;
   }
+  for (const bool asymmetric : {false, true}) {
+    const char* format = asymmetric ? "acircles:%dx%d%c" : "circles:%dx%d%c";
+    if (std::sscanf(text.c_str(), format, &b.cols, &b.rows, &end) != 2) continue;
+    const int min_cols = asymmetric ? 2 : 3, min_rows = 3;
+    if (b.cols < min_cols || b.rows < min_rows || b.cols > 100 || b.rows > 100)
+      return fail(Errc::invalid_argument, fmt::format("--board {}: a grid of circles needs at least {}x{} and at most 100x100", text, min_cols, min_rows));
+    b.circles = true;
+    b.asymmetric = asymmetric;
+    return b;
+  }
   if (text == "check") {
     b.check = true;
     return b;
@@ -74,8 +84,9 @@ Result<BoardSpec> parse_board(const std::string& text) {
     }
     return b;
   }
-  return fail(Errc::invalid_argument, fmt::format("--board '{}' must be chessboard:COLSxROWS (inner corners, e.g. chessboard:9x6) "
-                                                  "or charuco:SQUARESXxSQUARESY:MARKER_MM[:DICTIONARY]",
+  return fail(Errc::invalid_argument, fmt::format("--board '{}' must be chessboard:COLSxROWS (inner corners, e.g. chessboard:9x6), "
+                                                  "charuco:SQUARESXxSQUARESY:MARKER_MM[:DICTIONARY], circles:COLSxROWS (e.g. circles:7x7) "
+                                                  "or acircles:COLSxROWS (e.g. acircles:4x11)",
                                                   text));
 }
 

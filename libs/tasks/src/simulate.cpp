@@ -327,6 +327,7 @@ Result<json> simulate_camera_images(const CameraImagesOptions& c) {
   if (!renderer) return std::unexpected(renderer.error());
   auto board = spec->check     ? sim::check_pattern_sheet(tracking::CheckPattern{}, Rigid3::Identity())
                : spec->charuco ? sim::charuco_board_sheet(cols, rows, c.square_mm, spec->marker_mm, spec->dictionary, Rigid3::Identity())
+               : spec->circles ? sim::circle_grid_sheet(cols, rows, c.square_mm, spec->asymmetric, Rigid3::Identity())
                                : sim::checkerboard_sheet(cols, rows, c.square_mm, Rigid3::Identity());
   if (!board) return std::unexpected(board.error());
   std::error_code ec;

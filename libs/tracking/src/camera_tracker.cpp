@@ -1,7 +1,7 @@
 // SPDX-License-Identifier: BSD-3-Clause
+#include "ignav/io/file_list.hpp"
 #include "ignav/tracking/camera_tracker.hpp"
 
-#include <glob.h>
 
 #include <algorithm>
 #include <cctype>
@@ -65,22 +65,10 @@ class ImageSource final : public CameraSource {
  public:
   explicit ImageSource(std::string pattern) : pattern_(std::move(pattern)) {}
   Result<void> open() override {
-    files_.clear();
     next_ = 0;
-    std::error_code ec;
-    if (std::filesystem::is_directory(pattern_, ec)) {
-      for (const auto& e : std::filesystem::directory_iterator(pattern_)) {
-        if (e.is_regular_file()) files_.push_back(e.path().string());
-      }
-    } else {
-      glob_t g{};
-      if (::glob(pattern_.c_str(), 0, nullptr, &g) == 0) {
-        for (std::size_t i = 0; i < g.gl_pathc; ++i) files_.emplace_back(g.gl_pathv[i]);
-      }
-      globfree(&g);
-    }
-    std::sort(files_.begin(), files_.end());
-    if (files_.empty()) return fail(Errc::not_found, fmt::format("no images match '{}'", pattern_));
+    auto files = io::list_files(pattern_, "the image source");  // natural order: frame2 before frame10
+    if (!files) return fail(Errc::not_found, fmt::format("no images match '{}'", pattern_));
+    files_ = std::move(*files);
     return {};
   }
   Result<Stamped<cv::Mat>> grab(std::chrono::milliseconds) override {

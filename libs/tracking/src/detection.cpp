@@ -12,6 +12,7 @@
 #include <opencv2/aruco.hpp>
 #include <opencv2/aruco/charuco.hpp>
 #include <opencv2/calib3d.hpp>
+#include <opencv2/features2d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "ignav/tracking/aruco_dictionary.hpp"
@@ -355,6 +356,52 @@ Result<std::vector<Eigen::Vector2d>> detect_checkerboard(const cv::Mat& image, i
                    cv::TermCriteria(cv::TermCriteria::EPS + cv::TermCriteria::COUNT, 50, 1e-3));
   std::vector<Eigen::Vector2d> out;
   for (const auto& c : corners) out.emplace_back(c.x, c.y);
+  return out;
+}
+
+Result<std::vector<Eigen::Vector2d>> detect_circle_grid(const cv::Mat& image, int cols, int rows, bool asymmetric) {
+  if (cols < (asymmetric ? 2 : 3) || rows < 3)
+    return fail(Errc::invalid_argument, fmt::format("a grid of circles has at least {}x3 of them, got {}x{}", asymmetric ? 2 : 3, cols, rows));
+  auto grey = to_grey(image);
+  if (!grey) return std::unexpected(grey.error());
+  // Blobs from a few pixels across to a grid's share of the image; the convexity and inertia
+  // filters keep ellipses (a tilted board) and drop the board's edges and specks.
+  cv::SimpleBlobDetector::Params p;
+  p.minArea = 12;
+  p.maxArea = static_cast<float>(grey->total()) / static_cast<float>(cols * rows);
+  p.filterByCircularity = false;
+  p.filterByConvexity = true;
+  p.minConvexity = 0.85f;
+  p.filterByInertia = true;
+  p.minInertiaRatio = 0.1f;
+  p.minDistBetweenBlobs = 3;
+  const int grid = asymmetric ? cv::CALIB_CB_ASYMMETRIC_GRID : cv::CALIB_CB_SYMMETRIC_GRID;
+  std::vector<cv::Point2f> centres;
+  std::size_t blobs = 0;
+  for (const unsigned char colour : {0, 255}) {  // dark circles on a light board, then light on dark
+    p.blobColor = colour;
+    const auto detector = cv::SimpleBlobDetector::create(p);
+    std::vector<cv::KeyPoint> seen;
+    detector->detect(*grey, seen);
+    blobs = std::max(blobs, seen.size());
+    if (seen.size() < static_cast<std::size_t>(cols * rows)) continue;
+    // The grid through the blobs by their neighbours first, then by clustering (which copes with
+    // stronger perspective).
+    for (const int flags : {grid, grid | cv::CALIB_CB_CLUSTERING})
+      if (cv::findCirclesGrid(*grey, cv::Size(cols, rows), centres, flags, detector)) {
+        std::vector<Eigen::Vector2d> out;
+        for (const auto& c : centres) out.emplace_back(c.x, c.y);
+        return out;
+      }
+  }
+  return fail(Errc::not_found, fmt::format("no complete {}x{} {}grid of circles in the image ({} blobs seen)", cols, rows, asymmetric ? "asymmetric " : "", blobs));
+}
+
+std::vector<Eigen::Vector3d> circle_grid_points(int cols, int rows, double spacing_mm, bool asymmetric) {
+  std::vector<Eigen::Vector3d> out;
+  for (int r = 0; r < rows; ++r)
+    for (int c = 0; c < cols; ++c)
+      out.emplace_back((asymmetric ? 2 * c + r % 2 : c) * spacing_mm, r * spacing_mm, 0.0);
   return out;
 }
 

@@ -9,6 +9,7 @@
 
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
+#include <opencv2/calib3d.hpp>
 #include <opencv2/imgproc.hpp>
 
 #include "ignav/core/rigid.hpp"
@@ -95,6 +96,62 @@ TEST(CharucoDetection, FindsThePublishedCornerCount) {
     ASSERT_TRUE(again);
     EXPECT_EQ(again->ids.size(), 108u);
   }
+}
+
+TEST(CircleGridDetection, PlacesEveryCentreWhereItWasRenderedInTheBoardsOrder) {
+  const auto camera = sim::PinholeCamera::webcam(1280, 720);
+  auto renderer = sim::CameraRenderer::create(camera, sim::RenderOptions{.defocus_sigma_px = 0.6, .noise_sigma = 2.0, .seed = 7});
+  ASSERT_TRUE(renderer);
+  for (const bool asymmetric : {false, true}) {
+    const int cols = asymmetric ? 4 : 7, rows = asymmetric ? 11 : 7;
+    const double spacing = asymmetric ? 12.0 : 20.0;
+    for (const double tilt : {0.0, 0.5}) {
+      Rigid3 T = Rigid3::Identity();
+      T.linear() = so3_exp(Eigen::Vector3d(std::numbers::pi + tilt, 0.15, 0.1));
+      T.translation() = Eigen::Vector3d(0, 0, asymmetric ? 330 : 420);
+      auto sheet = sim::circle_grid_sheet(cols, rows, spacing, asymmetric, T);
+      ASSERT_TRUE(sheet) << sheet.error().message;
+      const auto shot = renderer->render({*sheet}, Rigid3::Identity());
+      const auto seen = detect_circle_grid(shot.image, cols, rows, asymmetric);
+      ASSERT_TRUE(seen) << seen.error().message << (asymmetric ? " asymmetric" : " symmetric") << ", tilt " << tilt;
+      ASSERT_EQ(seen->size(), static_cast<std::size_t>(cols * rows));
+      // Every centre near a rendered one (a tilted circle's blob centre lies a little off the
+      // projected centre), each rendered centre taken once.
+      std::set<int> taken;
+      double worst = 0;
+      for (const auto& c : *seen) {
+        int best = -1;
+        double d = 1e9;
+        for (const auto& p : shot.points)
+          if ((p.pixel - c).norm() < d) d = (p.pixel - c).norm(), best = p.id;
+        taken.insert(best);
+        worst = std::max(worst, d);
+      }
+      EXPECT_EQ(taken.size(), seen->size());
+      EXPECT_LT(worst, 0.25) << (asymmetric ? "asymmetric" : "symmetric") << ", tilt " << tilt;
+      // The order is a rigid labelling of the board: the board points fit the detections by one
+      // homography, within the lens's distortion (under 2 px; a wrong labelling is a spacing off).
+      const auto board = circle_grid_points(cols, rows, spacing, asymmetric);
+      std::vector<cv::Point2f> from, to;
+      for (std::size_t i = 0; i < board.size(); ++i) {
+        from.emplace_back(static_cast<float>(board[i].x()), static_cast<float>(board[i].y()));
+        to.emplace_back(static_cast<float>((*seen)[i].x()), static_cast<float>((*seen)[i].y()));
+      }
+      const cv::Mat H = cv::findHomography(from, to, 0);
+      std::vector<cv::Point2f> mapped;
+      cv::perspectiveTransform(from, mapped, H);
+      for (std::size_t i = 0; i < mapped.size(); ++i) EXPECT_LT(cv::norm(mapped[i] - to[i]), 2.0) << "circle " << i;
+    }
+  }
+  const cv::Mat blank(480, 640, CV_8UC1, cv::Scalar(200));
+  const auto none = detect_circle_grid(blank, 7, 7, false);
+  ASSERT_FALSE(none);
+  EXPECT_EQ(none.error().code, Errc::not_found);
+  EXPECT_NE(none.error().message.find("0 blobs seen"), std::string::npos) << none.error().message;
+  EXPECT_EQ(detect_circle_grid(blank, 2, 7, false).error().code, Errc::invalid_argument);
+  EXPECT_EQ(detect_circle_grid(cv::Mat(), 7, 7, false).error().code, Errc::invalid_argument);
+  EXPECT_FALSE(sim::circle_grid_sheet(7, 7, 10, false, Rigid3::Identity(), 0.95)) << "circles that touch";
+  EXPECT_EQ(circle_grid_points(4, 3, 10, true)[4], Eigen::Vector3d(10, 10, 0)) << "the second row shifted half a pitch";
 }
 
 TEST(CharucoDetection, PlacesTheCornersWhereTheyWereRendered) {

@@ -65,6 +65,15 @@ struct PrintedSheet {
 [[nodiscard]] Result<PrintedSheet> checkerboard_sheet(int inner_cols, int inner_rows, double square_mm,
                                                       const Rigid3& T_world_sheet);
 
+/// A grid of black circles on white (diameter `diameter_fraction` of the spacing), laid out as
+/// tracking::circle_grid_points (symmetric, or asymmetric with rows shifted half a pitch), with a
+/// white margin of one spacing. Ground-truth points: the circles' centres in that order, ids 0..n-1
+/// (a tilted circle's image is an ellipse whose centre lies a little off the centre's image: the
+/// truth is the centre's projection). invalid_argument for fewer than 3x3 (2x3 asymmetric) circles,
+/// a spacing that is not positive, circles that would touch.
+[[nodiscard]] Result<PrintedSheet> circle_grid_sheet(int cols, int rows, double spacing_mm, bool asymmetric, const Rigid3& T_world_sheet,
+                                                     double diameter_fraction = 0.5);
+
 /// A ChArUco board as OpenCV 4.6 draws it (cv::aruco::CharucoBoard: squares_x by squares_y squares,
 /// the top-left one black, markers of `dictionary` with ids 0, 1, ... in the white squares row by
 /// row), with a white margin of one square. Ground-truth points: the inner chessboard corners with

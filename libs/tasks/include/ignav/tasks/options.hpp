@@ -24,11 +24,18 @@ namespace ignav::tasks {
 /// "--size WIDTHxHEIGHT" in pixels (16..8192 each); the error names the text.
 [[nodiscard]] Result<std::pair<int, int>> parse_size(const std::string& text);
 
-/// "--board chessboard:COLSxROWS" (inner corners, at least 2x2) or
+/// "--board chessboard:COLSxROWS" (inner corners, at least 2x2),
 /// "--board charuco:SQUARESXxSQUARESY:MARKER_MM[:DICTIONARY]" (squares across and down, the marker's
-/// edge, DICT_4X4_50 by default), the spelling every command uses; the square's edge is --square-mm.
+/// edge, DICT_4X4_50 by default), "--board circles:COLSxROWS" (a symmetric grid of circles, at
+/// least 3x3) or "--board acircles:COLSxROWS" (OpenCV's asymmetric grid: COLS circles a row, ROWS
+/// rows, each row shifted half a pitch; at least 2x3), the spelling every command uses. The square's
+/// edge, or the circles' spacing, is --square-mm (--spacing-mm): centre to centre along a
+/// symmetric grid's rows and columns; for an asymmetric grid, the distance between neighbouring
+/// rows, which is half the pitch along a row (OpenCV's convention).
 struct BoardSpec {
   bool charuco = false;
+  bool circles = false;     ///< a grid of circles
+  bool asymmetric = false;  ///< its rows shifted half a pitch (acircles)
   bool check = false;  ///< "check": the calibration check pattern (sim camera only)
   int cols = 0;  ///< chessboard: inner corners; ChArUco: squares
   int rows = 0;

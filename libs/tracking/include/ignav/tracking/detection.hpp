@@ -95,4 +95,16 @@ struct CharucoCorners {
 /// sub-pixel accuracy, in OpenCV's order (row by row). not_found when the board is not (fully) seen.
 [[nodiscard]] Result<std::vector<Eigen::Vector2d>> detect_checkerboard(const cv::Mat& image, int inner_cols, int inner_rows);
 
+/// The centres of a grid of circles (OpenCV's findCirclesGrid: blobs, then the grid through
+/// them), `cols` x `rows` of them, symmetric or asymmetric (each row shifted half a pitch), dark
+/// circles on a light board or light on dark, in the order circle_grid_points lays them out.
+/// invalid_argument for a grid smaller than 3x3 (2x3 asymmetric) or a bad image; not_found, saying
+/// how many blobs were seen, when the whole grid is not.
+[[nodiscard]] Result<std::vector<Eigen::Vector2d>> detect_circle_grid(const cv::Mat& image, int cols, int rows, bool asymmetric);
+
+/// The circles' centres in the board's frame (mm, z = 0), in detect_circle_grid's order: row by
+/// row, (c s, r s) for a symmetric grid; ((2 c + r mod 2) s, r s) for an asymmetric one (s the
+/// distance between neighbouring rows, half a row's pitch).
+[[nodiscard]] std::vector<Eigen::Vector3d> circle_grid_points(int cols, int rows, double spacing_mm, bool asymmetric);
+
 }  // namespace ignav::tracking
