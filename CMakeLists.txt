@@ -45,7 +45,7 @@ if(IGNAV_BUILD_BENCHMARKS)
   find_package(benchmark REQUIRED CONFIG)
 endif()
 
-foreach(module core robot xray io tracking sim calibration registration imaging streaming navigation tasks viewer demo experiments)
+foreach(module core robot xray laser io tracking sim calibration registration imaging streaming navigation tasks viewer demo experiments)
   add_subdirectory(libs/${module})
 endforeach()
 

@@ -22,6 +22,7 @@ declare -A allowed=(
   [streaming]="core tracking robot streaming"
   [imaging]="core imaging"
   [xray]="core xray"
+  [laser]="core laser"
   [navigation]="core calibration registration imaging navigation"
   [viewer]="core io imaging navigation robot registration streaming tasks xray viewer"
   [demo]="core io tracking sim calibration navigation demo"

@@ -1,0 +1,63 @@
+// SPDX-License-Identifier: BSD-3-Clause
+// A laser line's stripe in a camera image, found per column to sub-pixel accuracy: the stripe
+// runs across the image (the light plane roughly perpendicular to the image's columns) and each
+// column is searched for its one bright ridge.
+//   steger:   the ridge's centre along its normal, from Gaussian derivatives of the image (Steger,
+//             "An unbiased detector of curvilinear structures", 1998): at the brightest pixel of the
+//             smoothed column, the Hessian's eigenvector across the ridge n and the offset
+//             t = -(n . grad) / (n' H n) along it, kept where it lies within the pixel. A curved
+//             stripe is followed along its own normal, not the column.
+//   centroid: the grey-level centroid of the column's pixels above half the peak, around the peak,
+//             after the background is removed.
+// The background is a second image with the laser off where there is one, else each column's
+// median. Each point carries its quality: the peak above the background, the ridge's width (the
+// profile's second moment), and whether the peak is saturated. Columns are refused (and counted)
+// where the peak is too weak, the ridge too wide, or a second peak of comparable height stands
+// apart from the first (a reflection or a double stripe: which is the laser cannot be told).
+#pragma once
+
+#include <optional>
+#include <vector>
+
+#include <Eigen/Core>
+#include <opencv2/core.hpp>
+
+#include "ignav/core/result.hpp"
+
+namespace ignav::laser {
+
+enum class StripeMethod { steger, centroid };
+
+struct StripeOptions {
+  StripeMethod method = StripeMethod::steger;
+  double sigma_px = 0;            ///< Steger's smoothing; 0: width_px / sqrt(3), the smallest that keeps one ridge
+  double width_px = 4;            ///< the stripe's expected width (its profile's standard deviation times 2)
+  double min_peak = 20;           ///< the least peak above the background, grey levels
+  double max_width_px = 25;       ///< ridges wider than this (second moment times 2) are refused
+  double second_peak_ratio = 0.5; ///< a second peak this high, relative to the first, and apart from it refuses the column
+  double saturation = 250;        ///< a peak pixel at or above this is saturated (the point is kept, flagged)
+  /// Only these columns: first column and count (the rest are not searched); none: all.
+  std::optional<std::pair<int, int>> columns;
+};
+
+struct StripePoint {
+  Eigen::Vector2d pixel = Eigen::Vector2d::Zero();  ///< OpenCV convention: pixel centres at integers
+  double peak = 0;                                  ///< above the background, grey levels
+  double width_px = 0;                              ///< twice the profile's standard deviation about the centre
+  bool saturated = false;
+};
+
+struct Stripe {
+  std::vector<StripePoint> points;  ///< at most one per column, in column order
+  int columns_searched = 0;
+  int weak = 0;    ///< columns without a peak of min_peak
+  int wide = 0;    ///< columns whose ridge is wider than max_width_px
+  int double_peaks = 0;  ///< columns with a second peak (reflections)
+};
+
+/// invalid_argument for an empty image, one that is not 8- or 16-bit single channel (or BGR, turned
+/// grey), a background of another size or type, bad options, a column range outside the image;
+/// not_found, with the counts, when no column holds the stripe.
+[[nodiscard]] Result<Stripe> extract_stripe(const cv::Mat& image, const cv::Mat& background = {}, const StripeOptions& options = {});
+
+}  // namespace ignav::laser
