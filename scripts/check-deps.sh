@@ -16,7 +16,7 @@ declare -A allowed=(
   [io]="core io"
   [tracking]="core io tracking"
   [robot]="core robot"
-  [sim]="core io tracking robot xray sim"
+  [sim]="core io tracking robot xray laser sim"
   [calibration]="core calibration"
   [registration]="core registration"
   [streaming]="core tracking robot streaming"
@@ -26,8 +26,8 @@ declare -A allowed=(
   [navigation]="core calibration registration imaging navigation"
   [viewer]="core io imaging navigation robot registration streaming tasks xray viewer"
   [demo]="core io tracking sim calibration navigation demo"
-  [experiments]="core io tracking robot sim calibration registration imaging xray streaming tasks experiments"
-  [tasks]="core io tracking robot sim calibration registration imaging xray streaming tasks"
+  [experiments]="core io tracking robot sim calibration registration imaging xray laser streaming tasks experiments"
+  [tasks]="core io tracking robot sim calibration registration imaging xray laser streaming tasks"
 )
 for module in "${!allowed[@]}"; do
   [ -d "libs/$module" ] || continue

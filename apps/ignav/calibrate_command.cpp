@@ -5,6 +5,7 @@
 
 #include "cli.hpp"
 #include "ignav/tasks/calibrate.hpp"
+#include "ignav/tasks/laser.hpp"
 #include "ignav/tasks/summaries.hpp"
 
 namespace ignav::cli {
@@ -16,6 +17,9 @@ struct CameraCommand : tasks::CameraCalibrationOptions {
   Common common;
 };
 struct CheckCommand : tasks::CameraCheckOptions {
+  Common common;
+};
+struct LaserPlaneCommand : tasks::LaserPlaneTaskOptions {
   Common common;
 };
 struct PosesCommand : tasks::PoseCalibrationOptions {
@@ -40,6 +44,25 @@ void add_camera(CLI::App& calibrate, int& exit_code) {
     ProgressBar bar("detecting corners", c->common);
     c->progress = [&bar](double f) { bar.update(f); };
     conclude("calibrate camera", tasks::calibrate_camera_images(*c), c->common, exit_code, [&](const json& r) { fmt::print("{}", tasks::calibrate_camera_summary(r, c->out)); });
+  });
+}
+
+void add_laser_plane(CLI::App& calibrate, int& exit_code) {
+  auto* cmd = calibrate.add_subcommand("laser-plane", "a line laser's light plane in the camera's frame, from board images with the laser off and on");
+  auto l = std::make_shared<LaserPlaneCommand>();
+  cmd->add_option("--images", l->images, "the board with the laser off: a glob in quotes, or a folder")->required();
+  cmd->add_option("--laser-images", l->laser_images, "the same poses with the laser on, paired in natural order")->required();
+  cmd->add_option("--board", l->board, "circles:COLSxROWS | acircles:COLSxROWS | chessboard:COLSxROWS | charuco:...")->required();
+  cmd->add_option("--spacing-mm,--square-mm", l->spacing_mm, "the circles' spacing or the square's edge")->check(finite_range(0, 1000, true))->required();
+  cmd->add_option("--intrinsics", l->intrinsics, "camera.yml (default: calibrated from --images first)");
+  cmd->add_option("-o,--output", l->out, "the calibration, camera and plane (JSON)");
+  cmd->add_option("--stripe-width-px", l->stripe.width_px, "the stripe's expected width")->check(finite_range(0.5, 100))->capture_default_str();
+  add_common(*cmd, l->common);
+  cmd->footer("Example:\n  ignav calibrate laser-plane --images 'cal/board_*.png' --laser-images 'cal/laser_*.png' --board circles:7x7 --spacing-mm 37.5 -o laser.json");
+  cmd->callback([l, &exit_code] {
+    ProgressBar bar("pairs", l->common);
+    l->progress = [&bar](double f) { bar.update(f); };
+    conclude("calibrate laser-plane", tasks::calibrate_laser_plane_images(*l), l->common, exit_code, [](const json& r) { fmt::print("{}", tasks::laser_plane_summary(r)); });
   });
 }
 
@@ -114,13 +137,14 @@ void add_check(CLI::App& calibrate, int& exit_code) {
 }  // namespace
 
 void add_calibrate_command(CLI::App& app, int& exit_code) {
-  auto* calibrate = app.add_subcommand("calibrate", "calibrate a camera, check it, pivot-calibrate a pointer, find a shaft's axis, hand-eye");
+  auto* calibrate = app.add_subcommand("calibrate", "calibrate a camera, check it, pivot-calibrate a pointer, find a shaft's axis, hand-eye, a laser's light plane");
   calibrate->require_subcommand(1);
   add_camera(*calibrate, exit_code);
   add_pivot(*calibrate, exit_code);
   add_axis(*calibrate, exit_code);
   add_hand_eye(*calibrate, exit_code);
   add_check(*calibrate, exit_code);
+  add_laser_plane(*calibrate, exit_code);
 }
 
 }  // namespace ignav::cli

@@ -486,6 +486,11 @@ TEST_F(Cli, CalibratesFromCircleGridsSymmetricAndAsymmetric) {
     EXPECT_NEAR(c["cx"].get<double>(), truth["cx"].get<double>(), 2.0) << board;
     EXPECT_NEAR(c["cy"].get<double>(), truth["cy"].get<double>(), 2.0) << board;
   }
+  // The laser plane's command names what is missing.
+  const Outcome no_laser = ignav("calibrate laser-plane --images '" + (dir_ / "cir").string() + "/*.png' --laser-images '" + (dir_ / "none").string() +
+                                 "/*.png' --board circles:7x7 --spacing-mm 20");
+  EXPECT_EQ(no_laser.exit_code, 2);
+  EXPECT_NE(no_laser.err.find("--laser-images"), std::string::npos) << no_laser.err;
   const Outcome tiny = ignav("calibrate camera --images 'x' --board circles:2x2 --spacing-mm 10");
   EXPECT_EQ(tiny.exit_code, 2);
   EXPECT_NE(tiny.err.find("at least 3x3"), std::string::npos) << tiny.err;

@@ -47,13 +47,6 @@ Result<json> calibrate_camera_images(const CameraCalibrationOptions& c) {
   auto files = io::list_files(c.images);
   if (!files) return std::unexpected(files.error());
 
-  std::vector<Eigen::Vector3d> p_board;
-  if (board->circles) {
-    p_board = tracking::circle_grid_points(board->cols, board->rows, c.square_mm, board->asymmetric);
-  } else {
-    for (int r = 0; r < board->rows; ++r)
-      for (int k = 0; k < board->cols; ++k) p_board.emplace_back(k * c.square_mm, r * c.square_mm, 0.0);
-  }
   std::vector<calibration::CalibrationView> views;
   json rejected = json::array();
   int width = 0, height = 0;
@@ -72,28 +65,12 @@ Result<json> calibrate_camera_images(const CameraCalibrationOptions& c) {
       rejected.push_back({{"image", file}, {"reason", fmt::format("{}x{} px, but the first image is {}x{}", image.cols, image.rows, width, height)}});
       continue;
     }
-    if (board->charuco) {
-      // A ChArUco view may show part of the board: every corner seen counts.
-      auto seen = tracking::detect_charuco(image, tracking::CharucoBoardSpec{board->cols, board->rows, c.square_mm,
-                                                                              board->marker_mm, board->dictionary});
-      if (!seen) {
-        rejected.push_back({{"image", file}, {"reason", seen.error().message}});
-        continue;
-      }
-      if (seen->ids.size() < 6) {
-        rejected.push_back({{"image", file}, {"reason", fmt::format("only {} ChArUco corners placed; at least 6 are needed", seen->ids.size())}});
-        continue;
-      }
-      views.push_back(calibration::CalibrationView{file, seen->p_board_mm, seen->pixels});
+    auto seen = detect_board_view(image, *board, c.square_mm, file);
+    if (!seen) {
+      rejected.push_back({{"image", file}, {"reason", seen.error().message}});
       continue;
     }
-    auto corners = board->circles ? tracking::detect_circle_grid(image, board->cols, board->rows, board->asymmetric)
-                                  : tracking::detect_checkerboard(image, board->cols, board->rows);
-    if (!corners) {
-      rejected.push_back({{"image", file}, {"reason", corners.error().message}});
-      continue;
-    }
-    views.push_back(calibration::CalibrationView{file, p_board, std::move(*corners)});
+    views.push_back(std::move(*seen));
   }
   if (c.progress) c.progress(1.0);
   auto result = calibration::calibrate_camera(views, width, height);
@@ -312,6 +289,27 @@ Result<json> calibrate_hand_eye_files(const HandEyeOptions& c) {
               {"solvers", solvers},
               {"robot_world", robot_world},
               {"written", c.out.empty() ? "" : calibration::to_string(methods.front())}};
+}
+
+Result<calibration::CalibrationView> detect_board_view(const cv::Mat& image, const BoardSpec& board, double square_mm, const std::string& name) {
+  if (board.charuco) {
+    // A ChArUco view may show part of the board: every corner seen counts.
+    auto seen = tracking::detect_charuco(image, tracking::CharucoBoardSpec{board.cols, board.rows, square_mm, board.marker_mm, board.dictionary});
+    if (!seen) return std::unexpected(seen.error());
+    if (seen->ids.size() < 6) return fail(Errc::not_found, fmt::format("only {} ChArUco corners placed; at least 6 are needed", seen->ids.size()));
+    return calibration::CalibrationView{name, seen->p_board_mm, seen->pixels};
+  }
+  std::vector<Eigen::Vector3d> p_board;
+  if (board.circles) {
+    p_board = tracking::circle_grid_points(board.cols, board.rows, square_mm, board.asymmetric);
+  } else {
+    for (int r = 0; r < board.rows; ++r)
+      for (int k = 0; k < board.cols; ++k) p_board.emplace_back(k * square_mm, r * square_mm, 0.0);
+  }
+  auto found = board.circles ? tracking::detect_circle_grid(image, board.cols, board.rows, board.asymmetric)
+                             : tracking::detect_checkerboard(image, board.cols, board.rows);
+  if (!found) return std::unexpected(found.error());
+  return calibration::CalibrationView{name, std::move(p_board), std::move(*found)};
 }
 
 }  // namespace ignav::tasks

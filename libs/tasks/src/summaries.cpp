@@ -102,6 +102,26 @@ std::string camera_check_summary(const json& r) {
   return out;
 }
 
+std::string laser_plane_summary(const json& r) {
+  std::string out = fmt::format("camera ({}): fx {:.3f}  fy {:.3f}  cx {:.3f}  cy {:.3f} px\n", r["camera"].get<std::string>(), r["fx"].get<double>(),
+                                r["fy"].get<double>(), r["cx"].get<double>(), r["cy"].get<double>());
+  const auto& n = r["plane_camera"]["normal"];
+  out += fmt::format("light plane (camera frame): normal ({:.5f}, {:.5f}, {:.5f}), d {:.3f} mm; RMS {:.3f} mm over {} points ({} outliers); "
+                     "sigma {:.4f} deg, {:.3f} mm; boards tilted up to {:.1f} deg\n",
+                     n[0].get<double>(), n[1].get<double>(), n[2].get<double>(), r["plane_camera"]["d_mm"].get<double>(), r["plane_rms_mm"].get<double>(),
+                     r["stripe_points"].get<std::size_t>(), r["outliers"].get<std::size_t>(), r["sigma_normal_deg"].get<double>(),
+                     r["sigma_d_mm"].get<double>(), r["board_tilt_deg"].get<double>());
+  for (const auto& v : r["views"]) {
+    if (!v["refused"].get<std::string>().empty())
+      out += fmt::format("  {:<40} not used: {}\n", v["laser_image"].get<std::string>(), v["refused"].get<std::string>());
+    else
+      out += fmt::format("  {:<40} {} stripe points, {} on the board, RMS {:.3f} mm\n", v["laser_image"].get<std::string>(), v["stripe_points"].get<std::size_t>(),
+                         v["on_board"].get<std::size_t>(), v["rms_mm"].get<double>());
+  }
+  if (!r["calibration"].get<std::string>().empty()) out += fmt::format("wrote {}\n", r["calibration"].get<std::string>());
+  return out;
+}
+
 std::string register_xray_summary(const json& r) {
   std::string out = fmt::format("T_carm_ct found in {:.1f} s ({} DRR sets): mean {} {:.4f}; wrote {}\n",
                                 r["seconds"].get<double>(), r["evaluations"].get<int>(), r["metric"].get<std::string>(),

@@ -12,6 +12,9 @@
 
 #include <nlohmann/json.hpp>
 
+#include <opencv2/core.hpp>
+
+#include "ignav/calibration/camera_calibration.hpp"
 #include "ignav/core/result.hpp"
 #include "ignav/tasks/options.hpp"
 #include "ignav/tracking/calibration_check.hpp"
@@ -56,6 +59,11 @@ struct HandEyeOptions {
 /// Every image searched; those without a board (or of another size) are listed with the reason.
 /// Writes the intrinsics (OpenCV YAML) to out when given.
 [[nodiscard]] Result<nlohmann::json> calibrate_camera_images(const CameraCalibrationOptions& options);
+
+/// One image's board as a calibration view: the board's points (mm) and where they were found
+/// (a ChArUco board's corners seen, at least 6; every corner or circle of the others). The
+/// detector's error (not_found saying what was seen) where the board is not there.
+[[nodiscard]] Result<calibration::CalibrationView> detect_board_view(const cv::Mat& image, const BoardSpec& board, double square_mm, const std::string& name);
 [[nodiscard]] Result<nlohmann::json> check_camera(const CameraCheckOptions& options);
 [[nodiscard]] Result<nlohmann::json> calibrate_pivot_recording(const PoseCalibrationOptions& options);
 [[nodiscard]] Result<nlohmann::json> calibrate_axis_recording(const PoseCalibrationOptions& options);

@@ -21,6 +21,9 @@ namespace ignav::tasks {
 /// check_camera's report: per view, the medians against their limits, PASS or FAIL.
 [[nodiscard]] std::string camera_check_summary(const nlohmann::json& report);
 
+/// calibrate_laser_plane_images's report: the camera, the plane with its RMS and uncertainty, each pair's.
+[[nodiscard]] std::string laser_plane_summary(const nlohmann::json& report);
+
 /// register_xray's report: the time, the similarity, the files written.
 [[nodiscard]] std::string register_xray_summary(const nlohmann::json& report);
 /// render_drrs's report: per view its size, time and largest line integral.
