@@ -113,6 +113,7 @@ Result<Stripe> extract_stripe(const cv::Mat& image, const cv::Mat& background, c
     if (first < 0 || count < 1 || first + count > grey.cols)
       return fail(Errc::invalid_argument, fmt::format("columns {} to {} are not within the image's 0 to {}", first, first + count - 1, grey.cols - 1));
   }
+  const double saturation = o.saturation > 0 ? o.saturation : 0.98 * (grey.depth() == CV_8U ? 255.0 : 65535.0);
   const cv::Mat f = foreground(grey, back);
   const double sigma = o.sigma_px > 0 ? o.sigma_px : std::max(0.8, o.width_px / std::sqrt(3.0));
   const Kernels kernels(sigma);
@@ -157,7 +158,7 @@ Result<Stripe> extract_stripe(const cv::Mat& image, const cv::Mat& background, c
     p.peak = peak;
     p.width_px = width;
     const int raw = grey.depth() == CV_8U ? grey.at<unsigned char>(best, c) : grey.at<unsigned short>(best, c);
-    p.saturated = raw >= o.saturation;
+    p.saturated = raw >= saturation;
     if (o.method == StripeMethod::centroid) {
       // The grey-level centroid over the ridge down to a tenth of its peak (m above): with only
       // the pixels above half the peak it locks towards pixel centres by up to 0.1 px.

@@ -35,7 +35,9 @@ struct StripeOptions {
   double min_peak = 20;           ///< the least peak above the background, grey levels
   double max_width_px = 25;       ///< ridges wider than this (second moment times 2) are refused
   double second_peak_ratio = 0.5; ///< a second peak this high, relative to the first, and apart from it refuses the column
-  double saturation = 250;        ///< a peak pixel at or above this is saturated (the point is kept, flagged)
+  /// A peak pixel at or above this (the image's own units) is saturated: the point is kept,
+  /// flagged. 0: 98 % of the type's range (250 for 8-bit images, 64,224 for 16-bit).
+  double saturation = 0;
   /// Only these columns: first column and count (the rest are not searched); none: all.
   std::optional<std::pair<int, int>> columns;
 };
