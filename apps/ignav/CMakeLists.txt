@@ -3,7 +3,7 @@ find_package(CLI11 REQUIRED CONFIG)
 # The reference OpenIGTLink library, the peer that `ignav bench igtl` times ours against.
 find_package(OpenIGTLink REQUIRED CONFIG PATHS /usr/lib/openigtlink)
 add_executable(ignav main.cpp cli.cpp info_command.cpp convert_command.cpp sim_command.cpp calibrate_command.cpp track_command.cpp print_command.cpp eval_command.cpp register_command.cpp detect_command.cpp robot_command.cpp xray_command.cpp bench_command.cpp
-  plan_command.cpp viewer.cpp navigate_command.cpp)
+  plan_command.cpp viewer.cpp navigate_command.cpp laser_command.cpp)
 target_link_libraries(ignav PRIVATE ignav::io ignav::sim ignav::tracking ignav::calibration ignav::registration ignav::streaming ignav::navigation ignav::viewer ignav::demo ignav::experiments ignav::tasks ignav::imaging opencv_imgcodecs opencv_imgproc CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json TBB::tbb Boost::headers ${OpenIGTLink_LIBRARIES}
                                     $<BUILD_INTERFACE:ignav_warnings>)
 target_include_directories(ignav SYSTEM PRIVATE ${OpenIGTLink_INCLUDE_DIRS})

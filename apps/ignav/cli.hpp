@@ -111,6 +111,7 @@ void add_eval_command(CLI::App& app, int& exit_code);
 void add_register_command(CLI::App& app, int& exit_code);
 void add_detect_command(CLI::App& app, int& exit_code);
 void add_drr_command(CLI::App& app, int& exit_code);
+void add_laser_command(CLI::App& app, int& exit_code);
 /// `register xray`, beside `register points` and `register surface`.
 void add_xray_registration(CLI::App& reg, int& exit_code);
 void add_spine_xray(CLI::App& sim_cmd, int& exit_code);

@@ -26,6 +26,7 @@ int main(int argc, char** argv) {
   ignav::cli::add_register_command(app, exit_code);
   ignav::cli::add_detect_command(app, exit_code);
   ignav::cli::add_drr_command(app, exit_code);
+  ignav::cli::add_laser_command(app, exit_code);
   ignav::cli::add_robot_command(app, exit_code);
   ignav::cli::add_bench_command(app, exit_code);
   ignav::cli::add_plan_command(app, exit_code);

@@ -23,4 +23,19 @@ Result<void> write_json_file(const std::filesystem::path& path, const nlohmann::
   return {};
 }
 
+Result<nlohmann::json> read_json_file(const std::filesystem::path& path) {
+  std::error_code ec;
+  if (!std::filesystem::is_regular_file(path, ec)) return fail(Errc::not_found, fmt::format("{}: no such file", path.string()));
+  const auto size = std::filesystem::file_size(path, ec);
+  if (ec || size > (std::uintmax_t{64} << 20)) return fail(Errc::invalid_argument, fmt::format("{}: not a JSON file of at most 64 MiB", path.string()));
+  std::ifstream in(path, std::ios::binary);
+  std::string text((std::istreambuf_iterator<char>(in)), std::istreambuf_iterator<char>());
+  if (!in && !in.eof()) return fail(Errc::io, fmt::format("{}: cannot read", path.string()));
+  try {
+    return nlohmann::json::parse(text);
+  } catch (const nlohmann::json::parse_error& e) {
+    return fail(Errc::io, fmt::format("{}: not valid JSON ({})", path.string(), e.what()));
+  }
+}
+
 }  // namespace ignav::io

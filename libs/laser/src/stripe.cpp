@@ -141,6 +141,23 @@ Result<Stripe> extract_stripe(const cv::Mat& image, const cv::Mat& background, c
       ++out.double_peaks;
       continue;
     }
+    if (!back.empty() && o.max_reflectance_change > 0) {
+      // Under the ridge and two columns either side (an edge across the stripe too); changes
+      // below 8 % of the type's range are the sensor's noise, not the print.
+      const int from = std::max(0, lo - apart), to = std::min(f.rows - 1, hi + apart);
+      double least = 1e300, most = 0;
+      for (int r = from; r <= to; ++r)
+        for (int cc = std::max(0, c - 2); cc <= std::min(f.cols - 1, c + 2); ++cc) {
+          const double b = back.depth() == CV_8U ? back.at<unsigned char>(r, cc) : back.at<unsigned short>(r, cc);
+          least = std::min(least, b);
+          most = std::max(most, b);
+        }
+      const double range = back.depth() == CV_8U ? 255.0 : 65535.0;
+      if (most - least > std::max(o.max_reflectance_change * most, 0.08 * range)) {
+        ++out.edges;
+        continue;
+      }
+    }
     double w = 0, m = 0, mm = 0;
     for (int r = lo; r <= hi; ++r) {
       const double v = std::max(0.0f, f.at<float>(r, c));
@@ -197,8 +214,8 @@ Result<Stripe> extract_stripe(const cv::Mat& image, const cv::Mat& background, c
   }
   if (out.points.empty())
     return fail(Errc::not_found, fmt::format("no laser stripe in the image: of {} columns, {} without a peak of {} grey levels above the background, "
-                                             "{} too wide, {} with a second peak (a reflection)",
-                                             out.columns_searched, out.weak, o.min_peak, out.wide, out.double_peaks));
+                                             "{} too wide, {} with a second peak (a reflection), {} on an edge of the surface's print",
+                                             out.columns_searched, out.weak, o.min_peak, out.wide, out.double_peaks, out.edges));
   return out;
 }
 

@@ -100,6 +100,31 @@ TEST(Stripe, AReflectionsColumnsAreRefusedAndSaturationFlagged) {
   EXPECT_LT(rms_error(*sat), 0.15) << "a clipped top is still symmetric";
 }
 
+TEST(Stripe, APrintsEdgeUnderTheStripeIsRefusedWithTheLaserOffImage) {
+  // A dark disc printed on the surface where the stripe crosses it, columns 200-239: the laser's
+  // light there is dimmed as the print is, in both images.
+  Drawn d = draw(5);
+  for (int r = 0; r < 480; ++r)
+    for (int c = 200; c < 240; ++c)
+      if (std::hypot(c - 220.0, r - (centre_line(220) + 8)) < 12) {
+        d.image.at<unsigned char>(r, c) = static_cast<unsigned char>(d.image.at<unsigned char>(r, c) / 5);
+        d.background.at<unsigned char>(r, c) = static_cast<unsigned char>(d.background.at<unsigned char>(r, c) / 5);
+      }
+  StripeOptions o;
+  o.width_px = 3;
+  const auto s = extract_stripe(d.image, d.background, o);
+  ASSERT_TRUE(s) << s.error().message;
+  EXPECT_GT(s->edges, 15);
+  for (const auto& p : s->points) EXPECT_LT(std::abs(p.pixel.y() - centre_line(p.pixel.x())), 0.3) << "column " << p.pixel.x();
+  o.max_reflectance_change = 0;  // no check: the disc's edge pulls the centres off
+  const auto unchecked = extract_stripe(d.image, d.background, o);
+  ASSERT_TRUE(unchecked);
+  EXPECT_EQ(unchecked->edges, 0);
+  double worst = 0;
+  for (const auto& p : unchecked->points) worst = std::max(worst, std::abs(p.pixel.y() - centre_line(p.pixel.x())));
+  EXPECT_GT(worst, 0.3) << "the disc's edge should pull some centres off (else the check proves nothing)";
+}
+
 TEST(Stripe, NoStripeAndBadInputAreNamed) {
   const Drawn d = draw(4);
   const auto none = extract_stripe(d.background, d.background);

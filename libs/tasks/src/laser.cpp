@@ -13,6 +13,7 @@
 #include "ignav/io/camera_io.hpp"
 #include "ignav/io/file_list.hpp"
 #include "ignav/io/json_values.hpp"
+#include "ignav/io/point_set_io.hpp"
 #include "ignav/tasks/calibrate.hpp"
 #include "ignav/tasks/options.hpp"
 
@@ -207,6 +208,92 @@ Result<json> calibrate_laser_plane_images(const LaserPlaneTaskOptions& o) {
     if (auto ok = io::write_json_file(o.out, file); !ok) return std::unexpected(ok.error());
   }
   return report;
+}
+
+Result<LaserCalibration> read_laser_calibration(const std::filesystem::path& file) {
+  auto doc = io::read_json_file(file);
+  if (!doc) return std::unexpected(doc.error());
+  const auto bad = [&](std::string_view key, std::string_view expected) {
+    return fail(Errc::invalid_argument, fmt::format("{}: \"{}\" must be {}", file.string(), key, expected));
+  };
+  const auto numbers = [](const json& j, std::size_t n) {
+    if (!j.is_array() || j.size() != n) return false;
+    for (const auto& v : j)
+      if (!v.is_number() || !std::isfinite(v.get<double>())) return false;
+    return true;
+  };
+  const json& d = *doc;
+  if (!d.is_object() || !d.contains("camera") || !d["camera"].is_object()) return bad("camera", "an object with image_size, K and distortion");
+  const json& c = d["camera"];
+  if (!c.contains("image_size") || !numbers(c["image_size"], 2) || !(c["image_size"][0].get<double>() >= 1) || !(c["image_size"][1].get<double>() >= 1))
+    return bad("camera.image_size", "[width, height] in pixels");
+  if (!c.contains("K") || !numbers(c["K"], 9)) return bad("camera.K", "9 finite numbers, row by row");
+  if (!c.contains("distortion") || !c["distortion"].is_array()) return bad("camera.distortion", "a list of OpenCV's coefficients");
+  if (!d.contains("plane_camera") || !d["plane_camera"].is_object() || !d["plane_camera"].contains("normal") || !numbers(d["plane_camera"]["normal"], 3) ||
+      !d["plane_camera"].contains("d_mm") || !d["plane_camera"]["d_mm"].is_number() || !std::isfinite(d["plane_camera"]["d_mm"].get<double>()))
+    return bad("plane_camera", "{\"normal\": [x, y, z], \"d_mm\": d}");
+  LaserCalibration out;
+  out.image_width = c["image_size"][0].get<int>();
+  out.image_height = c["image_size"][1].get<int>();
+  for (int i = 0; i < 9; ++i) out.camera.K(i / 3, i % 3) = c["K"][static_cast<std::size_t>(i)].get<double>();
+  for (const auto& v : c["distortion"]) {
+    if (!v.is_number() || !std::isfinite(v.get<double>())) return bad("camera.distortion", "finite numbers");
+    out.camera.distortion.push_back(v.get<double>());
+  }
+  const auto& n = d["plane_camera"]["normal"];
+  out.plane_camera.normal = Eigen::Vector3d(n[0].get<double>(), n[1].get<double>(), n[2].get<double>());
+  if (std::abs(out.plane_camera.normal.norm() - 1) > 1e-6) return bad("plane_camera.normal", "a unit vector");
+  out.plane_camera.d_mm = d["plane_camera"]["d_mm"].get<double>();
+  // The camera's own checks (K's shape, the distortion's length), by asking for one ray.
+  const std::vector<Eigen::Vector2d> centre{Eigen::Vector2d(out.camera.K(0, 2), out.camera.K(1, 2))};
+  if (auto ray = laser::pixel_rays(out.camera, centre); !ray) return fail(ray.error(), fmt::format("{}: ", file.string()));
+  return out;
+}
+
+Result<json> laser_profile(const LaserProfileOptions& o) {
+  auto cal = read_laser_calibration(o.calibration);
+  if (!cal) return std::unexpected(cal.error());
+  const auto load = [&](const std::filesystem::path& path) -> Result<cv::Mat> {
+    cv::Mat m = cv::imread(path.string(), cv::IMREAD_ANYDEPTH | cv::IMREAD_GRAYSCALE);
+    if (m.empty()) return fail(Errc::io, fmt::format("{}: not a readable image", path.string()));
+    if (m.cols != cal->image_width || m.rows != cal->image_height)
+      return fail(Errc::invalid_argument, fmt::format("{} is {}x{} px; the calibration {} is for {}x{}", path.string(), m.cols, m.rows, o.calibration.string(),
+                                                      cal->image_width, cal->image_height));
+    return m;
+  };
+  auto image = load(o.image);
+  if (!image) return std::unexpected(image.error());
+  cv::Mat background;
+  if (!o.background.empty()) {
+    auto b = load(o.background);
+    if (!b) return std::unexpected(b.error());
+    background = *b;
+  }
+  auto stripe = laser::extract_stripe(*image, background, o.stripe);
+  if (!stripe) return fail(stripe.error(), fmt::format("{}: ", o.image.string()));
+  std::vector<Eigen::Vector2d> px;
+  std::size_t saturated = 0;
+  for (const auto& p : stripe->points) px.push_back(p.pixel), saturated += p.saturated ? 1 : 0;
+  auto points = laser::triangulate(cal->camera, cal->plane_camera, px);
+  if (!points) return std::unexpected(points.error());
+  double zmin = 0, zmax = 0;
+  for (std::size_t i = 0; i < points->points.size(); ++i) {
+    const double z = points->points[i].z();
+    zmin = i == 0 ? z : std::min(zmin, z);
+    zmax = i == 0 ? z : std::max(zmax, z);
+  }
+  if (!o.out.empty())
+    if (auto ok = io::write_xyz(o.out, points->points); !ok) return std::unexpected(ok.error());
+  return json{{"points", points->points.size()},
+              {"columns_searched", stripe->columns_searched},
+              {"weak", stripe->weak},
+              {"wide", stripe->wide},
+              {"double_peaks", stripe->double_peaks},
+              {"edges", stripe->edges},
+              {"saturated", saturated},
+              {"missed", points->missed},
+              {"depth_mm", {{"min", zmin}, {"max", zmax}}},
+              {"output", o.out.string()}};
 }
 
 }  // namespace ignav::tasks

@@ -6,14 +6,17 @@
 #include "ignav/tasks/laser.hpp"
 
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <random>
 
+#include <fmt/format.h>
 #include <gtest/gtest.h>
 #include <opencv2/imgcodecs.hpp>
 
 #include "../../io/tests/temp_dir.hpp"
 #include "ignav/io/camera_io.hpp"
+#include "ignav/io/point_set_io.hpp"
 #include "ignav/sim/line_laser.hpp"
 #include "ignav/sim/simulated_camera.hpp"
 
@@ -27,6 +30,7 @@ struct Pairs {
   TempDir dir;
   laser::Plane truth;
   sim::PinholeCamera camera = sim::PinholeCamera::webcam(1280, 720);
+  std::vector<Rigid3> T_camera_board;  ///< per view, from 1
   /// `views` poses; laser images written as laser_<i>.png, boards as board_<i>.png (i from 1, so
   /// board_10 sorts after board_9 only in natural order); with `stripe` false the laser is off in both.
   void make(int views, bool stripe = true, bool alike = false) {
@@ -48,6 +52,7 @@ struct Pairs {
       T.translation() = Eigen::Vector3d(shift(rng), shift(rng) + 20, alike ? 400 + 10 * i : depth(rng));
       sim::PrintedSheet s = *sheet;
       s.T_world_sheet = T;
+      T_camera_board.push_back(T);
       const auto shot = renderer->render({s}, Rigid3::Identity());
       sim::LineLaserOptions lo;
       lo.plane_camera = truth;
@@ -84,7 +89,8 @@ TEST(LaserPlaneTask, TheSimulatedLightPlaneFromCalibratedAndGivenCameras) {
   EXPECT_GE((*r)["views_used"].size(), 9u) << refused;
   EXPECT_NEAR((*r)["fx"].get<double>(), p.camera.fx, 0.005 * p.camera.fx);
   const double angle = angle_to(*r, p.truth), d = (*r)["plane_camera"]["d_mm"].get<double>();
-  // Measured: 11 of 11 pairs, the normal 0.006 degrees and d 0.05 mm off, RMS 0.05 mm over 3,456 points.
+  // Measured: 11 of 11 pairs, the normal 0.0014 degrees and d 0.012 mm off, RMS 0.007 mm over 2,532
+  // points (with the circles' edges under the stripe refused; 0.006 degrees, 0.05 mm RMS before).
   EXPECT_LT(angle, 0.05) << refused;
   EXPECT_NEAR(d, p.truth.d_mm, 0.25);
   EXPECT_LT((*r)["plane_rms_mm"].get<double>(), 0.1);
@@ -103,6 +109,43 @@ TEST(LaserPlaneTask, TheSimulatedLightPlaneFromCalibratedAndGivenCameras) {
   EXPECT_LT(angle_to(*given, p.truth), 0.05);
   EXPECT_NEAR((*given)["plane_camera"]["d_mm"].get<double>(), p.truth.d_mm, 0.25);
   EXPECT_EQ((*given)["camera"], o.intrinsics.string());
+
+  // A profile from the calibration file: every point on the board the stripe fell on.
+  LaserProfileOptions profile;
+  profile.calibration = p.dir.path() / "laser.json";
+  profile.image = p.dir.path() / "laser_3.png";
+  profile.background = p.dir.path() / "board_3.png";
+  profile.out = p.dir.path() / "profile.xyz";
+  auto points = laser_profile(profile);
+  ASSERT_TRUE(points) << points.error().message;
+  EXPECT_GT((*points)["points"].get<int>(), 100);  // 150: the columns where the stripe crosses a circle's edge are refused
+  EXPECT_GT((*points)["depth_mm"]["min"].get<double>(), 300);
+  auto cloud = io::read_points(profile.out);
+  ASSERT_TRUE(cloud) << cloud.error().message;
+  const Rigid3& board = p.T_camera_board[2];
+  double worst = 0;
+  std::string far;
+  for (const auto& q : *cloud) {
+    const Eigen::Vector3d b = board.inverse() * q;
+    worst = std::max(worst, std::abs(b.z()));
+    if (std::abs(b.z()) > 0.3) far += fmt::format("({:.1f} {:.1f} {:.2f}) ", b.x(), b.y(), b.z());
+  }
+  EXPECT_LT(worst, 0.3) << "mm off the board's surface " << far;  // 0.14 measured; 3 mm at circles' edges before they were refused
+}
+
+TEST(LaserPlaneTask, ACorruptCalibrationFileIsNamed) {
+  TempDir dir;
+  std::ofstream(dir.path() / "bad.json") << R"({"camera": {"image_size": [640, 480], "K": [1, 0, 0], "distortion": []}, "plane_camera": {"normal": [0, 0, 1], "d_mm": 1}})";
+  const auto bad = read_laser_calibration(dir.path() / "bad.json");
+  ASSERT_FALSE(bad);
+  EXPECT_NE(bad.error().message.find("camera.K"), std::string::npos) << bad.error().message;
+  std::ofstream(dir.path() / "plane.json") << R"({"camera": {"image_size": [640, 480], "K": [500, 0, 320, 0, 500, 240, 0, 0, 1], "distortion": []}, "plane_camera": {"normal": [0, 0, 2], "d_mm": 1}})";
+  const auto plane = read_laser_calibration(dir.path() / "plane.json");
+  ASSERT_FALSE(plane);
+  EXPECT_NE(plane.error().message.find("unit vector"), std::string::npos) << plane.error().message;
+  std::ofstream(dir.path() / "text.json") << "not json";
+  EXPECT_EQ(read_laser_calibration(dir.path() / "text.json").error().code, Errc::io);
+  EXPECT_EQ(read_laser_calibration(dir.path() / "none.json").error().code, Errc::not_found);
 }
 
 TEST(LaserPlaneTask, MismatchedListsNoStripeAndAlikeBoardsAreRefused) {

@@ -18,5 +18,9 @@ namespace ignav::io {
 [[nodiscard]] nlohmann::json to_json_row_major(const Eigen::Matrix4d& T);
 /// Writes a JSON document (indented) to a file; io error naming the path.
 [[nodiscard]] Result<void> write_json_file(const std::filesystem::path& path, const nlohmann::json& doc);
+/// A JSON document from a file: not_found for a missing file, io naming the path and the parser's
+/// message (with the byte where it stopped) for one that is not JSON. Files larger than 64 MiB are
+/// refused (invalid_argument).
+[[nodiscard]] Result<nlohmann::json> read_json_file(const std::filesystem::path& path);
 
 }  // namespace ignav::io

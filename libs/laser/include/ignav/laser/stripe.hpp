@@ -13,7 +13,8 @@
 // median. Each point carries its quality: the peak above the background, the ridge's width (the
 // profile's second moment), and whether the peak is saturated. Columns are refused (and counted)
 // where the peak is too weak, the ridge too wide, or a second peak of comparable height stands
-// apart from the first (a reflection or a double stripe: which is the laser cannot be told).
+// apart from the first (a reflection or a double stripe: which is the laser cannot be told), or,
+// with a laser-off image, where the surface's print changes under the ridge.
 #pragma once
 
 #include <optional>
@@ -35,6 +36,12 @@ struct StripeOptions {
   double min_peak = 20;           ///< the least peak above the background, grey levels
   double max_width_px = 25;       ///< ridges wider than this (second moment times 2) are refused
   double second_peak_ratio = 0.5; ///< a second peak this high, relative to the first, and apart from it refuses the column
+  /// With a laser-off image: a column whose laser-off values under the ridge (its extent and a
+  /// width beyond, two columns either side) vary by more than this share of their largest (and
+  /// more than 8 % of the type's range, the noise's margin) is refused, because a print's
+  /// edge (a board's circle) crosses the stripe there and pulls its centre towards the lighter
+  /// side (by up to 3 mm on the simulated board). 0: no check.
+  double max_reflectance_change = 0.2;
   /// A peak pixel at or above this (the image's own units) is saturated: the point is kept,
   /// flagged. 0: 98 % of the type's range (250 for 8-bit images, 64,224 for 16-bit).
   double saturation = 0;
@@ -55,6 +62,7 @@ struct Stripe {
   int weak = 0;    ///< columns without a peak of min_peak
   int wide = 0;    ///< columns whose ridge is wider than max_width_px
   int double_peaks = 0;  ///< columns with a second peak (reflections)
+  int edges = 0;         ///< columns where the surface's print changes under the ridge (laser-off image given)
 };
 
 /// invalid_argument for an empty image, one that is not 8- or 16-bit single channel (or BGR, turned

@@ -40,4 +40,27 @@ struct LaserPlaneTaskOptions {
 /// plane's errors, with each refused pair's reason.
 [[nodiscard]] Result<nlohmann::json> calibrate_laser_plane_images(const LaserPlaneTaskOptions& options);
 
+/// A laser head's calibration, as calibrate_laser_plane_images writes it.
+struct LaserCalibration {
+  laser::CameraModel camera;
+  int image_width = 0, image_height = 0;
+  laser::Plane plane_camera;
+};
+/// invalid_argument naming the file and the key for anything missing, mistyped, non-finite, a K
+/// that is not a camera matrix, a normal that is not a unit vector; the file's own errors.
+[[nodiscard]] Result<LaserCalibration> read_laser_calibration(const std::filesystem::path& file);
+
+/// `ignav laser profile`: one image's stripe triangulated on the light plane.
+struct LaserProfileOptions {
+  std::filesystem::path calibration;
+  std::filesystem::path image;
+  std::filesystem::path background;  ///< the laser-off image; empty: each column's median
+  std::filesystem::path out;         ///< .xyz (camera frame, mm); empty: none
+  laser::StripeOptions stripe;
+};
+/// JSON: points, columns_searched, weak, wide, double_peaks, saturated, missed (rays along the
+/// plane), depth_mm {min, max} (z), output. invalid_argument for an image of another size than
+/// the calibration's; not_found (with the counts) when there is no stripe.
+[[nodiscard]] Result<nlohmann::json> laser_profile(const LaserProfileOptions& options);
+
 }  // namespace ignav::tasks
