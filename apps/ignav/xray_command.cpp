@@ -61,7 +61,7 @@ void add_xray_registration(CLI::App& reg, int& exit_code) {
       ->capture_default_str();
   cmd->add_option("--search-mm", x->registration.search_mm, "the global stage's spread per axis")->check(finite_range(0, 500, true))->capture_default_str();
   cmd->add_option("--search-deg", x->registration.search_deg, "the same for the rotations")->check(finite_range(0, 180, true))->capture_default_str();
-  cmd->add_option("--levels", x->registration.levels, "the pyramid's factors, coarse to fine (default: by the views' size, 4,2 below 256 pixels, 16,8,4 at 512)")->delimiter(',');
+  cmd->add_option("--levels", x->registration.levels, "the pyramid's factors, coarse to fine (default: by the views' size, the global stage on about 64 pixels: 2,1 at 128, 8,4 at 512)")->delimiter(',');
   cmd->add_option("-o,--output", x->out, "the folder for T_carm_ct.txt and the overlays")->capture_default_str();
   cmd->add_option("--component", x->component, "a known component's closed mesh (STL, PLY, VTK, OBJ), registered after the CT");
   cmd->add_option("--component-init", x->component_init, "T_carm_component to start from (default: located from the images)");

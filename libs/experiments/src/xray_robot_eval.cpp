@@ -254,7 +254,7 @@ Result<json> run_xray_robot_eval(const XrayRobotOptions& o) {
     xray::Registration3d2dOptions ro;
     ro.rotation_centre_lps_mm = patient_start.inverse() * Eigen::Vector3d::Zero();
     ro.seed = o.seed + static_cast<std::uint32_t>(n);
-    ro.levels = {4, 2};  // the pyramid these numbers were measured with (the views' default would be 8, 4, 2)
+    ro.levels = {4, 2};  // the pyramid these numbers were measured with (at 256^2 also the views' default)
     ro.search_mm = o.patient_search_mm;
     ro.search_deg = o.patient_search_deg;
     auto patient = xray::register_3d2d(*mu, xv, patient_start, ro);
