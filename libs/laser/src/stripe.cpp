@@ -187,7 +187,7 @@ Result<Stripe> extract_stripe(const cv::Mat& image, const cv::Mat& background, c
     // (most negative) direction; where it lies beyond this pixel, step to the next and again.
     int r = best, previous = -1;
     bool found = false;
-    for (int step = 0; step < 6 && !found; ++step) {
+    for (int step = 0; step < 6; ++step) {
       const Local d = derivatives(f, c, r, kernels);
       const Eigen::SelfAdjointEigenSolver<Eigen::Matrix2d> eig(d.hessian);
       const Eigen::Vector2d n = eig.eigenvectors().col(0);  // the smaller (most negative) eigenvalue's

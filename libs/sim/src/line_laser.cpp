@@ -31,7 +31,7 @@ Hit cast(const std::vector<PrintedSheet>& sheets, const Eigen::Vector3d& ray) {
     if (std::abs(along) < 1e-9) continue;
     const double t = n.dot(o) / along;
     if (!(t > 0) || t >= nearest) continue;
-    const Eigen::Vector3d q = s.T_world_sheet.inverse() * (t * ray);
+    const Eigen::Vector3d q = s.T_world_sheet.linear().transpose() * (t * ray - o);  // in the sheet's frame
     if (std::abs(q.x()) > s.width_mm / 2 || std::abs(q.y()) > s.height_mm / 2) continue;
     const int u = std::clamp(static_cast<int>((q.x() / s.width_mm + 0.5) * s.texture.cols), 0, s.texture.cols - 1);
     const int v = std::clamp(static_cast<int>((0.5 - q.y() / s.height_mm) * s.texture.rows), 0, s.texture.rows - 1);
@@ -67,14 +67,12 @@ Result<LineLaserRenderer> LineLaserRenderer::create(const PinholeCamera& camera)
 
 Result<cv::Mat> LineLaserRenderer::render(const cv::Mat& laser_off, const std::vector<PrintedSheet>& sheets, const LineLaserOptions& o) const {
   const PinholeCamera& camera = camera_;
-  const laser::CameraModel& model = model_;
   if (laser_off.type() != CV_8UC1 || laser_off.cols != camera.width || laser_off.rows != camera.height)
     return fail(Errc::invalid_argument, fmt::format("the laser-off image must be 8-bit grey of the camera's {}x{} pixels", camera.width, camera.height));
   if (!o.plane_camera.normal.allFinite() || std::abs(o.plane_camera.normal.norm() - 1) > 1e-6 || !std::isfinite(o.plane_camera.d_mm))
     return fail(Errc::invalid_argument, "the light plane needs a unit normal and a finite offset");
   if (!(o.sheet_sd_mm > 0) || !(o.peak >= 0) || !(o.speckle >= 0) || !(o.noise_sigma >= 0))
     return fail(Errc::invalid_argument, "the laser's sheet thickness must be positive, its peak, speckle and noise not negative");
-  const std::vector<Eigen::Vector3d>* rays = &rays_;
   std::mt19937 rng(o.seed);
   std::normal_distribution<double> n01(0, 1);
   cv::Mat out = laser_off.clone();
@@ -85,7 +83,7 @@ Result<cv::Mat> LineLaserRenderer::render(const cv::Mat& laser_off, const std::v
   };
   for (int r = 0; r < camera.height; ++r)
     for (int c = 0; c < camera.width; ++c) {
-      const Hit centre = cast(sheets, (*rays)[static_cast<std::size_t>(r) * static_cast<std::size_t>(camera.width) + static_cast<std::size_t>(c)]);
+      const Hit centre = cast(sheets, rays_[static_cast<std::size_t>(r) * static_cast<std::size_t>(camera.width) + static_cast<std::size_t>(c)]);
       // Far from the sheet by more than a pixel's footprint and six sd: no light.
       if (!centre.any) continue;
       const double footprint = centre.p.z() / camera.fx * 1.5;
@@ -93,7 +91,7 @@ Result<cv::Mat> LineLaserRenderer::render(const cv::Mat& laser_off, const std::v
       std::vector<Eigen::Vector2d> sub;
       for (const double dy : {-0.25, 0.25})
         for (const double dx : {-0.25, 0.25}) sub.emplace_back(c + dx, r + dy);
-      auto sub_rays = laser::pixel_rays(model, sub);
+      auto sub_rays = laser::pixel_rays(model_, sub);
       if (!sub_rays) return std::unexpected(sub_rays.error());
       double sum = 0;
       for (const auto& ray : *sub_rays)

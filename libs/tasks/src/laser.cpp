@@ -85,6 +85,12 @@ Result<json> calibrate_laser_plane_images(const LaserPlaneTaskOptions& o) {
     }
     found[i] = std::move(*seen);
   }
+  const auto refusals = [&] {
+    std::string why;
+    for (std::size_t i = 0; i < refused.size(); ++i)
+      if (!refused[i].empty()) why += fmt::format("; {}: {}", (*boards)[i], refused[i]);
+    return why;
+  };
   // The camera: from the file, or calibrated on the boards found.
   Eigen::Matrix3d K;
   std::vector<double> distortion;
@@ -111,12 +117,7 @@ Result<json> calibrate_laser_plane_images(const LaserPlaneTaskOptions& o) {
     for (std::size_t i = 0; i < found.size(); ++i)
       if (found[i]) views.push_back(*found[i]), index.push_back(i);
     auto camera = calibration::calibrate_camera(views, width, height);
-    if (!camera) {
-      std::string why;
-      for (std::size_t i = 0; i < refused.size(); ++i)
-        if (!refused[i].empty()) why += fmt::format("; {}: {}", (*boards)[i], refused[i]);
-      return fail(camera.error(), fmt::format("the camera, from {} of {} board images{}: ", views.size(), boards->size(), why));
-    }
+    if (!camera) return fail(camera.error(), fmt::format("the camera, from {} of {} board images{}: ", views.size(), boards->size(), refusals()));
     K = camera->K;
     distortion = camera->distortion;
     rms = camera->rms_px;
@@ -152,17 +153,11 @@ Result<json> calibrate_laser_plane_images(const LaserPlaneTaskOptions& o) {
   }
   if (o.progress) o.progress(1.0);
   laser::CameraModel model{K, distortion};
-  const auto refusals = [&] {
-    std::string why;
-    for (std::size_t i = 0; i < refused.size(); ++i)
-      if (!refused[i].empty()) why += fmt::format("; {}: {}", (*boards)[i], refused[i]);
-    return why;
-  };
   if (views.size() < o.plane.min_views)
     return fail(Errc::ill_conditioned, fmt::format("{} of {} pairs give a board pose and a stripe; at least {} are needed{}", views.size(), boards->size(),
                                                    o.plane.min_views, refusals()));
   auto plane = laser::calibrate_laser_plane(model, views, o.plane);
-  if (!plane) return fail(plane.error(), fmt::format("{}{}: ", "the light plane", refusals()));
+  if (!plane) return fail(plane.error(), fmt::format("the light plane{}: ", refusals()));
   json used = json::array(), per_pair = json::array();
   for (std::size_t k = 0; k < plane->views.size(); ++k) {
     const auto& r = plane->views[k];

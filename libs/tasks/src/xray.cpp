@@ -130,17 +130,24 @@ Result<std::string> overlay_png(const Radiograph& image, const Radiograph& model
   return std::string(png.begin(), png.end());
 }
 
-Result<std::vector<Radiograph>> overlay_models(const XrayInputs& in, const Rigid3& T_carm_ct, const std::optional<Rigid3>& T_carm_component) {
-  std::vector<Radiograph> out;
-  for (const auto& v : in.views) {
-    auto drr = xray::render_drr(in.mu, v.view, T_carm_ct);
-    if (!drr) return std::unexpected(drr.error());
-    if (in.component && T_carm_component)
-      if (auto p = xray::render_component(*in.component, v.view, *T_carm_component))
-        for (std::size_t k = 0; k < p->values.size(); ++k) drr->values[k] += p->values[k];
-    out.push_back(std::move(*drr));
-  }
-  return out;
+namespace {
+
+/// The component's projection at T_carm_component added onto a view's model (nothing where it
+/// does not project: it reaches the source's plane).
+void add_component(const xray::Component& component, const CarmView& view, const Rigid3& T_carm_component, Radiograph& model) {
+  if (auto p = xray::render_component(component, view, T_carm_component))
+    for (std::size_t k = 0; k < p->values.size(); ++k) model.values[k] += p->values[k];
+}
+
+}  // namespace
+
+Result<Radiograph> overlay_model(const XrayInputs& in, std::size_t view, const Rigid3& T_carm_ct, const std::optional<Rigid3>& T_carm_component) {
+  if (view >= in.views.size())
+    return fail(Errc::invalid_argument, fmt::format("there is no view {}: the geometry has {} (0 to {})", view, in.views.size(), in.views.size() - 1));
+  auto drr = xray::render_drr(in.mu, in.views[view].view, T_carm_ct);
+  if (!drr) return std::unexpected(drr.error());
+  if (in.component && T_carm_component) add_component(*in.component, in.views[view].view, *T_carm_component, *drr);
+  return drr;
 }
 
 Result<XrayInputs> load_xray_inputs(const XrayRegistrationTaskOptions& o) {
@@ -234,8 +241,12 @@ Result<json> register_xray(const XrayInputs& in, const XrayRegistrationTaskOptio
   std::filesystem::create_directories(o.out, ec);
   if (ec) return fail(Errc::io, fmt::format("{}: cannot create the folder: {}", o.out.string(), ec.message()));
   if (auto ok = io::write_matrices(o.out / "T_carm_ct.txt", {r->T_carm_ct.matrix()}); !ok) return std::unexpected(ok.error());
-  auto drrs = overlay_models(in, r->T_carm_ct);
-  if (!drrs) return std::unexpected(drrs.error());
+  std::vector<Radiograph> drrs;  // the patient's, the component's backgrounds
+  for (std::size_t i = 0; i < xviews.size(); ++i) {
+    auto drr = overlay_model(in, i, r->T_carm_ct);
+    if (!drr) return std::unexpected(drr.error());
+    drrs.push_back(std::move(*drr));
+  }
   const auto named = [&](const std::vector<double>& values) {
     json rows = json::array();
     for (std::size_t i = 0; i < xviews.size() && i < values.size(); ++i) rows.push_back({{"name", xviews[i].view.name}, {"value", values[i]}});
@@ -243,7 +254,7 @@ Result<json> register_xray(const XrayInputs& in, const XrayRegistrationTaskOptio
   };
   std::optional<Rigid3> T_carm_component;
   if (in.component) {
-    auto c = register_component_task(in, o, *drrs);
+    auto c = register_component_task(in, o, drrs);
     if (!c) return std::unexpected(c.error());
     T_carm_component = c->result.T_carm_component;
     const Rigid3 T_ct_component = r->T_carm_ct.inverse() * c->result.T_carm_component;
@@ -259,12 +270,12 @@ Result<json> register_xray(const XrayInputs& in, const XrayRegistrationTaskOptio
                            {"seconds", c->result.seconds}};
   }
   // What the overlays outline: the patient, and the component where there is one.
-  auto models = T_carm_component ? overlay_models(in, r->T_carm_ct, T_carm_component) : std::move(drrs);
-  if (!models) return std::unexpected(models.error());
+  if (T_carm_component)
+    for (std::size_t i = 0; i < xviews.size(); ++i) add_component(*in.component, xviews[i].view, *T_carm_component, drrs[i]);
   json overlays = json::array();
   for (std::size_t i = 0; i < xviews.size(); ++i) {
     const auto file = o.out / (xviews[i].view.name + "_overlay.png");
-    auto png = overlay_png(xviews[i].image, (*models)[i]);
+    auto png = overlay_png(xviews[i].image, drrs[i]);
     if (!png) return std::unexpected(png.error());
     if (auto ok = write_bytes(file, *png); !ok) return std::unexpected(ok.error());
     overlays.push_back(file.string());

@@ -121,9 +121,6 @@ XrayWorkflowState XrayWorkflow::state() const {
 const XrayInputs& XrayWorkflow::inputs() const { return impl_->inputs; }
 
 Result<std::string> XrayWorkflow::overlay(std::size_t view, bool at_start) {
-  const auto& views = impl_->inputs.views;
-  if (view >= views.size())
-    return fail(Errc::invalid_argument, fmt::format("there is no view {}: the geometry has {} (0 to {})", view, views.size(), views.size() - 1));
   Rigid3 T = impl_->inputs.T_start;
   std::optional<Rigid3> T_component;
   int revision = 0;
@@ -138,13 +135,9 @@ Result<std::string> XrayWorkflow::overlay(std::size_t view, bool at_start) {
     if (kept != impl_->overlays.end() && kept->second.first == revision) return kept->second.second;
   }
   // Drawn outside the lock: the registration's reports must not wait for a DRR.
-  const auto& v = views[view];
-  auto drr = xray::render_drr(impl_->inputs.mu, v.view, T);
-  if (!drr) return std::unexpected(drr.error());
-  if (impl_->inputs.component && T_component)
-    if (auto p = xray::render_component(*impl_->inputs.component, v.view, *T_component))
-      for (std::size_t k = 0; k < p->values.size(); ++k) drr->values[k] += p->values[k];
-  auto png = overlay_png(v.image, *drr);
+  auto model = overlay_model(impl_->inputs, view, T, T_component);
+  if (!model) return std::unexpected(model.error());
+  auto png = overlay_png(impl_->inputs.views[view].image, *model);
   if (!png) return std::unexpected(png.error());
   std::lock_guard lock(impl_->mutex);
   impl_->overlays[{view, at_start}] = {revision, *png};

@@ -84,10 +84,11 @@ struct XrayInputs {
 /// the options' progress callbacks see the patient's search, then the component's.
 [[nodiscard]] Result<nlohmann::json> register_xray(const XrayInputs& inputs, const XrayRegistrationTaskOptions& options);
 
-/// Per view, what an overlay outlines: the CT's DRR at T_carm_ct, plus the component's projection
-/// at T_carm_component where the inputs have a component and the pose is given.
-[[nodiscard]] Result<std::vector<Radiograph>> overlay_models(const XrayInputs& inputs, const Rigid3& T_carm_ct,
-                                                             const std::optional<Rigid3>& T_carm_component = std::nullopt);
+/// What a view's overlay outlines: the CT's DRR at T_carm_ct, plus the component's projection at
+/// T_carm_component where the inputs have a component and the pose is given. invalid_argument
+/// for a view that is not there (naming the range).
+[[nodiscard]] Result<Radiograph> overlay_model(const XrayInputs& inputs, std::size_t view, const Rigid3& T_carm_ct,
+                                               const std::optional<Rigid3>& T_carm_component = std::nullopt);
 
 /// A PNG of the radiograph in grey (its 1st to 99th percentile, dense bone dark) with the model's
 /// strongest 5 % of edges in green; invalid_argument for images of different sizes.
